@@ -1,0 +1,32 @@
+// Conditioning and non-conditioning joints (the paper §2.2; algorithms.md §4).
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "dyad/assur/plan.hpp"
+
+namespace dyad {
+
+struct ConditioningSet {
+    std::vector<ActuatorId> actuators;   ///< the actuator (or pair) this set is for
+    std::vector<LinkId> actedLinks;      ///< bodies the actuators act on (ground excluded)
+    std::vector<JointId> conditioning;   ///< reactions that may depend on the actuator
+    std::vector<JointId> nonConditioning;///< reactions the same for every such actuator
+};
+
+/// For one plan: the joints of the groups that hold a body acted on by any of `acted`
+/// actuators (or their locked rows), and of every group those depend on.
+ConditioningSet conditioning(const Mechanism& mechanism, const Plan& plan, std::span<const ActuatorId> acted);
+
+/// The bodies an actuator acts on (both ends; ground excluded).
+std::vector<LinkId> actedLinks(const Mechanism& mechanism, ActuatorId actuator);
+
+/// Pair rule (algorithms.md §4): a joint is predicted invariant between the plans of
+/// actuators a and b only if it lies outside Down(S_ab) in both plans, where S_ab are
+/// the groups holding a body acted on by either actuator. Returns the joints predicted
+/// to differ (conditioning for the pair), sorted by id.
+std::vector<JointId> pairConditioning(const Mechanism& mechanism, const Plan& planA, const Plan& planB,
+                                      ActuatorId a, ActuatorId b);
+
+}  // namespace dyad

@@ -1,0 +1,57 @@
+// Per-evaluation state (Pinocchio's Model/Data split): the pose, velocity and
+// acceleration of every body plus every buffer a plan's evaluation needs, allocated
+// once when the Data is built so that a sweep step allocates nothing.
+#pragma once
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "dyad/assur/plan.hpp"
+#include "dyad/core/mechanism.hpp"
+
+namespace dyad {
+
+/// The state of one body frame (see mechanism.hpp "Frames").
+struct BodyState {
+    Vec2 r{0.0, 0.0};  ///< origin position
+    double phi = 0.0;  ///< rotation from the drawn configuration (unwrapped)
+    double c = 1.0;    ///< cos(phi)
+    double s = 0.0;    ///< sin(phi)
+    Vec2 v{0.0, 0.0};  ///< origin velocity
+    double omega = 0.0;
+    Vec2 a{0.0, 0.0};  ///< origin acceleration
+    double alpha = 0.0;
+
+    void setAngle(double angle);
+    /// Global position of a body-fixed vector / point given in local coordinates.
+    [[nodiscard]] Vec2 turn(const Vec2& local) const { return rotate(local, c, s); }
+    [[nodiscard]] Vec2 position(const Vec2& local) const { return r + turn(local); }
+    [[nodiscard]] Vec2 velocity(const Vec2& local) const { return v + omega * perp(turn(local)); }
+    [[nodiscard]] Vec2 acceleration(const Vec2& local) const
+    {
+        const Vec2 d = turn(local);
+        return a + alpha * perp(d) - omega * omega * d;
+    }
+};
+
+/// Workspace of one group's numeric solve.
+struct GroupWorkspace {
+    Eigen::MatrixXd jacobian;              ///< rows × 3·bodies
+    Eigen::VectorXd residual, step, rhs;
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+};
+
+class Data {
+public:
+    /// Buffers for evaluating `plan`; bodies start at the drawn configuration.
+    Data(const Mechanism& mechanism, const Plan& plan);
+
+    std::vector<BodyState> bodies;      ///< by LinkId index; bodies[0] is ground (fixed)
+    std::vector<double> x, xd, xdd;     ///< the plan's driver coordinates and their rates
+    std::vector<GroupWorkspace> groups; ///< by group index
+
+    [[nodiscard]] const BodyState& body(LinkId id) const { return bodies[id.index()]; }
+    [[nodiscard]] BodyState& body(LinkId id) { return bodies[id.index()]; }
+};
+
+}  // namespace dyad

@@ -1,0 +1,35 @@
+// Forward execution of a plan: positions, velocities, accelerations, group by group.
+#pragma once
+
+#include <span>
+
+#include "dyad/assur/data.hpp"
+#include "dyad/core/status.hpp"
+
+namespace dyad {
+
+/// The current value of an actuator's coordinate (design.md §3) in the state of `data`.
+/// Force actuators have no coordinate: std::invalid_argument.
+double actuatorCoordinate(const Mechanism& mechanism, ActuatorId actuator, const Data& data);
+
+/// The rate of an actuator's coordinate in the state of `data` (force actuator: e·v_P;
+/// torque actuator: the link's angular velocity).
+double actuatorRate(const Mechanism& mechanism, ActuatorId actuator, const Data& data);
+
+/// Solves every group's positions for the plan's driver coordinates `x` (one per plan
+/// actuator, in the plan's order), starting from the state in `data` (the previous step,
+/// or the drawn configuration): closed-form groups take their plan branch, numeric
+/// groups converge from the current state.
+Outcome solvePositions(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x);
+
+/// Velocities for the driver rates `xd` (positions must be solved).
+Outcome solveVelocities(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> xd);
+
+/// Accelerations for the driver accelerations `xdd` (velocities must be solved).
+Outcome solveAccelerations(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> xdd);
+
+/// The three in order; stops at the first failure.
+Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
+                        std::span<const double> xd, std::span<const double> xdd);
+
+}  // namespace dyad

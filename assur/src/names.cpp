@@ -1,0 +1,48 @@
+#include <fmt/format.h>
+
+#include "dyad/assur/plan.hpp"
+
+namespace dyad {
+
+std::string_view toString(GroupKind kind)
+{
+    switch (kind) {
+    case GroupKind::crank: return "crank";
+    case GroupKind::slider: return "slider";
+    case GroupKind::unit: return "unit";
+    case GroupKind::RRR: return "RRR";
+    case GroupKind::RRP: return "RRP";
+    case GroupKind::PRR: return "PRR";
+    case GroupKind::RPR: return "RPR";
+    case GroupKind::PRP: return "PRP";
+    case GroupKind::RPP: return "RPP";
+    case GroupKind::PPR: return "PPR";
+    case GroupKind::triad: return "triad";
+    case GroupKind::generic: return "generic";
+    }
+    return "unknown";
+}
+
+std::string_view toString(SolverKind kind) { return kind == SolverKind::closedForm ? "closed-form" : "numeric"; }
+
+std::string_view toString(Method method)
+{
+    switch (method) {
+    case Method::plan: return "plan";
+    case Method::numeric: return "numeric";
+    case Method::global: return "global";
+    }
+    return "unknown";
+}
+
+std::string Group::label(const Mechanism& mechanism) const
+{
+    std::string names;
+    for (LinkId l : links) {
+        if (!names.empty()) names += ", ";
+        names += mechanism.link(l).name;
+    }
+    return fmt::format("{}{{{}}}", toString(kind), names);
+}
+
+}  // namespace dyad

@@ -1,0 +1,39 @@
+// Expected failures of an evaluation, returned as values: which group, which step of the
+// solve, and the measure that crossed its threshold.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace dyad {
+
+enum class StepStatus {
+    ok,
+    cannotAssemble,  ///< a group's equations have no real solution (e.g. a dyad's circles do not meet)
+    singular,        ///< a group's Jacobian lost rank: toggle / limit position
+    deadPoint,       ///< an actuator's coordinate rate vanishes: its effort is unbounded
+    noConvergence,   ///< a numeric group solve did not converge
+    branchJump,      ///< continuation would have jumped to another assembly branch
+};
+
+std::string_view toString(StepStatus status);
+
+/// The outcome of one solve step. `group` names the group (e.g. "RRR{coupler, rocker}"),
+/// `stage` the solve stage ("position", "velocity", "acceleration", "reactions"), and
+/// `measure` the number that crossed its threshold (discriminant, determinant, rcond,
+/// rate ratio), with `measureName` saying which.
+struct Outcome {
+    StepStatus status = StepStatus::ok;
+    std::string group;
+    std::string stage;
+    std::string measureName;
+    double measure = 0.0;
+
+    [[nodiscard]] bool ok() const { return status == StepStatus::ok; }
+    static Outcome success() { return {}; }
+};
+
+/// "singular in RRR{coupler, rocker} (velocity): determinant = 1.2e-14"
+std::string describe(const Outcome& outcome);
+
+}  // namespace dyad

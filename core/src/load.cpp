@@ -1,0 +1,2 @@
+// placeholder until the loader lands
+#include "dyad/core/load.hpp"

@@ -1,0 +1,324 @@
+#include "dyad/core/mechanism.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+namespace dyad {
+
+bool Link::hasPoint(PointId p) const { return std::find(points.begin(), points.end(), p) != points.end(); }
+
+bool Actuator::hasCoordinate() const { return type != ActuatorType::force && type != ActuatorType::torque; }
+
+std::string_view toString(JointType type)
+{
+    switch (type) {
+    case JointType::revolute: return "revolute";
+    case JointType::prismatic: return "prismatic";
+    case JointType::slot: return "slot";
+    }
+    return "unknown";
+}
+
+std::string_view toString(ActuatorType type)
+{
+    switch (type) {
+    case ActuatorType::angle: return "angle";
+    case ActuatorType::orientation: return "orientation";
+    case ActuatorType::distance: return "distance";
+    case ActuatorType::slide: return "slide";
+    case ActuatorType::force: return "force";
+    case ActuatorType::torque: return "torque";
+    }
+    return "unknown";
+}
+
+std::string_view toString(AnalysisMode mode)
+{
+    switch (mode) {
+    case AnalysisMode::kinematic: return "kinematic";
+    case AnalysisMode::statics: return "static";
+    case AnalysisMode::kinetostatic: return "kinetostatic";
+    }
+    return "unknown";
+}
+
+double Motion::coordinate(std::size_t d, int k) const
+{
+    const Driver& driver = drivers.at(d);
+    if (steps <= 1) return driver.from;
+    return driver.from + (driver.to - driver.from) * static_cast<double>(k) / static_cast<double>(steps - 1);
+}
+
+namespace {
+
+bool finite(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
+
+template <class Element, class IdType>
+void indexNames(const std::vector<Element>& elements, std::unordered_map<std::string, IdType>& index,
+                const char* section)
+{
+    for (std::uint32_t i = 0; i < elements.size(); ++i) {
+        const auto& element = elements[i];
+        if (element.name.empty())
+            throw ModelError(SourceLocation{}, fmt::format("{}[{}]", section, i), "has no name");
+        if (!index.emplace(element.name, IdType{i}).second) {
+            SourceLocation where;
+            if constexpr (requires { element.where; }) where = element.where;
+            throw ModelError(where, fmt::format("{}.{}", section, element.name), "duplicate name");
+        }
+    }
+}
+
+}  // namespace
+
+Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
+{
+    const SourceLocation file{spec_.sourceFile, 0, 0};
+    if (spec_.links.empty() || spec_.links[0].name != "ground")
+        throw ModelError(file, "links", "links[0] must be the ground link named 'ground'");
+    if (!finite(spec_.gravity)) throw ModelError(file, "gravity", "must be two finite numbers");
+
+    indexNames(spec_.points, pointIndex_, "points");
+    indexNames(spec_.links, linkIndex_, "links");
+    indexNames(spec_.joints, jointIndex_, "joints");
+    indexNames(spec_.actuators, actuatorIndex_, "actuators");
+
+    double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
+    for (std::size_t i = 0; i < spec_.points.size(); ++i) {
+        const Point& p = spec_.points[i];
+        if (!finite(p.position)) throw ModelError(file, "points." + p.name, "coordinates must be finite");
+        if (i == 0) {
+            xmin = xmax = p.position.x();
+            ymin = ymax = p.position.y();
+        }
+        xmin = std::min(xmin, p.position.x());
+        xmax = std::max(xmax, p.position.x());
+        ymin = std::min(ymin, p.position.y());
+        ymax = std::max(ymax, p.position.y());
+    }
+    lengthScale_ = std::max(xmax - xmin, ymax - ymin);
+    if (!(lengthScale_ > 0.0)) lengthScale_ = 1.0;
+    const double coincident = 1e-9 * lengthScale_;
+    const auto validPoint = [&](PointId p) { return p.index() < spec_.points.size(); };
+
+    for (std::size_t li = 0; li < spec_.links.size(); ++li) {
+        Link& link = spec_.links[li];
+        const std::string element = "links." + link.name;
+        for (std::size_t k = 0; k < link.points.size(); ++k) {
+            if (!validPoint(link.points[k])) throw ModelError(link.where, element, "refers to a missing point");
+            for (std::size_t m = 0; m < k; ++m) {
+                const Point& a = point(link.points[m]);
+                const Point& b = point(link.points[k]);
+                if (link.points[m] == link.points[k])
+                    throw ModelError(link.where, fmt::format("{}.points[{}]", element, k),
+                                     fmt::format("point '{}' is listed twice", b.name));
+                if ((a.position - b.position).norm() <= coincident)
+                    throw ModelError(link.where, fmt::format("{}.points[{}]", element, k),
+                                     fmt::format("points '{}' and '{}' coincide: a link's points must be distinct",
+                                                 a.name, b.name));
+            }
+        }
+        if (li == 0) {
+            link.origin = Vec2::Zero();
+            link.theta0 = 0.0;
+            if (link.mass) throw ModelError(link.where, element, "ground cannot have a mass");
+            if (link.line) throw ModelError(link.where, element, "ground's line is the x axis and cannot be set");
+            continue;
+        }
+        if (link.points.empty()) throw ModelError(link.where, element, "a moving link needs at least one point");
+        link.origin = point(link.points[0]).position;
+        std::optional<std::array<PointId, 2>> line = link.line;
+        if (line) {
+            for (PointId p : *line)
+                if (!validPoint(p) || !link.hasPoint(p))
+                    throw ModelError(link.where, element + ".line", "must name two points of the link");
+        }
+        else if (link.points.size() >= 2) {
+            line = std::array<PointId, 2>{link.points[0], link.points[1]};
+        }
+        if (line) link.theta0 = direction(point((*line)[1]).position - point((*line)[0]).position);
+        if (link.mass) {
+            const MassProperties& m = *link.mass;
+            if (!std::isfinite(m.mass) || !(m.mass > 0.0))
+                throw ModelError(link.where, element + ".mass", fmt::format("must be positive and finite, got {}", m.mass));
+            if (!std::isfinite(m.inertia) || m.inertia < 0.0)
+                throw ModelError(link.where, element + ".inertia",
+                                 fmt::format("must be non-negative and finite, got {}", m.inertia));
+            if (!finite(m.com)) throw ModelError(link.where, element + ".com", "must be finite");
+        }
+    }
+
+    const auto validLink = [&](LinkId l) { return l.index() < spec_.links.size(); };
+    for (Joint& joint : spec_.joints) {
+        const std::string element = "joints." + joint.name;
+        if (!validLink(joint.links[0]) || !validLink(joint.links[1]))
+            throw ModelError(joint.where, element + ".links", "refers to a missing link");
+        if (joint.links[0] == joint.links[1])
+            throw ModelError(joint.where, element + ".links",
+                             fmt::format("ties link '{}' to itself", link(joint.links[0]).name));
+        if (!validPoint(joint.at)) throw ModelError(joint.where, element + ".at", "refers to a missing point");
+        const Link& first = link(joint.links[0]);
+        const Link& second = link(joint.links[1]);
+        const std::string& pin = point(joint.at).name;
+        if (joint.type == JointType::revolute) {
+            for (const Link* l : {&first, &second})
+                if (!l->hasPoint(joint.at))
+                    throw ModelError(joint.where, element,
+                                     fmt::format("point '{}' is not a point of link '{}'", pin, l->name));
+        }
+        else {
+            if (!second.hasPoint(joint.at))
+                throw ModelError(joint.where, element + ".at",
+                                 fmt::format("point '{}' must be a point of the second link '{}'", pin, second.name));
+            if (first.hasPoint(joint.at))
+                throw ModelError(joint.where, element + ".at",
+                                 fmt::format("point '{}' is also a point of the first link '{}': that would weld "
+                                             "the links (the first link carries the line, not the point)",
+                                             pin, first.name));
+            if (!finite(joint.axis) || !(joint.axis.norm() > 1e-12))
+                throw ModelError(joint.where, element + ".axis", "must be a non-zero finite vector");
+            joint.axis.normalize();
+        }
+    }
+
+    for (const Actuator& a : spec_.actuators) {
+        const std::string element = "actuators." + a.name;
+        switch (a.type) {
+        case ActuatorType::angle:
+        case ActuatorType::slide: {
+            if (a.joint.index() >= spec_.joints.size())
+                throw ModelError(a.where, element + ".joint", "refers to a missing joint");
+            const Joint& j = joint(a.joint);
+            const JointType wanted = a.type == ActuatorType::angle ? JointType::revolute : JointType::prismatic;
+            if (j.type != wanted)
+                throw ModelError(a.where, element + ".joint",
+                                 fmt::format("'{}' is a {} joint; an {} actuator needs a {} joint", j.name,
+                                             toString(j.type), toString(a.type), toString(wanted)));
+            break;
+        }
+        case ActuatorType::orientation:
+        case ActuatorType::torque:
+        case ActuatorType::force:
+            if (!validLink(a.link) || a.link == kGround)
+                throw ModelError(a.where, element + ".link", "must name a moving link");
+            if (a.type == ActuatorType::orientation && !link(a.link).line && link(a.link).points.size() < 2)
+                throw ModelError(a.where, element + ".link",
+                                 fmt::format("link '{}' has no line (needs two points or `line:`)", link(a.link).name));
+            if (a.type == ActuatorType::force) {
+                if (!validPoint(a.at) || !link(a.link).hasPoint(a.at))
+                    throw ModelError(a.where, element + ".at", "must be a point of the actuator's link");
+                if (a.directionMode == DirectionMode::fixed) {
+                    if (!finite(a.direction) || !(a.direction.norm() > 1e-12))
+                        throw ModelError(a.where, element + ".direction", "must be a non-zero finite vector");
+                }
+                else {
+                    for (PointId p : a.points)
+                        if (!validPoint(p) || !link(a.link).hasPoint(p))
+                            throw ModelError(a.where, element, "direction points must be points of the actuator's link");
+                    if ((point(a.points[1]).position - point(a.points[0]).position).norm() <= coincident)
+                        throw ModelError(a.where, element, "direction points coincide");
+                }
+            }
+            break;
+        case ActuatorType::distance:
+            for (int k = 0; k < 2; ++k) {
+                if (!validPoint(a.points[k]) || !validLink(a.links[k]) || !link(a.links[k]).hasPoint(a.points[k]))
+                    throw ModelError(a.where, fmt::format("{}.points[{}]", element, k),
+                                     "must be a point of the link it is taken on");
+            }
+            if (a.links[0] == a.links[1])
+                throw ModelError(a.where, element, "both points are on the same link: the distance cannot change");
+            if ((point(a.points[1]).position - point(a.points[0]).position).norm() <= coincident)
+                throw ModelError(a.where, element, "the two points coincide in the drawn configuration");
+            break;
+        }
+    }
+
+    for (std::size_t i = 0; i < spec_.loads.size(); ++i) {
+        const Load& load = spec_.loads[i];
+        const std::string element = fmt::format("loads[{}]", i);
+        switch (load.type) {
+        case LoadType::force:
+            if (!validLink(load.link) || load.link == kGround)
+                throw ModelError(load.where, element + ".link", "must name a moving link");
+            if (!validPoint(load.at) || !link(load.link).hasPoint(load.at))
+                throw ModelError(load.where, element + ".at", "must be a point of the load's link");
+            if (!finite(load.value)) throw ModelError(load.where, element + ".value", "must be finite");
+            break;
+        case LoadType::torque:
+            if (!validLink(load.link) || load.link == kGround)
+                throw ModelError(load.where, element + ".link", "must name a moving link");
+            if (!std::isfinite(load.torque)) throw ModelError(load.where, element + ".value", "must be finite");
+            break;
+        case LoadType::spring:
+            for (int k = 0; k < 2; ++k)
+                if (!validPoint(load.points[k]) || !validLink(load.links[k]) ||
+                    !link(load.links[k]).hasPoint(load.points[k]))
+                    throw ModelError(load.where, fmt::format("{}.points[{}]", element, k),
+                                     "must be a point of the link it is taken on");
+            if (load.links[0] == load.links[1])
+                throw ModelError(load.where, element + ".links", "a spring needs two different links");
+            if (!std::isfinite(load.stiffness) || load.stiffness < 0.0)
+                throw ModelError(load.where, element + ".stiffness", "must be non-negative and finite");
+            if (!std::isfinite(load.restLength) || load.restLength < 0.0)
+                throw ModelError(load.where, element + ".rest_length", "must be non-negative and finite");
+            if (!std::isfinite(load.damping) || load.damping < 0.0)
+                throw ModelError(load.where, element + ".damping", "must be non-negative and finite");
+            break;
+        }
+    }
+
+    const Motion& motion = spec_.motion;
+    if (motion.steps < 1) throw ModelError(motion.where, "motion.steps", "must be at least 1");
+    std::set<std::uint32_t> seen;
+    for (std::size_t d = 0; d < motion.drivers.size(); ++d) {
+        const Driver& driver = motion.drivers[d];
+        const std::string element = motion.drivers.size() == 1 ? "motion" : fmt::format("motion[{}]", d);
+        if (driver.actuator.index() >= spec_.actuators.size())
+            throw ModelError(motion.where, element + ".by", "refers to a missing actuator");
+        const Actuator& a = actuator(driver.actuator);
+        if (!a.hasCoordinate())
+            throw ModelError(motion.where, element + ".by",
+                             fmt::format("actuator '{}' is a {} actuator and has no coordinate to prescribe; "
+                                         "prescribe an angle, orientation, distance or slide",
+                                         a.name, toString(a.type)));
+        if (!seen.insert(driver.actuator.index()).second)
+            throw ModelError(motion.where, element + ".by", fmt::format("actuator '{}' is prescribed twice", a.name));
+        for (double value : {driver.from, driver.to, driver.speed, driver.acceleration})
+            if (!std::isfinite(value)) throw ModelError(motion.where, element, "from/to/speed/acceleration must be finite");
+    }
+}
+
+const Point& Mechanism::point(PointId id) const { return spec_.points.at(id.index()); }
+const Link& Mechanism::link(LinkId id) const { return spec_.links.at(id.index()); }
+const Joint& Mechanism::joint(JointId id) const { return spec_.joints.at(id.index()); }
+const Actuator& Mechanism::actuator(ActuatorId id) const { return spec_.actuators.at(id.index()); }
+
+namespace {
+template <class IdType>
+IdType lookUp(const std::unordered_map<std::string, IdType>& index, std::string_view name, const char* what)
+{
+    const auto found = index.find(std::string(name));
+    if (found == index.end()) throw std::out_of_range(fmt::format("no {} named '{}'", what, name));
+    return found->second;
+}
+}  // namespace
+
+PointId Mechanism::pointId(std::string_view name) const { return lookUp(pointIndex_, name, "point"); }
+LinkId Mechanism::linkId(std::string_view name) const { return lookUp(linkIndex_, name, "link"); }
+JointId Mechanism::jointId(std::string_view name) const { return lookUp(jointIndex_, name, "joint"); }
+ActuatorId Mechanism::actuatorId(std::string_view name) const { return lookUp(actuatorIndex_, name, "actuator"); }
+
+int Mechanism::mobility() const
+{
+    int lowerPairs = 0;
+    int higherPairs = 0;
+    for (const Joint& j : spec_.joints) (j.type == JointType::slot ? higherPairs : lowerPairs) += 1;
+    return 3 * static_cast<int>(movingLinkCount()) - 2 * lowerPairs - higherPairs;
+}
+
+}  // namespace dyad

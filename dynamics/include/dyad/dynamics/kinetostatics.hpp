@@ -1,0 +1,54 @@
+// Kinetostatics: body wrenches (loads, gravity, d'Alembert inertia) and the reverse-order
+// equilibrium of a plan's groups, giving every joint reaction and the effort of each of
+// the plan's actuators (algorithms.md §3).
+#pragma once
+
+#include <Eigen/Dense>
+#include <span>
+#include <vector>
+
+#include "dyad/assur/data.hpp"
+#include "dyad/core/status.hpp"
+
+namespace dyad {
+
+/// A force and a moment about a body's frame origin.
+struct Wrench {
+    Vec2 force{0.0, 0.0};
+    double moment = 0.0;
+};
+
+/// Sum of everything but the joint reactions and the actuators acting on each body, at
+/// its frame origin: gravity, point forces, torques, springs and dampers and — in
+/// `kinetostatic` mode — the d'Alembert inertia (−m·a_G, −I·α). `kinematic` mode gives
+/// zeros. `out` is indexed by LinkId (ground's entry is unused).
+void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies, AnalysisMode mode,
+                  std::vector<Wrench>& out);
+
+/// The reaction at one joint, exerted by links[0] on links[1] (design.md §3).
+struct JointReaction {
+    Vec2 force{0.0, 0.0};  ///< global axes [N]
+    double normal = 0.0;   ///< prismatic/slot: force·(axis turned +90°) [N]; revolute: 0
+    double moment = 0.0;   ///< prismatic: couple about the `at` point [N·m]; else 0
+};
+
+/// Buffers for the reactions of one plan (the "force plan" of an actuator set).
+class ForceData {
+public:
+    ForceData(const Mechanism& mechanism, const Plan& plan);
+
+    std::vector<Wrench> wrenches;          ///< by LinkId
+    std::vector<JointReaction> reactions;  ///< by JointId
+    std::vector<double> efforts;           ///< by plan actuator (Plan::actuators order)
+    Eigen::VectorXd multipliers;           ///< by plan row
+    std::vector<GroupWorkspace> groups;    ///< by group index
+};
+
+/// Reverse-order equilibrium of `plan`'s groups in the kinematic state `bodies` (which
+/// may come from another plan's Data: the motion is the same). Fills reactions and
+/// efforts; a group whose equilibrium matrix is singular returns `singular` (for the
+/// group holding the actuator: `deadPoint`).
+Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<const BodyState> bodies,
+                       AnalysisMode mode, ForceData& out);
+
+}  // namespace dyad

@@ -1,0 +1,1 @@
+// kinetostatics: implemented in wrenches.cpp / reactions.cpp

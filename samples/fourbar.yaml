@@ -1,0 +1,36 @@
+# Four-bar linkage driven at the crank (the paper's Fig. 2).
+# Two real actuators can produce the same motion of the crank OP: a motor at O and a
+# hydraulic cylinder from the ground point A to P. The decomposition predicts that only
+# the reaction at O depends on which of them drives the mechanism; P, Q and R do not.
+name: Four-bar driven at the crank (paper Fig. 2)
+gravity: [0, -9.81]
+points:
+  O: [0, 0]
+  P: [0.2, 0.3]
+  Q: [0.9, 0.55]
+  R: [1.0, 0]
+  A: [0.5, -0.2]
+links:
+  ground:  {points: [O, R, A]}
+  crank:   {points: [O, P], mass: 1.0}
+  coupler: {points: [P, Q], mass: 2.0}
+  rocker:  {points: [R, Q], mass: 1.5, com: [0.95, 0.3], inertia: 0.03}
+joints:
+  O: {type: revolute, links: [ground, crank]}
+  P: {type: revolute, links: [crank, coupler]}
+  Q: {type: revolute, links: [coupler, rocker]}
+  R: {type: revolute, links: [ground, rocker]}
+actuators:
+  motor:    {type: angle, joint: O}
+  cylinder: {type: distance, points: [A, P], links: [ground, crank]}
+motion:
+  by: motor
+  from: 56.31 deg
+  to: 416.31 deg
+  steps: 73
+  speed: 10 rad/s
+  acceleration: 0
+analysis: kinetostatic
+loads:
+  - {type: force, link: rocker, at: Q, value: [0, -50]}
+  - {type: torque, link: rocker, value: 5}
