@@ -1,8 +1,13 @@
 include(doctest)
-# One test file per unit; all of them in one doctest executable.
+# One test file per unit, each its own executable (a unit's tests build and run alone).
+add_library(dyad_test_main OBJECT main.cpp)
+target_link_libraries(dyad_test_main PRIVATE doctest::doctest)
 file(GLOB DYAD_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(dyad_tests main.cpp ${DYAD_TEST_SOURCES})
-target_link_libraries(dyad_tests PRIVATE dyad::dynamics doctest::doctest dyad_warnings)
-target_compile_definitions(dyad_tests PRIVATE DYAD_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
-                                              DYAD_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-doctest_discover_tests(dyad_tests)
+foreach(source ${DYAD_TEST_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source} $<TARGET_OBJECTS:dyad_test_main>)
+  target_link_libraries(${name} PRIVATE dyad::dynamics doctest::doctest dyad_warnings)
+  target_compile_definitions(${name} PRIVATE DYAD_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
+                                             DYAD_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  doctest_discover_tests(${name} TEST_PREFIX "${name}: ")
+endforeach()
