@@ -1,1 +1,0 @@
-// kinetostatics: implemented in wrenches.cpp / reactions.cpp
