@@ -11,3 +11,8 @@ foreach(source ${DYAD_TEST_SOURCES})
                                              DYAD_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   doctest_discover_tests(${name} TEST_PREFIX "${name}: ")
 endforeach()
+
+# find_package(dyad) from the install tree builds a tiny consumer.
+add_test(NAME install-consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)

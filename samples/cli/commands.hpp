@@ -1,0 +1,32 @@
+// The dyad tool's subcommands.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+namespace dyad::cli {
+
+struct Options {
+    std::string command;  ///< check | report | analyze | draw
+    std::string model;
+    bool json = false;          ///< report: JSON to stdout
+    std::string csvFile;        ///< analyze --csv
+    std::string jsonFile;       ///< analyze --json
+    std::string method = "plan";
+    std::vector<std::string> actuators;  ///< analyze --actuator (default: all)
+    int step = 0;               ///< draw --step
+    std::string svgFile;        ///< draw --svg
+    std::string drawActuator;   ///< draw --actuator
+    bool animate = false;       ///< draw --animate
+};
+
+void registerCommands(CLI::App& app, Options& options);
+int run(const Options& options);
+
+int runCheck(const Options& options);
+int runReport(const Options& options);
+int runAnalyze(const Options& options);
+int runDraw(const Options& options);
+
+}  // namespace dyad::cli
