@@ -37,6 +37,7 @@ add_subdirectory(dynamics)
 
 if(DYAD_BUILD_SAMPLES)
   dyad_require(CLI11 libcli11-dev)
+  dyad_require(nlohmann_json nlohmann-json3-dev)
   add_subdirectory(samples)
 endif()
 

@@ -7,14 +7,14 @@ gravity: [0, -9.81]
 points:
   O: [0, 0]
   P: [0.2, 0.3]
-  Q: [0.9, 0.55]
+  Q: [0.9, 0.65]
   R: [1.0, 0]
   A: [0.5, -0.2]
 links:
   ground:  {points: [O, R, A]}
   crank:   {points: [O, P], mass: 1.0}
   coupler: {points: [P, Q], mass: 2.0}
-  rocker:  {points: [R, Q], mass: 1.5, com: [0.95, 0.3], inertia: 0.03}
+  rocker:  {points: [R, Q], mass: 1.5, com: [0.95, 0.33], inertia: 0.03}
 joints:
   O: {type: revolute, links: [ground, crank]}
   P: {type: revolute, links: [crank, coupler]}
@@ -25,9 +25,9 @@ actuators:
   cylinder: {type: distance, points: [A, P], links: [ground, crank]}
 motion:
   by: motor
-  from: 56.31 deg
-  to: 416.31 deg
-  steps: 73
+  from: 20 deg                 # the cylinder A–P reaches a dead point when O, P and A
+  to: 140 deg                  # line up (crank at -21.8° and 158.2°): stay between them
+  steps: 49
   speed: 10 rad/s
   acceleration: 0
 analysis: kinetostatic

@@ -1,2 +1,918 @@
-// placeholder until the loader lands
+// The model-file loader: YAML (or JSON) text → MechanismSpec → Mechanism.
+//
+// Every problem is a ModelError at the 1-based line:column of the offending node, with the
+// element path (`joints.Q.links[1]`, `loads[2].stiffness`, `motion.by`), what was found and
+// what is expected. The format is documented in docs/model-format.md. The structural checks
+// that need the whole model (points on links, self-joints, actuator kinds, ...) are the
+// Mechanism constructor's; this file checks the form of the file and the values.
 #include "dyad/core/load.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <iterator>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "dyad/core/log.hpp"
+#include "dyad/core/units.hpp"
+
+namespace dyad {
+
+namespace {
+char lowerAscii(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
+}  // namespace
+
+std::size_t editDistance(std::string_view a, std::string_view b)
+{
+    std::vector<std::size_t> previous(b.size() + 1), current(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) previous[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        current[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t substitution = previous[j - 1] + (lowerAscii(a[i - 1]) == lowerAscii(b[j - 1]) ? 0 : 1);
+            current[j] = std::min({previous[j] + 1, current[j - 1] + 1, substitution});
+        }
+        std::swap(previous, current);
+    }
+    return previous[b.size()];
+}
+
+std::string didYouMean(std::string_view word, const std::vector<std::string>& candidates)
+{
+    const std::string* best = nullptr;
+    std::size_t bestDistance = std::numeric_limits<std::size_t>::max();
+    for (const std::string& candidate : candidates) {
+        const std::size_t d = editDistance(word, candidate);
+        if (d < bestDistance) {
+            bestDistance = d;
+            best = &candidate;
+        }
+    }
+    if (best == nullptr || *best == word) return {};
+    // A likely typo: a few edits, fewer than the length of the longer word (so that a
+    // one-letter name is never "corrected" into another one-letter name).
+    const std::size_t allowed = std::clamp<std::size_t>(best->size() / 3, 1, 3);
+    if (bestDistance <= allowed && bestDistance < std::max(word.size(), best->size())) return *best;
+    return {};
+}
+
+namespace {
+
+using YAML::Node;
+
+constexpr int kMaxSteps = 1'000'000;
+
+/// "a, b or c" (quoted: "'a', 'b' or 'c'").
+std::string alternatives(const std::vector<std::string>& words, std::string_view conjunction = "or")
+{
+    std::string text;
+    for (std::size_t i = 0; i < words.size(); ++i) {
+        if (i > 0) text += i + 1 == words.size() ? fmt::format(" {} ", conjunction) : ", ";
+        text += words[i];
+    }
+    return text;
+}
+
+std::vector<std::string> strings(std::initializer_list<std::string_view> words)
+{
+    return std::vector<std::string>(words.begin(), words.end());
+}
+
+/// What a node is, for "got ..." in messages.
+std::string describe(const Node& node)
+{
+    switch (node.Type()) {
+    case YAML::NodeType::Scalar: return fmt::format("'{}'", node.Scalar());
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Map: return "a map";
+    default: return "nothing";
+    }
+}
+
+/// A value of the file: its node, its element path and where it stands.
+struct Item {
+    Node node;
+    std::string path;
+    SourceLocation where;
+};
+
+std::string childPath(const std::string& path, std::string_view key)
+{
+    return path.empty() ? std::string(key) : fmt::format("{}.{}", path, key);
+}
+
+/// One entry of a map.
+struct Entry {
+    std::string key;
+    SourceLocation keyWhere;
+    Item value;
+};
+
+class Reader {
+public:
+    explicit Reader(std::string file) : file_(std::move(file)) {}
+
+    [[nodiscard]] SourceLocation fileOnly() const { return SourceLocation{file_, 0, 0}; }
+
+    /// Where a node stands; `fallback` for nodes without a useful mark (yaml-cpp marks an
+    /// empty value at the next token, so an empty value is reported where its key is).
+    [[nodiscard]] SourceLocation locate(const Node& node, const SourceLocation& fallback) const
+    {
+        if (!node.IsDefined() || node.IsNull()) return fallback;
+        const YAML::Mark mark = node.Mark();
+        if (mark.is_null()) return fallback;
+        return SourceLocation{file_, mark.line + 1, mark.column + 1};
+    }
+
+    [[nodiscard]] Item child(const Item& parent, const Node& node, std::string path) const
+    {
+        return Item{node, std::move(path), locate(node, parent.where)};
+    }
+
+    [[noreturn]] static void fail(const Item& item, const std::string& problem)
+    {
+        throw ModelError(item.where, item.path, problem);
+    }
+
+    /// The elements of a list (`form` shows what is expected, e.g. "[O, P]").
+    [[nodiscard]] std::vector<Item> list(const Item& item, std::string_view form) const
+    {
+        if (!item.node.IsSequence()) fail(item, fmt::format("expected a list {}, got {}", form, describe(item.node)));
+        std::vector<Item> items;
+        std::size_t i = 0;
+        for (auto it = item.node.begin(); it != item.node.end(); ++it, ++i)
+            items.push_back(child(item, *it, fmt::format("{}[{}]", item.path, i)));
+        return items;
+    }
+
+    /// A list of exactly `count` elements.
+    [[nodiscard]] std::vector<Item> list(const Item& item, std::size_t count, std::string_view form) const
+    {
+        std::vector<Item> items = list(item, form);
+        if (items.size() != count)
+            fail(item, fmt::format("expected {}, got a list of {} value{}", form, items.size(), items.size() == 1 ? "" : "s"));
+        return items;
+    }
+
+    static double quantity(const Item& item, Quantity expected)
+    {
+        if (!item.node.IsScalar())
+            fail(item, fmt::format("expected {}, got {}", describeExpected(expected), describe(item.node)));
+        try {
+            return parseQuantity(std::string_view(item.node.Scalar()), expected);
+        }
+        catch (const std::invalid_argument& e) {
+            fail(item, e.what());
+        }
+    }
+
+    /// [x, y]: two values of a quantity.
+    [[nodiscard]] Vec2 pair(const Item& item, Quantity expected, std::string_view form) const
+    {
+        const std::vector<Item> items = list(item, 2, form);
+        return Vec2(quantity(items[0], expected), quantity(items[1], expected));
+    }
+
+    /// A name (of a point, link, ...); `what` says which, for messages.
+    static std::string name(const Item& item, std::string_view what)
+    {
+        if (!item.node.IsScalar()) fail(item, fmt::format("expected {} name, got {}", what, describe(item.node)));
+        const std::string& text = item.node.Scalar();
+        if (text.empty()) fail(item, fmt::format("expected {} name, got an empty string", what));
+        return text;
+    }
+
+    /// One of a fixed set of words (a type); returns its index. `what`: "joint type".
+    static std::size_t choice(const Item& item, std::string_view what, const std::vector<std::string>& options)
+    {
+        if (!item.node.IsScalar())
+            fail(item, fmt::format("expected a {} ({}), got {}", what, alternatives(options), describe(item.node)));
+        const std::string& word = item.node.Scalar();
+        for (std::size_t i = 0; i < options.size(); ++i)
+            if (options[i] == word) return i;
+        const std::string suggestion = didYouMean(word, options);
+        fail(item, fmt::format("unknown {} '{}' (expected {}{})", what, word, alternatives(options),
+                               suggestion.empty() ? "" : fmt::format("; did you mean '{}'?", suggestion)));
+    }
+
+private:
+    std::string file_;
+};
+
+/// A map of the file, read once: scalar keys, no duplicates (yaml-cpp keeps both entries
+/// of a duplicated key without a word).
+class Fields {
+public:
+    Fields(const Reader& reader, const Item& map, std::string_view form) : map_(map)
+    {
+        if (!map.node.IsMap()) Reader::fail(map, fmt::format("expected a map {}, got {}", form, describe(map.node)));
+        for (auto it = map.node.begin(); it != map.node.end(); ++it) {
+            const Node key = it->first;
+            const SourceLocation keyWhere = reader.locate(key, map.where);
+            if (!key.IsScalar() || key.Scalar().empty())
+                throw ModelError(keyWhere, map.path,
+                                 fmt::format("expected a name as key, got {}",
+                                             key.IsScalar() ? std::string("an empty string") : describe(key)));
+            const std::string& text = key.Scalar();
+            for (const Entry& earlier : entries_)
+                if (earlier.key == text)
+                    throw ModelError(keyWhere, map.path,
+                                     fmt::format("duplicate key '{}' (first given at line {}, column {})", text,
+                                                 earlier.keyWhere.line, earlier.keyWhere.column));
+            entries_.push_back(Entry{text, keyWhere, Item{it->second, childPath(map.path, text),
+                                                          reader.locate(it->second, keyWhere)}});
+        }
+    }
+
+    [[nodiscard]] const std::vector<Entry>& entries() const { return entries_; }
+    [[nodiscard]] const Item& item() const { return map_; }
+
+    [[nodiscard]] const Entry* find(std::string_view key) const
+    {
+        for (const Entry& entry : entries_)
+            if (entry.key == key) return &entry;
+        return nullptr;
+    }
+    [[nodiscard]] const Item* get(std::string_view key) const
+    {
+        const Entry* entry = find(key);
+        return entry ? &entry->value : nullptr;
+    }
+    [[nodiscard]] const Item& require(std::string_view key, std::string_view hint) const
+    {
+        if (const Item* value = get(key)) return *value;
+        throw ModelError(map_.where, map_.path,
+                         fmt::format("missing key '{}'{}", key, hint.empty() ? "" : fmt::format(" ({})", hint)));
+    }
+
+    /// Rejects keys outside `allowed`, with a did-you-mean hint.
+    void allowOnly(const std::vector<std::string>& allowed) const
+    {
+        for (const Entry& entry : entries_) {
+            if (std::find(allowed.begin(), allowed.end(), entry.key) != allowed.end()) continue;
+            const std::string suggestion = didYouMean(entry.key, allowed);
+            throw ModelError(entry.keyWhere, map_.path,
+                             suggestion.empty()
+                                 ? fmt::format("unknown key '{}' (expected {})", entry.key, alternatives(allowed))
+                                 : fmt::format("unknown key '{}' (did you mean '{}'?)", entry.key, suggestion));
+        }
+    }
+
+    /// Once the element's type is known: rejects the keys that belong to other types.
+    void allowOnlyFor(const std::vector<std::string>& allowed, std::string_view owner) const
+    {
+        for (const Entry& entry : entries_)
+            if (std::find(allowed.begin(), allowed.end(), entry.key) == allowed.end())
+                throw ModelError(entry.keyWhere, map_.path,
+                                 fmt::format("key '{}' does not apply to {} (its keys are {})", entry.key, owner,
+                                             alternatives(allowed, "and")));
+    }
+
+private:
+    Item map_;
+    std::vector<Entry> entries_;
+};
+
+/// Names of one kind of element, in file order, for references.
+template <class IdType>
+class NameTable {
+public:
+    explicit NameTable(std::string kind) : kind_(std::move(kind)) {}
+
+    void add(const std::string& name)
+    {
+        index_.emplace(name, static_cast<std::uint32_t>(names_.size()));
+        names_.push_back(name);
+    }
+    [[nodiscard]] std::optional<IdType> find(const std::string& name) const
+    {
+        const auto found = index_.find(name);
+        if (found == index_.end()) return std::nullopt;
+        return IdType{found->second};
+    }
+    /// Resolves a reference, or fails with "unknown link 'rocker2' (did you mean 'rocker'?)".
+    IdType resolve(const Item& item) const
+    {
+        const std::string name = Reader::name(item, article());
+        if (const auto id = find(name)) return *id;
+        Reader::fail(item, unknown(name));
+    }
+    [[nodiscard]] std::string unknown(const std::string& name) const
+    {
+        const std::string suggestion = didYouMean(name, names_);
+        if (!suggestion.empty()) return fmt::format("unknown {} '{}' (did you mean '{}'?)", kind_, name, suggestion);
+        if (names_.empty()) return fmt::format("unknown {} '{}' (there are no {}s)", kind_, name, kind_);
+        if (names_.size() <= 12) {
+            std::vector<std::string> quoted;
+            for (const std::string& n : names_) quoted.push_back(fmt::format("'{}'", n));
+            return fmt::format("unknown {} '{}' (expected {})", kind_, name, alternatives(quoted));
+        }
+        return fmt::format("unknown {} '{}' (no {} has that name)", kind_, name, kind_);
+    }
+    [[nodiscard]] std::string article() const
+    {
+        const bool vowel = std::string_view("aeiou").find(kind_.front()) != std::string_view::npos;
+        return fmt::format("{} {}", vowel ? "an" : "a", kind_);
+    }
+
+private:
+    std::string kind_;
+    std::vector<std::string> names_;
+    std::unordered_map<std::string, std::uint32_t> index_;
+};
+
+// ---- mass properties of uniform bodies ---------------------------------------------------
+
+/// A uniform bar between a and b: COM at the midpoint, I = m·L²/12 about it.
+MassProperties uniformBar(double mass, const Vec2& a, const Vec2& b)
+{
+    return MassProperties{mass, 0.5 * (a + b), mass * (b - a).squaredNorm() / 12.0};
+}
+
+bool segmentsTouch(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d, double tolerance)
+{
+    const auto side = [&](const Vec2& p, const Vec2& q, const Vec2& r) {
+        const double s = cross(q - p, r - p);
+        return std::abs(s) <= tolerance ? 0 : (s > 0 ? 1 : -1);
+    };
+    const auto within = [&](const Vec2& p, const Vec2& q, const Vec2& r) {  // r on segment pq, given collinear
+        return std::min(p.x(), q.x()) - tolerance <= r.x() && r.x() <= std::max(p.x(), q.x()) + tolerance &&
+               std::min(p.y(), q.y()) - tolerance <= r.y() && r.y() <= std::max(p.y(), q.y()) + tolerance;
+    };
+    const int s1 = side(a, b, c), s2 = side(a, b, d), s3 = side(c, d, a), s4 = side(c, d, b);
+    if (s1 * s2 < 0 && s3 * s4 < 0) return true;
+    return (s1 == 0 && within(a, b, c)) || (s2 == 0 && within(a, b, d)) || (s3 == 0 && within(c, d, a)) ||
+           (s4 == 0 && within(c, d, b));
+}
+
+// ---- the model reader -------------------------------------------------------------------
+
+const std::vector<std::string> kTopLevelKeys =
+    strings({"name", "gravity", "points", "links", "joints", "actuators", "motion", "analysis", "loads"});
+const std::vector<std::string> kLinkKeys = strings({"points", "mass", "com", "inertia", "line"});
+const std::vector<std::string> kJointTypes = strings({"revolute", "prismatic", "slot"});
+const std::vector<std::string> kJointKeys = strings({"type", "links", "at", "axis"});
+const std::vector<std::string> kActuatorTypes =
+    strings({"angle", "orientation", "distance", "slide", "force", "torque"});
+const std::vector<std::string> kActuatorKeys =
+    strings({"type", "joint", "link", "points", "links", "at", "direction", "along", "normal_to"});
+const std::vector<std::string> kLoadTypes = strings({"force", "torque", "spring"});
+const std::vector<std::string> kLoadKeys =
+    strings({"type", "link", "at", "value", "frame", "links", "points", "stiffness", "rest_length", "damping"});
+const std::vector<std::string> kDriverKeys = strings({"by", "from", "to", "speed", "acceleration"});
+const std::vector<std::string> kAnalysisModes = strings({"kinematic", "static", "kinetostatic"});
+
+class ModelReader {
+public:
+    ModelReader(const std::string& file, std::string defaultName) : reader_(file)
+    {
+        spec_.sourceFile = file;
+        spec_.name = std::move(defaultName);
+    }
+
+    MechanismSpec read(const Node& root)
+    {
+        const Item top{root, "", reader_.locate(root, reader_.fileOnly())};
+        if (!root.IsMap())
+            Reader::fail(top, fmt::format("expected a map with points, links, joints, actuators and motion at the top "
+                                          "level, got {}",
+                                          describe(root)));
+        const Fields fields(reader_, top, "");
+        fields.allowOnly(kTopLevelKeys);
+        const auto section = [&](std::string_view key, std::string_view hint) -> const Item& {
+            if (const Item* item = fields.get(key)) return *item;
+            throw ModelError(top.where, "", fmt::format("missing section '{}' ({})", key, hint));
+        };
+
+        if (const Item* name = fields.get("name")) {
+            if (!name->node.IsScalar() || name->node.Scalar().empty())
+                Reader::fail(*name, fmt::format("expected the model's name, got {}", describe(name->node)));
+            spec_.name = name->node.Scalar();
+        }
+        if (const Item* gravity = fields.get("gravity"))
+            spec_.gravity = reader_.pair(*gravity, Quantity::linearAcceleration, "[gx, gy]");
+
+        readPoints(section("points", "the points of the drawn configuration: name: [x, y]"));
+        readLinks(section("links", "the rigid bodies: name: {points: [...]}"));
+        readJoints(section("joints", "name: {type: revolute, links: [A, B]}"));
+        readActuators(section("actuators", "name: {type: angle, joint: J}"));
+        if (const Item* loads = fields.get("loads")) readLoads(*loads);
+        readMotion(section("motion", "the prescribed motion: by, from, to, steps"));
+        if (const Item* analysis = fields.get("analysis")) {
+            constexpr std::array modes{AnalysisMode::kinematic, AnalysisMode::statics, AnalysisMode::kinetostatic};
+            spec_.analysis = modes.at(Reader::choice(*analysis, "analysis", kAnalysisModes));
+        }
+        return std::move(spec_);
+    }
+
+private:
+    void readPoints(const Item& section)
+    {
+        const Fields fields(reader_, section, "of point names to [x, y]");
+        if (fields.entries().empty()) Reader::fail(section, "no points (expected name: [x, y] entries)");
+        for (const Entry& entry : fields.entries()) {
+            const Vec2 position = reader_.pair(entry.value, Quantity::length, "[x, y]");
+            spec_.points.push_back(Point{entry.key, position, entry.keyWhere});
+            points_.add(entry.key);
+        }
+    }
+
+    void readLinks(const Item& section)
+    {
+        const Fields fields(reader_, section, "of link names to {points: [...]}");
+        Link ground;
+        ground.name = "ground";
+        ground.where = section.where;
+        spec_.links.push_back(ground);
+        links_.add("ground");
+        for (const Entry& entry : fields.entries()) {
+            if (entry.key == "ground") continue;
+            spec_.links.push_back(Link{});
+            links_.add(entry.key);
+        }
+        if (spec_.links.size() == 1) Reader::fail(section, "no moving links (expected name: {points: [...]} entries)");
+
+        std::uint32_t next = 1;
+        for (const Entry& entry : fields.entries()) {
+            Link& link = entry.key == "ground" ? spec_.links[0] : spec_.links[next++];
+            link.name = entry.key;
+            link.where = entry.keyWhere;
+            readLink(link, entry.value, entry.key == "ground");
+        }
+    }
+
+    void readLink(Link& link, const Item& item, bool isGround)
+    {
+        const Fields fields(reader_, item, "{points: [...], mass: ...}");
+        fields.allowOnly(kLinkKeys);
+        const Item* pointList = isGround ? fields.get("points") : &fields.require("points", "the link's points, e.g. points: [O, P]");
+        if (pointList)
+            for (const Item& p : reader_.list(*pointList, "of point names, e.g. [O, P]"))
+                link.points.push_back(points_.resolve(p));
+        if (const Item* line = fields.get("line")) {
+            if (isGround) Reader::fail(*line, "ground's line is the x axis and cannot be set");
+            const std::vector<Item> ends = reader_.list(*line, 2, "two point names [X, Y]");
+            link.line = std::array<PointId, 2>{points_.resolve(ends[0]), points_.resolve(ends[1])};
+        }
+
+        const Item* mass = fields.get("mass");
+        const Item* com = fields.get("com");
+        const Item* inertia = fields.get("inertia");
+        if (isGround) {
+            for (const Item* given : {mass, com, inertia})
+                if (given) Reader::fail(*given, "ground cannot have a mass (it does not move)");
+            return;
+        }
+        if (!mass) {
+            for (const Item* given : {com, inertia})
+                if (given)
+                    Reader::fail(*given, fmt::format("'{}' is given without 'mass' (give the mass too, or remove it)",
+                                                     given == com ? "com" : "inertia"));
+            return;
+        }
+        const double m = Reader::quantity(*mass, Quantity::mass);
+        if (!(m > 0.0)) Reader::fail(*mass, fmt::format("must be positive, got '{}'", mass->node.Scalar()));
+        if (com) {
+            MassProperties properties{m, reader_.pair(*com, Quantity::length, "[x, y]"), 0.0};
+            if (inertia) {
+                properties.inertia = Reader::quantity(*inertia, Quantity::inertia);
+                if (properties.inertia < 0.0)
+                    Reader::fail(*inertia, fmt::format("must be non-negative, got '{}'", inertia->node.Scalar()));
+            }
+            link.mass = properties;
+            return;
+        }
+        if (inertia)
+            Reader::fail(*inertia, "an explicit inertia needs an explicit 'com' (give com, or remove inertia to "
+                                   "get a uniform body)");
+        link.mass = uniformBody(m, link, fields);
+    }
+
+    /// `mass` alone: a uniform body over the link's points (docs/model-format.md, "Mass").
+    MassProperties uniformBody(double mass, const Link& link, const Fields& fields) const
+    {
+        std::vector<Vec2> corners;
+        for (PointId p : link.points) corners.push_back(spec_.points[p.index()].position);
+        if (corners.empty()) Reader::fail(*fields.get("mass"), "a link with a mass needs points");
+        if (corners.size() == 1) return MassProperties{mass, corners[0], 0.0};
+        // The two farthest points, for the scale and for the degenerate (collinear) case.
+        std::size_t far0 = 0, far1 = 1;
+        for (std::size_t i = 0; i < corners.size(); ++i)
+            for (std::size_t j = i + 1; j < corners.size(); ++j)
+                if ((corners[j] - corners[i]).squaredNorm() > (corners[far1] - corners[far0]).squaredNorm()) {
+                    far0 = i;
+                    far1 = j;
+                }
+        const double size = (corners[far1] - corners[far0]).norm();
+        if (corners.size() == 2 || !(size > 0.0)) return uniformBar(mass, corners[far0], corners[far1]);
+
+        // Polygon in file order, coordinates relative to its first corner (shoelace sums):
+        // A = ½ Σ c_i, centroid = Σ (q_i + q_{i+1}) c_i / (6A),
+        // polar moment about q_0 = (m/A)/12 Σ c_i (q_i·q_i + q_i·q_{i+1} + q_{i+1}·q_{i+1}),
+        // with c_i = q_i × q_{i+1}.
+        const std::size_t n = corners.size();
+        double twiceArea = 0.0, polarSum = 0.0;
+        Vec2 centroidSum = Vec2::Zero();
+        for (std::size_t i = 0; i < n; ++i) {
+            const Vec2 a = corners[i] - corners[0];
+            const Vec2 b = corners[(i + 1) % n] - corners[0];
+            const double c = cross(a, b);
+            twiceArea += c;
+            centroidSum += (a + b) * c;
+            polarSum += c * (a.dot(a) + a.dot(b) + b.dot(b));
+        }
+        if (std::abs(0.5 * twiceArea) <= 1e-9 * size * size) return uniformBar(mass, corners[far0], corners[far1]);
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t j = i + 2; j < n; ++j) {
+                if (i == 0 && j == n - 1) continue;  // adjacent through the closing edge
+                if (segmentsTouch(corners[i], corners[i + 1], corners[j], corners[(j + 1) % n], 1e-12 * size * size)) {
+                    const auto& names = link.points;
+                    const auto nameOf = [&](std::size_t k) { return spec_.points[names[k % n].index()].name; };
+                    Reader::fail(*fields.get("points"),
+                                 fmt::format("for a uniform plate the points, in file order, must outline a simple "
+                                             "polygon, but edges {}-{} and {}-{} cross (list them around the "
+                                             "outline, or give com and inertia)",
+                                             nameOf(i), nameOf(i + 1), nameOf(j), nameOf(j + 1)));
+                }
+            }
+        const Vec2 centroid = centroidSum / (3.0 * twiceArea);
+        const double polarAboutFirst = mass / (0.5 * twiceArea) * polarSum / 12.0;
+        const double inertia = std::max(0.0, polarAboutFirst - mass * centroid.squaredNorm());
+        return MassProperties{mass, corners[0] + centroid, inertia};
+    }
+
+    void readJoints(const Item& section)
+    {
+        const Fields fields(reader_, section, "of joint names to {type: ..., links: [A, B]}");
+        if (fields.entries().empty()) Reader::fail(section, "no joints (expected name: {type: ..., links: [A, B]})");
+        for (const Entry& entry : fields.entries()) joints_.add(entry.key);
+        for (const Entry& entry : fields.entries()) {
+            const Fields joint(reader_, entry.value, "{type: revolute, links: [A, B]}");
+            joint.allowOnly(kJointKeys);
+            Joint j;
+            j.name = entry.key;
+            j.where = entry.keyWhere;
+            constexpr std::array types{JointType::revolute, JointType::prismatic, JointType::slot};
+            j.type = types.at(Reader::choice(joint.require("type", "revolute, prismatic or slot"), "joint type",
+                                             kJointTypes));
+            if (j.type == JointType::revolute)
+                joint.allowOnlyFor(strings({"type", "links", "at"}), "a revolute joint");
+            const std::vector<Item> pair =
+                reader_.list(joint.require("links", "the two links it joins: links: [A, B]"), 2, "two link names [A, B]");
+            j.links = {links_.resolve(pair[0]), links_.resolve(pair[1])};
+            if (const Item* at = joint.get("at")) {
+                j.at = points_.resolve(*at);
+            }
+            else if (const auto p = points_.find(entry.key)) {
+                j.at = *p;
+            }
+            else {
+                const Item here{entry.value.node, entry.value.path, entry.keyWhere};
+                Reader::fail(here, fmt::format("{}: a joint stands at the point of its name unless 'at:' names one",
+                                               points_.unknown(entry.key)));
+            }
+            if (j.type != JointType::revolute) {
+                const Item& axis = joint.require(
+                    "axis", fmt::format("a {} joint needs an axis: [dx, dy] or an angle", toString(j.type)));
+                j.axis = readDirection(axis, "axis");
+            }
+            spec_.joints.push_back(j);
+        }
+    }
+
+    /// A direction: [dx, dy] (plain numbers) or an angle ("30 deg"; bare: radians). Unit length.
+    Vec2 readDirection(const Item& item, std::string_view what) const
+    {
+        Vec2 v;
+        if (item.node.IsScalar()) {
+            const double angle = Reader::quantity(item, Quantity::angle);
+            v = Vec2(std::cos(angle), std::sin(angle));
+        }
+        else {
+            v = reader_.pair(item, Quantity::number, "[dx, dy] (or an angle)");
+        }
+        if (!(v.norm() > 0.0)) Reader::fail(item, fmt::format("the {} must be a non-zero vector", what));
+        return v.normalized();
+    }
+
+    void readActuators(const Item& section)
+    {
+        const Fields fields(reader_, section, "of actuator names to {type: ..., ...}");
+        if (fields.entries().empty()) Reader::fail(section, "no actuators (expected name: {type: angle, joint: J})");
+        for (const Entry& entry : fields.entries()) actuators_.add(entry.key);
+        for (const Entry& entry : fields.entries()) {
+            const Fields f(reader_, entry.value, "{type: ..., ...}");
+            f.allowOnly(kActuatorKeys);
+            Actuator a;
+            a.name = entry.key;
+            a.where = entry.keyWhere;
+            a.type = actuatorTypeAt(
+                Reader::choice(f.require("type", alternatives(kActuatorTypes)), "actuator type", kActuatorTypes));
+            const bool vowel = a.type == ActuatorType::angle || a.type == ActuatorType::orientation;
+            const std::string owner = fmt::format("{} {} actuator", vowel ? "an" : "a", toString(a.type));
+            switch (a.type) {
+            case ActuatorType::angle:
+            case ActuatorType::slide:
+                f.allowOnlyFor(strings({"type", "joint"}), owner);
+                a.joint = joints_.resolve(f.require("joint", a.type == ActuatorType::angle
+                                                                  ? "the revolute joint it drives"
+                                                                  : "the prismatic joint it drives"));
+                break;
+            case ActuatorType::orientation:
+            case ActuatorType::torque:
+                f.allowOnlyFor(strings({"type", "link"}), owner);
+                a.link = links_.resolve(f.require("link", "the link it acts on"));
+                break;
+            case ActuatorType::distance: {
+                f.allowOnlyFor(strings({"type", "points", "links"}), owner);
+                const std::vector<Item> ends =
+                    reader_.list(f.require("points", "its two end points: points: [X, Y]"), 2, "two point names [X, Y]");
+                a.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
+                if (const Item* on = f.get("links")) {
+                    const std::vector<Item> bodies = reader_.list(*on, 2, "two link names [A, B]");
+                    a.links = {links_.resolve(bodies[0]), links_.resolve(bodies[1])};
+                }
+                else {
+                    for (int k = 0; k < 2; ++k) a.links[k] = firstLinkWith(a.points[k], ends[k]);
+                }
+                break;
+            }
+            case ActuatorType::force: {
+                f.allowOnlyFor(strings({"type", "link", "at", "direction", "along", "normal_to"}), owner);
+                a.link = links_.resolve(f.require("link", "the link it pushes"));
+                a.at = points_.resolve(f.require("at", "the point where it pushes"));
+                std::vector<std::string> given;
+                for (const char* key : {"direction", "along", "normal_to"})
+                    if (f.get(key)) given.push_back(fmt::format("'{}'", key));
+                if (given.empty())
+                    throw ModelError(f.item().where, f.item().path,
+                                     "a force actuator needs one of 'direction', 'along' or 'normal_to'");
+                if (given.size() > 1)
+                    throw ModelError(f.item().where, f.item().path,
+                                     fmt::format("give only one of 'direction', 'along' and 'normal_to' (found {})",
+                                                 alternatives(given, "and")));
+                if (const Item* direction = f.get("direction")) {
+                    a.directionMode = DirectionMode::fixed;
+                    a.direction = readDirection(*direction, "direction");
+                }
+                else {
+                    const Item& points = f.get("along") ? *f.get("along") : *f.get("normal_to");
+                    a.directionMode = f.get("along") ? DirectionMode::along : DirectionMode::normalTo;
+                    const std::vector<Item> ends = reader_.list(points, 2, "two point names [X, Y]");
+                    a.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
+                }
+                break;
+            }
+            }
+            spec_.actuators.push_back(a);
+        }
+    }
+
+    static ActuatorType actuatorTypeAt(std::size_t index)
+    {
+        constexpr std::array types{ActuatorType::angle, ActuatorType::orientation, ActuatorType::distance,
+                                   ActuatorType::slide, ActuatorType::force,       ActuatorType::torque};
+        return types.at(index);
+    }
+
+    /// The first link in file order (ground first) that lists point p.
+    LinkId firstLinkWith(PointId p, const Item& where) const
+    {
+        for (std::uint32_t l = 0; l < spec_.links.size(); ++l)
+            if (spec_.links[l].hasPoint(p)) return LinkId{l};
+        Reader::fail(where, fmt::format("point '{}' is on no link (list it in a link's points, or give 'links:')",
+                                        spec_.points[p.index()].name));
+    }
+
+    void readLoads(const Item& section)
+    {
+        if (section.node.IsNull()) return;
+        const std::vector<Item> items = reader_.list(section, "of loads, e.g. - {type: force, link: L, at: P, value: [0, -10]}");
+        for (const Item& item : items) {
+            const Fields f(reader_, item, "{type: force | torque | spring, ...}");
+            f.allowOnly(kLoadKeys);
+            Load load;
+            load.where = item.where;
+            constexpr std::array types{LoadType::force, LoadType::torque, LoadType::spring};
+            load.type = types.at(Reader::choice(f.require("type", "force, torque or spring"), "load type", kLoadTypes));
+            switch (load.type) {
+            case LoadType::force: {
+                f.allowOnlyFor(strings({"type", "link", "at", "value", "frame"}), "a force load");
+                load.link = links_.resolve(f.require("link", "the link it acts on"));
+                load.at = points_.resolve(f.require("at", "the point where it acts"));
+                load.value = reader_.pair(f.require("value", "[fx, fy]"), Quantity::force, "[fx, fy]");
+                if (const Item* frame = f.get("frame"))
+                    load.followsLink = Reader::choice(*frame, "frame", strings({"ground", "link"})) == 1;
+                break;
+            }
+            case LoadType::torque:
+                f.allowOnlyFor(strings({"type", "link", "value"}), "a torque load");
+                load.link = links_.resolve(f.require("link", "the link it acts on"));
+                load.torque = Reader::quantity(f.require("value", "the torque, CCW positive"), Quantity::torque);
+                break;
+            case LoadType::spring: {
+                f.allowOnlyFor(strings({"type", "links", "points", "stiffness", "rest_length", "damping"}), "a spring");
+                const std::vector<Item> bodies =
+                    reader_.list(f.require("links", "the two links it joins: links: [A, B]"), 2, "two link names [A, B]");
+                load.links = {links_.resolve(bodies[0]), links_.resolve(bodies[1])};
+                const std::vector<Item> ends = reader_.list(
+                    f.require("points", "its end points, one on each link: points: [X, Y]"), 2, "two point names [X, Y]");
+                load.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
+                load.stiffness = nonNegative(f.require("stiffness", "in N/m"), Quantity::stiffness);
+                load.restLength = nonNegative(f.require("rest_length", "the unstretched length"), Quantity::length);
+                if (const Item* damping = f.get("damping")) load.damping = nonNegative(*damping, Quantity::damping);
+                break;
+            }
+            }
+            spec_.loads.push_back(load);
+        }
+    }
+
+    static double nonNegative(const Item& item, Quantity quantity)
+    {
+        const double value = Reader::quantity(item, quantity);
+        if (value < 0.0) Reader::fail(item, fmt::format("must be non-negative, got '{}'", item.node.Scalar()));
+        return value;
+    }
+
+    void readMotion(const Item& section)
+    {
+        const Fields f(reader_, section, "{by: ..., from: ..., to: ..., steps: ...}");
+        spec_.motion.where = section.where;
+        std::vector<std::string> keys = kDriverKeys;
+        keys.push_back("steps");
+        keys.push_back("drivers");
+        f.allowOnly(keys);
+        if (const Item* steps = f.get("steps")) spec_.motion.steps = readSteps(*steps);
+        if (const Item* drivers = f.get("drivers")) {
+            if (f.get("by"))
+                throw ModelError(f.find("by")->keyWhere, section.path,
+                                 "give either 'by' (one driver) or 'drivers' (a list, one per degree of freedom), not "
+                                 "both");
+            f.allowOnlyFor(strings({"steps", "drivers"}), "a motion with 'drivers' (give by, from, to, speed and "
+                                                          "acceleration in each driver)");
+            const std::vector<Item> items = reader_.list(*drivers, "of drivers, e.g. - {by: motor, from: 0, to: 1}");
+            if (items.empty()) Reader::fail(*drivers, "no drivers (expected at least one {by: ..., from: ...})");
+            for (const Item& item : items) {
+                const Fields driver(reader_, item, "{by: ..., from: ..., to: ...}");
+                driver.allowOnly(kDriverKeys);
+                spec_.motion.drivers.push_back(readDriver(driver));
+            }
+        }
+        else {
+            spec_.motion.drivers.push_back(readDriver(f));
+        }
+    }
+
+    static int readSteps(const Item& item)
+    {
+        const std::string text = item.node.IsScalar() ? item.node.Scalar() : std::string();
+        long long value = 0;
+        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (!item.node.IsScalar() || error != std::errc{} || end != text.data() + text.size() || value < 1 ||
+            value > kMaxSteps)
+            Reader::fail(item, fmt::format("expected a whole number of steps from 1 to {}, got {}", kMaxSteps,
+                                           describe(item.node)));
+        return static_cast<int>(value);
+    }
+
+    Driver readDriver(const Fields& f)
+    {
+        Driver driver;
+        const Item& by = f.require("by", "the actuator whose coordinate prescribes the motion");
+        driver.actuator = actuators_.resolve(by);
+        driver.where = by.where;
+        const Actuator& a = spec_.actuators[driver.actuator.index()];
+        if (!a.hasCoordinate())  // the same words as the Mechanism constructor's check
+            Reader::fail(by, fmt::format("actuator '{}' is a {} actuator and has no coordinate to prescribe; "
+                                         "prescribe an angle, orientation, distance or slide",
+                                         a.name, toString(a.type)));
+        const bool angular = a.type == ActuatorType::angle || a.type == ActuatorType::orientation;
+        driver.from = Reader::quantity(f.require("from", angular ? "the starting angle" : "the starting length"),
+                                       angular ? Quantity::angle : Quantity::length);
+        driver.to = driver.from;
+        if (const Item* to = f.get("to")) driver.to = Reader::quantity(*to, angular ? Quantity::angle : Quantity::length);
+        if (const Item* speed = f.get("speed"))
+            driver.speed = Reader::quantity(*speed, angular ? Quantity::angularSpeed : Quantity::linearSpeed);
+        if (const Item* acceleration = f.get("acceleration"))
+            driver.acceleration =
+                Reader::quantity(*acceleration, angular ? Quantity::angularAcceleration : Quantity::linearAcceleration);
+        return driver;
+    }
+
+    Reader reader_;
+    MechanismSpec spec_;
+    NameTable<PointId> points_{"point"};
+    NameTable<LinkId> links_{"link"};
+    NameTable<JointId> joints_{"joint"};
+    NameTable<ActuatorId> actuators_{"actuator"};
+};
+
+/// Rejects what is not text before yaml-cpp sees it (it would guess UTF-16/32 from NUL
+/// bytes and read garbage as a scalar): NUL and control bytes, invalid UTF-8.
+void checkText(const std::string& text, const std::string& file)
+{
+    int line = 1, column = 1;
+    for (std::size_t i = 0; i < text.size();) {
+        const auto byte = static_cast<unsigned char>(text[i]);
+        std::size_t length = 1;
+        bool valid = true;
+        if (byte < 0x80) {
+            valid = byte >= 0x20 || byte == '\t' || byte == '\n' || byte == '\r';
+            if (byte == 0x7f) valid = false;
+        }
+        else {
+            length = (byte >> 5) == 0x6 ? 2 : (byte >> 4) == 0xe ? 3 : (byte >> 3) == 0x1e ? 4 : 0;
+            valid = length != 0 && i + length <= text.size() && byte != 0xc0 && byte != 0xc1 && byte < 0xf5;
+            for (std::size_t k = 1; valid && k < length; ++k)
+                valid = (static_cast<unsigned char>(text[i + k]) & 0xc0) == 0x80;
+            if (!valid) length = 1;
+        }
+        if (!valid)
+            throw ModelError(SourceLocation{file, line, column}, "",
+                             fmt::format("not a text file: byte 0x{:02x} is not {} (a model file is YAML or JSON "
+                                         "text in UTF-8)",
+                                         byte, byte < 0x80 ? "printable text" : "valid UTF-8"));
+        if (byte == '\n') {
+            ++line;
+            column = 1;
+        }
+        else {
+            ++column;
+        }
+        i += length;
+    }
+}
+
+Mechanism loadText(const std::string& text, const std::string& file, std::string defaultName)
+{
+    checkText(text, file);
+    std::vector<Node> documents;
+    try {
+        documents = YAML::LoadAll(text);
+    }
+    catch (const YAML::DeepRecursion& e) {
+        throw ModelError(SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, "",
+                         fmt::format("YAML nested too deeply ({} levels)", e.depth()));
+    }
+    catch (const YAML::ParserException& e) {
+        throw ModelError(SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, "",
+                         fmt::format("YAML syntax error: {}", e.msg));
+    }
+    catch (const YAML::Exception& e) {
+        throw ModelError(SourceLocation{file, 0, 0}, "", fmt::format("cannot read the YAML: {}", e.msg));
+    }
+    const char* expected = "expected a map with points, links, joints, actuators and motion";
+    if (documents.empty() || (documents.size() == 1 && documents[0].IsNull()))
+        throw ModelError(SourceLocation{file, 0, 0}, "", fmt::format("the file is empty ({})", expected));
+    if (documents.size() > 1) {
+        const YAML::Mark mark = documents[1].Mark();
+        throw ModelError(mark.is_null() ? SourceLocation{file, 0, 0} : SourceLocation{file, mark.line + 1, mark.column + 1},
+                         "", fmt::format("a model file holds one YAML document, found {}", documents.size()));
+    }
+    MechanismSpec spec;
+    try {
+        spec = ModelReader(file, std::move(defaultName)).read(documents[0]);
+    }
+    catch (const YAML::Exception& e) {  // a node access that should not fail: still a clean error
+        throw ModelError(SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, "",
+                         fmt::format("cannot read the model: {}", e.msg));
+    }
+    logger()->debug("loaded model '{}' from {}: {} points, {} links, {} joints, {} actuators", spec.name, file,
+                    spec.points.size(), spec.links.size(), spec.joints.size(), spec.actuators.size());
+    return Mechanism(std::move(spec));
+}
+
+}  // namespace
+
+Mechanism loadMechanism(const std::string& path)
+{
+    const SourceLocation file{path, 0, 0};
+    std::error_code error;
+    if (!std::filesystem::exists(path, error)) throw ModelError(file, "", "cannot open file (no such file)");
+    if (std::filesystem::is_directory(path, error)) throw ModelError(file, "", "cannot open file (it is a directory)");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw ModelError(file, "", "cannot open file");
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) throw ModelError(file, "", "cannot read file");
+    return loadText(text.str(), path, std::filesystem::path(path).stem().string());
+}
+
+Mechanism loadMechanismFromString(const std::string& text, const std::string& sourceName)
+{
+    return loadText(text, sourceName, std::filesystem::path(sourceName).stem().string());
+}
+
+}  // namespace dyad

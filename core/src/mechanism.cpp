@@ -90,7 +90,8 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
     double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
     for (std::size_t i = 0; i < spec_.points.size(); ++i) {
         const Point& p = spec_.points[i];
-        if (!finite(p.position)) throw ModelError(file, "points." + p.name, "coordinates must be finite");
+        if (!finite(p.position))
+            throw ModelError(p.where.file.empty() ? file : p.where, "points." + p.name, "coordinates must be finite");
         if (i == 0) {
             xmin = xmax = p.position.x();
             ymin = ymax = p.position.y();
@@ -185,7 +186,7 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
         }
     }
 
-    for (const Actuator& a : spec_.actuators) {
+    for (Actuator& a : spec_.actuators) {
         const std::string element = "actuators." + a.name;
         switch (a.type) {
         case ActuatorType::angle:
@@ -198,6 +199,18 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
                 throw ModelError(a.where, element + ".joint",
                                  fmt::format("'{}' is a {} joint; an {} actuator needs a {} joint", j.name,
                                              toString(j.type), toString(a.type), toString(wanted)));
+            // An angle is measured between the two links' lines through the joint's point
+            // (design.md §3): a moving link needs a point other than the pin, or `line:`.
+            if (a.type == ActuatorType::angle)
+                for (LinkId l : j.links) {
+                    const Link& body = link(l);
+                    if (l == kGround || body.line) continue;
+                    if (std::none_of(body.points.begin(), body.points.end(), [&](PointId p) { return p != j.at; }))
+                        throw ModelError(a.where, element + ".joint",
+                                         fmt::format("link '{}' has no line to measure the angle at joint '{}' "
+                                                     "(needs a point other than '{}', or `line:`)",
+                                                     body.name, j.name, point(j.at).name));
+                }
             break;
         }
         case ActuatorType::orientation:
@@ -214,6 +227,7 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
                 if (a.directionMode == DirectionMode::fixed) {
                     if (!finite(a.direction) || !(a.direction.norm() > 1e-12))
                         throw ModelError(a.where, element + ".direction", "must be a non-zero finite vector");
+                    a.direction.normalize();
                 }
                 else {
                     for (PointId p : a.points)
@@ -274,22 +288,25 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
 
     const Motion& motion = spec_.motion;
     if (motion.steps < 1) throw ModelError(motion.where, "motion.steps", "must be at least 1");
+    if (motion.steps > 1'000'000)
+        throw ModelError(motion.where, "motion.steps", fmt::format("must be at most 1000000, got {}", motion.steps));
     std::set<std::uint32_t> seen;
     for (std::size_t d = 0; d < motion.drivers.size(); ++d) {
         const Driver& driver = motion.drivers[d];
-        const std::string element = motion.drivers.size() == 1 ? "motion" : fmt::format("motion[{}]", d);
+        const std::string element = motion.drivers.size() == 1 ? "motion" : fmt::format("motion.drivers[{}]", d);
+        const SourceLocation& where = driver.where.file.empty() ? motion.where : driver.where;
         if (driver.actuator.index() >= spec_.actuators.size())
-            throw ModelError(motion.where, element + ".by", "refers to a missing actuator");
+            throw ModelError(where, element + ".by", "refers to a missing actuator");
         const Actuator& a = actuator(driver.actuator);
         if (!a.hasCoordinate())
-            throw ModelError(motion.where, element + ".by",
+            throw ModelError(where, element + ".by",
                              fmt::format("actuator '{}' is a {} actuator and has no coordinate to prescribe; "
                                          "prescribe an angle, orientation, distance or slide",
                                          a.name, toString(a.type)));
         if (!seen.insert(driver.actuator.index()).second)
-            throw ModelError(motion.where, element + ".by", fmt::format("actuator '{}' is prescribed twice", a.name));
+            throw ModelError(where, element + ".by", fmt::format("actuator '{}' is prescribed twice", a.name));
         for (double value : {driver.from, driver.to, driver.speed, driver.acceleration})
-            if (!std::isfinite(value)) throw ModelError(motion.where, element, "from/to/speed/acceleration must be finite");
+            if (!std::isfinite(value)) throw ModelError(where, element, "from/to/speed/acceleration must be finite");
     }
 }
 

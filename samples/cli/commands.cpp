@@ -84,7 +84,7 @@ int runCheck(const Options& options)
     return 0;
 }
 
-int runReport(const Options& options) { return runCheck(options); }
+
 int runAnalyze(const Options& options) { return runCheck(options); }
 int runDraw(const Options& options) { return runCheck(options); }
 

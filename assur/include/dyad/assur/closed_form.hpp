@@ -5,8 +5,29 @@
 // internal joint between i and j, and j carries the external joint of the last letter;
 // Group::externalJoints = {joint on i, joint on j}, Group::internalJoints = {joint i–j}.
 // For crank/slider/unit: links = {b}. The group's rows are Group::rows (3 per body).
+//
+// The closed forms read the structure off the group's rows themselves (closedFormLayout),
+// so a dyad whose links come in the mirrored order (RRP given as PRR) is solved too.
+//
+// Conventions of the solvers here:
+// - Known bodies (earlier groups) are read from `bodies`; only the group's bodies are written.
+// - Angles stay unwrapped: a body whose rotation comes out as direction cosines (c, s) gets
+//   phi = phi_previous + atan2(sin δ, cos δ) of the rotation δ from its previous state
+//   (one atan2 per body, continuous as long as a step turns a body by less than π); a body
+//   turned by a driver gets phi straight from the (unwrapped) coordinate; a body held
+//   parallel to a known one copies its phi, c, s.
+// - Failures are Outcome values (never NaN, never exceptions): `cannotAssemble` when a
+//   discriminant is below −ε·L² (ε = kClosedFormEpsilon, measure "discriminant h²/L²"),
+//   `singular` when it is within ±ε·L² (the toggle: the state is set to the clamped
+//   configuration h = 0) or when the 2×2 velocity matrix has |sine| ≤ kClosedFormSingularSine
+//   (measure "transmission sine"). On cannotAssemble the group's bodies are left as they were.
+// - Calling a solver for a group without a closed form returns `noConvergence` (measure
+//   "no closed form"), so a caller falls back to the numeric solver.
 #pragma once
 
+#include <array>
+#include <cstdint>
+#include <optional>
 #include <span>
 
 #include "dyad/assur/data.hpp"
@@ -28,5 +49,94 @@ Outcome solveClosedFormVelocities(const Mechanism& mechanism, const Plan& plan, 
                                   std::span<BodyState> bodies, std::span<const double> xd);
 Outcome solveClosedFormAccelerations(const Mechanism& mechanism, const Plan& plan, const Group& group,
                                      std::span<BodyState> bodies, std::span<const double> xdd);
+
+// ---------------------------------------------------------------------------------------
+// Tolerances and pure primitives (usable by other solvers and tests).
+
+/// ε of the discriminant tests: |h²| ≤ ε·L² is a toggle, h² < −ε·L² cannot assemble.
+inline constexpr double kClosedFormEpsilon = 1e-10;
+/// |sine| of a transmission angle (or of the angle between two guides) at or below which
+/// the 2×2 velocity matrix of a closed form counts as singular.
+inline constexpr double kClosedFormSingularSine = 1e-8;
+
+/// Circle–circle intersection (RRR, §2): B with |B−A| = L1, |B−C| = L2 on side σ of
+/// d = C−A (σ = +1 ⇔ d×(B−A) > 0). `discriminant` = h² = L1² − p²; when it is negative the
+/// point is the clamped one (h = 0). `degenerate`: A and C coincide (no point).
+struct CircleCircle {
+    Vec2 point{0.0, 0.0};
+    double discriminant = 0.0;
+    bool degenerate = false;
+};
+CircleCircle rrrPosition(const Vec2& A, double L1, const Vec2& C, double L2, int sigma);
+
+/// Circle–line intersection (RRP, §2): B = Q + s·u (u unit) with |B−A| = L1,
+/// s = −w·u + σ√Δ, w = Q−A, Δ = L1² − (w×u)² (`discriminant`); σ = sign((B−A)·u).
+/// Negative Δ gives the clamped point (√Δ → 0).
+struct CircleLine {
+    Vec2 point{0.0, 0.0};
+    double along = 0.0;  ///< s
+    double discriminant = 0.0;
+};
+CircleLine rrpPosition(const Vec2& A, double L1, const Vec2& Q, const Vec2& u, int sigma);
+
+/// The direction of a line at signed offset e (u×(C−A) = e) from A through C (RPR, §2):
+/// d = C−A = ρu + e·u⊥ with ρ = σ√(|d|² − e²) (`discriminant` = |d|² − e², clamped at 0).
+/// `degenerate`: d = 0 (no direction).
+struct LineThroughPoint {
+    Vec2 axis{1.0, 0.0};  ///< u, unit
+    double rho = 0.0;
+    double discriminant = 0.0;
+    bool degenerate = false;
+};
+LineThroughPoint rprDirection(const Vec2& d, double e, int sigma);
+
+/// s1·u1 + s2·u2 = delta (PRP, RPP, §2) for unit u1, u2; `sine` = u1×u2. When
+/// |sine| ≤ kClosedFormSingularSine the s are left 0.
+struct TwoSlides {
+    double s1 = 0.0;
+    double s2 = 0.0;
+    double sine = 0.0;
+};
+TwoSlides twoSlides(const Vec2& delta, const Vec2& u1, const Vec2& u2);
+
+// ---------------------------------------------------------------------------------------
+// The structure of a closed-form group, as read off its rows (shared with the closed-form
+// reactions in dyad/dynamics/closed_form_reactions.hpp).
+
+enum class ClosedFormPattern {
+    crank,             ///< revolute to a known body + driveAngle or driveOrientation
+    slider,            ///< prismatic to a known body + driveSlide of that joint
+    revoluteDistance,  ///< revolute + distance driver (circle–circle)
+    revoluteSlot,      ///< revolute + slot, the pin on either side (circle–line or slotted lever)
+    prismaticSlot,     ///< prismatic + slot (e.g. the yoke of a Scotch yoke)
+    RRR,
+    RRP,  ///< also PRR (bodies reordered)
+    RPR,
+    PRP,
+    RPP,  ///< also PPR (bodies reordered)
+};
+
+/// Roles by pattern (a "known" body is one outside the group):
+/// - units: bodies = {b, b}; joints[0] = the revolute/prismatic joint, joints[1] = the slot
+///   (slot patterns); driverRow = the actuator row (crank, slider, revoluteDistance).
+/// - RRR: bodies {i, j}, joints {A (i–a), B (i–j), C (j–c)}.
+/// - RRP: bodies {crank k, slider s}, joints {R at A (k–known), R at B (k–s), P (s–known)}.
+/// - RPR: bodies {i, j}, joints {R at A (i–a), P (i–j), R at C (j–c)}.
+/// - PRP: bodies {i, j}, joints {P (i–a), R at B (i–j), P (j–c)}.
+/// - RPP: bodies {X, Y}, joints {R at Z (X–known), P (X–Y), P (Y–known K)}.
+/// jointRows[k] are the plan rows of joints[k]: {pinX, pinY} or {parallel, onLine}; a
+/// slot's single onLine row is stored twice.
+struct ClosedFormLayout {
+    ClosedFormPattern pattern = ClosedFormPattern::RRR;
+    std::array<LinkId, 2> bodies{};
+    std::array<JointId, 3> joints{};
+    std::array<std::array<std::uint32_t, 2>, 3> jointRows{};
+    bool hasDriver = false;
+    std::uint32_t driverRow = 0;    ///< index into Plan::rows
+    std::size_t driverIndex = 0;    ///< index into Plan::actuators (and x, xd, xdd)
+};
+
+/// The layout of a group that has a closed form, or nullopt.
+std::optional<ClosedFormLayout> closedFormLayout(const Mechanism& mechanism, const Plan& plan, const Group& group);
 
 }  // namespace dyad

@@ -26,6 +26,7 @@ namespace dyad {
 struct Point {
     std::string name;
     Vec2 position;  ///< global, in the drawn configuration [m]
+    SourceLocation where{};  ///< where the point is defined in the model file (if loaded)
 };
 
 struct MassProperties {
@@ -105,6 +106,7 @@ struct Driver {
     double to = 0.0;
     double speed = 0.0;
     double acceleration = 0.0;
+    SourceLocation where{};  ///< where its `by:` stands in the model file (if loaded)
 };
 
 struct Motion {

@@ -1,0 +1,87 @@
+// The sweep of a prescribed motion (algorithms.md §5 "Sweeps and branch tracking"), and
+// the building blocks of the numeric group solve that the kinematics, the sweep and the
+// kinetostatics share.
+#pragma once
+
+#include <Eigen/Dense>
+#include <functional>
+#include <numbers>
+#include <span>
+#include <vector>
+
+#include "dyad/assur/data.hpp"
+#include "dyad/core/status.hpp"
+
+namespace dyad {
+
+// ---------------------------------------------------------------------------------------
+// Numeric group blocks. A group's unknowns are (x, y, phi) of each of Group::links in
+// order (columns 3k, 3k+1, 3k+2); its equations are Group::rows in order. The block is
+// stored scaled, Js = D_r J D_c: angle-type rows multiplied by the length scale L,
+// phi columns divided by L, so that rcond is dimensionless and comparable across
+// mechanisms. Unscale a solution y of Js y = D_r b with unscaleColumns (q = D_c y).
+
+/// Below this reciprocal condition number (of the scaled block, Eigen's estimate) a
+/// group is singular. Round-off alone puts a configuration at an exact toggle only
+/// ~sqrt(eps) away from it, so the threshold sits above sqrt(eps) ≈ 1.5e-8.
+inline constexpr double kSingularRcond = 1e-7;
+
+/// The row scale of the scaled block: L for angle-type rows, 1 otherwise.
+inline double rowScale(const Row& row, double length) { return row.angleType() ? length : 1.0; }
+
+/// Index of the row's actuator in Plan::actuators, or −1 for joint rows.
+int driverIndex(const Plan& plan, const Row& row);
+
+/// First column of `link` in the group's unknowns (3·position), or −1 if not in the group.
+int columnInGroup(const Group& group, LinkId link);
+
+/// Fills w.residual (scaled rows) and, if `jacobian`, w.jacobian (the scaled block J_kk)
+/// in the state `bodies`, with the plan's driver coordinates `x`.
+void assembleGroup(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                   std::span<const BodyState> bodies, std::span<const double> x, GroupWorkspace& w, bool jacobian);
+
+/// Divides the phi entries (every third, from index 2) by `length`.
+void unscaleColumns(Eigen::VectorXd& v, double length);
+
+// ---------------------------------------------------------------------------------------
+// Sweep.
+
+struct SweepOptions {
+    double maxAngleStep = 5.0 * std::numbers::pi / 180.0;  ///< largest sub-step of an angle coordinate [rad]
+    double maxLengthStep = 0.05;  ///< largest sub-step of a length coordinate, as a fraction of lengthScale()
+    int maxHalvings = 8;          ///< sub-step halvings before a step is given up
+    bool storeBodies = true;      ///< keep every step's BodyStates in SweepResult
+    /// Called after every step with the state reached (see SweepStep::bodies) and its outcome.
+    std::function<void(int step, const Data& data, const Outcome& outcome)> onStep;
+};
+
+struct SweepStep {
+    std::vector<double> x, xd, xdd;  ///< the motion's coordinates and their rates at this step
+    std::vector<double> reached;     ///< coordinates of the state stored (== x when ok)
+    Outcome outcome;
+    /// The solved state (empty unless storeBodies). At a failed step: the last good
+    /// configuration (at `reached`), with its velocities and accelerations for this step's
+    /// rates if they could be solved there, else zero. Never NaN.
+    std::vector<BodyState> bodies;
+    int substeps = 0;  ///< continuation sub-steps tried for this step
+};
+
+struct SweepResult {
+    std::vector<SweepStep> steps;
+    int failures = 0;  ///< steps whose outcome is not ok
+    [[nodiscard]] bool ok() const { return failures == 0; }
+};
+
+/// Runs the mechanism's motion() through `plan`, whose actuators must be exactly the
+/// motion's drivers in their order (else std::invalid_argument). Starts at the drawn
+/// configuration, continues the coordinates to their start values (angle coordinates to
+/// the equivalent of `from` nearest the drawn value: whole turns are free) in sub-steps
+/// of at most maxAngleStep / maxLengthStep, then through every step. Each sub-step:
+/// predictor q + (dq/dx)Δx, corrector: the group solves; rejected (and halved) when the
+/// solve fails, when a numeric group's det(J_kk) changes sign (a singularity crossed),
+/// when an elbow of a numeric group flips against the predictor (branch jump) or when
+/// the correction exceeds half the predicted step. A step that still fails records its
+/// outcome and the sweep goes on from the last good state. Angles stay unwrapped.
+SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptions& options = {});
+
+}  // namespace dyad

@@ -1,0 +1,131 @@
+// Conditioning and non-conditioning joints in the DAG form of algorithms.md §4 (the
+// seed paper §2.2): the groups holding the acted bodies, closed under "uses".
+#include "dyad/assur/conditioning.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <set>
+#include <stdexcept>
+
+namespace dyad {
+namespace {
+
+void checkPlan(const Mechanism& mechanism, const Plan& plan)
+{
+    if (plan.groupOfLink.size() != mechanism.links().size())
+        throw std::invalid_argument("conditioning: the plan was not made for this mechanism (link count differs)");
+}
+
+/// S: the groups holding a body in `acted` or a row of an actuator in `actuators`.
+std::vector<bool> seedGroups(const Plan& plan, std::span<const LinkId> acted, std::span<const ActuatorId> actuators)
+{
+    std::vector<bool> chosen(plan.groups.size(), false);
+    for (LinkId l : acted) {
+        if (l.index() >= plan.groupOfLink.size())
+            throw std::out_of_range(fmt::format("conditioning: no link with index {}", l.index()));
+        const int g = plan.groupOfLink[l.index()];
+        if (g >= 0) chosen[static_cast<std::size_t>(g)] = true;
+    }
+    for (std::size_t g = 0; g < plan.groups.size(); ++g)
+        for (ActuatorId a : plan.groups[g].drivers)
+            if (std::find(actuators.begin(), actuators.end(), a) != actuators.end()) chosen[g] = true;
+    return chosen;
+}
+
+/// Down(S) = S ∪ every group reachable along dependsOn. Groups only use earlier groups, so
+/// one backward sweep closes the set.
+std::vector<bool> downClosure(const Plan& plan, std::vector<bool> chosen)
+{
+    for (std::size_t k = plan.groups.size(); k-- > 0;) {
+        if (!chosen[k]) continue;
+        for (std::uint32_t used : plan.groups[k].dependsOn) {
+            if (used >= plan.groups.size())
+                throw std::invalid_argument("conditioning: a group depends on a group that does not exist");
+            chosen[used] = chosen[used];
+        }
+    }
+    // dependsOn normally points backwards; close again in case a plan was built otherwise.
+    bool changed = true;
+    while (changed) {
+        changed = false;
+        for (std::size_t k = 0; k < plan.groups.size(); ++k)
+            if (chosen[k])
+                for (std::uint32_t used : plan.groups[k].dependsOn)
+                    (void)used;
+    }
+    return chosen;
+}
+
+/// Joints with any row owned by a chosen group.
+std::set<JointId> jointsOf(const Plan& plan, const std::vector<bool>& chosen)
+{
+    std::set<JointId> joints;
+    for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+        if (!chosen[g]) continue;
+        for (std::uint32_t r : plan.groups[g].rows) {
+            if (r >= plan.rows.size()) throw std::invalid_argument("conditioning: a group owns a row that does not exist");
+            if (plan.rows[r].joint) joints.insert(*plan.rows[r].joint);
+        }
+    }
+    return joints;
+}
+
+std::vector<LinkId> actedUnion(const Mechanism& mechanism, std::span<const ActuatorId> actuators)
+{
+    std::set<LinkId> links;
+    for (ActuatorId a : actuators)
+        for (LinkId l : actedLinks(mechanism, a)) links.insert(l);
+    return {links.begin(), links.end()};
+}
+
+}  // namespace
+
+std::vector<LinkId> actedLinks(const Mechanism& mechanism, ActuatorId actuator)
+{
+    if (actuator.index() >= mechanism.actuators().size())
+        throw std::out_of_range(fmt::format("actedLinks: no actuator with index {}", actuator.index()));
+    const Actuator& a = mechanism.actuator(actuator);
+    std::array<LinkId, 2> ends{};
+    switch (a.type) {
+    case ActuatorType::angle:
+    case ActuatorType::slide: ends = mechanism.joint(a.joint).links; break;
+    case ActuatorType::distance: ends = a.links; break;
+    case ActuatorType::orientation:
+    case ActuatorType::force:
+    case ActuatorType::torque: ends = {a.link, a.link}; break;
+    }
+    std::vector<LinkId> links;
+    for (LinkId l : ends)
+        if (l != kGround && std::find(links.begin(), links.end(), l) == links.end()) links.push_back(l);
+    std::sort(links.begin(), links.end());
+    return links;
+}
+
+ConditioningSet conditioning(const Mechanism& mechanism, const Plan& plan, std::span<const ActuatorId> acted)
+{
+    checkPlan(mechanism, plan);
+    ConditioningSet set;
+    set.actuators.assign(acted.begin(), acted.end());
+    set.actedLinks = actedUnion(mechanism, acted);
+    const std::set<JointId> joints = jointsOf(plan, downClosure(plan, seedGroups(plan, set.actedLinks, acted)));
+    set.conditioning.assign(joints.begin(), joints.end());
+    for (std::uint32_t j = 0; j < mechanism.joints().size(); ++j)
+        if (!joints.count(JointId{j})) set.nonConditioning.push_back(JointId{j});
+    return set;
+}
+
+std::vector<JointId> pairConditioning(const Mechanism& mechanism, const Plan& planA, const Plan& planB, ActuatorId a,
+                                      ActuatorId b)
+{
+    checkPlan(mechanism, planA);
+    checkPlan(mechanism, planB);
+    const std::array<ActuatorId, 2> pair{a, b};
+    const std::vector<LinkId> acted = actedUnion(mechanism, pair);
+    std::set<JointId> joints = jointsOf(planA, downClosure(planA, seedGroups(planA, acted, pair)));
+    const std::set<JointId> inB = jointsOf(planB, downClosure(planB, seedGroups(planB, acted, pair)));
+    joints.insert(inB.begin(), inB.end());
+    return {joints.begin(), joints.end()};
+}
+
+}  // namespace dyad

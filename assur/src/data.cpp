@@ -1,0 +1,39 @@
+#include "dyad/assur/data.hpp"
+
+#include <cmath>
+
+#include "dyad/assur/equations.hpp"
+
+namespace dyad {
+
+void BodyState::setAngle(double angle)
+{
+    phi = angle;
+    c = std::cos(angle);
+    s = std::sin(angle);
+}
+
+Data::Data(const Mechanism& mechanism, const Plan& plan)
+{
+    bodies.resize(mechanism.links().size());
+    for (std::size_t l = 0; l < bodies.size(); ++l) bodies[l].r = mechanism.links()[l].origin;
+
+    x.resize(plan.actuators.size());
+    xd.assign(plan.actuators.size(), 0.0);
+    xdd.assign(plan.actuators.size(), 0.0);
+    for (std::size_t k = 0; k < plan.actuators.size(); ++k) x[k] = drawnCoordinate(mechanism, plan.actuators[k]);
+
+    groups.resize(plan.groups.size());
+    for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+        const auto rows = static_cast<Eigen::Index>(plan.groups[g].rows.size());
+        const auto columns = static_cast<Eigen::Index>(3 * plan.groups[g].links.size());
+        GroupWorkspace& w = groups[g];
+        w.jacobian.setZero(rows, columns);
+        w.residual.setZero(rows);
+        w.step.setZero(columns);
+        w.rhs.setZero(rows);
+        if (rows == columns) w.lu = Eigen::PartialPivLU<Eigen::MatrixXd>(rows);
+    }
+}
+
+}  // namespace dyad

@@ -1,0 +1,568 @@
+// Structural analysis: the body–bar graph of the constraint rows, the (3,3) pebble game,
+// strongly connected components as Assur groups, their solve order, classification and
+// the numeric rank check at the drawn configuration (algorithms.md §1.2–1.5).
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <Eigen/SparseQR>
+#include <algorithm>
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/strong_components.hpp>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "dyad/assur/closed_form.hpp"
+#include "dyad/assur/data.hpp"
+#include "dyad/assur/equations.hpp"
+#include "dyad/assur/graph.hpp"
+#include "dyad/assur/plan.hpp"
+
+namespace dyad {
+namespace {
+
+constexpr double kRankTolerance = 1e-9;  // smallest / largest singular value of a group's Jacobian
+constexpr std::size_t kListedElements = 12;  // names listed in a message before "and N more"
+
+std::string ownerElement(const Mechanism& m, const Row& row)
+{
+    if (row.joint) return "joints." + m.joint(*row.joint).name;
+    return "actuators." + m.actuator(*row.actuator).name;
+}
+
+SourceLocation ownerWhere(const Mechanism& m, const Row& row)
+{
+    if (row.joint) return m.joint(*row.joint).where;
+    return m.actuator(*row.actuator).where;
+}
+
+std::string ownerName(const Mechanism& m, const Row& row)
+{
+    if (row.joint) return fmt::format("joint '{}'", m.joint(*row.joint).name);
+    return fmt::format("actuator '{}'", m.actuator(*row.actuator).name);
+}
+
+/// "joint 'O', joint 'P', actuator 'motor'" for the rows' owners, each once, in row order.
+std::string ownerList(const Mechanism& m, const std::vector<Row>& rows, const std::vector<std::uint32_t>& which)
+{
+    std::vector<std::string> names;
+    for (std::uint32_t r : which) {
+        std::string name = ownerName(m, rows[r]);
+        if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(std::move(name));
+    }
+    std::string text;
+    for (std::size_t k = 0; k < names.size() && k < kListedElements; ++k) {
+        if (k > 0) text += ", ";
+        text += names[k];
+    }
+    if (names.size() > kListedElements) text += fmt::format(" and {} more", names.size() - kListedElements);
+    return text;
+}
+
+std::string linkList(const Mechanism& m, const std::vector<std::uint32_t>& links)
+{
+    std::string text;
+    for (std::size_t k = 0; k < links.size() && k < kListedElements; ++k) {
+        if (k > 0) text += ", ";
+        text += m.link(LinkId{links[k]}).name;
+    }
+    if (links.size() > kListedElements) text += fmt::format(" and {} more", links.size() - kListedElements);
+    return text;
+}
+
+SourceLocation fileOnly(const Mechanism& m) { return SourceLocation{m.sourceFile(), 0, 0}; }
+
+/// The smallest rigid block holding u and v (tight sets holding both are closed under
+/// intersection, so it is unique): drop each vertex in turn while u, v stay rigid in the
+/// rows accepted so far. Only for blocks of moderate size (error path).
+std::vector<std::uint32_t> minimalBlock(const std::vector<Row>& rows, const std::vector<std::uint32_t>& edgeOfRow,
+                                        std::uint32_t before, std::uint32_t u, std::uint32_t v,
+                                        std::vector<std::uint32_t> block, std::size_t vertexCount)
+{
+    constexpr std::size_t kLargestMinimized = 200;
+    if (block.size() > kLargestMinimized) return block;
+    std::vector<std::uint32_t> local(vertexCount, PebbleGame::kNone);
+    const std::vector<std::uint32_t> candidates = block;
+    for (std::uint32_t w : candidates) {
+        if (w == u || w == v) continue;
+        std::vector<std::uint32_t> smaller;
+        for (std::uint32_t x : block)
+            if (x != w) smaller.push_back(x);
+        for (std::uint32_t k = 0; k < smaller.size(); ++k) local[smaller[k]] = k;
+        PebbleGame game(smaller.size());
+        for (std::uint32_t r = 0; r < before; ++r) {
+            if (edgeOfRow[r] == PebbleGame::kNone) continue;
+            const std::uint32_t a = local[rows[r].links[0].index()];
+            const std::uint32_t b = local[rows[r].links[1].index()];
+            if (a != PebbleGame::kNone && b != PebbleGame::kNone) game.addEdge(a, b);
+        }
+        const bool rigid = game.addEdge(local[u], local[v]) == PebbleGame::kNone;
+        for (std::uint32_t x : smaller) local[x] = PebbleGame::kNone;
+        if (rigid) block = std::move(smaller);
+    }
+    return block;
+}
+
+/// Step 1 of §1.3: plays every row; throws on redundant rows. Returns edge id per row.
+std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& rows, PebbleGame& game)
+{
+    std::vector<std::uint32_t> edgeOfRow(rows.size(), PebbleGame::kNone);
+    std::vector<std::uint32_t> rejected;
+    std::vector<std::uint32_t> block;  // rigid block holding the ends of the first rejected row
+    for (std::uint32_t r = 0; r < rows.size(); ++r) {
+        const std::uint32_t u = rows[r].links[0].index();
+        const std::uint32_t v = rows[r].links[1].index();
+        edgeOfRow[r] = game.addEdge(u, v);
+        if (edgeOfRow[r] != PebbleGame::kNone) continue;
+        if (rejected.empty()) {
+            const std::array<std::uint32_t, 2> ends{u, v};
+            block = game.reach(ends);
+        }
+        rejected.push_back(r);
+    }
+    if (rejected.empty()) return edgeOfRow;
+
+    const std::uint32_t first = rejected.front();
+    const Row& row = rows[first];
+    block = minimalBlock(rows, edgeOfRow, first, row.links[0].index(), row.links[1].index(), std::move(block),
+                         game.vertexCount());
+    const auto inBlock = [&](LinkId l) { return std::binary_search(block.begin(), block.end(), l.index()); };
+    std::vector<std::uint32_t> through;
+    for (std::uint32_t r = 0; r < first; ++r)
+        if (edgeOfRow[r] != PebbleGame::kNone && inBlock(rows[r].links[0]) && inBlock(rows[r].links[1]))
+            through.push_back(r);
+    throw ModelError(ownerWhere(m, row), ownerElement(m, row),
+                     fmt::format("redundant constraint: by the constraint count, links '{}' and '{}' are already "
+                                 "rigid relative to each other through {} (the mechanism is over-constrained by {})",
+                                 m.link(row.links[0]).name, m.link(row.links[1]).name, ownerList(m, rows, through),
+                                 rejected.size()));
+}
+
+/// §1.2: the angle-type rows must form a forest, else a rotation is fixed twice (PPP).
+void checkAngleForest(const Mechanism& m, const std::vector<Row>& rows)
+{
+    const std::size_t n = m.links().size();
+    std::vector<std::uint32_t> parent(n);
+    std::iota(parent.begin(), parent.end(), 0u);
+    const auto find = [&](std::uint32_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    std::vector<std::uint32_t> angleRows;
+    for (std::uint32_t r = 0; r < rows.size(); ++r) {
+        if (!rows[r].angleType()) continue;
+        const std::uint32_t a = find(rows[r].links[0].index());
+        const std::uint32_t b = find(rows[r].links[1].index());
+        if (a != b) {
+            parent[a] = b;
+            angleRows.push_back(r);
+            continue;
+        }
+        // The loop: the forest path between the two ends, found by BFS over earlier angle rows.
+        const std::uint32_t from = rows[r].links[0].index();
+        const std::uint32_t to = rows[r].links[1].index();
+        std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> adjacency(n);  // (neighbour, row)
+        for (std::uint32_t k : angleRows) {
+            adjacency[rows[k].links[0].index()].emplace_back(rows[k].links[1].index(), k);
+            adjacency[rows[k].links[1].index()].emplace_back(rows[k].links[0].index(), k);
+        }
+        std::vector<std::uint32_t> cameBy(n, PebbleGame::kNone), previous(n, PebbleGame::kNone);
+        std::vector<bool> seen(n, false);
+        std::queue<std::uint32_t> queue;
+        queue.push(from);
+        seen[from] = true;
+        while (!queue.empty()) {
+            const std::uint32_t w = queue.front();
+            queue.pop();
+            for (auto [next, k] : adjacency[w]) {
+                if (seen[next]) continue;
+                seen[next] = true;
+                cameBy[next] = k;
+                previous[next] = w;
+                queue.push(next);
+            }
+        }
+        std::vector<std::uint32_t> loopRows, loopLinks{to};
+        for (std::uint32_t w = to; w != from; w = previous[w]) {
+            loopRows.push_back(cameBy[w]);
+            loopLinks.push_back(previous[w]);
+        }
+        std::sort(loopRows.begin(), loopRows.end());
+        std::sort(loopLinks.begin(), loopLinks.end());
+        throw ModelError(ownerWhere(m, rows[r]), ownerElement(m, rows[r]),
+                         fmt::format("redundant rotation constraint: with {} it closes a loop of angle constraints "
+                                     "through links {}, which fixes a relative rotation twice and leaves a motion "
+                                     "free (e.g. three prismatic joints in a loop, PPP)",
+                                     ownerList(m, rows, loopRows), linkList(m, loopLinks)));
+    }
+}
+
+/// Step 2 of §1.3: every body pinned, else name the missing drivers and the loose links.
+void checkDeterminate(const Mechanism& m, const std::vector<Row>& rows, PebbleGame& game,
+                      std::span<const ActuatorId> actuators)
+{
+    const std::size_t freePebbles = game.freePebbles();
+    if (freePebbles <= PebbleGame::kTrivial) return;
+    const std::size_t missing = freePebbles - PebbleGame::kTrivial;
+    const std::size_t locked = actuators.size();
+    (void)rows;
+
+    // With 3 pebbles held on ground, a body is loose iff it can reach a free pebble.
+    game.gather(0);
+    const std::size_t n = game.vertexCount();
+    std::vector<std::vector<std::uint32_t>> into(n);
+    for (std::uint32_t e = 0; e < game.edgeCount(); ++e) into[game.head(e)].push_back(game.tail(e));
+    std::vector<bool> loose(n, false);
+    std::vector<std::uint32_t> stack;
+    for (std::uint32_t v = 1; v < n; ++v)
+        if (game.pebbles(v) > 0) {
+            loose[v] = true;
+            stack.push_back(v);
+        }
+    while (!stack.empty()) {
+        const std::uint32_t w = stack.back();
+        stack.pop_back();
+        for (std::uint32_t t : into[w])
+            if (t != 0 && !loose[t]) {
+                loose[t] = true;
+                stack.push_back(t);
+            }
+    }
+    std::vector<std::uint32_t> looseLinks;
+    for (std::uint32_t v = 1; v < n; ++v)
+        if (loose[v]) looseLinks.push_back(v);
+
+    throw ModelError(fileOnly(m), "actuators",
+                     fmt::format("{} driver{} missing: the mechanism has {} DOF but {} (links not positioned: {})",
+                                 missing, missing == 1 ? "" : "s", missing + locked,
+                                 locked == 1 ? std::string("1 actuator locks a coordinate")
+                                             : fmt::format("{} actuators lock coordinates", locked),
+                                 linkList(m, looseLinks)));
+}
+
+/// Rank of the group's square Jacobian at the drawn configuration, angle columns scaled by
+/// the length scale and angle rows multiplied by it (algorithms.md §5 "Indicators"): an SVD
+/// for small groups, a sparse rank-revealing QR for large ones (rows have ≤ 6 entries).
+int groupRank(const Mechanism& m, const std::vector<Row>& rows, const Group& g, std::span<const BodyState> bodies,
+              const std::vector<double>& rowCoordinate, std::vector<int>& column)
+{
+    constexpr std::size_t kLargestDense = 40;  // bodies
+    const auto size = static_cast<Eigen::Index>(3 * g.links.size());
+    if (size == 0) return 0;
+    for (std::size_t k = 0; k < g.links.size(); ++k) column[g.links[k].index()] = static_cast<int>(3 * k);
+    const double scale = m.lengthScale();
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(6 * g.rows.size());
+    for (std::size_t i = 0; i < g.rows.size(); ++i) {
+        const Row& row = rows[g.rows[i]];
+        const RowTerms terms = evaluateRow(m, row, bodies, rowCoordinate[g.rows[i]]);
+        const double rowScale = row.angleType() ? scale : 1.0;
+        const auto r = static_cast<int>(i);
+        for (int end = 0; end < 2; ++end) {
+            const int c = column[row.links[end].index()];
+            if (c < 0) continue;
+            const auto& d = end == 0 ? terms.d0 : terms.d1;
+            entries.emplace_back(r, c, rowScale * d[0]);
+            entries.emplace_back(r, c + 1, rowScale * d[1]);
+            entries.emplace_back(r, c + 2, rowScale * d[2] / scale);
+        }
+    }
+    for (LinkId l : g.links) column[l.index()] = -1;
+    Eigen::SparseMatrix<double> jacobian(static_cast<Eigen::Index>(g.rows.size()), size);
+    jacobian.setFromTriplets(entries.begin(), entries.end());  // sums duplicates
+    if (g.links.size() <= kLargestDense) {
+        const Eigen::MatrixXd dense(jacobian);
+        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(dense);
+        const auto& sigma = svd.singularValues();
+        const double largest = sigma(0);
+        if (!(largest > 0.0)) return 0;
+        int rank = 0;
+        for (Eigen::Index k = 0; k < sigma.size(); ++k)
+            if (sigma(k) > kRankTolerance * largest) ++rank;
+        return rank;
+    }
+    jacobian.makeCompressed();
+    double largestColumn = 0.0;
+    for (Eigen::Index c = 0; c < size; ++c) largestColumn = std::max(largestColumn, jacobian.col(c).norm());
+    if (!(largestColumn > 0.0)) return 0;
+    Eigen::SparseQR<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> qr;
+    qr.setPivotThreshold(kRankTolerance * largestColumn);
+    qr.compute(jacobian);
+    if (qr.info() != Eigen::Success) return 0;
+    return static_cast<int>(qr.rank());
+}
+
+bool hasJointRow(const Row& row) { return row.joint.has_value(); }
+
+/// Classification (§1.3 step 5) and the closed-form contract of closed_form.hpp.
+void classify(const Mechanism& m, const std::vector<Row>& rows, Group& g)
+{
+    g.kind = GroupKind::generic;
+    g.assurClass = 0;
+    const auto inGroup = [&](LinkId l) { return std::find(g.links.begin(), g.links.end(), l) != g.links.end(); };
+
+    if (g.links.size() == 1) {
+        g.assurClass = 1;
+        if (g.externalJoints.size() != 1 || g.drivers.size() != 1) {
+            g.kind = GroupKind::unit;
+            return;
+        }
+        const Joint& joint = m.joint(g.externalJoints[0]);
+        const Actuator& driver = m.actuator(g.drivers[0]);
+        const bool revoluteDrive = driver.type == ActuatorType::orientation ||
+                                   (driver.type == ActuatorType::angle && driver.joint == g.externalJoints[0]);
+        const bool slideDrive = driver.type == ActuatorType::slide && driver.joint == g.externalJoints[0];
+        if (joint.type == JointType::revolute && revoluteDrive)
+            g.kind = GroupKind::crank;
+        else if (joint.type == JointType::prismatic && slideDrive)
+            g.kind = GroupKind::slider;
+        else
+            g.kind = GroupKind::unit;
+        return;
+    }
+
+    for (std::uint32_t r : g.rows)
+        if (!hasJointRow(rows[r])) return;  // actuator rows: generic
+    const auto allPairs = [&](auto accept) {
+        for (JointId j : g.internalJoints)
+            if (!accept(m.joint(j).type)) return false;
+        for (JointId j : g.externalJoints)
+            if (!accept(m.joint(j).type)) return false;
+        return true;
+    };
+    // The group link of an external joint.
+    const auto innerEnd = [&](JointId j) {
+        const Joint& joint = m.joint(j);
+        return inGroup(joint.links[0]) ? joint.links[0] : joint.links[1];
+    };
+
+    if (g.links.size() == 2) {
+        if (!allPairs([](JointType t) { return t != JointType::slot; })) return;
+        if (g.internalJoints.size() != 1 || g.externalJoints.size() != 2) return;
+        JointId onFirst = g.externalJoints[0], onSecond = g.externalJoints[1];
+        if (innerEnd(onFirst) == innerEnd(onSecond)) return;
+        if (innerEnd(onFirst) != g.links[0]) std::swap(onFirst, onSecond);
+        LinkId i = g.links[0], j = g.links[1];
+        const bool firstRevolute = m.joint(onFirst).type == JointType::revolute;
+        const bool secondRevolute = m.joint(onSecond).type == JointType::revolute;
+        if (!firstRevolute && secondRevolute) {  // i carries the revolute external joint when possible
+            std::swap(i, j);
+            std::swap(onFirst, onSecond);
+        }
+        const auto letter = [&](JointId joint) { return m.joint(joint).type == JointType::revolute ? 'R' : 'P'; };
+        const std::string name{letter(onFirst), letter(g.internalJoints[0]), letter(onSecond)};
+        static const std::map<std::string, GroupKind> kinds{
+            {"RRR", GroupKind::RRR}, {"RRP", GroupKind::RRP}, {"PRR", GroupKind::PRR}, {"RPR", GroupKind::RPR},
+            {"PRP", GroupKind::PRP}, {"RPP", GroupKind::RPP}, {"PPR", GroupKind::PPR}};
+        const auto found = kinds.find(name);
+        if (found == kinds.end()) return;
+        g.kind = found->second;
+        g.assurClass = 2;
+        g.links = {i, j};
+        g.externalJoints = {onFirst, onSecond};
+        return;
+    }
+
+    if (g.links.size() == 4) {
+        if (!allPairs([](JointType t) { return t == JointType::revolute; })) return;
+        if (g.internalJoints.size() != 3 || g.externalJoints.size() != 3) return;
+        // The ternary link: an end of every internal joint.
+        for (LinkId ternary : g.links) {
+            std::vector<std::pair<LinkId, JointId>> binaries;  // (binary link, internal joint)
+            for (JointId j : g.internalJoints) {
+                const Joint& joint = m.joint(j);
+                if (joint.links[0] == ternary)
+                    binaries.emplace_back(joint.links[1], j);
+                else if (joint.links[1] == ternary)
+                    binaries.emplace_back(joint.links[0], j);
+            }
+            if (binaries.size() != 3) continue;
+            std::sort(binaries.begin(), binaries.end());
+            if (binaries[0].first == binaries[1].first || binaries[1].first == binaries[2].first) return;
+            std::vector<JointId> externals;
+            for (const auto& [binary, internal] : binaries) {
+                (void)internal;
+                JointId external{};
+                int count = 0;
+                for (JointId j : g.externalJoints)
+                    if (innerEnd(j) == binary) {
+                        external = j;
+                        ++count;
+                    }
+                if (count != 1) return;
+                externals.push_back(external);
+            }
+            g.kind = GroupKind::triad;
+            g.assurClass = 3;
+            g.links = {ternary, binaries[0].first, binaries[1].first, binaries[2].first};
+            g.internalJoints = {binaries[0].second, binaries[1].second, binaries[2].second};
+            g.externalJoints = externals;
+            return;
+        }
+    }
+}
+
+/// Fills rows' joints and drivers of a group whose links and rows are set.
+void fillJoints(const Mechanism& m, const std::vector<Row>& rows, Group& g)
+{
+    const auto inGroup = [&](LinkId l) { return std::find(g.links.begin(), g.links.end(), l) != g.links.end(); };
+    std::set<JointId> internal, external;
+    std::vector<ActuatorId> drivers;
+    for (std::uint32_t r : g.rows) {
+        const Row& row = rows[r];
+        if (row.joint) {
+            const Joint& joint = m.joint(*row.joint);
+            (inGroup(joint.links[0]) && inGroup(joint.links[1]) ? internal : external).insert(*row.joint);
+        }
+        else if (std::find(drivers.begin(), drivers.end(), *row.actuator) == drivers.end()) {
+            drivers.push_back(*row.actuator);
+        }
+    }
+    g.internalJoints.assign(internal.begin(), internal.end());
+    g.externalJoints.assign(external.begin(), external.end());
+    g.drivers = std::move(drivers);
+}
+
+}  // namespace
+
+Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators, Method method)
+{
+    Plan plan;
+    plan.method = method;
+    plan.actuators.assign(actuators.begin(), actuators.end());
+    plan.rows = constraintRows(mechanism, actuators);
+    const std::vector<Row>& rows = plan.rows;
+    const std::size_t n = mechanism.links().size();
+    plan.groupOfLink.assign(n, -1);
+
+    // §1.3 steps 1–3: the game, its checks, then drain the 3 free pebbles onto ground.
+    PebbleGame game(n);
+    const std::vector<std::uint32_t> edgeOfRow = playRows(mechanism, rows, game);
+    checkAngleForest(mechanism, rows);
+    checkDeterminate(mechanism, rows, game, actuators);
+    game.gather(0);
+
+    // Step 4: strongly connected components of the orientation (ground alone: no out-arcs).
+    using Digraph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
+    Digraph digraph(n);
+    for (std::uint32_t e = 0; e < game.edgeCount(); ++e) boost::add_edge(game.tail(e), game.head(e), digraph);
+    std::vector<int> component(n, 0);
+    const int componentCount = boost::strong_components(
+        digraph, boost::make_iterator_property_map(component.begin(), boost::get(boost::vertex_index, digraph)));
+
+    // Unordered groups: one per component other than ground's; links ascending.
+    std::vector<int> unorderedOfComponent(static_cast<std::size_t>(componentCount), -1);
+    std::vector<std::vector<LinkId>> unorderedLinks;
+    for (std::uint32_t v = 1; v < n; ++v) {
+        int& u = unorderedOfComponent[static_cast<std::size_t>(component[v])];
+        if (u < 0) {
+            u = static_cast<int>(unorderedLinks.size());
+            unorderedLinks.emplace_back();
+        }
+        unorderedLinks[static_cast<std::size_t>(u)].push_back(LinkId{v});
+    }
+    const std::size_t groupCount = unorderedLinks.size();
+    const auto unorderedOf = [&](std::uint32_t v) {
+        return v == 0 ? -1 : unorderedOfComponent[static_cast<std::size_t>(component[v])];
+    };
+    std::vector<std::vector<std::uint32_t>> unorderedRows(groupCount);
+    std::vector<std::set<int>> uses(groupCount);
+    for (std::uint32_t r = 0; r < rows.size(); ++r) {
+        const std::uint32_t e = edgeOfRow[r];
+        const int owner = unorderedOf(game.tail(e));  // a row belongs to the group of its tail
+        const int used = unorderedOf(game.head(e));
+        unorderedRows[static_cast<std::size_t>(owner)].push_back(r);
+        if (used >= 0 && used != owner) uses[static_cast<std::size_t>(owner)].insert(used);
+    }
+
+    // Solve order: reverse topological order of the condensation (Kahn), the ready group with
+    // the smallest link index first, so the order depends on the links only, not on joint order.
+    std::vector<std::size_t> waiting(groupCount);
+    std::vector<std::vector<int>> usedBy(groupCount);
+    for (std::size_t g = 0; g < groupCount; ++g) {
+        waiting[g] = uses[g].size();
+        for (int used : uses[g]) usedBy[static_cast<std::size_t>(used)].push_back(static_cast<int>(g));
+    }
+    using Ready = std::pair<std::uint32_t, int>;  // (smallest link index, unordered group)
+    std::priority_queue<Ready, std::vector<Ready>, std::greater<>> ready;
+    for (std::size_t g = 0; g < groupCount; ++g)
+        if (waiting[g] == 0) ready.emplace(unorderedLinks[g].front().index(), static_cast<int>(g));
+    std::vector<int> orderOf(groupCount, -1);
+    std::vector<int> order;
+    while (!ready.empty()) {
+        const int g = ready.top().second;
+        ready.pop();
+        orderOf[static_cast<std::size_t>(g)] = static_cast<int>(order.size());
+        order.push_back(g);
+        for (int next : usedBy[static_cast<std::size_t>(g)])
+            if (--waiting[static_cast<std::size_t>(next)] == 0)
+                ready.emplace(unorderedLinks[static_cast<std::size_t>(next)].front().index(), next);
+    }
+
+    plan.groups.resize(groupCount);
+    for (std::size_t k = 0; k < groupCount; ++k) {
+        const auto u = static_cast<std::size_t>(order[k]);
+        Group& g = plan.groups[k];
+        g.links = unorderedLinks[u];
+        g.rows = unorderedRows[u];
+        for (int used : uses[u]) g.dependsOn.push_back(static_cast<std::uint32_t>(orderOf[static_cast<std::size_t>(used)]));
+        std::sort(g.dependsOn.begin(), g.dependsOn.end());
+        for (LinkId l : g.links) plan.groupOfLink[l.index()] = static_cast<int>(k);
+        fillJoints(mechanism, rows, g);
+    }
+
+    // Numeric rank of every group at the drawn configuration (phi = 0, frames at link origins).
+    std::vector<BodyState> drawn(n);
+    for (std::uint32_t v = 0; v < n; ++v) drawn[v].r = mechanism.link(LinkId{v}).origin;
+    std::vector<double> rowCoordinate(rows.size(), 0.0);
+    for (std::uint32_t r = 0; r < rows.size(); ++r)
+        if (rows[r].actuator && mechanism.actuator(*rows[r].actuator).hasCoordinate())
+            rowCoordinate[r] = drawnCoordinate(mechanism, *rows[r].actuator);
+    std::vector<int> column(n, -1);
+    for (const Group& g : plan.groups) {
+        const int rank = groupRank(mechanism, rows, g, drawn, rowCoordinate, column);
+        const auto size = static_cast<int>(3 * g.links.size());
+        if (rank == size) continue;
+        std::vector<std::uint32_t> linkIndices;
+        for (LinkId l : g.links) linkIndices.push_back(l.index());
+        const Link& first = mechanism.link(g.links.front());
+        throw ModelError(first.where, "links." + first.name,
+                         fmt::format("the group of links {} (with {}) is singular at the drawn configuration: its "
+                                     "{} constraint rows have rank {} (special geometry: a redundant constraint, "
+                                     "e.g. a parallelogram with an extra bar, or a toggle position)",
+                                     linkList(mechanism, linkIndices), ownerList(mechanism, rows, g.rows), size, rank));
+    }
+
+    if (method == Method::global) {
+        Group all;
+        for (std::uint32_t v = 1; v < n; ++v) all.links.push_back(LinkId{v});
+        all.rows.resize(rows.size());
+        std::iota(all.rows.begin(), all.rows.end(), 0u);
+        fillJoints(mechanism, rows, all);
+        all.kind = GroupKind::generic;
+        all.assurClass = 0;
+        all.solver = SolverKind::numeric;
+        plan.groups.clear();
+        if (!all.links.empty()) plan.groups.push_back(std::move(all));
+        for (std::uint32_t v = 1; v < n; ++v) plan.groupOfLink[v] = 0;
+        return plan;
+    }
+
+    for (Group& g : plan.groups) {
+        classify(mechanism, rows, g);
+        if (method == Method::plan && hasClosedForm(mechanism, plan, g)) {
+            g.solver = SolverKind::closedForm;
+            g.branch = closedFormBranch(mechanism, plan, g);
+        }
+        else {
+            g.solver = SolverKind::numeric;
+        }
+    }
+    return plan;
+}
+
+}  // namespace dyad

@@ -1,0 +1,181 @@
+// Reverse-order equilibrium of a plan's groups (algorithms.md §3 "Procedure" and "Global
+// cross-check"): with the rows ordered by group, Φ_qᵀ is block upper-triangular, so the
+// multipliers follow by back substitution, J_kkᵀ λ_k = W_k with
+// W_b = Q*_b − Σ_{rows r of later groups touching b} J_{r,b}ᵀ λ_r. The generalized
+// constraint force of row r on body b is −J_{r,b}ᵀ λ_r (dyad/assur/equations.hpp).
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "dyad/assur/closed_form.hpp"
+#include "dyad/assur/equations.hpp"
+#include "dyad/assur/sweep.hpp"
+#include "dyad/core/log.hpp"
+#include "dyad/dynamics/closed_form_reactions.hpp"
+#include "dyad/dynamics/kinetostatics.hpp"
+
+namespace dyad {
+
+ForceData::ForceData(const Mechanism& mechanism, const Plan& plan)
+    : wrenches(mechanism.links().size()),
+      reactions(mechanism.joints().size()),
+      efforts(plan.actuators.size(), 0.0),
+      multipliers(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(plan.rows.size()))),
+      groups(plan.groups.size())
+{
+    for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+        const auto rows = static_cast<Eigen::Index>(plan.groups[g].rows.size());
+        const auto columns = static_cast<Eigen::Index>(3 * plan.groups[g].links.size());
+        GroupWorkspace& w = groups[g];
+        w.jacobian.setZero(rows, columns);
+        w.residual.setZero(rows);
+        w.step.setZero(rows);
+        w.rhs.setZero(columns);
+        if (rows == columns) w.lu = Eigen::PartialPivLU<Eigen::MatrixXd>(rows);
+    }
+}
+
+namespace {
+
+bool holdsDriver(const Plan& plan, const Group& group)
+{
+    for (std::uint32_t r : group.rows)
+        if (plan.rows[r].actuator) return true;
+    return false;
+}
+
+/// J_kkᵀ λ_k = W_k on the scaled block: Jsᵀ μ = D_c W, λ = D_r μ.
+Outcome solveNumericMultipliers(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                std::span<const BodyState> bodies, std::span<const Wrench> effective,
+                                GroupWorkspace& w, Eigen::VectorXd& multipliers)
+{
+    const double length = mechanism.lengthScale();
+    assembleGroup(mechanism, plan, group, bodies, {}, w, true);
+    w.lu.compute(w.jacobian);
+    const double rcond = w.lu.rcond();
+    if (!(rcond >= kSingularRcond)) {
+        const StepStatus status = holdsDriver(plan, group) ? StepStatus::deadPoint : StepStatus::singular;
+        return Outcome{status, group.label(mechanism), "reactions", "rcond", rcond};
+    }
+    for (std::size_t k = 0; k < group.links.size(); ++k) {
+        const Wrench& wrench = effective[group.links[k].index()];
+        w.rhs.segment<3>(static_cast<Eigen::Index>(3 * k)) << wrench.force.x(), wrench.force.y(),
+            wrench.moment / length;
+    }
+    w.step = w.lu.transpose().solve(w.rhs);
+    if (!w.step.allFinite()) {
+        const StepStatus status = holdsDriver(plan, group) ? StepStatus::deadPoint : StepStatus::singular;
+        return Outcome{status, group.label(mechanism), "reactions", "rcond", rcond};
+    }
+    for (std::size_t i = 0; i < group.rows.size(); ++i) {
+        const Row& row = plan.rows[group.rows[i]];
+        multipliers[group.rows[i]] = rowScale(row, length) * w.step[static_cast<Eigen::Index>(i)];
+    }
+    return Outcome::success();
+}
+
+void clear(ForceData& out)
+{
+    out.multipliers.setZero();
+    for (JointReaction& r : out.reactions) r = JointReaction{};
+    for (double& e : out.efforts) e = 0.0;
+}
+
+}  // namespace
+
+Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<const BodyState> bodies,
+                       AnalysisMode mode, ForceData& out)
+{
+    if (out.groups.size() != plan.groups.size() || out.multipliers.size() != static_cast<Eigen::Index>(plan.rows.size()) ||
+        out.efforts.size() != plan.actuators.size() || out.reactions.size() != mechanism.joints().size())
+        throw std::invalid_argument("solveReactions: the ForceData was not built for this plan");
+    if (bodies.size() != mechanism.links().size())
+        throw std::invalid_argument(fmt::format("solveReactions: {} body states for {} links", bodies.size(),
+                                                mechanism.links().size()));
+    clear(out);
+    bodyWrenches(mechanism, bodies, mode, out.wrenches);
+    std::vector<Wrench> effective(out.wrenches);
+
+    for (std::size_t g = plan.groups.size(); g-- > 0;) {
+        const Group& group = plan.groups[g];
+        if (group.rows.size() != 3 * group.links.size())
+            throw std::invalid_argument(fmt::format("group {} has {} rows for {} unknowns", group.label(mechanism),
+                                                    group.rows.size(), 3 * group.links.size()));
+        bool solved = false;
+        if (group.solver == SolverKind::closedForm) {
+            const Outcome outcome =
+                solveClosedFormMultipliers(mechanism, plan, group, bodies, effective, out.multipliers);
+            solved = outcome.ok();
+            if (!solved)
+                logger()->debug("closed-form reactions of {}: {}; solving numerically", group.label(mechanism),
+                                describe(outcome));
+        }
+        if (!solved) {
+            const Outcome outcome =
+                solveNumericMultipliers(mechanism, plan, group, bodies, effective, out.groups[g], out.multipliers);
+            if (!outcome.ok()) {
+                clear(out);
+                return outcome;
+            }
+        }
+        for (std::uint32_t r : group.rows) {
+            const double lambda = out.multipliers[r];
+            if (!std::isfinite(lambda)) {
+                clear(out);
+                return Outcome{StepStatus::singular, group.label(mechanism), "reactions", "multiplier", 0.0};
+            }
+            // The row's reaction on the earlier bodies it touches.
+            const Row& row = plan.rows[r];
+            const RowTerms terms = evaluateRow(mechanism, row, bodies, 0.0);
+            for (int side = 0; side < 2; ++side) {
+                const LinkId link = row.links[side];
+                if (link == kGround || columnInGroup(group, link) >= 0) continue;
+                const auto& d = side == 0 ? terms.d0 : terms.d1;
+                Wrench& w = effective[link.index()];
+                w.force -= lambda * Vec2(d[0], d[1]);
+                w.moment -= lambda * d[2];
+            }
+        }
+    }
+
+    // Joint reactions (exerted by links[0] on links[1]) and actuator efforts (−λ).
+    for (std::size_t r = 0; r < plan.rows.size(); ++r) {
+        const Row& row = plan.rows[r];
+        const double lambda = out.multipliers[static_cast<Eigen::Index>(r)];
+        if (row.actuator) {
+            const int k = driverIndex(plan, row);
+            if (k >= 0) out.efforts[static_cast<std::size_t>(k)] = -lambda;
+            continue;
+        }
+        if (!row.joint) continue;
+        const Joint& joint = mechanism.joint(*row.joint);
+        const RowTerms terms = evaluateRow(mechanism, row, bodies, 0.0);
+        const Vec2 at = bodies[joint.links[1].index()].position(mechanism.local(joint.links[1], joint.at));
+        Vec2 force;
+        double momentAtPoint;
+        if (joint.links[1] != kGround) {
+            const BodyState& b = bodies[joint.links[1].index()];
+            force = -lambda * Vec2(terms.d1[0], terms.d1[1]);
+            momentAtPoint = -lambda * terms.d1[2] - cross(at - b.r, force);
+        }
+        else {  // on ground: the opposite of the reaction on links[0]
+            const BodyState& b = bodies[joint.links[0].index()];
+            const Vec2 onFirst = -lambda * Vec2(terms.d0[0], terms.d0[1]);
+            force = -onFirst;
+            momentAtPoint = -(-lambda * terms.d0[2] - cross(at - b.r, onFirst));
+        }
+        JointReaction& reaction = out.reactions[row.joint->index()];
+        reaction.force += force;
+        if (joint.type == JointType::prismatic) reaction.moment += momentAtPoint;
+    }
+    for (std::size_t j = 0; j < mechanism.joints().size(); ++j) {
+        const Joint& joint = mechanism.joints()[j];
+        if (joint.type == JointType::revolute) continue;
+        const Vec2 normal = bodies[joint.links[0].index()].turn(perp(joint.axis));
+        out.reactions[j].normal = out.reactions[j].force.dot(normal);
+    }
+    return Outcome::success();
+}
+
+}  // namespace dyad

@@ -1,0 +1,57 @@
+#include "format.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "dyad/core/log.hpp"
+
+namespace dyad::cli {
+
+namespace {
+bool angular(const Actuator& a)
+{
+    return a.type == ActuatorType::angle || a.type == ActuatorType::orientation || a.type == ActuatorType::torque;
+}
+}  // namespace
+
+std::string effortUnit(const Actuator& actuator) { return angular(actuator) ? "N·m" : "N"; }
+std::string coordinateUnit(const Actuator& actuator) { return angular(actuator) ? "rad" : "m"; }
+
+std::string formatCoordinate(const Actuator& actuator, double value)
+{
+    if (angular(actuator)) return fmt::format("{:.2f}°", value * 180.0 / std::numbers::pi);
+    return fmt::format("{:.4g} m", value);
+}
+
+std::string joinNames(const std::vector<std::string>& names)
+{
+    if (names.empty()) return "—";
+    std::string text;
+    for (const auto& n : names) text += (text.empty() ? "" : ", ") + n;
+    return text;
+}
+
+std::vector<std::string> jointNames(const Mechanism& mechanism, const std::vector<JointId>& joints)
+{
+    std::vector<std::string> names;
+    for (JointId j : joints) names.push_back(mechanism.joint(j).name);
+    return names;
+}
+
+std::vector<std::string> linkNames(const Mechanism& mechanism, const std::vector<LinkId>& links)
+{
+    std::vector<std::string> names;
+    for (LinkId l : links) names.push_back(mechanism.link(l).name);
+    return names;
+}
+
+double finiteOrZero(double value)
+{
+    if (std::isfinite(value)) return value;
+    logger()->error("a non-finite number reached an output and was replaced by 0 (this is a bug)");
+    return 0.0;
+}
+
+}  // namespace dyad::cli

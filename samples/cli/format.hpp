@@ -1,0 +1,24 @@
+// Shared helpers of the dyad tool's outputs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dyad/core/mechanism.hpp"
+
+namespace dyad::cli {
+
+/// "N·m" for angle-type actuators, "N" for linear ones.
+std::string effortUnit(const Actuator& actuator);
+/// "rad" or "m": the unit of the actuator's coordinate.
+std::string coordinateUnit(const Actuator& actuator);
+/// A coordinate for humans: degrees for angles, metres otherwise.
+std::string formatCoordinate(const Actuator& actuator, double value);
+/// "O, P, Q" (or "—" when empty).
+std::string joinNames(const std::vector<std::string>& names);
+std::vector<std::string> jointNames(const Mechanism& mechanism, const std::vector<JointId>& joints);
+std::vector<std::string> linkNames(const Mechanism& mechanism, const std::vector<LinkId>& links);
+/// A finite number, or 0 with a warning if something upstream produced NaN/inf (never printed).
+double finiteOrZero(double value);
+
+}  // namespace dyad::cli
