@@ -606,7 +606,7 @@ FiniteDifferenceError finiteDifferences(const Case& cs, const States& q, std::sp
 {
     // Central differences at h and 2h, Richardson-extrapolated: (4 D(h) − D(2h))/3 is O(h⁴).
     FiniteDifferenceError out;
-    const double h = 1e-3;
+    const double h = 1e-4;
     std::array<States, 4> at;  // t = −2h, −h, h, 2h
     const std::array<double, 4> times{-2 * h, -h, h, 2 * h};
     for (int k = 0; k < 4; ++k) {
@@ -645,6 +645,7 @@ struct Tally {
     int checked = 0;
     int failedAssembly = 0;
     int newtonCompared = 0;
+    int negativeBranch = 0;  ///< checked cases with σ = −1
     double worstPosition = 0.0;
     double worstNewton = 0.0;
     double worstVelocity = 0.0;
@@ -728,6 +729,7 @@ Tally runKinematics(const Kind& kind, std::uint32_t seed, int trials)
         CHECK(fd.velocity <= 1e-7);
         CHECK(fd.acceleration <= 1e-6);
         ++tally.checked;
+        if (sigma < 0) ++tally.negativeBranch;
     }
     return tally;
 }
@@ -747,12 +749,16 @@ TEST_CASE("closed forms: every kind on random geometries satisfies its rows and 
     for (const Kind& kind : allKinds()) {
         CAPTURE(kind.name);
         const Tally t = runKinematics(kind, seed++, 150);
-        MESSAGE(kind.name << ": checked " << t.checked << ", cannot assemble " << t.failedAssembly << ", Newton "
+        MESSAGE(kind.name << ": checked " << t.checked << " (σ = −1: " << t.negativeBranch << "), cannot assemble "
+                          << t.failedAssembly << ", Newton "
                           << t.newtonCompared << " | worst position " << t.worstPosition << ", vs Newton "
                           << t.worstNewton << ", J q̇ " << t.worstVelocity << ", J q̈ " << t.worstAcceleration
                           << ", FD v " << t.worstFiniteVelocity << ", FD a " << t.worstFiniteAcceleration);
         CHECK(t.checked == 150);
         CHECK(t.newtonCompared >= 100);
+        if (kind.name == "RRR" || kind.name == "RRP" || kind.name == "PRR" || kind.name == "RPR" ||
+            kind.name == "revolute + distance" || kind.name == "revolute + slot")
+            CHECK(t.negativeBranch >= 30);  // both assembly modes are exercised
     }
 }
 

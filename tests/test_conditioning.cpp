@@ -53,7 +53,10 @@ std::pair<Names, Names> sets(const Mechanism& m, const std::vector<std::string>&
     return {names(m, set.conditioning), names(m, set.nonConditioning)};
 }
 
-std::pair<Names, Names> sets(const Mechanism& m, const std::string& actuator) { return sets(m, {actuator}, {actuator}); }
+std::pair<Names, Names> sets(const Mechanism& m, const std::string& actuator)
+{
+    return sets(m, {actuator}, {actuator});
+}
 
 /// The paper's definition, numerically: joint J conditions the acted bodies if, with J's
 /// rows removed (and the plan's actuators still locked), some velocity compatible with the
@@ -70,8 +73,8 @@ std::set<std::string> conditioningByRemoval(const Mechanism& m, const Plan& plan
         std::vector<const Row*> kept;
         for (const Row& row : plan.rows)
             if (!row.joint || row.joint->index() != j) kept.push_back(&row);
-        Eigen::MatrixXd J = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(kept.size()),
-                                                  static_cast<Eigen::Index>(3 * (n - 1)));
+        Eigen::MatrixXd J =
+            Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(kept.size()), static_cast<Eigen::Index>(3 * (n - 1)));
         for (std::size_t i = 0; i < kept.size(); ++i) {
             const Row& row = *kept[i];
             const double x =
@@ -102,7 +105,10 @@ std::set<std::string> conditioningByRemoval(const Mechanism& m, const Plan& plan
     return result;
 }
 
-std::set<std::string> asSet(const Names& v) { return {v.begin(), v.end()}; }
+std::set<std::string> asSet(const Names& v)
+{
+    return {v.begin(), v.end()};
+}
 
 }  // namespace
 

@@ -75,8 +75,8 @@ Eigen::MatrixXd drawnJacobian(const Mechanism& m, const std::vector<Row>& rows, 
     std::vector<int> column(m.links().size(), -1);
     for (std::size_t k = 0; k < links.size(); ++k) column[links[k]] = static_cast<int>(3 * k);
     const double L = m.lengthScale();
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(which.size()),
-                                              static_cast<Eigen::Index>(3 * links.size()));
+    Eigen::MatrixXd J =
+        Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(which.size()), static_cast<Eigen::Index>(3 * links.size()));
     for (std::size_t i = 0; i < which.size(); ++i) {
         const Row& row = rows[which[i]];
         const double x =
@@ -258,7 +258,8 @@ TEST_CASE("Stephenson III: coupler angle, link-5 angle, crank, linear actuators 
     const Plan tilt3 = planFor(m, {"tilt3"});
     CHECK(labels(m, tilt3) == std::vector<std::string>{"generic{crank, coupler, rocker}", "RRR{link5, link6}"});
     CHECK(jointNames(m, tilt3.groups[1].externalJoints) == std::vector<std::string>{"C", "O6"});
-    CHECK(labels(m, planFor(m, {"tilt5"})) == std::vector<std::string>{"generic{crank, coupler, rocker, link5, link6}"});
+    CHECK(labels(m, planFor(m, {"tilt5"})) ==
+          std::vector<std::string>{"generic{crank, coupler, rocker, link5, link6}"});
     for (const std::string a : {"ram", "thrust"}) {
         CAPTURE(a);
         const Plan plan = planFor(m, {a});
@@ -448,8 +449,7 @@ TEST_CASE("methods: numeric and global")
     for (const Group& g : numeric.groups) CHECK((g.solver == SolverKind::numeric));
 
     const Plan plan = decompose(m, motor, Method::plan);
-    for (const Group& g : plan.groups)
-        CHECK((g.solver == SolverKind::closedForm) == hasClosedForm(m, plan, g));
+    for (const Group& g : plan.groups) CHECK((g.solver == SolverKind::closedForm) == hasClosedForm(m, plan, g));
 
     const Plan global = decompose(m, motor, Method::global);
     REQUIRE(global.groups.size() == 1);
@@ -561,11 +561,14 @@ Mechanism drivenLoop(int n, bool parallelEnds)
         p[static_cast<std::size_t>(k)] = radius * Vec2(std::cos(angle), std::sin(angle));
     }
     if (parallelEnds) p[static_cast<std::size_t>(n - 1)] = p[static_cast<std::size_t>(n)] - 0.7 * (p[1] - p[0]);
-    for (int k = 0; k <= n; ++k) b.point("P" + std::to_string(k), p[static_cast<std::size_t>(k)].x(), p[static_cast<std::size_t>(k)].y());
+    for (int k = 0; k <= n; ++k)
+        b.point("P" + std::to_string(k), p[static_cast<std::size_t>(k)].x(), p[static_cast<std::size_t>(k)].y());
     b.ground({"P0", "P" + std::to_string(n)});
-    for (int k = 1; k <= n; ++k) b.link("b" + std::to_string(k), {"P" + std::to_string(k - 1), "P" + std::to_string(k)});
+    for (int k = 1; k <= n; ++k)
+        b.link("b" + std::to_string(k), {"P" + std::to_string(k - 1), "P" + std::to_string(k)});
     b.revolute("P0", "ground", "b1");
-    for (int k = 1; k < n; ++k) b.revolute("P" + std::to_string(k), "b" + std::to_string(k), "b" + std::to_string(k + 1));
+    for (int k = 1; k < n; ++k)
+        b.revolute("P" + std::to_string(k), "b" + std::to_string(k), "b" + std::to_string(k + 1));
     b.revolute("P" + std::to_string(n), "b" + std::to_string(n), "ground");
     for (int k = 2; k < n; ++k) b.orientation("t" + std::to_string(k), "b" + std::to_string(k));
     return b.build();
@@ -600,7 +603,7 @@ TEST_CASE("a large group: one loop of 60 bodies, rank-checked by the sparse QR")
     const Mechanism small = drivenLoop(12, true);
     std::vector<ActuatorId> smallAll;
     for (std::uint32_t a = 0; a < small.actuators().size(); ++a) smallAll.push_back(ActuatorId{a});
-    CHECK_THROWS_WITH_AS((void)decompose(small, smallAll),
-                         doctest::Contains("its 36 constraint rows have rank 35"), ModelError);
+    CHECK_THROWS_WITH_AS((void)decompose(small, smallAll), doctest::Contains("its 36 constraint rows have rank 35"),
+                         ModelError);
     CHECK(decompose(drivenLoop(12, false), smallAll).groups.size() == 1);
 }

@@ -42,7 +42,7 @@ std::vector<bool> downClosure(const Plan& plan, std::vector<bool> chosen)
         for (std::uint32_t used : plan.groups[k].dependsOn) {
             if (used >= plan.groups.size())
                 throw std::invalid_argument("conditioning: a group depends on a group that does not exist");
-            chosen[used] = chosen[used];
+            chosen[used] = true;
         }
     }
     // dependsOn normally points backwards; close again in case a plan was built otherwise.
@@ -52,7 +52,7 @@ std::vector<bool> downClosure(const Plan& plan, std::vector<bool> chosen)
         for (std::size_t k = 0; k < plan.groups.size(); ++k)
             if (chosen[k])
                 for (std::uint32_t used : plan.groups[k].dependsOn)
-                    (void)used;
+                    if (!chosen[used]) chosen[used] = changed = true;
     }
     return chosen;
 }
@@ -64,7 +64,8 @@ std::set<JointId> jointsOf(const Plan& plan, const std::vector<bool>& chosen)
     for (std::size_t g = 0; g < plan.groups.size(); ++g) {
         if (!chosen[g]) continue;
         for (std::uint32_t r : plan.groups[g].rows) {
-            if (r >= plan.rows.size()) throw std::invalid_argument("conditioning: a group owns a row that does not exist");
+            if (r >= plan.rows.size())
+                throw std::invalid_argument("conditioning: a group owns a row that does not exist");
             if (plan.rows[r].joint) joints.insert(*plan.rows[r].joint);
         }
     }
@@ -88,12 +89,18 @@ std::vector<LinkId> actedLinks(const Mechanism& mechanism, ActuatorId actuator)
     const Actuator& a = mechanism.actuator(actuator);
     std::array<LinkId, 2> ends{};
     switch (a.type) {
-    case ActuatorType::angle:
-    case ActuatorType::slide: ends = mechanism.joint(a.joint).links; break;
-    case ActuatorType::distance: ends = a.links; break;
-    case ActuatorType::orientation:
-    case ActuatorType::force:
-    case ActuatorType::torque: ends = {a.link, a.link}; break;
+        case ActuatorType::angle:
+        case ActuatorType::slide:
+            ends = mechanism.joint(a.joint).links;
+            break;
+        case ActuatorType::distance:
+            ends = a.links;
+            break;
+        case ActuatorType::orientation:
+        case ActuatorType::force:
+        case ActuatorType::torque:
+            ends = {a.link, a.link};
+            break;
     }
     std::vector<LinkId> links;
     for (LinkId l : ends)

@@ -25,7 +25,7 @@
 namespace dyad {
 namespace {
 
-constexpr double kRankTolerance = 1e-9;  // smallest / largest singular value of a group's Jacobian
+constexpr double kRankTolerance = 1e-9;      // smallest / largest singular value of a group's Jacobian
 constexpr std::size_t kListedElements = 12;  // names listed in a message before "and N more"
 
 std::string ownerElement(const Mechanism& m, const Row& row)
@@ -74,7 +74,10 @@ std::string linkList(const Mechanism& m, const std::vector<std::uint32_t>& links
     return text;
 }
 
-SourceLocation fileOnly(const Mechanism& m) { return SourceLocation{m.sourceFile(), 0, 0}; }
+SourceLocation fileOnly(const Mechanism& m)
+{
+    return SourceLocation{m.sourceFile(), 0, 0};
+}
 
 /// The smallest rigid block holding u and v (tight sets holding both are closed under
 /// intersection, so it is unique): drop each vertex in turn while u, v stay rigid in the
@@ -202,14 +205,12 @@ void checkAngleForest(const Mechanism& m, const std::vector<Row>& rows)
 }
 
 /// Step 2 of §1.3: every body pinned, else name the missing drivers and the loose links.
-void checkDeterminate(const Mechanism& m, const std::vector<Row>& rows, PebbleGame& game,
-                      std::span<const ActuatorId> actuators)
+void checkDeterminate(const Mechanism& m, PebbleGame& game, std::span<const ActuatorId> actuators)
 {
     const std::size_t freePebbles = game.freePebbles();
     if (freePebbles <= PebbleGame::kTrivial) return;
     const std::size_t missing = freePebbles - PebbleGame::kTrivial;
     const std::size_t locked = actuators.size();
-    (void)rows;
 
     // With 3 pebbles held on ground, a body is loose iff it can reach a free pebble.
     game.gather(0);
@@ -296,8 +297,6 @@ int groupRank(const Mechanism& m, const std::vector<Row>& rows, const Group& g, 
     return static_cast<int>(qr.rank());
 }
 
-bool hasJointRow(const Row& row) { return row.joint.has_value(); }
-
 /// Classification (§1.3 step 5) and the closed-form contract of closed_form.hpp.
 void classify(const Mechanism& m, const std::vector<Row>& rows, Group& g)
 {
@@ -326,7 +325,7 @@ void classify(const Mechanism& m, const std::vector<Row>& rows, Group& g)
     }
 
     for (std::uint32_t r : g.rows)
-        if (!hasJointRow(rows[r])) return;  // actuator rows: generic
+        if (!rows[r].joint) return;  // actuator rows: generic
     const auto allPairs = [&](auto accept) {
         for (JointId j : g.internalJoints)
             if (!accept(m.joint(j).type)) return false;
@@ -443,7 +442,7 @@ Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators
     PebbleGame game(n);
     const std::vector<std::uint32_t> edgeOfRow = playRows(mechanism, rows, game);
     checkAngleForest(mechanism, rows);
-    checkDeterminate(mechanism, rows, game, actuators);
+    checkDeterminate(mechanism, game, actuators);
     game.gather(0);
 
     // Step 4: strongly connected components of the orientation (ground alone: no out-arcs).
@@ -509,7 +508,8 @@ Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators
         Group& g = plan.groups[k];
         g.links = unorderedLinks[u];
         g.rows = unorderedRows[u];
-        for (int used : uses[u]) g.dependsOn.push_back(static_cast<std::uint32_t>(orderOf[static_cast<std::size_t>(used)]));
+        for (int used : uses[u])
+            g.dependsOn.push_back(static_cast<std::uint32_t>(orderOf[static_cast<std::size_t>(used)]));
         std::sort(g.dependsOn.begin(), g.dependsOn.end());
         for (LinkId l : g.links) plan.groupOfLink[l.index()] = static_cast<int>(k);
         fillJoints(mechanism, rows, g);

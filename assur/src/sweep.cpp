@@ -171,15 +171,32 @@ private:
     /// keeping the branch (determinant signs; elbow orientations for the direct solve).
     Outcome restart(const std::vector<double>& target, int& substeps)
     {
-        ++substeps;
-        data_.bodies = good_;
-        Outcome outcome = restartAt(target);
-        if (outcome.ok()) return outcome;
-        restore();
-
         const std::vector<double> savedX = x_;
         const std::vector<BodyState> savedGood = good_;
         const std::vector<int> savedSigns = detSigns_;
+        const auto backToSaved = [&] {
+            x_ = savedX;
+            good_ = savedGood;
+            detSigns_ = savedSigns;
+            restore();
+        };
+        // Direct solves, from the last good state and from the drawing (each with its branch).
+        ++substeps;
+        data_.bodies = good_;
+        const Outcome fromGood = restartAt(target);
+        if (fromGood.ok()) return fromGood;
+        ++substeps;
+        good_ = drawn_;
+        detSigns_ = drawnSigns_;
+        data_.bodies = drawn_;
+        const Outcome fromDrawn = restartAt(target);
+        if (fromDrawn.ok()) return fromDrawn;
+        backToSaved();
+        // Both found no solution at all: the target is most likely unassemblable.
+        if (fromGood.status == StepStatus::cannotAssemble && fromDrawn.status == StepStatus::cannotAssemble)
+            return fromGood;
+        const Outcome outcome = fromGood;
+        std::vector<double> firstWay;
         for (int way = 0; way < 2; ++way) {
             std::vector<double> equivalent = target;
             for (std::size_t d = 0; d < target.size(); ++d) {
@@ -188,7 +205,8 @@ private:
                 if (way == 1) nearest += nearest > drawnX_[d] ? -kTwoPi : kTwoPi;
                 equivalent[d] = nearest;
             }
-            if (way == 1 && equivalent == target) break;
+            if (way == 1 && equivalent == firstWay) break;
+            firstWay = equivalent;
             x_ = drawnX_;
             good_ = drawn_;
             detSigns_ = drawnSigns_;
@@ -198,10 +216,7 @@ private:
                 x_ = target;  // the same configuration: angle residuals are wrapped
                 return reached;
             }
-            x_ = savedX;
-            good_ = savedGood;
-            detSigns_ = savedSigns;
-            restore();
+            backToSaved();
         }
         return outcome;
     }

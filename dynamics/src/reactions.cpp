@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "dyad/assur/closed_form.hpp"
@@ -45,6 +46,40 @@ bool holdsDriver(const Plan& plan, const Group& group)
     return false;
 }
 
+/// Whether the mechanism with its motion's drivers locked is regular in this state (its
+/// whole scaled Jacobian), or nullopt when that system is not square.
+std::optional<bool> motionRegular(const Mechanism& mechanism, std::span<const BodyState> bodies)
+{
+    std::vector<ActuatorId> drivers;
+    for (const Driver& d : mechanism.motion().drivers) drivers.push_back(d.actuator);
+    Plan motion;
+    motion.actuators = drivers;
+    motion.rows = constraintRows(mechanism, drivers);
+    if (drivers.empty() || motion.rows.size() != 3 * mechanism.movingLinkCount()) return std::nullopt;
+    Group all;
+    for (std::uint32_t l = 1; l < mechanism.links().size(); ++l) all.links.push_back(LinkId{l});
+    for (std::uint32_t r = 0; r < motion.rows.size(); ++r) all.rows.push_back(r);
+    GroupWorkspace w;
+    const auto n = static_cast<Eigen::Index>(motion.rows.size());
+    w.jacobian.setZero(n, n);
+    w.residual.setZero(n);
+    assembleGroup(mechanism, motion, all, bodies, {}, w, true);
+    w.lu.compute(w.jacobian);
+    return w.lu.rcond() >= kSingularRcond;
+}
+
+/// A singular group of a force plan: if the motion itself is regular here, the plan's
+/// actuators cannot hold it (their rate vanishes: dead point), else the configuration is
+/// a singularity of the motion. Without a usable motion: dead point when the group holds
+/// a driver row.
+StepStatus classifySingular(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                            std::span<const BodyState> bodies)
+{
+    const std::optional<bool> regular = motionRegular(mechanism, bodies);
+    if (regular) return *regular ? StepStatus::deadPoint : StepStatus::singular;
+    return holdsDriver(plan, group) ? StepStatus::deadPoint : StepStatus::singular;
+}
+
 /// J_kkᵀ λ_k = W_k on the scaled block: Jsᵀ μ = D_c W, λ = D_r μ.
 Outcome solveNumericMultipliers(const Mechanism& mechanism, const Plan& plan, const Group& group,
                                 std::span<const BodyState> bodies, std::span<const Wrench> effective,
@@ -54,20 +89,18 @@ Outcome solveNumericMultipliers(const Mechanism& mechanism, const Plan& plan, co
     assembleGroup(mechanism, plan, group, bodies, {}, w, true);
     w.lu.compute(w.jacobian);
     const double rcond = w.lu.rcond();
-    if (!(rcond >= kSingularRcond)) {
-        const StepStatus status = holdsDriver(plan, group) ? StepStatus::deadPoint : StepStatus::singular;
-        return Outcome{status, group.label(mechanism), "reactions", "rcond", rcond};
-    }
+    if (!(rcond >= kSingularRcond))
+        return Outcome{classifySingular(mechanism, plan, group, bodies), group.label(mechanism), "reactions", "rcond",
+                       rcond};
     for (std::size_t k = 0; k < group.links.size(); ++k) {
         const Wrench& wrench = effective[group.links[k].index()];
         w.rhs.segment<3>(static_cast<Eigen::Index>(3 * k)) << wrench.force.x(), wrench.force.y(),
             wrench.moment / length;
     }
     w.step = w.lu.transpose().solve(w.rhs);
-    if (!w.step.allFinite()) {
-        const StepStatus status = holdsDriver(plan, group) ? StepStatus::deadPoint : StepStatus::singular;
-        return Outcome{status, group.label(mechanism), "reactions", "rcond", rcond};
-    }
+    if (!w.step.allFinite())
+        return Outcome{classifySingular(mechanism, plan, group, bodies), group.label(mechanism), "reactions", "rcond",
+                       rcond};
     for (std::size_t i = 0; i < group.rows.size(); ++i) {
         const Row& row = plan.rows[group.rows[i]];
         multipliers[group.rows[i]] = rowScale(row, length) * w.step[static_cast<Eigen::Index>(i)];

@@ -85,7 +85,7 @@ int runCheck(const Options& options)
 }
 
 
-int runAnalyze(const Options& options) { return runCheck(options); }
+
 int runDraw(const Options& options) { return runCheck(options); }
 
 }  // namespace dyad::cli

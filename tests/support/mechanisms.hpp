@@ -205,7 +205,9 @@ inline MechanismBuilder quickReturn()
     b.ground({"O2", "O4"});
     b.link("crank", {"O2", "A"}, 0.5).link("lever", {"O4", "C"}, 1.0).link("rod", {"C", "D"}, 0.5);
     b.link("ram", {"D"}, 3.0);
-    b.revolute("O2", "ground", "crank").revolute("O4", "ground", "lever").slot("slot", "lever", "crank", "A", 0.15, 0.4);
+    b.revolute("O2", "ground", "crank")
+        .revolute("O4", "ground", "lever")
+        .slot("slot", "lever", "crank", "A", 0.15, 0.4);
     b.revolute("C", "lever", "rod").revolute("D", "rod", "ram").prismatic("guide", "ground", "ram", "D", 1, 0);
     b.angle("motor", "O2").angle("leverMotor", "O4");
     const double start = std::atan2(0.1, 0.15);
@@ -414,7 +416,8 @@ inline MechanismSpec permuteJoints(const MechanismSpec& spec, const std::vector<
         newIndex[order[k]] = k;
     }
     for (Actuator& a : permuted.actuators)
-        if (a.type == ActuatorType::angle || a.type == ActuatorType::slide) a.joint = JointId{newIndex[a.joint.index()]};
+        if (a.type == ActuatorType::angle || a.type == ActuatorType::slide)
+            a.joint = JointId{newIndex[a.joint.index()]};
     return permuted;
 }
 

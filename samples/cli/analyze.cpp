@@ -1,0 +1,307 @@
+// `dyad analyze MODEL [--csv F] [--json F] [--actuator NAME]...`: every step of the sweep
+// with its status, every link's pose, rates and accelerations, every point's position,
+// velocity and acceleration, and per actuator its effort and every joint reaction.
+// Values that could not be solved at a step are empty cells (CSV) or null (JSON) — never
+// NaN or inf.
+#include <fmt/format.h>
+
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "commands.hpp"
+#include "dyad/core/load.hpp"
+#include "dyad/dynamics/analysis.hpp"
+#include "format.hpp"
+
+namespace dyad::cli {
+
+namespace {
+
+using nlohmann::ordered_json;
+
+/// The moving link a point is reported on: the first moving link listing it.
+std::optional<LinkId> carrier(const Mechanism& m, PointId p)
+{
+    for (std::uint32_t l = 1; l < m.links().size(); ++l)
+        if (m.links()[l].hasPoint(p)) return LinkId{l};
+    return std::nullopt;
+}
+
+struct Column {
+    std::string header;
+    std::function<std::optional<double>(const AnalysisStep&)> value;
+};
+
+std::vector<Column> columns(const Mechanism& m, const Analysis& analysis)
+{
+    std::vector<Column> cols;
+    for (std::size_t d = 0; d < m.motion().drivers.size(); ++d) {
+        const Actuator& a = m.actuator(m.motion().drivers[d].actuator);
+        cols.push_back({fmt::format("{} [{}]", a.name, coordinateUnit(a)),
+                        [d](const AnalysisStep& s) -> std::optional<double> { return s.coordinates.at(d); }});
+    }
+    const auto kinematic = [](auto get) {
+        return [get](const AnalysisStep& s) -> std::optional<double> {
+            if (!s.kinematics.ok()) return std::nullopt;
+            return get(s);
+        };
+    };
+    for (std::uint32_t l = 1; l < m.links().size(); ++l) {
+        const Link& link = m.links()[l];
+        const double theta0 = link.theta0;
+        const auto body = [l](const AnalysisStep& s) -> const BodyState& { return s.bodies[l]; };
+        cols.push_back({link.name + ".x [m]", kinematic([=](const AnalysisStep& s) { return body(s).r.x(); })});
+        cols.push_back({link.name + ".y [m]", kinematic([=](const AnalysisStep& s) { return body(s).r.y(); })});
+        cols.push_back({link.name + ".theta [rad]",
+                        kinematic([=](const AnalysisStep& s) { return theta0 + body(s).phi; })});
+        cols.push_back({link.name + ".vx [m/s]", kinematic([=](const AnalysisStep& s) { return body(s).v.x(); })});
+        cols.push_back({link.name + ".vy [m/s]", kinematic([=](const AnalysisStep& s) { return body(s).v.y(); })});
+        cols.push_back({link.name + ".omega [rad/s]", kinematic([=](const AnalysisStep& s) { return body(s).omega; })});
+        cols.push_back({link.name + ".ax [m/s²]", kinematic([=](const AnalysisStep& s) { return body(s).a.x(); })});
+        cols.push_back({link.name + ".ay [m/s²]", kinematic([=](const AnalysisStep& s) { return body(s).a.y(); })});
+        cols.push_back({link.name + ".alpha [rad/s²]", kinematic([=](const AnalysisStep& s) { return body(s).alpha; })});
+    }
+    for (std::uint32_t p = 0; p < m.points().size(); ++p) {
+        const auto on = carrier(m, PointId{p});
+        const std::string& name = m.points()[p].name;
+        if (!on) {
+            const Vec2 fixed = m.points()[p].position;
+            cols.push_back({"p_" + name + ".x [m]", [fixed](const AnalysisStep&) { return fixed.x(); }});
+            cols.push_back({"p_" + name + ".y [m]", [fixed](const AnalysisStep&) { return fixed.y(); }});
+            continue;
+        }
+        const Vec2 local = m.local(*on, PointId{p});
+        const std::uint32_t l = on->index();
+        cols.push_back({"p_" + name + ".x [m]",
+                        kinematic([=](const AnalysisStep& s) { return s.bodies[l].position(local).x(); })});
+        cols.push_back({"p_" + name + ".y [m]",
+                        kinematic([=](const AnalysisStep& s) { return s.bodies[l].position(local).y(); })});
+        cols.push_back({"v_" + name + ".x [m/s]",
+                        kinematic([=](const AnalysisStep& s) { return s.bodies[l].velocity(local).x(); })});
+        cols.push_back({"v_" + name + ".y [m/s]",
+                        kinematic([=](const AnalysisStep& s) { return s.bodies[l].velocity(local).y(); })});
+        cols.push_back({"a_" + name + ".x [m/s²]",
+                        kinematic([=](const AnalysisStep& s) { return s.bodies[l].acceleration(local).x(); })});
+        cols.push_back({"a_" + name + ".y [m/s²]",
+                        kinematic([=](const AnalysisStep& s) { return s.bodies[l].acceleration(local).y(); })});
+    }
+    if (m.analysis() == AnalysisMode::kinematic) return cols;
+    for (std::size_t set = 0; set < analysis.sets.size(); ++set) {
+        const std::string& setName = analysis.sets[set].name;
+        for (std::size_t k = 0; k < analysis.sets[set].actuators.size(); ++k) {
+            const Actuator& a = m.actuator(analysis.sets[set].actuators[k]);
+            const std::string prefix = analysis.sets[set].actuators.size() == 1 ? setName : setName + "." + a.name;
+            cols.push_back({fmt::format("{}.effort [{}]", prefix, effortUnit(a)),
+                            [set, k](const AnalysisStep& s) -> std::optional<double> {
+                                if (s.forces.size() <= set) return std::nullopt;
+                                return s.forces[set].efforts.at(k);
+                            }});
+            cols.push_back({fmt::format("{}.rate_ratio", prefix),
+                            [set, k](const AnalysisStep& s) -> std::optional<double> {
+                                if (s.forces.size() <= set || s.forces[set].rateRatios.size() <= k) return std::nullopt;
+                                return s.forces[set].rateRatios[k];
+                            }});
+        }
+        for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
+            const Joint& joint = m.joints()[j];
+            const auto reaction = [set, j](auto get) {
+                return [set, j, get](const AnalysisStep& s) -> std::optional<double> {
+                    if (s.forces.size() <= set) return std::nullopt;
+                    const ForceStep& f = s.forces[set];
+                    if (!(f.outcome.ok() || f.outcome.status == StepStatus::deadPoint) || f.reactions.size() <= j)
+                        return std::nullopt;
+                    if (f.outcome.status == StepStatus::deadPoint) return std::nullopt;
+                    return get(f.reactions[j]);
+                };
+            };
+            const std::string base = setName + "." + joint.name;
+            cols.push_back({base + ".fx [N]", reaction([](const JointReaction& r) { return r.force.x(); })});
+            cols.push_back({base + ".fy [N]", reaction([](const JointReaction& r) { return r.force.y(); })});
+            if (joint.type != JointType::revolute)
+                cols.push_back({base + ".fn [N]", reaction([](const JointReaction& r) { return r.normal; })});
+            if (joint.type == JointType::prismatic)
+                cols.push_back({base + ".m [N·m]", reaction([](const JointReaction& r) { return r.moment; })});
+        }
+    }
+    return cols;
+}
+
+std::string statusOf(const AnalysisStep& step)
+{
+    if (!step.kinematics.ok()) return std::string(toString(step.kinematics.status));
+    for (const ForceStep& f : step.forces)
+        if (!f.outcome.ok()) return std::string(toString(f.outcome.status));
+    return "ok";
+}
+
+std::string csvQuote(const std::string& text)
+{
+    if (text.find_first_of(",\"\n") == std::string::npos) return text;
+    std::string quoted = "\"";
+    for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return quoted + "\"";
+}
+
+void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis)
+{
+    const std::vector<Column> cols = columns(m, analysis);
+    out << "step,status";
+    for (const Column& c : cols) out << ',' << csvQuote(c.header);
+    out << '\n';
+    for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
+        const AnalysisStep& step = analysis.steps[k];
+        out << k << ',' << statusOf(step);
+        for (const Column& c : cols) {
+            out << ',';
+            const std::optional<double> v = c.value(step);
+            if (v && std::isfinite(*v)) out << fmt::format("{:.12g}", *v);
+        }
+        out << '\n';
+    }
+}
+
+ordered_json number(std::optional<double> v)
+{
+    if (v && std::isfinite(*v)) return *v;
+    return nullptr;
+}
+
+void writeJson(std::ostream& out, const Mechanism& m, const Analysis& analysis)
+{
+    ordered_json doc;
+    doc["model"] = m.name();
+    doc["file"] = m.sourceFile();
+    doc["analysis"] = std::string(toString(m.analysis()));
+    ordered_json sets = ordered_json::array();
+    for (const ActuatorSet& s : analysis.sets) sets.push_back(s.name);
+    doc["actuators"] = sets;
+    ordered_json steps = ordered_json::array();
+    for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
+        const AnalysisStep& step = analysis.steps[k];
+        ordered_json s;
+        s["step"] = k;
+        s["status"] = statusOf(step);
+        if (!step.kinematics.ok()) s["problem"] = describe(step.kinematics);
+        s["coordinates"] = step.coordinates;
+        const bool ok = step.kinematics.ok();
+        ordered_json links = ordered_json::object();
+        for (std::uint32_t l = 1; l < m.links().size(); ++l) {
+            const BodyState& b = step.bodies[l];
+            const auto v = [ok](double x) { return ok ? number(x) : ordered_json(nullptr); };
+            links[m.links()[l].name] = {{"x", v(b.r.x())},       {"y", v(b.r.y())},
+                                        {"theta", v(m.links()[l].theta0 + b.phi)},
+                                        {"vx", v(b.v.x())},      {"vy", v(b.v.y())},
+                                        {"omega", v(b.omega)},   {"ax", v(b.a.x())},
+                                        {"ay", v(b.a.y())},      {"alpha", v(b.alpha)}};
+        }
+        s["links"] = links;
+        ordered_json points = ordered_json::object();
+        for (std::uint32_t p = 0; p < m.points().size(); ++p) {
+            const auto on = carrier(m, PointId{p});
+            const auto vec = [ok](const Vec2& x) {
+                return ok ? ordered_json::array({number(x.x()), number(x.y())}) : ordered_json(nullptr);
+            };
+            if (!on) {
+                points[m.points()[p].name] = {{"p", vec(m.points()[p].position)},
+                                              {"v", vec(Vec2::Zero())},
+                                              {"a", vec(Vec2::Zero())}};
+                continue;
+            }
+            const BodyState& b = step.bodies[on->index()];
+            const Vec2 local = m.local(*on, PointId{p});
+            points[m.points()[p].name] = {
+                {"p", vec(b.position(local))}, {"v", vec(b.velocity(local))}, {"a", vec(b.acceleration(local))}};
+        }
+        s["points"] = points;
+        if (!step.forces.empty()) {
+            ordered_json actuators = ordered_json::object();
+            for (std::size_t set = 0; set < analysis.sets.size(); ++set) {
+                const ForceStep& f = step.forces[set];
+                ordered_json a;
+                a["status"] = std::string(toString(f.outcome.status));
+                if (!f.outcome.ok()) a["problem"] = describe(f.outcome);
+                ordered_json efforts = ordered_json::array();
+                for (const auto& e : f.efforts) efforts.push_back(number(e));
+                a["effort"] = efforts.size() == 1 ? efforts[0] : efforts;
+                ordered_json ratios = ordered_json::array();
+                for (double r : f.rateRatios) ratios.push_back(number(r));
+                a["rate_ratio"] = ratios.size() == 1 ? ratios[0] : ratios;
+                const bool solved = f.outcome.ok();
+                ordered_json reactions = ordered_json::object();
+                for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
+                    const Joint& joint = m.joints()[j];
+                    const JointReaction& r = f.reactions[j];
+                    const auto v = [solved](double x) { return solved ? number(x) : ordered_json(nullptr); };
+                    ordered_json rj = {{"fx", v(r.force.x())}, {"fy", v(r.force.y())}};
+                    if (joint.type != JointType::revolute) rj["fn"] = v(r.normal);
+                    if (joint.type == JointType::prismatic) rj["m"] = v(r.moment);
+                    reactions[joint.name] = rj;
+                }
+                a["reactions"] = reactions;
+                actuators[analysis.sets[set].name] = a;
+            }
+            s["actuators"] = actuators;
+        }
+        steps.push_back(s);
+    }
+    doc["steps"] = steps;
+    out << doc.dump(1) << '\n';
+}
+
+template <class Writer>
+void writeTo(const std::string& file, Writer writer)
+{
+    if (file == "-") {
+        writer(std::cout);
+        return;
+    }
+    std::ofstream out(file);
+    if (!out) throw std::runtime_error("cannot write '" + file + "'");
+    writer(out);
+}
+
+}  // namespace
+
+int runAnalyze(const Options& options)
+{
+    const Mechanism m = loadMechanism(options.model);
+    AnalysisOptions analysisOptions;
+    analysisOptions.method = options.method == "global"    ? Method::global
+                             : options.method == "numeric" ? Method::numeric
+                                                           : Method::plan;
+    for (const std::string& name : options.actuators) {
+        try {
+            analysisOptions.only.push_back(m.actuatorId(name));
+        }
+        catch (const std::out_of_range&) {
+            throw ModelError(SourceLocation{m.sourceFile(), 0, 0}, "--actuator",
+                             fmt::format("no actuator named '{}' in the model", name));
+        }
+    }
+    const Analysis analysis = analyze(m, analysisOptions);
+    if (!options.csvFile.empty()) writeTo(options.csvFile, [&](std::ostream& o) { writeCsv(o, m, analysis); });
+    if (!options.jsonFile.empty()) writeTo(options.jsonFile, [&](std::ostream& o) { writeJson(o, m, analysis); });
+    std::size_t failed = 0, dead = 0;
+    for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
+        const AnalysisStep& step = analysis.steps[k];
+        if (!step.kinematics.ok()) {
+            ++failed;
+            std::cerr << fmt::format("dyad: step {}: {}\n", k, describe(step.kinematics));
+        }
+        for (std::size_t s = 0; s < step.forces.size(); ++s)
+            if (step.forces[s].outcome.status == StepStatus::deadPoint) {
+                ++dead;
+                std::cerr << fmt::format("dyad: step {}: actuator {}: dead point (rate ratio {:.3g})\n", k,
+                                         analysis.sets[s].name,
+                                         step.forces[s].rateRatios.empty() ? 0.0 : step.forces[s].rateRatios[0]);
+            }
+    }
+    if (options.csvFile.empty() && options.jsonFile.empty())
+        std::cout << fmt::format("{}: {} steps, {} failed, {} dead-point steps (use --csv or --json to write them)\n",
+                                 m.name(), analysis.steps.size(), failed, dead);
+    return failed + dead > 0 ? 1 : 0;
+}
+
+}  // namespace dyad::cli
