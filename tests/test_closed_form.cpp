@@ -70,7 +70,10 @@ Vec2 axisNow(const Mechanism& m, StateView q, const std::string& joint)
     return q[j.links[0].index()].turn(j.axis);
 }
 
-double signOf(double v) { return v < 0.0 ? -1.0 : 1.0; }
+double signOf(double v)
+{
+    return v < 0.0 ? -1.0 : 1.0;
+}
 
 States drawnStates(const Mechanism& m)
 {
@@ -186,7 +189,10 @@ Case makeCase(const MechanismBuilder& builder, GroupKind kind, std::vector<std::
     return Case{std::move(m), std::move(plan), std::move(known), std::move(branch), std::move(sine)};
 }
 
-double one(const Mechanism&, StateView) { return 1.0; }
+double one(const Mechanism&, StateView)
+{
+    return 1.0;
+}
 
 Case rrrCase(Rng& rng)
 {
@@ -320,11 +326,10 @@ Case rppCase(Rng& rng, bool mirrored)
         b.prismatic("P3", "j", c, "Pc", u3.x(), u3.y());
     else
         b.prismatic("P3", c, "j", rng.coin() ? "Pj" : "Qj", u3.x(), u3.y());
-    return makeCase(b, mirrored ? GroupKind::PPR : GroupKind::RPP,
-                    mirrored ? std::vector<std::string>{"j", "i"} : std::vector<std::string>{"i", "j"}, {}, one,
-                    [](const Mechanism& m, StateView q) {
-                        return std::abs(cross(axisNow(m, q, "P2"), axisNow(m, q, "P3")));
-                    });
+    return makeCase(
+        b, mirrored ? GroupKind::PPR : GroupKind::RPP,
+        mirrored ? std::vector<std::string>{"j", "i"} : std::vector<std::string>{"i", "j"}, {}, one,
+        [](const Mechanism& m, StateView q) { return std::abs(cross(axisNow(m, q, "P2"), axisNow(m, q, "P3"))); });
 }
 
 /// Crank: b pinned at O to a known body, turned by an angle actuator at O or an
@@ -501,8 +506,8 @@ int columnOf(const Group& g, LinkId l)
 Eigen::MatrixXd groupJacobian(const Case& cs, StateView q, std::span<const double> x)
 {
     const Group& g = cs.group();
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(g.rows.size()),
-                                              static_cast<Eigen::Index>(3 * g.links.size()));
+    Eigen::MatrixXd J =
+        Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(g.rows.size()), static_cast<Eigen::Index>(3 * g.links.size()));
     for (std::size_t k = 0; k < g.rows.size(); ++k) {
         const Row& row = cs.plan.rows[g.rows[k]];
         const RowTerms t = evaluateRow(cs.mechanism, row, q, rowValue(cs.plan, row, x));
@@ -750,10 +755,10 @@ TEST_CASE("closed forms: every kind on random geometries satisfies its rows and 
         CAPTURE(kind.name);
         const Tally t = runKinematics(kind, seed++, 150);
         MESSAGE(kind.name << ": checked " << t.checked << " (σ = −1: " << t.negativeBranch << "), cannot assemble "
-                          << t.failedAssembly << ", Newton "
-                          << t.newtonCompared << " | worst position " << t.worstPosition << ", vs Newton "
-                          << t.worstNewton << ", J q̇ " << t.worstVelocity << ", J q̈ " << t.worstAcceleration
-                          << ", FD v " << t.worstFiniteVelocity << ", FD a " << t.worstFiniteAcceleration);
+                          << t.failedAssembly << ", Newton " << t.newtonCompared << " | worst position "
+                          << t.worstPosition << ", vs Newton " << t.worstNewton << ", J q̇ " << t.worstVelocity
+                          << ", J q̈ " << t.worstAcceleration << ", FD v " << t.worstFiniteVelocity << ", FD a "
+                          << t.worstFiniteAcceleration);
         CHECK(t.checked == 150);
         CHECK(t.newtonCompared >= 100);
         if (kind.name == "RRR" || kind.name == "RRP" || kind.name == "PRR" || kind.name == "RPR" ||
@@ -815,10 +820,17 @@ TEST_CASE("closed forms: toggles are singular, short dyads cannot assemble, noth
     {
         // A(0,0)–B(1,0)–C(3,0): L1 + L2 = |AC|
         const Case cs = handCase(MechanismBuilder("toggle")
-                                     .point("A", 0, 0).point("B", 1, 0).point("C", 3, 0).point("Oc", 3, 1)
-                                     .ground({"A"}).link("i", {"A", "B"}).link("j", {"B", "C"})
+                                     .point("A", 0, 0)
+                                     .point("B", 1, 0)
+                                     .point("C", 3, 0)
+                                     .point("Oc", 3, 1)
+                                     .ground({"A"})
+                                     .link("i", {"A", "B"})
+                                     .link("j", {"B", "C"})
                                      .link("c", {"Oc", "C"})
-                                     .revolute("A", "ground", "i").revolute("B", "i", "j").revolute("C", "j", "c"),
+                                     .revolute("A", "ground", "i")
+                                     .revolute("B", "i", "j")
+                                     .revolute("C", "j", "c"),
                                  GroupKind::RRR, {"i", "j"});
         States q = drawnStates(cs.mechanism);
         const Outcome o = expectPosition(cs, q, {}, StepStatus::singular);
@@ -829,9 +841,14 @@ TEST_CASE("closed forms: toggles are singular, short dyads cannot assemble, noth
     SUBCASE("RRP crank perpendicular to the guide, then out of reach")
     {
         const Case cs = handCase(MechanismBuilder("toggle")
-                                     .point("A", 0, 1).point("B", 0, 0).point("Oa", 1, 1)
-                                     .link("a", {"Oa", "A"}).link("i", {"A", "B"}).link("j", {"B"})
-                                     .revolute("A", "a", "i").revolute("B", "i", "j")
+                                     .point("A", 0, 1)
+                                     .point("B", 0, 0)
+                                     .point("Oa", 1, 1)
+                                     .link("a", {"Oa", "A"})
+                                     .link("i", {"A", "B"})
+                                     .link("j", {"B"})
+                                     .revolute("A", "a", "i")
+                                     .revolute("B", "i", "j")
                                      .prismatic("P", "ground", "j", "B", 1, 0),
                                  GroupKind::RRP, {"i", "j"});
         States q = drawnStates(cs.mechanism);
@@ -842,11 +859,17 @@ TEST_CASE("closed forms: toggles are singular, short dyads cannot assemble, noth
     SUBCASE("RPR with the guide through the pin's foot, then |d| < e")
     {
         const Case cs = handCase(MechanismBuilder("toggle")
-                                     .point("A", 0, 0).point("C", 0, 1).point("Pi", 1, 0).point("Pj", 1, 1)
+                                     .point("A", 0, 0)
+                                     .point("C", 0, 1)
+                                     .point("Pi", 1, 0)
+                                     .point("Pj", 1, 1)
                                      .point("Oc", -1, 1)
-                                     .ground({"A"}).link("i", {"A", "Pi"}).link("j", {"C", "Pj"})
+                                     .ground({"A"})
+                                     .link("i", {"A", "Pi"})
+                                     .link("j", {"C", "Pj"})
                                      .link("c", {"Oc", "C"})
-                                     .revolute("A", "ground", "i").revolute("C", "j", "c")
+                                     .revolute("A", "ground", "i")
+                                     .revolute("C", "j", "c")
                                      .prismatic("P", "i", "j", "Pj", 1, 0),
                                  GroupKind::RPR, {"i", "j"});
         States q = drawnStates(cs.mechanism);
@@ -857,16 +880,26 @@ TEST_CASE("closed forms: toggles are singular, short dyads cannot assemble, noth
     SUBCASE("PRP and RPP with parallel guides")
     {
         const Case prp = handCase(MechanismBuilder("parallel")
-                                      .point("B", 0, 0).point("Pi", 1, 0).point("Pj", 0, 1)
-                                      .link("i", {"B", "Pi"}).link("j", {"B", "Pj"})
-                                      .prismatic("P1", "ground", "i", "B", 1, 0).revolute("B", "i", "j")
+                                      .point("B", 0, 0)
+                                      .point("Pi", 1, 0)
+                                      .point("Pj", 0, 1)
+                                      .link("i", {"B", "Pi"})
+                                      .link("j", {"B", "Pj"})
+                                      .prismatic("P1", "ground", "i", "B", 1, 0)
+                                      .revolute("B", "i", "j")
                                       .prismatic("P3", "ground", "j", "Pj", -1, 0),
                                   GroupKind::PRP, {"i", "j"});
         expectPosition(prp, drawnStates(prp.mechanism), {}, StepStatus::singular);
         const Case rpp = handCase(MechanismBuilder("parallel")
-                                      .point("A", 0, 0).point("Pi", 1, 0).point("Pj", 0, 1).point("Qj", 1, 1)
-                                      .ground({"A"}).link("i", {"A", "Pi"}).link("j", {"Pj", "Qj"})
-                                      .revolute("A", "ground", "i").prismatic("P2", "i", "j", "Pj", 1, 1)
+                                      .point("A", 0, 0)
+                                      .point("Pi", 1, 0)
+                                      .point("Pj", 0, 1)
+                                      .point("Qj", 1, 1)
+                                      .ground({"A"})
+                                      .link("i", {"A", "Pi"})
+                                      .link("j", {"Pj", "Qj"})
+                                      .revolute("A", "ground", "i")
+                                      .prismatic("P2", "i", "j", "Pj", 1, 1)
                                       .prismatic("P3", "ground", "j", "Qj", 1, 1),
                                   GroupKind::RPP, {"i", "j"});
         expectPosition(rpp, drawnStates(rpp.mechanism), {}, StepStatus::singular);
@@ -874,9 +907,13 @@ TEST_CASE("closed forms: toggles are singular, short dyads cannot assemble, noth
     SUBCASE("revolute + distance driver at full stretch, then too short")
     {
         const Case cs = handCase(MechanismBuilder("toggle")
-                                     .point("O", 0, 0).point("E", 1, 0).point("F", 3, 0)
-                                     .ground({"O", "F"}).link("b", {"O", "E"})
-                                     .revolute("O", "ground", "b").distance("cylinder", "F", "ground", "E", "b"),
+                                     .point("O", 0, 0)
+                                     .point("E", 1, 0)
+                                     .point("F", 3, 0)
+                                     .ground({"O", "F"})
+                                     .link("b", {"O", "E"})
+                                     .revolute("O", "ground", "b")
+                                     .distance("cylinder", "F", "ground", "E", "b"),
                                  GroupKind::unit, {"b"}, {"cylinder"});
         const States q = drawnStates(cs.mechanism);
         const std::vector<double> stretched{2.0};
@@ -889,15 +926,25 @@ TEST_CASE("closed forms: toggles are singular, short dyads cannot assemble, noth
     SUBCASE("revolute + slot, pin on the body and slot in the body")
     {
         const Case pin = handCase(MechanismBuilder("toggle")
-                                      .point("O", 0, 1).point("P", 0, 0).point("Q", 5, 0)
-                                      .ground({"O", "Q"}).link("b", {"O", "P"})
-                                      .revolute("O", "ground", "b").slot("S", "ground", "b", "P", 1, 0),
+                                      .point("O", 0, 1)
+                                      .point("P", 0, 0)
+                                      .point("Q", 5, 0)
+                                      .ground({"O", "Q"})
+                                      .link("b", {"O", "P"})
+                                      .revolute("O", "ground", "b")
+                                      .slot("S", "ground", "b", "P", 1, 0),
                                   GroupKind::unit, {"b"});
         expectPosition(pin, drawnStates(pin.mechanism), {}, StepStatus::singular);
         const Case lever = handCase(MechanismBuilder("toggle")
-                                        .point("O", 0, 0).point("E", 1, 0).point("Q", 0, 1).point("Oc", 1, 1)
-                                        .ground({"O"}).link("b", {"O", "E"}).link("c", {"Oc", "Q"})
-                                        .revolute("O", "ground", "b").slot("S", "b", "c", "Q", 1, 0),
+                                        .point("O", 0, 0)
+                                        .point("E", 1, 0)
+                                        .point("Q", 0, 1)
+                                        .point("Oc", 1, 1)
+                                        .ground({"O"})
+                                        .link("b", {"O", "E"})
+                                        .link("c", {"Oc", "Q"})
+                                        .revolute("O", "ground", "b")
+                                        .slot("S", "b", "c", "Q", 1, 0),
                                     GroupKind::unit, {"b"});
         States q = drawnStates(lever.mechanism);
         expectPosition(lever, q, {}, StepStatus::singular);
@@ -926,17 +973,28 @@ TEST_CASE("closed forms: which groups have one")
 
     // A dyad with a driver inside (7 rows) and PPP have no closed form.
     const Case ppp = handCase(MechanismBuilder("PPP")
-                                  .point("A", 0, 0).point("B", 1, 0).point("C", 0, 1).point("D", 1, 1)
-                                  .link("i", {"A", "B"}).link("j", {"C", "D"})
-                                  .prismatic("P1", "ground", "i", "A", 1, 0).prismatic("P2", "i", "j", "C", 0, 1)
+                                  .point("A", 0, 0)
+                                  .point("B", 1, 0)
+                                  .point("C", 0, 1)
+                                  .point("D", 1, 1)
+                                  .link("i", {"A", "B"})
+                                  .link("j", {"C", "D"})
+                                  .prismatic("P1", "ground", "i", "A", 1, 0)
+                                  .prismatic("P2", "i", "j", "C", 0, 1)
                                   .prismatic("P3", "ground", "j", "D", 1, 1),
                               GroupKind::generic, {"i", "j"});
     Group pppGroup = ppp.group();
     CHECK_FALSE(hasClosedForm(ppp.mechanism, ppp.plan, pppGroup));
     const Case driven = handCase(MechanismBuilder("driven RRR")
-                                     .point("A", 0, 0).point("B", 1, 0.5).point("C", 2, 0).ground({"A", "C"})
-                                     .link("i", {"A", "B"}).link("j", {"B", "C"})
-                                     .revolute("A", "ground", "i").revolute("B", "i", "j").revolute("C", "j", "ground")
+                                     .point("A", 0, 0)
+                                     .point("B", 1, 0.5)
+                                     .point("C", 2, 0)
+                                     .ground({"A", "C"})
+                                     .link("i", {"A", "B"})
+                                     .link("j", {"B", "C"})
+                                     .revolute("A", "ground", "i")
+                                     .revolute("B", "i", "j")
+                                     .revolute("C", "j", "ground")
                                      .angle("motor", "B"),
                                  GroupKind::RRR, {"i", "j"}, {"motor"});
     CHECK_FALSE(hasClosedForm(driven.mechanism, driven.plan, driven.group()));
@@ -954,11 +1012,18 @@ TEST_CASE("closed forms: a crank–rocker sweep keeps angles unwrapped and close
     const double a = (0.81 - 0.64 + D * D) / (2 * D);
     const Vec2 Q = P + (a / D) * d + (std::sqrt(0.81 - a * a) / D) * perp(d);
     const Mechanism m = MechanismBuilder("four-bar")
-                            .point("O", 0, 0).point("P", P.x(), P.y()).point("Q", Q.x(), Q.y()).point("R", 1, 0)
-                            .ground({"O", "R"}).link("crank", {"O", "P"}).link("coupler", {"P", "Q"})
+                            .point("O", 0, 0)
+                            .point("P", P.x(), P.y())
+                            .point("Q", Q.x(), Q.y())
+                            .point("R", 1, 0)
+                            .ground({"O", "R"})
+                            .link("crank", {"O", "P"})
+                            .link("coupler", {"P", "Q"})
                             .link("rocker", {"R", "Q"})
-                            .revolute("O", "ground", "crank").revolute("P", "crank", "coupler")
-                            .revolute("Q", "coupler", "rocker").revolute("R", "ground", "rocker")
+                            .revolute("O", "ground", "crank")
+                            .revolute("P", "crank", "coupler")
+                            .revolute("Q", "coupler", "rocker")
+                            .revolute("R", "ground", "rocker")
                             .angle("motor", "O")
                             .build();
     Plan plan;

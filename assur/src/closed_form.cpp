@@ -84,7 +84,10 @@ TwoSlides twoSlides(const Vec2& delta, const Vec2& u1, const Vec2& u2)
 
 namespace {
 
-LinkId otherLink(const std::array<LinkId, 2>& links, LinkId body) { return links[0] == body ? links[1] : links[0]; }
+LinkId otherLink(const std::array<LinkId, 2>& links, LinkId body)
+{
+    return links[0] == body ? links[1] : links[0];
+}
 
 bool isUnitKind(GroupKind kind)
 {
@@ -94,14 +97,16 @@ bool isUnitKind(GroupKind kind)
 bool isDyadKind(GroupKind kind)
 {
     switch (kind) {
-    case GroupKind::RRR:
-    case GroupKind::RRP:
-    case GroupKind::PRR:
-    case GroupKind::RPR:
-    case GroupKind::PRP:
-    case GroupKind::RPP:
-    case GroupKind::PPR: return true;
-    default: return false;
+        case GroupKind::RRR:
+        case GroupKind::RRP:
+        case GroupKind::PRR:
+        case GroupKind::RPR:
+        case GroupKind::PRP:
+        case GroupKind::RPP:
+        case GroupKind::PPR:
+            return true;
+        default:
+            return false;
     }
 }
 
@@ -244,8 +249,8 @@ std::optional<ClosedFormLayout> unitLayout(const Mechanism& mechanism, const Pla
         const Joint& joint = mechanism.joint(layout.joints[0]);
         const Joint& slotJoint = mechanism.joint(layout.joints[1]);
         if (joint.type == JointType::revolute) {
-            if (slotJoint.links[1] == b && !distinctPoints(mechanism, mechanism.point(slotJoint.at).position,
-                                                           mechanism.point(joint.at).position))
+            if (slotJoint.links[1] == b &&
+                !distinctPoints(mechanism, mechanism.point(slotJoint.at).position, mechanism.point(joint.at).position))
                 return std::nullopt;  // the pin sits on the pivot: the slot cannot turn the body
             layout.pattern = ClosedFormPattern::revoluteSlot;
             return layout;
@@ -259,9 +264,12 @@ std::optional<ClosedFormLayout> unitLayout(const Mechanism& mechanism, const Pla
 char jointLetter(const Joint& joint)
 {
     switch (joint.type) {
-    case JointType::revolute: return 'R';
-    case JointType::prismatic: return 'P';
-    case JointType::slot: return 'S';
+        case JointType::revolute:
+            return 'R';
+        case JointType::prismatic:
+            return 'P';
+        case JointType::slot:
+            return 'S';
     }
     return '?';
 }
@@ -276,8 +284,7 @@ std::optional<ClosedFormLayout> dyadLayout(const Mechanism& mechanism, const Pla
     std::array<JointRows, 3> joints{};
     int jointCount = 0;
     std::optional<std::uint32_t> driverRow;
-    if (!collectRows(plan, group, joints, jointCount, driverRow) || driverRow || jointCount != 3)
-        return std::nullopt;
+    if (!collectRows(plan, group, joints, jointCount, driverRow) || driverRow || jointCount != 3) return std::nullopt;
 
     const auto inGroup = [&](LinkId l) { return l == l0 || l == l1; };
     int internal = -1;
@@ -360,14 +367,16 @@ std::optional<ClosedFormLayout> dyadLayout(const Mechanism& mechanism, const Pla
     // A link between two of its revolute joints at the same point has no length.
     const auto pinPoint = [&](int k) { return mechanism.point(mechanism.joint(layout.joints[k]).at).position; };
     switch (layout.pattern) {
-    case ClosedFormPattern::RRR:
-        if (!distinctPoints(mechanism, pinPoint(0), pinPoint(1)) || !distinctPoints(mechanism, pinPoint(1), pinPoint(2)))
-            return std::nullopt;
-        break;
-    case ClosedFormPattern::RRP:
-        if (!distinctPoints(mechanism, pinPoint(0), pinPoint(1))) return std::nullopt;
-        break;
-    default: break;
+        case ClosedFormPattern::RRR:
+            if (!distinctPoints(mechanism, pinPoint(0), pinPoint(1)) ||
+                !distinctPoints(mechanism, pinPoint(1), pinPoint(2)))
+                return std::nullopt;
+            break;
+        case ClosedFormPattern::RRP:
+            if (!distinctPoints(mechanism, pinPoint(0), pinPoint(1))) return std::nullopt;
+            break;
+        default:
+            break;
     }
     return layout;
 }
@@ -390,7 +399,10 @@ bool hasClosedForm(const Mechanism& mechanism, const Plan& plan, const Group& gr
 
 namespace {
 
-int signOf(double value) { return value < 0.0 ? -1 : 1; }
+int signOf(double value)
+{
+    return value < 0.0 ? -1 : 1;
+}
 
 }  // namespace
 
@@ -401,19 +413,24 @@ int closedFormBranch(const Mechanism& mechanism, const Plan& plan, const Group& 
     const auto pin = [&](int k) { return mechanism.point(mechanism.joint(layout->joints[k]).at).position; };
     const auto axis = [&](int k) { return mechanism.joint(layout->joints[k]).axis; };
     switch (layout->pattern) {
-    case ClosedFormPattern::RRR: return signOf(cross(pin(2) - pin(0), pin(1) - pin(0)));  // σ = sign(d×(B−A))
-    case ClosedFormPattern::RRP: return signOf((pin(1) - pin(0)).dot(axis(2)));          // σ = sign((B−A)·u)
-    case ClosedFormPattern::RPR: return signOf((pin(2) - pin(0)).dot(axis(1)));          // σ = sign(ρ)
-    case ClosedFormPattern::revoluteDistance: {
-        const Row& row = plan.rows[layout->driverRow];
-        const Actuator& actuator = mechanism.actuator(*row.actuator);
-        const int side = row.links[1] == layout->bodies[0] ? 1 : 0;
-        const Vec2 driven = mechanism.point(actuator.points[side]).position;
-        const Vec2 far = mechanism.point(actuator.points[1 - side]).position;
-        return signOf(cross(far - pin(0), driven - pin(0)));
-    }
-    case ClosedFormPattern::revoluteSlot: return signOf((pin(1) - pin(0)).dot(axis(1)));
-    default: return 1;  // linear closed forms: one solution
+        case ClosedFormPattern::RRR:
+            return signOf(cross(pin(2) - pin(0), pin(1) - pin(0)));  // σ = sign(d×(B−A))
+        case ClosedFormPattern::RRP:
+            return signOf((pin(1) - pin(0)).dot(axis(2)));  // σ = sign((B−A)·u)
+        case ClosedFormPattern::RPR:
+            return signOf((pin(2) - pin(0)).dot(axis(1)));  // σ = sign(ρ)
+        case ClosedFormPattern::revoluteDistance: {
+            const Row& row = plan.rows[layout->driverRow];
+            const Actuator& actuator = mechanism.actuator(*row.actuator);
+            const int side = row.links[1] == layout->bodies[0] ? 1 : 0;
+            const Vec2 driven = mechanism.point(actuator.points[side]).position;
+            const Vec2 far = mechanism.point(actuator.points[1 - side]).position;
+            return signOf(cross(far - pin(0), driven - pin(0)));
+        }
+        case ClosedFormPattern::revoluteSlot:
+            return signOf((pin(1) - pin(0)).dot(axis(1)));
+        default:
+            return 1;  // linear closed forms: one solution
     }
 }
 
@@ -427,14 +444,20 @@ enum class Stage { position, velocity, acceleration };
 const char* stageName(Stage stage)
 {
     switch (stage) {
-    case Stage::position: return "position";
-    case Stage::velocity: return "velocity";
-    case Stage::acceleration: return "acceleration";
+        case Stage::position:
+            return "position";
+        case Stage::velocity:
+            return "velocity";
+        case Stage::acceleration:
+            return "acceleration";
     }
     return "";
 }
 
-Vec2 pointVelocity(const BodyState& body, const Vec2& point) { return body.v + body.omega * perp(point - body.r); }
+Vec2 pointVelocity(const BodyState& body, const Vec2& point)
+{
+    return body.v + body.omega * perp(point - body.r);
+}
 
 Vec2 pointAcceleration(const BodyState& body, const Vec2& point)
 {
@@ -553,7 +576,10 @@ struct Solver {
     [[nodiscard]] static bool singularSine(double sine) { return !(std::abs(sine) > kClosedFormSingularSine); }
 };
 
-double ratioOrZero(double numerator, double denominator) { return denominator > 0.0 ? numerator / denominator : 0.0; }
+double ratioOrZero(double numerator, double denominator)
+{
+    return denominator > 0.0 ? numerator / denominator : 0.0;
+}
 
 // ----- RRR: i (A to a), B, j (C to c) ---------------------------------------------------
 
@@ -645,8 +671,8 @@ RRPParts rrpParts(const Solver& s)
 {
     const LinkId k = s.layout.bodies[0];
     const LinkId slider = s.layout.bodies[1];
-    return {k, slider, otherLink(s.joint(0).links, k), otherLink(s.joint(2).links, slider), s.pin(0), s.pin(1),
-            s.joint(2).axis};
+    return {k,        slider,         otherLink(s.joint(0).links, k), otherLink(s.joint(2).links, slider), s.pin(0),
+            s.pin(1), s.joint(2).axis};
 }
 
 Outcome positionsRRP(const Solver& s)
@@ -722,8 +748,7 @@ RPRParts rprParts(const Solver& s)
 {
     const LinkId i = s.layout.bodies[0];
     const LinkId j = s.layout.bodies[1];
-    return {i, j, otherLink(s.joint(0).links, i), otherLink(s.joint(2).links, j), s.pin(0), s.pin(2),
-            s.joint(1).axis};
+    return {i, j, otherLink(s.joint(0).links, i), otherLink(s.joint(2).links, j), s.pin(0), s.pin(2), s.joint(1).axis};
 }
 
 /// Position of a body turning about O whose line (drawn axis `axis`, through the body's
@@ -841,8 +866,8 @@ Outcome accelerationsRPR(const Solver& s)
     const BodyState& c = s.body(p.c);
     const Vec2 aA = pointAcceleration(a, A);
     const Vec2 aC = pointAcceleration(c, C);
-    const LeverRates rates = leverAlpha(A, pointVelocity(a, A), aA, C, pointVelocity(c, C), aC,
-                                        s.body(p.i).turn(p.axis), s.body(p.i).omega);
+    const LeverRates rates =
+        leverAlpha(A, pointVelocity(a, A), aA, C, pointVelocity(c, C), aC, s.body(p.i).turn(p.axis), s.body(p.i).omega);
     if (rates.singular) return s.singular(rates.sine);
     s.accelerateAbout(p.i, A, aA, rates.alpha);
     s.accelerateAbout(p.j, C, aC, rates.alpha);
@@ -860,7 +885,12 @@ PRPParts prpParts(const Solver& s)
 {
     const LinkId i = s.layout.bodies[0];
     const LinkId j = s.layout.bodies[1];
-    return {i, j, otherLink(s.joint(0).links, i), otherLink(s.joint(2).links, j), s.pin(1), s.joint(0).axis,
+    return {i,
+            j,
+            otherLink(s.joint(0).links, i),
+            otherLink(s.joint(2).links, j),
+            s.pin(1),
+            s.joint(0).axis,
             s.joint(2).axis};
 }
 
@@ -921,7 +951,12 @@ RPPParts rppParts(const Solver& s)
 {
     const LinkId X = s.layout.bodies[0];
     const LinkId Y = s.layout.bodies[1];
-    return {X, Y, otherLink(s.joint(0).links, X), otherLink(s.joint(2).links, Y), s.pin(0), s.joint(1).axis,
+    return {X,
+            Y,
+            otherLink(s.joint(0).links, X),
+            otherLink(s.joint(2).links, Y),
+            s.pin(0),
+            s.joint(1).axis,
             s.joint(2).axis};
 }
 
@@ -1028,7 +1063,10 @@ Outcome accelerationsCrank(const Solver& s, const Row& row, double xdd)
 }
 
 /// Slider: the driver is the relative translation along the joint's axis.
-double sliderSign(const Solver& s) { return s.joint(0).links[1] == s.layout.bodies[0] ? 1.0 : -1.0; }
+double sliderSign(const Solver& s)
+{
+    return s.joint(0).links[1] == s.layout.bodies[0] ? 1.0 : -1.0;
+}
 
 Outcome positionsSlider(const Solver& s, double x)
 {
@@ -1116,8 +1154,7 @@ Outcome ratesRevoluteDistance(const Solver& s, const Row& row, double rate, bool
     const Vec2 aO = pointAcceleration(k, O);
     const Vec2 aF = pointAcceleration(far, F);
     // ẍ = e·δ̈ + (|δ̇|² − (e·δ̇)²)/|δ|,  δ̈ = a_O + α(E−O)⊥ − ω²(E−O) − a_F
-    const double rhs =
-        rate - (deltaRate.squaredNorm() - along * along) / length - e.dot(aO - omega * omega * arm - aF);
+    const double rhs = rate - (deltaRate.squaredNorm() - along * along) / length - e.dot(aO - omega * omega * arm - aF);
     s.accelerateAbout(p.b, O, aO, rhs / den);
     return Outcome::success();
 }
@@ -1125,8 +1162,8 @@ Outcome ratesRevoluteDistance(const Solver& s, const Row& row, double rate, bool
 /// Revolute + slot. Pin on b (b = slot.links[1]): circle–line (RRP-like); slot in b:
 /// lever through a known pin (RPR-like).
 struct SlotParts {
-    LinkId m;         ///< the other link of the slot
-    bool pinOnBody;   ///< b carries the pin (the line is in m)
+    LinkId m;        ///< the other link of the slot
+    bool pinOnBody;  ///< b carries the pin (the line is in m)
     Vec2 P0, axis;
 };
 
@@ -1305,43 +1342,43 @@ Outcome solve(const Mechanism& mechanism, const Plan& plan, const Group& group, 
     const Row* driver = layout->hasDriver ? &plan.rows[layout->driverRow] : nullptr;
 
     switch (layout->pattern) {
-    case ClosedFormPattern::crank:
-        if (stage == Stage::position) return positionsCrank(s, *driver, value);
-        if (stage == Stage::velocity) return velocitiesCrank(s, *driver, value);
-        return accelerationsCrank(s, *driver, value);
-    case ClosedFormPattern::slider:
-        if (stage == Stage::position) return positionsSlider(s, value);
-        if (stage == Stage::velocity) return velocitiesSlider(s, value);
-        return accelerationsSlider(s, value);
-    case ClosedFormPattern::revoluteDistance:
-        if (stage == Stage::position) return positionsRevoluteDistance(s, *driver, value);
-        return ratesRevoluteDistance(s, *driver, value, stage == Stage::acceleration);
-    case ClosedFormPattern::revoluteSlot:
-        if (stage == Stage::position) return positionsRevoluteSlot(s);
-        return ratesRevoluteSlot(s, stage == Stage::acceleration);
-    case ClosedFormPattern::prismaticSlot:
-        if (stage == Stage::position) return positionsPrismaticSlot(s);
-        return ratesPrismaticSlot(s, stage == Stage::acceleration);
-    case ClosedFormPattern::RRR:
-        if (stage == Stage::position) return positionsRRR(s);
-        if (stage == Stage::velocity) return velocitiesRRR(s);
-        return accelerationsRRR(s);
-    case ClosedFormPattern::RRP:
-        if (stage == Stage::position) return positionsRRP(s);
-        if (stage == Stage::velocity) return velocitiesRRP(s);
-        return accelerationsRRP(s);
-    case ClosedFormPattern::RPR:
-        if (stage == Stage::position) return positionsRPR(s);
-        if (stage == Stage::velocity) return velocitiesRPR(s);
-        return accelerationsRPR(s);
-    case ClosedFormPattern::PRP:
-        if (stage == Stage::position) return positionsPRP(s);
-        if (stage == Stage::velocity) return velocitiesPRP(s);
-        return accelerationsPRP(s);
-    case ClosedFormPattern::RPP:
-        if (stage == Stage::position) return positionsRPP(s);
-        if (stage == Stage::velocity) return velocitiesRPP(s);
-        return accelerationsRPP(s);
+        case ClosedFormPattern::crank:
+            if (stage == Stage::position) return positionsCrank(s, *driver, value);
+            if (stage == Stage::velocity) return velocitiesCrank(s, *driver, value);
+            return accelerationsCrank(s, *driver, value);
+        case ClosedFormPattern::slider:
+            if (stage == Stage::position) return positionsSlider(s, value);
+            if (stage == Stage::velocity) return velocitiesSlider(s, value);
+            return accelerationsSlider(s, value);
+        case ClosedFormPattern::revoluteDistance:
+            if (stage == Stage::position) return positionsRevoluteDistance(s, *driver, value);
+            return ratesRevoluteDistance(s, *driver, value, stage == Stage::acceleration);
+        case ClosedFormPattern::revoluteSlot:
+            if (stage == Stage::position) return positionsRevoluteSlot(s);
+            return ratesRevoluteSlot(s, stage == Stage::acceleration);
+        case ClosedFormPattern::prismaticSlot:
+            if (stage == Stage::position) return positionsPrismaticSlot(s);
+            return ratesPrismaticSlot(s, stage == Stage::acceleration);
+        case ClosedFormPattern::RRR:
+            if (stage == Stage::position) return positionsRRR(s);
+            if (stage == Stage::velocity) return velocitiesRRR(s);
+            return accelerationsRRR(s);
+        case ClosedFormPattern::RRP:
+            if (stage == Stage::position) return positionsRRP(s);
+            if (stage == Stage::velocity) return velocitiesRRP(s);
+            return accelerationsRRP(s);
+        case ClosedFormPattern::RPR:
+            if (stage == Stage::position) return positionsRPR(s);
+            if (stage == Stage::velocity) return velocitiesRPR(s);
+            return accelerationsRPR(s);
+        case ClosedFormPattern::PRP:
+            if (stage == Stage::position) return positionsPRP(s);
+            if (stage == Stage::velocity) return velocitiesPRP(s);
+            return accelerationsPRP(s);
+        case ClosedFormPattern::RPP:
+            if (stage == Stage::position) return positionsRPP(s);
+            if (stage == Stage::velocity) return velocitiesRPP(s);
+            return accelerationsRPP(s);
     }
     return noClosedForm(mechanism, group, stage);
 }

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "dyad/assur/equations.hpp"
+#include "dyad/assur/sweep.hpp"
 
 namespace dyad {
 
@@ -32,7 +33,11 @@ Data::Data(const Mechanism& mechanism, const Plan& plan)
         w.residual.setZero(rows);
         w.step.setZero(columns);
         w.rhs.setZero(rows);
-        if (rows == columns) w.lu = Eigen::PartialPivLU<Eigen::MatrixXd>(rows);
+        if (rows != columns) continue;
+        // Factor J_kk at the drawn configuration, so that the LU is never uninitialised.
+        w.lu = Eigen::PartialPivLU<Eigen::MatrixXd>(rows);
+        assembleGroup(mechanism, plan, plan.groups[g], bodies, x, w, true);
+        w.lu.compute(w.jacobian);
     }
 }
 

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -855,39 +856,76 @@ void checkText(const std::string& text, const std::string& file)
     }
 }
 
-Mechanism loadText(const std::string& text, const std::string& file, std::string defaultName)
+/// Listens to the parser only to see where each document starts.
+class DocumentCounter : public YAML::EventHandler {
+public:
+    std::vector<YAML::Mark> starts;
+    void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnMapEnd() override {}
+};
+
+SourceLocation at(const std::string& file, const YAML::Mark& mark)
 {
-    checkText(text, file);
-    std::vector<Node> documents;
+    if (mark.is_null()) return SourceLocation{file, 0, 0};
+    return SourceLocation{file, mark.line + 1, mark.column + 1};
+}
+
+/// Parses the one YAML document of the text. Documents are first counted with a bounded
+/// loop: yaml-cpp 0.7's LoadAll() never returns when a document starts with a stray token
+/// such as ',' (its parser returns the same empty document again and again without moving
+/// on; jbeder/yaml-cpp#1040), which shows here as a document starting where the previous one did.
+Node parseSingleDocument(const std::string& text, const std::string& file)
+{
     try {
-        documents = YAML::LoadAll(text);
+        std::istringstream stream(text);
+        YAML::Parser parser(stream);
+        DocumentCounter counter;
+        while (counter.starts.size() < 3 && parser.HandleNextDocument(counter)) {
+            const std::size_t n = counter.starts.size();
+            if (n >= 2 && counter.starts[n - 1].pos == counter.starts[n - 2].pos) {
+                const YAML::Mark& stuck = counter.starts[n - 1];
+                const std::size_t pos = static_cast<std::size_t>(std::max(stuck.pos, 0));
+                throw ModelError(at(file, stuck), "",
+                                 pos < text.size() ? fmt::format("YAML syntax error: unexpected '{}'", text[pos])
+                                                   : std::string("YAML syntax error"));
+            }
+        }
+        if (counter.starts.size() > 1)
+            throw ModelError(at(file, counter.starts[1]), "",
+                             "a model file holds one YAML document, this is a second one");
+        return YAML::Load(text);
     }
     catch (const YAML::DeepRecursion& e) {
-        throw ModelError(SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, "",
-                         fmt::format("YAML nested too deeply ({} levels)", e.depth()));
+        throw ModelError(at(file, e.mark), "", fmt::format("YAML nested too deeply ({} levels)", e.depth()));
     }
     catch (const YAML::ParserException& e) {
-        throw ModelError(SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, "",
-                         fmt::format("YAML syntax error: {}", e.msg));
+        throw ModelError(at(file, e.mark), "", fmt::format("YAML syntax error: {}", e.msg));
     }
     catch (const YAML::Exception& e) {
         throw ModelError(SourceLocation{file, 0, 0}, "", fmt::format("cannot read the YAML: {}", e.msg));
     }
-    const char* expected = "expected a map with points, links, joints, actuators and motion";
-    if (documents.empty() || (documents.size() == 1 && documents[0].IsNull()))
-        throw ModelError(SourceLocation{file, 0, 0}, "", fmt::format("the file is empty ({})", expected));
-    if (documents.size() > 1) {
-        const YAML::Mark mark = documents[1].Mark();
-        throw ModelError(mark.is_null() ? SourceLocation{file, 0, 0} : SourceLocation{file, mark.line + 1, mark.column + 1},
-                         "", fmt::format("a model file holds one YAML document, found {}", documents.size()));
-    }
+}
+
+Mechanism loadText(const std::string& text, const std::string& file, std::string defaultName)
+{
+    checkText(text, file);
+    const Node document = parseSingleDocument(text, file);
+    if (!document.IsDefined() || document.IsNull())
+        throw ModelError(SourceLocation{file, 0, 0}, "",
+                         "the file is empty (expected a map with points, links, joints, actuators and motion)");
     MechanismSpec spec;
     try {
-        spec = ModelReader(file, std::move(defaultName)).read(documents[0]);
+        spec = ModelReader(file, std::move(defaultName)).read(document);
     }
     catch (const YAML::Exception& e) {  // a node access that should not fail: still a clean error
-        throw ModelError(SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, "",
-                         fmt::format("cannot read the model: {}", e.msg));
+        throw ModelError(at(file, e.mark), "", fmt::format("cannot read the model: {}", e.msg));
     }
     logger()->debug("loaded model '{}' from {}: {} points, {} links, {} joints, {} actuators", spec.name, file,
                     spec.points.size(), spec.links.size(), spec.joints.size(), spec.actuators.size());

@@ -26,9 +26,15 @@ namespace dyad {
 
 namespace {
 
-double ratioOrZero(double numerator, double denominator) { return denominator > 0.0 ? numerator / denominator : 0.0; }
+double ratioOrZero(double numerator, double denominator)
+{
+    return denominator > 0.0 ? numerator / denominator : 0.0;
+}
 
-bool singularSine(double sine) { return !(std::abs(sine) > kClosedFormSingularSine); }
+bool singularSine(double sine)
+{
+    return !(std::abs(sine) > kClosedFormSingularSine);
+}
 
 /// Solves a1·f = b1, a2·f = b2 for the 2-vector f (a1×a2 ≠ 0).
 Vec2 solveTwo(const Vec2& a1, const Vec2& a2, double b1, double b2)
@@ -64,7 +70,10 @@ struct Statics {
     /// Current position of the joint's `at` point on links[1] (where its onLine force acts).
     [[nodiscard]] Vec2 linePoint(int k) const { return material(joint(k).links[1], pin(k)); }
     /// +1 if b is links[0] of the joint/row, −1 if links[1]: the sign of the rows' force on b.
-    [[nodiscard]] static double side(const std::array<LinkId, 2>& links, LinkId b) { return links[1] == b ? -1.0 : 1.0; }
+    [[nodiscard]] static double side(const std::array<LinkId, 2>& links, LinkId b)
+    {
+        return links[1] == b ? -1.0 : 1.0;
+    }
 
     /// Revolute k exerts `forceOnB` on b.
     void setRevolute(int k, LinkId b, const Vec2& forceOnB) const
@@ -282,16 +291,36 @@ Outcome solveClosedFormMultipliers(const Mechanism& mechanism, const Plan& plan,
     const Row* driver = layout->hasDriver ? &plan.rows[layout->driverRow] : nullptr;
     Outcome outcome;
     switch (layout->pattern) {
-    case ClosedFormPattern::crank: outcome = crankMultipliers(s, *driver); break;
-    case ClosedFormPattern::slider: outcome = sliderMultipliers(s, *driver); break;
-    case ClosedFormPattern::revoluteDistance: outcome = revoluteDistanceMultipliers(s, *driver); break;
-    case ClosedFormPattern::revoluteSlot: outcome = revoluteSlotMultipliers(s); break;
-    case ClosedFormPattern::prismaticSlot: outcome = prismaticSlotMultipliers(s); break;
-    case ClosedFormPattern::RRR: outcome = rrrMultipliers(s); break;
-    case ClosedFormPattern::RRP: outcome = rrpMultipliers(s); break;
-    case ClosedFormPattern::RPR: outcome = rprMultipliers(s); break;
-    case ClosedFormPattern::PRP: outcome = prpMultipliers(s); break;
-    case ClosedFormPattern::RPP: outcome = rppMultipliers(s); break;
+        case ClosedFormPattern::crank:
+            outcome = crankMultipliers(s, *driver);
+            break;
+        case ClosedFormPattern::slider:
+            outcome = sliderMultipliers(s, *driver);
+            break;
+        case ClosedFormPattern::revoluteDistance:
+            outcome = revoluteDistanceMultipliers(s, *driver);
+            break;
+        case ClosedFormPattern::revoluteSlot:
+            outcome = revoluteSlotMultipliers(s);
+            break;
+        case ClosedFormPattern::prismaticSlot:
+            outcome = prismaticSlotMultipliers(s);
+            break;
+        case ClosedFormPattern::RRR:
+            outcome = rrrMultipliers(s);
+            break;
+        case ClosedFormPattern::RRP:
+            outcome = rrpMultipliers(s);
+            break;
+        case ClosedFormPattern::RPR:
+            outcome = rprMultipliers(s);
+            break;
+        case ClosedFormPattern::PRP:
+            outcome = prpMultipliers(s);
+            break;
+        case ClosedFormPattern::RPP:
+            outcome = rppMultipliers(s);
+            break;
     }
     if (!outcome.ok())
         for (std::uint32_t r : group.rows) multipliers[r] = 0.0;  // no stale or unbounded values

@@ -132,8 +132,8 @@ struct ClosedFormLayout {
     std::array<JointId, 3> joints{};
     std::array<std::array<std::uint32_t, 2>, 3> jointRows{};
     bool hasDriver = false;
-    std::uint32_t driverRow = 0;    ///< index into Plan::rows
-    std::size_t driverIndex = 0;    ///< index into Plan::actuators (and x, xd, xdd)
+    std::uint32_t driverRow = 0;  ///< index into Plan::rows
+    std::size_t driverIndex = 0;  ///< index into Plan::actuators (and x, xd, xdd)
 };
 
 /// The layout of a group that has a closed form, or nullopt.

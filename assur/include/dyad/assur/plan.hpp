@@ -33,6 +33,16 @@ enum class SolverKind { closedForm, numeric };
 std::string_view toString(SolverKind kind);
 
 /// One group of the plan: a minimal rigid sub-system once the earlier groups are known.
+///
+/// Ordering contract (set by decompose(), independent of the order of joints in the file):
+/// - links ascending by LinkId, rows ascending, internal/external joints ascending by JointId,
+///   drivers in row order; except:
+/// - dyads (assurClass 2): links = {i, j} as in closed_form.hpp; i carries the first letter's
+///   external joint, and is the body whose external joint is revolute when exactly one is
+///   (so PRR and PPR never occur: they come out as RRP and RPP), else the smaller LinkId;
+///   externalJoints = {on i, on j}, internalJoints = {i–j}.
+/// - triads (assurClass 3): links = {ternary, b1, b2, b3} with the binaries ascending;
+///   internalJoints = {ternary–b1, ternary–b2, ternary–b3}, externalJoints = {on b1, b2, b3}.
 struct Group {
     GroupKind kind = GroupKind::generic;
     int assurClass = 0;              ///< 1 driver unit, 2 dyad, 3 triad, 0 other
@@ -65,6 +75,8 @@ struct Plan {
     std::vector<int> groupOfLink;        ///< by LinkId index; -1 for ground
 };
 
+/// Groups are in solving order: a group comes after every group it depends on, and among
+/// the groups ready at once the one with the smallest LinkId comes first.
 /// Decomposes the mechanism with the given actuators (their coordinates locked).
 /// Structural problems are thrown as ModelError naming the element: redundant
 /// constraints (with the rows rejected), missing drivers (with the count), angle rows
