@@ -36,14 +36,20 @@ char lowerAscii(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 
 
 std::size_t editDistance(std::string_view a, std::string_view b)
 {
-    std::vector<std::size_t> previous(b.size() + 1), current(b.size() + 1);
+    // Optimal string alignment: insertions, deletions, substitutions and transpositions of
+    // two adjacent letters ("angel" → "angle" is one edit), on three rolling rows.
+    std::vector<std::size_t> before(b.size() + 1), previous(b.size() + 1), current(b.size() + 1);
     for (std::size_t j = 0; j <= b.size(); ++j) previous[j] = j;
     for (std::size_t i = 1; i <= a.size(); ++i) {
         current[0] = i;
         for (std::size_t j = 1; j <= b.size(); ++j) {
-            const std::size_t substitution = previous[j - 1] + (lowerAscii(a[i - 1]) == lowerAscii(b[j - 1]) ? 0 : 1);
-            current[j] = std::min({previous[j] + 1, current[j - 1] + 1, substitution});
+            const bool same = lowerAscii(a[i - 1]) == lowerAscii(b[j - 1]);
+            current[j] = std::min({previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (same ? 0 : 1)});
+            if (i > 1 && j > 1 && lowerAscii(a[i - 1]) == lowerAscii(b[j - 2]) &&
+                lowerAscii(a[i - 2]) == lowerAscii(b[j - 1]))
+                current[j] = std::min(current[j], before[j - 2] + 1);
         }
+        std::swap(before, previous);
         std::swap(previous, current);
     }
     return previous[b.size()];
@@ -271,13 +277,15 @@ public:
     }
 
     /// Once the element's type is known: rejects the keys that belong to other types.
-    void allowOnlyFor(const std::vector<std::string>& allowed, std::string_view owner) const
+    /// `why` replaces the default explanation "(its keys are ...)".
+    void allowOnlyFor(const std::vector<std::string>& allowed, std::string_view owner, std::string_view why = {}) const
     {
         for (const Entry& entry : entries_)
             if (std::find(allowed.begin(), allowed.end(), entry.key) == allowed.end())
                 throw ModelError(entry.keyWhere, map_.path,
-                                 fmt::format("key '{}' does not apply to {} (its keys are {})", entry.key, owner,
-                                             alternatives(allowed, "and")));
+                                 fmt::format("key '{}' does not apply to {} ({})", entry.key, owner,
+                                             why.empty() ? fmt::format("its keys are {}", alternatives(allowed, "and"))
+                                                         : std::string(why)));
     }
 
 private:
@@ -580,7 +588,7 @@ private:
             }
             else {
                 const Item here{entry.value.node, entry.value.path, entry.keyWhere};
-                Reader::fail(here, fmt::format("{}: a joint stands at the point of its name unless 'at:' names one",
+                Reader::fail(here, fmt::format("{}; a joint stands at the point of its name unless 'at:' names one",
                                                points_.unknown(entry.key)));
             }
             if (j.type != JointType::revolute) {
@@ -625,11 +633,17 @@ private:
             switch (a.type) {
             case ActuatorType::angle:
             case ActuatorType::slide:
+            {
                 f.allowOnlyFor(strings({"type", "joint"}), owner);
-                a.joint = joints_.resolve(f.require("joint", a.type == ActuatorType::angle
-                                                                  ? "the revolute joint it drives"
-                                                                  : "the prismatic joint it drives"));
+                const JointType wanted = a.type == ActuatorType::angle ? JointType::revolute : JointType::prismatic;
+                const Item& joint = f.require("joint", fmt::format("the {} joint it drives", toString(wanted)));
+                a.joint = joints_.resolve(joint);
+                const Joint& j = spec_.joints[a.joint.index()];
+                if (j.type != wanted)  // the same words as the Mechanism constructor's check
+                    Reader::fail(joint, fmt::format("'{}' is a {} joint; {} {} actuator needs a {} joint", j.name,
+                                                    toString(j.type), a.type == ActuatorType::angle ? "an" : "a", toString(a.type), toString(wanted)));
                 break;
+            }
             case ActuatorType::orientation:
             case ActuatorType::torque:
                 f.allowOnlyFor(strings({"type", "link"}), owner);
@@ -761,8 +775,8 @@ private:
                 throw ModelError(f.find("by")->keyWhere, section.path,
                                  "give either 'by' (one driver) or 'drivers' (a list, one per degree of freedom), not "
                                  "both");
-            f.allowOnlyFor(strings({"steps", "drivers"}), "a motion with 'drivers' (give by, from, to, speed and "
-                                                          "acceleration in each driver)");
+            f.allowOnlyFor(strings({"steps", "drivers"}), "a motion with 'drivers'",
+                           "give by, from, to, speed and acceleration in each driver");
             const std::vector<Item> items = reader_.list(*drivers, "of drivers, e.g. - {by: motor, from: 0, to: 1}");
             if (items.empty()) Reader::fail(*drivers, "no drivers (expected at least one {by: ..., from: ...})");
             for (const Item& item : items) {
