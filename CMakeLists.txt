@@ -35,6 +35,10 @@ add_subdirectory(core)
 add_subdirectory(assur)
 add_subdirectory(dynamics)
 
+if(DYAD_BUILD_TESTS)
+  enable_testing()
+endif()
+
 if(DYAD_BUILD_SAMPLES)
   dyad_require(CLI11 libcli11-dev)
   dyad_require(nlohmann_json nlohmann-json3-dev)
@@ -43,7 +47,6 @@ endif()
 
 if(DYAD_BUILD_TESTS)
   dyad_require(doctest doctest-dev)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 

@@ -10,3 +10,44 @@ set_tests_properties(sample-topology PROPERTIES PASS_REGULAR_EXPRESSION "conditi
 # The main job: the report on the default sample (workflow preset `demo` runs it).
 add_test(NAME demo-report COMMAND dyad report ${CMAKE_CURRENT_SOURCE_DIR}/fourbar.yaml)
 set_tests_properties(demo-report PROPERTIES LABELS demo)
+
+# Benchmarks (samples/bench): speed vs accuracy, scaling, decomposition cost.
+if(DYAD_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# Every teaching sample: `dyad report` must succeed (exit 0), except those whose sweep
+# crosses a dead point on purpose (exit 1 exactly): the folding shelf (the hand's force)
+# and the slider-crank (the piston force at the crank's dead centres, steps 18 and 54).
+set(DYAD_SAMPLES fourbar fourbar-coupler stephenson3 stephenson3-aux pingpong shelf-alias
+                 quick-return watt2 triad five-bar)
+foreach(sample IN LISTS DYAD_SAMPLES)
+  add_test(NAME sample-${sample} COMMAND dyad report ${CMAKE_CURRENT_SOURCE_DIR}/${sample}.yaml)
+  set_tests_properties(sample-${sample} PROPERTIES LABELS samples)
+endforeach()
+foreach(sample IN ITEMS shelf slider-crank)
+  add_test(NAME sample-${sample}
+           COMMAND sh -c "\"$1\" report \"$2\" >/dev/null; test $? -eq 1" sh $<TARGET_FILE:dyad>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/${sample}.yaml)
+  set_tests_properties(sample-${sample} PROPERTIES LABELS samples)
+endforeach()
+
+# `dyad draw` writes well-formed SVG (a still picture with forces, and an animation); it
+# exits 1 for the shelf, whose sweep has a dead point, and still writes the picture.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  foreach(sample IN ITEMS pingpong shelf quick-return)
+    foreach(kind IN ITEMS still animated)
+      set(svg ${CMAKE_CURRENT_BINARY_DIR}/draw-${sample}-${kind}.svg)
+      if(kind STREQUAL "still")
+        set(flags --forces)
+      else()
+        set(flags --animate)
+      endif()
+      add_test(NAME draw-${sample}-${kind}
+               COMMAND sh -c "\"$1\" draw \"$2\" --svg \"$3\" ${flags}; test $? -le 1 && \"$4\" -c \"import sys, xml.dom.minidom; xml.dom.minidom.parse(sys.argv[1])\" \"$3\""
+                       sh $<TARGET_FILE:dyad> ${CMAKE_CURRENT_SOURCE_DIR}/${sample}.yaml ${svg} ${Python3_EXECUTABLE})
+      set_tests_properties(draw-${sample}-${kind} PROPERTIES LABELS samples)
+    endforeach()
+  endforeach()
+endif()

@@ -57,6 +57,9 @@ actuators:
 # The prescribed motion: the motor's angle (the direction of the crank O→P, measured
 # counter-clockwise from the x axis) goes from 90° (as drawn) through one full turn,
 # in 73 configurations (every 5°), turning at a constant 10 rad/s.
+# Twice per turn (crank at 180° and 360°, steps 18 and 54) crank and rod are in line:
+# these are the dead points of the ram, where a force along the guide cannot turn the
+# crank. The motor does not mind; the analysis reports the ram's dead points.
 motion:
   by: motor
   from: 90 deg

@@ -16,3 +16,28 @@ endforeach()
 add_test(NAME install-consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+
+# Bad-input corpus (tests/bad/README.md): every file through check, report, analyze and
+# draw of the dyad tool; exit code 2 and one line "dyad: error: FILE:LINE:COL: ..." each.
+if(TARGET dyad)
+  file(GLOB DYAD_BAD_INPUTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bad/*.yaml
+       ${CMAKE_CURRENT_SOURCE_DIR}/bad/*.json ${CMAKE_CURRENT_SOURCE_DIR}/bad/*.bin)
+  foreach(input ${DYAD_BAD_INPUTS})
+    get_filename_component(name ${input} NAME)
+    add_test(NAME "bad-input: ${name}"
+             COMMAND ${CMAKE_COMMAND} -DDYAD=$<TARGET_FILE:dyad> -DINPUT=${input}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/bad/run.cmake)
+  endforeach()
+  # test_honesty also runs the tool and scans every output format for nan/inf.
+  add_dependencies(test_honesty dyad)
+  target_compile_definitions(test_honesty PRIVATE DYAD_TOOL="$<TARGET_FILE:dyad>")
+endif()
+
+# Fuzzing (tests/fuzz/): with clang, the libFuzzer harness and a 60 s run; otherwise the
+# test is skipped (run tests/fuzz/run.sh for an instrumented clang build).
+if(CMAKE_CXX_COMPILER_ID MATCHES Clang)
+  add_subdirectory(fuzz)
+else()
+  add_test(NAME fuzz-model COMMAND sh -c "echo 'fuzz-model: needs clang (tests/fuzz/run.sh builds with it)'; exit 77")
+  set_tests_properties(fuzz-model PROPERTIES SKIP_RETURN_CODE 77 LABELS fuzz)
+endif()

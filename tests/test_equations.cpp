@@ -211,7 +211,8 @@ TEST_CASE("every row's quadratic term is d/dt(J)·q̇, and Φ̈ = J q̈ + c")
                               (2 * h);
             CHECK(terms.quadratic == doctest::Approx(fd).epsilon(1e-7).scale(1.0));
             // Lock rows: J q̇ is the actuator's rate, computed independently.
-            if (!row.holonomic()) CHECK(jacobianTimes(terms, row, bodies, false) == doctest::Approx(lockRate(m, row, bodies)));
+            if (!row.holonomic())
+                CHECK(jacobianTimes(terms, row, bodies, false) == doctest::Approx(lockRate(m, row, bodies)));
             if (!row.holonomic()) continue;
             // Φ̈ along a path with accelerations (second central difference).
             const double h2 = 1e-4;

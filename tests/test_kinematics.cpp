@@ -136,8 +136,9 @@ double stateDifference(const std::vector<BodyState>& a, const std::vector<BodySt
 {
     double worst = 0.0;
     for (std::size_t l = 0; l < a.size(); ++l) {
-        worst = std::max({worst, (a[l].r - b[l].r).norm(), std::abs(a[l].phi - b[l].phi), (a[l].v - b[l].v).norm(),
-                          std::abs(a[l].omega - b[l].omega), (a[l].a - b[l].a).norm(), std::abs(a[l].alpha - b[l].alpha)});
+        worst =
+            std::max({worst, (a[l].r - b[l].r).norm(), std::abs(a[l].phi - b[l].phi), (a[l].v - b[l].v).norm(),
+                      std::abs(a[l].omega - b[l].omega), (a[l].a - b[l].a).norm(), std::abs(a[l].alpha - b[l].alpha)});
     }
     return worst;
 }
@@ -290,8 +291,8 @@ TEST_CASE("slider-crank: the piston follows the analytic formula, crank- or pist
         CHECK(std::abs(slider.phi) <= 1e-12);
         // velocity: d(position)/dθ · ω by hand
         REQUIRE(solveVelocities(m, byCrank, data, std::vector<double>{2.0}).ok());
-        const double dPosition =
-            -r * std::sin(angle) - r * r * std::sin(angle) * std::cos(angle) / std::sqrt(l * l - std::pow(r * std::sin(angle), 2));
+        const double dPosition = -r * std::sin(angle) - r * r * std::sin(angle) * std::cos(angle) /
+                                                            std::sqrt(l * l - std::pow(r * std::sin(angle), 2));
         CHECK(slider.v.x() == doctest::Approx(2.0 * dPosition).epsilon(1e-10));
         checkFiniteDifferences(m, byCrank, data, x, {2.0}, {-1.0});
         // the same configuration from the piston (upper half: the crank stays above, branch as drawn)
@@ -452,7 +453,8 @@ TEST_CASE("a link too short to reach cannot assemble at once")
     // Coupler 0.34 + rocker 0.67 < |P − R| = 1.24 with the crank turned 180° from the drawing.
     const Plan plan = handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}});
     Data data(m, plan);
-    const Outcome outcome = solvePositions(m, plan, data, std::vector<double>{drawnCoordinate(m, plan.actuators[0]) + kPi});
+    const Outcome outcome =
+        solvePositions(m, plan, data, std::vector<double>{drawnCoordinate(m, plan.actuators[0]) + kPi});
     CHECK(status(outcome) == "cannot-assemble");
     CHECK(outcome.stage == std::string("position"));
     CHECK(outcome.group.find("coupler") != std::string::npos);
@@ -466,8 +468,14 @@ TEST_CASE("API misuse is reported with std::invalid_argument")
     Data data(m, plan);
     CHECK_THROWS_AS(solvePositions(m, plan, data, std::vector<double>{1.0, 2.0}), std::invalid_argument);
     CHECK_THROWS_AS(solvePositions(m, plan, data, std::vector<double>{std::nan("")}), std::invalid_argument);
-    const Mechanism other = test::MechanismBuilder("one").point("O", 0, 0).point("A", 1, 0).ground({"O"})
-                                .link("bar", {"O", "A"}).revolute("O", "ground", "bar").torque("t", "bar").build();
+    const Mechanism other = test::MechanismBuilder("one")
+                                .point("O", 0, 0)
+                                .point("A", 1, 0)
+                                .ground({"O"})
+                                .link("bar", {"O", "A"})
+                                .revolute("O", "ground", "bar")
+                                .torque("t", "bar")
+                                .build();
     Data d2(other, handPlan(other, {"t"}, {{"bar"}}));
     CHECK_THROWS_AS(actuatorCoordinate(other, other.actuatorId("t"), d2), std::invalid_argument);
 }

@@ -196,8 +196,7 @@ TEST_CASE("loads by hand: a spring with damping pulls, a following force turns w
     Data data(m, plan);
     ForceData forces(m, plan);
     // As drawn, turning at ω = 2: |SA| = 1, d|SA|/dt = −ω (A moves up, towards S): T = 50 − 8.
-    REQUIRE(solveKinematics(m, plan, data, std::vector<double>{0.0}, std::vector<double>{2.0},
-                            std::vector<double>{0.0})
+    REQUIRE(solveKinematics(m, plan, data, std::vector<double>{0.0}, std::vector<double>{2.0}, std::vector<double>{0.0})
                 .ok());
     REQUIRE(solveReactions(m, plan, data.bodies, AnalysisMode::statics, forces).ok());
     CHECK(forces.wrenches[1].force.x() == doctest::Approx(3.0));
@@ -207,9 +206,9 @@ TEST_CASE("loads by hand: a spring with damping pulls, a following force turns w
     CHECK(forces.reactions[0].force.x() == doctest::Approx(-3.0));
     CHECK(forces.reactions[0].force.y() == doctest::Approx(-42.0));
     // At 90°: A = (0, 1), the spring is horizontal with length 1; the force (3, 0) turned is (0, 3).
-    REQUIRE(solveKinematics(m, plan, data, std::vector<double>{kPi / 2}, std::vector<double>{0.0},
-                            std::vector<double>{0.0})
-                .ok());
+    REQUIRE(
+        solveKinematics(m, plan, data, std::vector<double>{kPi / 2}, std::vector<double>{0.0}, std::vector<double>{0.0})
+            .ok());
     REQUIRE(solveReactions(m, plan, data.bodies, AnalysisMode::statics, forces).ok());
     CHECK(forces.wrenches[1].force.x() == doctest::Approx(50.0 + 0.0));
     CHECK(forces.wrenches[1].force.y() == doctest::Approx(3.0));
@@ -227,12 +226,9 @@ TEST_CASE("group-by-group multipliers equal one global group and the Lagrange re
         std::vector<std::vector<std::string>> groups;
     };
     const std::vector<Alternative> alternatives{
-        {{"motor"}, {{"crank"}, {"coupler", "rocker"}}},
-        {{"cylinder"}, {{"crank"}, {"coupler", "rocker"}}},
-        {{"tilt"}, {{"crank", "coupler", "rocker"}}},
-        {{"hand"}, {{"crank", "coupler", "rocker"}}},
-        {{"shaft"}, {{"rocker"}, {"crank", "coupler"}}},
-        {{"knee"}, {{"crank", "coupler", "rocker"}}},
+        {{"motor"}, {{"crank"}, {"coupler", "rocker"}}}, {{"cylinder"}, {{"crank"}, {"coupler", "rocker"}}},
+        {{"tilt"}, {{"crank", "coupler", "rocker"}}},    {{"hand"}, {{"crank", "coupler", "rocker"}}},
+        {{"shaft"}, {{"rocker"}, {"crank", "coupler"}}}, {{"knee"}, {{"crank", "coupler", "rocker"}}},
     };
     int compared = 0;
     for (double angle = 60; angle < 420; angle += 35) {
@@ -456,7 +452,8 @@ TEST_CASE("slot: a frictionless slot pushes only along its normal")
         CHECK(slot.moment == 0.0);
         // the lever motor: virtual power
         REQUIRE(solveReactions(m, lever, data.bodies, m.analysis(), other).ok());
-        CHECK(other.efforts[0] == doctest::Approx(forces.efforts[0] * 3.0 / data.body(m.linkId("lever")).omega).epsilon(1e-9));
+        CHECK(other.efforts[0] ==
+              doctest::Approx(forces.efforts[0] * 3.0 / data.body(m.linkId("lever")).omega).epsilon(1e-9));
     }
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <tuple>
 
 #include "dyad/assur/equations.hpp"
 #include "dyad/assur/kinematics.hpp"
@@ -299,12 +300,19 @@ TEST_CASE("slider-crank, slot and five-bar sweeps")
     {
         const double xB = 0.1 + std::sqrt(0.16 - 0.0225);
         const Mechanism m = test::MechanismBuilder("slider-crank")
-                                .point("O", 0, 0).point("A", 0.1, 0.15).point("B", xB, 0)
-                                .ground({"O"}).link("crank", {"O", "A"}, 1.0).link("rod", {"A", "B"}, 0.5)
+                                .point("O", 0, 0)
+                                .point("A", 0.1, 0.15)
+                                .point("B", xB, 0)
+                                .ground({"O"})
+                                .link("crank", {"O", "A"}, 1.0)
+                                .link("rod", {"A", "B"}, 0.5)
                                 .link("slider", {"B"}, 0.8)
-                                .revolute("O", "ground", "crank").revolute("A", "crank", "rod")
-                                .revolute("B", "rod", "slider").prismatic("guide", "ground", "slider", "B", 1, 0)
-                                .angle("motor", "O").drive("motor", 0.0, 2 * kPi, 37, 5.0)
+                                .revolute("O", "ground", "crank")
+                                .revolute("A", "crank", "rod")
+                                .revolute("B", "rod", "slider")
+                                .prismatic("guide", "ground", "slider", "B", 1, 0)
+                                .angle("motor", "O")
+                                .drive("motor", 0.0, 2 * kPi, 37, 5.0)
                                 .build();
         const Plan plan = handPlan(m, {"motor"}, {{"crank"}, {"rod", "slider"}});
         const SweepResult r = sweep(m, plan);
@@ -321,12 +329,18 @@ TEST_CASE("slider-crank, slot and five-bar sweeps")
         const Vec2 axis = (A - C).normalized();
         const Vec2 D = C + 0.9 * axis;
         const Mechanism m = test::MechanismBuilder("quick return")
-                                .point("O", 0, 0).point("A", A.x(), A.y()).point("C", C.x(), C.y())
-                                .point("D", D.x(), D.y()).ground({"O", "C"})
-                                .link("crank", {"O", "A"}, 1.0).link("lever", {"C", "D"}, 2.0)
-                                .revolute("O", "ground", "crank").revolute("C", "ground", "lever")
+                                .point("O", 0, 0)
+                                .point("A", A.x(), A.y())
+                                .point("C", C.x(), C.y())
+                                .point("D", D.x(), D.y())
+                                .ground({"O", "C"})
+                                .link("crank", {"O", "A"}, 1.0)
+                                .link("lever", {"C", "D"}, 2.0)
+                                .revolute("O", "ground", "crank")
+                                .revolute("C", "ground", "lever")
                                 .slot("slot", "lever", "crank", "A", axis.x(), axis.y())
-                                .angle("motor", "O").drive("motor", 0.0, 2 * kPi, 25, 2.0)
+                                .angle("motor", "O")
+                                .drive("motor", 0.0, 2 * kPi, 25, 2.0)
                                 .build();
         const SweepResult r = sweep(m, handPlan(m, {"motor"}, {{"crank", "lever"}}));
         CHECK(r.ok());
@@ -339,14 +353,23 @@ TEST_CASE("slider-crank, slot and five-bar sweeps")
     SUBCASE("five-bar, two drivers")
     {
         const Mechanism m = test::MechanismBuilder("five-bar")
-                                .point("O1", 0, 0).point("O2", 0.6, 0).point("A", 0.1, 0.3).point("B", 0.7, 0.3)
-                                .point("C", 0.35, 0.7).ground({"O1", "O2"})
-                                .link("left", {"O1", "A"}, 1.0).link("right", {"O2", "B"}, 1.0)
-                                .link("upperLeft", {"A", "C"}, 1.0).link("upperRight", {"B", "C"}, 1.0)
-                                .revolute("O1", "ground", "left").revolute("O2", "ground", "right")
-                                .revolute("A", "left", "upperLeft").revolute("B", "right", "upperRight")
+                                .point("O1", 0, 0)
+                                .point("O2", 0.6, 0)
+                                .point("A", 0.1, 0.3)
+                                .point("B", 0.7, 0.3)
+                                .point("C", 0.35, 0.7)
+                                .ground({"O1", "O2"})
+                                .link("left", {"O1", "A"}, 1.0)
+                                .link("right", {"O2", "B"}, 1.0)
+                                .link("upperLeft", {"A", "C"}, 1.0)
+                                .link("upperRight", {"B", "C"}, 1.0)
+                                .revolute("O1", "ground", "left")
+                                .revolute("O2", "ground", "right")
+                                .revolute("A", "left", "upperLeft")
+                                .revolute("B", "right", "upperRight")
                                 .revolute("C", "upperLeft", "upperRight")
-                                .angle("m1", "O1").angle("m2", "O2")
+                                .angle("m1", "O1")
+                                .angle("m2", "O2")
                                 .drive("m1", std::atan2(0.3, 0.1), std::atan2(0.3, 0.1) + 0.4, 9, 1.0)
                                 .drive("m2", std::atan2(0.3, 0.1), std::atan2(0.3, 0.1) - 0.3, 9, -0.5)
                                 .build();
@@ -366,4 +389,44 @@ TEST_CASE("the plan's actuators must be the motion's drivers")
     SweepOptions bad;
     bad.maxAngleStep = 0.0;
     CHECK_THROWS_AS(sweep(m, handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}}), bad), std::invalid_argument);
+}
+
+TEST_CASE("steps of 90 degrees without sub-steps: the branch checks keep the assembly mode")
+{
+    // Found by a random search: with these 90° steps, plain predictor–corrector Newton on
+    // the global group lands on the other assembly mode; the determinant-sign, elbow and
+    // correction checks halve the step instead.
+    for (const auto& [a, b, c, theta, span, steps] :
+         {std::tuple{0.670, 0.985, 0.709, 5.099, 2.734, 3}, std::tuple{1.238, 1.258, 1.433, 5.168, 2.848, 11}}) {
+        const Vec2 P = a * Vec2(std::cos(theta), std::sin(theta));
+        const Vec2 Q = circles(P, b, Vec2(1, 0), c, 1);
+        const Mechanism m = test::MechanismBuilder("four-bar")
+                                .point("O", 0, 0)
+                                .point("P", P.x(), P.y())
+                                .point("Q", Q.x(), Q.y())
+                                .point("R", 1, 0)
+                                .ground({"O", "R"})
+                                .link("crank", {"O", "P"})
+                                .link("coupler", {"P", "Q"})
+                                .link("rocker", {"R", "Q"})
+                                .revolute("O", "ground", "crank")
+                                .revolute("P", "crank", "coupler")
+                                .revolute("Q", "coupler", "rocker")
+                                .revolute("R", "ground", "rocker")
+                                .angle("motor", "O")
+                                .drive("motor", theta, theta + span, steps)
+                                .build();
+        const Plan plan = handPlan(m, {"motor"}, {{"crank", "coupler", "rocker"}});
+        const SweepResult fine = sweep(m, plan);
+        SweepOptions coarse;
+        coarse.maxAngleStep = 3.2;
+        const SweepResult result = sweep(m, plan, coarse);
+        REQUIRE(fine.ok());
+        REQUIRE(result.ok());
+        for (int k = 0; k < steps; ++k) {
+            INFO("step ", k);
+            CHECK(positionDifference(fine.steps[static_cast<std::size_t>(k)].bodies,
+                                     result.steps[static_cast<std::size_t>(k)].bodies) <= 1e-10);
+        }
+    }
 }

@@ -13,7 +13,10 @@ using doctest::Approx;
 
 namespace {
 constexpr double kPi = std::numbers::pi;
-double q(const char* text, Quantity quantity) { return parseQuantity(std::string_view(text), quantity); }
+double q(const char* text, Quantity quantity)
+{
+    return parseQuantity(std::string_view(text), quantity);
+}
 }  // namespace
 
 TEST_CASE("bare numbers are SI")
@@ -79,8 +82,7 @@ TEST_CASE("forces, torques, masses, inertias, stiffness, damping")
     CHECK(q("2 N/mm", Quantity::stiffness) == Approx(2000.0));
     CHECK(q("2 kN/m", Quantity::stiffness) == Approx(2000.0));
     CHECK(q("2 N / mm", Quantity::stiffness) == Approx(2000.0));
-    for (const char* text : {"5 N·s/m", "5 N*s/m", "5 Ns/m"})
-        CHECK_MESSAGE(q(text, Quantity::damping) == 5.0, text);
+    for (const char* text : {"5 N·s/m", "5 N*s/m", "5 Ns/m"}) CHECK_MESSAGE(q(text, Quantity::damping) == 5.0, text);
 }
 
 TEST_CASE("the string-named API of load.hpp")
@@ -90,15 +92,15 @@ TEST_CASE("the string-named API of load.hpp")
     CHECK(parseQuantity(std::string("60 rpm"), std::string("angular speed")) == Approx(2 * kPi));
     CHECK(parseQuantity(std::string("2 kN"), std::string("force")) == Approx(2000.0));
     CHECK(parseQuantity(std::string("1 mm/s^2"), std::string("linear acceleration")) == Approx(1e-3));
-    CHECK_THROWS_WITH_AS(parseQuantity(std::string("1"), std::string("speed")),
+    CHECK_THROWS_WITH_AS((void)parseQuantity(std::string("1"), std::string("speed")),
                          "unknown quantity 'speed' (expected one of: number, length, angle, angular speed, angular "
                          "acceleration, linear speed, linear acceleration, force, torque, mass, inertia, stiffness, "
                          "damping)",
                          std::invalid_argument);
-    for (Quantity quantity : {Quantity::number, Quantity::length, Quantity::angle, Quantity::angularSpeed,
-                              Quantity::angularAcceleration, Quantity::linearSpeed, Quantity::linearAcceleration,
-                              Quantity::force, Quantity::torque, Quantity::mass, Quantity::inertia,
-                              Quantity::stiffness, Quantity::damping})
+    for (Quantity quantity :
+         {Quantity::number, Quantity::length, Quantity::angle, Quantity::angularSpeed, Quantity::angularAcceleration,
+          Quantity::linearSpeed, Quantity::linearAcceleration, Quantity::force, Quantity::torque, Quantity::mass,
+          Quantity::inertia, Quantity::stiffness, Quantity::damping})
         CHECK((quantityFromString(toString(quantity)) == quantity));
     CHECK_FALSE(quantityFromString("speed").has_value());
 }
@@ -115,52 +117,55 @@ TEST_CASE("accepted units are listed for messages")
 
 TEST_CASE("a unit of the wrong kind names both kinds")
 {
-    CHECK_THROWS_WITH_AS(q("30 deg", Quantity::length), "expected a length (m, mm, cm or km), got '30 deg' (an angle)",
-                         std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("5 m/s", Quantity::angularSpeed),
+    CHECK_THROWS_WITH_AS((void)q("30 deg", Quantity::length),
+                         "expected a length (m, mm, cm or km), got '30 deg' (an angle)", std::invalid_argument);
+    CHECK_THROWS_WITH_AS((void)q("5 m/s", Quantity::angularSpeed),
                          "expected an angular speed (rad/s, deg/s or rpm), got '5 m/s' (a linear speed)",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("5 N", Quantity::torque), "expected a torque (N·m, kN·m or N·mm), got '5 N' (a force)",
+    CHECK_THROWS_WITH_AS((void)q("5 N", Quantity::torque), "expected a torque (N·m, kN·m or N·mm), got '5 N' (a force)",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("1 mm", Quantity::number), "expected a plain number (no unit), got '1 mm' (a length)",
+    CHECK_THROWS_WITH_AS((void)q("1 mm", Quantity::number), "expected a plain number (no unit), got '1 mm' (a length)",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("2 kg", Quantity::inertia),
-                         "expected a moment of inertia (kg·m^2 or g·cm^2), got '2 kg' (a mass)",
-                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS((void)q("2 kg", Quantity::inertia),
+                         "expected a moment of inertia (kg·m^2 or g·cm^2), got '2 kg' (a mass)", std::invalid_argument);
 }
 
 TEST_CASE("unknown units, non-numbers, non-finite and absurd values")
 {
-    CHECK_THROWS_WITH_AS(q("3 furlong", Quantity::length),
+    CHECK_THROWS_WITH_AS((void)q("3 furlong", Quantity::length),
                          "unknown unit 'furlong' in '3 furlong' (expected a length: m, mm, cm or km)",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("30 dg", Quantity::angle),
+    CHECK_THROWS_WITH_AS((void)q("30 dg", Quantity::angle),
                          "unknown unit 'dg' in '30 dg' (expected an angle: rad, deg or °; did you mean 'deg'?)",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("2 kgm", Quantity::mass),
+    CHECK_THROWS_WITH_AS((void)q("2 kgm", Quantity::mass),
                          "unknown unit 'kgm' in '2 kgm' (expected a mass: kg or g; did you mean 'kg'?)",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("3 xyz", Quantity::number), "expected a plain number (no unit), got '3 xyz'",
+    CHECK_THROWS_WITH_AS((void)q("3 xyz", Quantity::number), "expected a plain number (no unit), got '3 xyz'",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("abc", Quantity::length), "expected a length (m, mm, cm or km), got 'abc'",
+    CHECK_THROWS_WITH_AS((void)q("abc", Quantity::length), "expected a length (m, mm, cm or km), got 'abc'",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("mm", Quantity::length), "expected a length (m, mm, cm or km), got 'mm'",
+    CHECK_THROWS_WITH_AS((void)q("mm", Quantity::length), "expected a length (m, mm, cm or km), got 'mm'",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("--1", Quantity::length), "expected a length (m, mm, cm or km), got '--1'",
+    CHECK_THROWS_WITH_AS((void)q("--1", Quantity::length), "expected a length (m, mm, cm or km), got '--1'",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("   ", Quantity::force), "expected a force (N, kN or mN), got nothing",
+    CHECK_THROWS_WITH_AS((void)q("   ", Quantity::force), "expected a force (N, kN or mN), got nothing",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q(".nan", Quantity::length), "expected a finite length, got '.nan'", std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q(".NaN", Quantity::length), "expected a finite length, got '.NaN'", std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("-.inf", Quantity::angle), "expected a finite angle, got '-.inf'", std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q(".Inf mm", Quantity::length), "expected a finite length, got '.Inf mm'",
+    CHECK_THROWS_WITH_AS((void)q(".nan", Quantity::length), "expected a finite length, got '.nan'",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("inf", Quantity::mass), "expected a finite mass, got 'inf'", std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("1e400", Quantity::length), "expected a finite length, got '1e400'", std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("2e12", Quantity::length),
+    CHECK_THROWS_WITH_AS((void)q(".NaN", Quantity::length), "expected a finite length, got '.NaN'",
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS((void)q("-.inf", Quantity::angle), "expected a finite angle, got '-.inf'",
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS((void)q(".Inf mm", Quantity::length), "expected a finite length, got '.Inf mm'",
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS((void)q("inf", Quantity::mass), "expected a finite mass, got 'inf'", std::invalid_argument);
+    CHECK_THROWS_WITH_AS((void)q("1e400", Quantity::length), "expected a finite length, got '1e400'",
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS((void)q("2e12", Quantity::length),
                          "'2e12' is out of range for a length (magnitudes above 1e12 in SI units are not accepted)",
                          std::invalid_argument);
-    CHECK_THROWS_WITH_AS(q("-2e9 kN", Quantity::force),
+    CHECK_THROWS_WITH_AS((void)q("-2e9 kN", Quantity::force),
                          "'-2e9 kN' is out of range for a force (magnitudes above 1e12 in SI units are not accepted)",
                          std::invalid_argument);
     // The limit applies to the SI value: 1e12 mm is only 1e9 m.

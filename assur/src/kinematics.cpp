@@ -299,9 +299,7 @@ Outcome solveStage(const Mechanism& mechanism, const Plan& plan, Data& data, std
         }
         Outcome outcome;
         switch (stage) {
-        case Stage::position:
-            outcome = solveNumericPositions(mechanism, plan, g, data, values);
-            break;
+        case Stage::position: outcome = solveNumericPositions(mechanism, plan, g, data, values); break;
         case Stage::velocity: outcome = solveNumericRates(mechanism, plan, g, data, values, 1); break;
         case Stage::acceleration: outcome = solveNumericRates(mechanism, plan, g, data, values, 2); break;
         }
@@ -333,17 +331,16 @@ int columnInGroup(const Group& group, LinkId link)
     return -1;
 }
 
-void assembleGroup(const Mechanism& mechanism, const Plan& plan, const Group& group,
-                   std::span<const BodyState> bodies, std::span<const double> x, GroupWorkspace& w, bool jacobian)
+void assembleGroup(const Mechanism& mechanism, const Plan& plan, const Group& group, std::span<const BodyState> bodies,
+                   std::span<const double> x, GroupWorkspace& w, bool jacobian)
 {
     const double length = mechanism.lengthScale();
     if (jacobian) w.jacobian.setZero();
     for (std::size_t i = 0; i < group.rows.size(); ++i) {
         const Row& row = plan.rows[group.rows[i]];
         const int driver = driverIndex(plan, row);
-        const double value = driver >= 0 && static_cast<std::size_t>(driver) < x.size()
-                                 ? x[static_cast<std::size_t>(driver)]
-                                 : 0.0;
+        const double value =
+            driver >= 0 && static_cast<std::size_t>(driver) < x.size() ? x[static_cast<std::size_t>(driver)] : 0.0;
         const RowTerms terms = evaluateRow(mechanism, row, bodies, value);
         const double rs = rowScale(row, length);
         const auto r = static_cast<Eigen::Index>(i);
@@ -378,8 +375,10 @@ double actuatorCoordinate(const Mechanism& mechanism, ActuatorId id, const Data&
     }
     case ActuatorType::orientation: return mechanism.link(actuator.link).theta0 + bodies[actuator.link.index()].phi;
     case ActuatorType::distance: {
-        const Vec2 p0 = bodies[actuator.links[0].index()].position(mechanism.local(actuator.links[0], actuator.points[0]));
-        const Vec2 p1 = bodies[actuator.links[1].index()].position(mechanism.local(actuator.links[1], actuator.points[1]));
+        const Vec2 p0 =
+            bodies[actuator.links[0].index()].position(mechanism.local(actuator.links[0], actuator.points[0]));
+        const Vec2 p1 =
+            bodies[actuator.links[1].index()].position(mechanism.local(actuator.links[1], actuator.points[1]));
         return (p1 - p0).norm();
     }
     case ActuatorType::slide: {
@@ -393,14 +392,14 @@ double actuatorCoordinate(const Mechanism& mechanism, ActuatorId id, const Data&
     case ActuatorType::force:
     case ActuatorType::torque: break;
     }
-    throw std::invalid_argument(fmt::format("actuator '{}' is a {} actuator and has no coordinate", actuator.name,
-                                            toString(actuator.type)));
+    throw std::invalid_argument(
+        fmt::format("actuator '{}' is a {} actuator and has no coordinate", actuator.name, toString(actuator.type)));
 }
 
 double actuatorRate(const Mechanism& mechanism, ActuatorId id, const Data& data)
 {
-    // The rate of a coordinate is J·q̇ of its row (driver rows: Φ = g(q) − x).
-    const Actuator& actuator = mechanism.actuator(id);
+    // The rate of a coordinate is J·q̇ of its row (driver rows: Φ = g(q) − x; force: e·v_P;
+    // torque: ω), with the row's geometry from evaluateRow.
     const std::vector<Row> rows = constraintRows(mechanism, std::span<const ActuatorId>(&id, 1));
     const Row& row = rows.back();
     const RowTerms terms = evaluateRow(mechanism, row, data.bodies, 0.0);
@@ -412,7 +411,6 @@ double actuatorRate(const Mechanism& mechanism, ActuatorId id, const Data& data)
         const auto& d = side == 0 ? terms.d0 : terms.d1;
         rate += d[0] * b.v.x() + d[1] * b.v.y() + d[2] * b.omega;
     }
-    (void)actuator;
     return rate;
 }
 

@@ -168,7 +168,7 @@ private:
 
     /// After a gap: a direct solve at `target` from the last good state, else a
     /// continuation from the drawn configuration (both ways round for angle coordinates),
-    /// keeping the branch (determinant signs; elbow orientations for the direct solve).
+    /// keeping the branch (determinant signs).
     Outcome restart(const std::vector<double>& target, int& substeps)
     {
         const std::vector<double> savedX = x_;
@@ -221,7 +221,9 @@ private:
         return outcome;
     }
 
-    /// A direct solve at `x` from the current state, accepted if it keeps the branch.
+    /// A direct solve at `x` from the current state, accepted if it keeps the branch: the
+    /// determinant signs of the numeric groups (invariant along any regular path; elbow
+    /// orientations are not, in groups larger than a dyad).
     Outcome restartAt(const std::vector<double>& x)
     {
         const Outcome solved = solvePositions(mechanism_, plan_, data_, x);
@@ -232,11 +234,6 @@ private:
             if (signs[g] != 0 && detSigns_[g] != 0 && signs[g] != detSigns_[g])
                 return Outcome{StepStatus::branchJump, plan_.groups[g].label(mechanism_), "position",
                                "determinant sign", static_cast<double>(signs[g])};
-        for (std::size_t g = 0; g < elbows_.size(); ++g)
-            for (const Elbow& e : elbows_[g])
-                if (sign(elbowSine(e, data_.bodies)) != sign(elbowSine(e, good_)))
-                    return Outcome{StepStatus::branchJump, plan_.groups[g].label(mechanism_), "position",
-                                   "elbow sine", elbowSine(e, data_.bodies)};
         x_ = x;
         good_ = data_.bodies;
         detSigns_ = signs;
@@ -245,8 +242,12 @@ private:
 
     void recordDeterminants(std::vector<int>& signs) const
     {
-        for (std::size_t g = 0; g < plan_.groups.size(); ++g)
-            signs[g] = plan_.groups[g].solver == SolverKind::numeric ? sign(data_.groups[g].lu.determinant()) : 0;
+        // Only numeric groups, and only where the sign is meaningful (not singular).
+        for (std::size_t g = 0; g < plan_.groups.size(); ++g) {
+            const auto& lu = data_.groups[g].lu;
+            const bool known = plan_.groups[g].solver == SolverKind::numeric && lu.rcond() >= kSingularRcond;
+            signs[g] = known ? sign(lu.determinant()) : 0;
+        }
     }
 
     /// Scaled distance between two states of the moving bodies (phi × L).
@@ -300,8 +301,8 @@ private:
                 const double after = elbowSine(e, data_.bodies);
                 if (sign(after) != sign(before) && sign(predicted) == sign(before) &&
                     std::abs(predicted) > std::abs(predicted - before)) {
-                    return Outcome{StepStatus::branchJump, plan_.groups[g].label(mechanism_), "position",
-                                   "elbow sine", after};
+                    return Outcome{StepStatus::branchJump, plan_.groups[g].label(mechanism_), "position", "elbow sine",
+                                   after};
                 }
             }
         }

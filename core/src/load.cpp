@@ -31,7 +31,10 @@
 namespace dyad {
 
 namespace {
-char lowerAscii(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
+char lowerAscii(char c)
+{
+    return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+}
 }  // namespace
 
 std::size_t editDistance(std::string_view a, std::string_view b)
@@ -96,14 +99,30 @@ std::vector<std::string> strings(std::initializer_list<std::string_view> words)
     return std::vector<std::string>(words.begin(), words.end());
 }
 
+/// "a joint type", "an actuator type".
+std::string withArticle(std::string_view noun)
+{
+    const bool vowel = !noun.empty() && std::string_view("aeiou").find(noun.front()) != std::string_view::npos;
+    return fmt::format("{} {}", vowel ? "an" : "a", noun);
+}
+
 /// What a node is, for "got ..." in messages.
 std::string describe(const Node& node)
 {
     switch (node.Type()) {
-    case YAML::NodeType::Scalar: return fmt::format("'{}'", node.Scalar());
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a map";
-    default: return "nothing";
+        case YAML::NodeType::Scalar: {
+            const std::string& text = node.Scalar();
+            if (text.size() <= 60) return fmt::format("'{}'", text);
+            std::size_t cut = 57;
+            while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xc0) == 0x80) --cut;  // keep UTF-8 whole
+            return fmt::format("'{}...'", text.substr(0, cut));
+        }
+        case YAML::NodeType::Sequence:
+            return "a list";
+        case YAML::NodeType::Map:
+            return "a map";
+        default:
+            return "nothing";
     }
 }
 
@@ -168,7 +187,8 @@ public:
     {
         std::vector<Item> items = list(item, form);
         if (items.size() != count)
-            fail(item, fmt::format("expected {}, got a list of {} value{}", form, items.size(), items.size() == 1 ? "" : "s"));
+            fail(item, fmt::format("expected {}, got a list of {} value{}", form, items.size(),
+                                   items.size() == 1 ? "" : "s"));
         return items;
     }
 
@@ -204,7 +224,8 @@ public:
     static std::size_t choice(const Item& item, std::string_view what, const std::vector<std::string>& options)
     {
         if (!item.node.IsScalar())
-            fail(item, fmt::format("expected a {} ({}), got {}", what, alternatives(options), describe(item.node)));
+            fail(item, fmt::format("expected {} ({}), got {}", withArticle(what), alternatives(options),
+                                   describe(item.node)));
         const std::string& word = item.node.Scalar();
         for (std::size_t i = 0; i < options.size(); ++i)
             if (options[i] == word) return i;
@@ -237,8 +258,8 @@ public:
                     throw ModelError(keyWhere, map.path,
                                      fmt::format("duplicate key '{}' (first given at line {}, column {})", text,
                                                  earlier.keyWhere.line, earlier.keyWhere.column));
-            entries_.push_back(Entry{text, keyWhere, Item{it->second, childPath(map.path, text),
-                                                          reader.locate(it->second, keyWhere)}});
+            entries_.push_back(Entry{text, keyWhere,
+                                     Item{it->second, childPath(map.path, text), reader.locate(it->second, keyWhere)}});
         }
     }
 
@@ -329,11 +350,7 @@ public:
         }
         return fmt::format("unknown {} '{}' (no {} has that name)", kind_, name, kind_);
     }
-    [[nodiscard]] std::string article() const
-    {
-        const bool vowel = std::string_view("aeiou").find(kind_.front()) != std::string_view::npos;
-        return fmt::format("{} {}", vowel ? "an" : "a", kind_);
-    }
+    [[nodiscard]] std::string article() const { return withArticle(kind_); }
 
 private:
     std::string kind_;
@@ -349,11 +366,13 @@ MassProperties uniformBar(double mass, const Vec2& a, const Vec2& b)
     return MassProperties{mass, 0.5 * (a + b), mass * (b - a).squaredNorm() / 12.0};
 }
 
-bool segmentsTouch(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d, double tolerance)
+/// Whether segments ab and cd cross or touch; `size` scales the tolerances.
+bool segmentsTouch(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d, double size)
 {
+    const double tolerance = 1e-12 * size;
     const auto side = [&](const Vec2& p, const Vec2& q, const Vec2& r) {
         const double s = cross(q - p, r - p);
-        return std::abs(s) <= tolerance ? 0 : (s > 0 ? 1 : -1);
+        return std::abs(s) <= tolerance * size ? 0 : (s > 0 ? 1 : -1);
     };
     const auto within = [&](const Vec2& p, const Vec2& q, const Vec2& r) {  // r on segment pq, given collinear
         return std::min(p.x(), q.x()) - tolerance <= r.x() && r.x() <= std::max(p.x(), q.x()) + tolerance &&
@@ -465,7 +484,8 @@ private:
     {
         const Fields fields(reader_, item, "{points: [...], mass: ...}");
         fields.allowOnly(kLinkKeys);
-        const Item* pointList = isGround ? fields.get("points") : &fields.require("points", "the link's points, e.g. points: [O, P]");
+        const Item* pointList =
+            isGround ? fields.get("points") : &fields.require("points", "the link's points, e.g. points: [O, P]");
         if (pointList)
             for (const Item& p : reader_.list(*pointList, "of point names, e.g. [O, P]"))
                 link.points.push_back(points_.resolve(p));
@@ -503,8 +523,9 @@ private:
             return;
         }
         if (inertia)
-            Reader::fail(*inertia, "an explicit inertia needs an explicit 'com' (give com, or remove inertia to "
-                                   "get a uniform body)");
+            Reader::fail(*inertia,
+                         "an explicit inertia needs an explicit 'com' (give com, or remove inertia to "
+                         "get a uniform body)");
         link.mass = uniformBody(m, link, fields);
     }
 
@@ -525,6 +546,17 @@ private:
                 }
         const double size = (corners[far1] - corners[far0]).norm();
         if (corners.size() == 2 || !(size > 0.0)) return uniformBar(mass, corners[far0], corners[far1]);
+        // Repeated or coincident points: the Mechanism constructor rejects them with its own
+        // message; any placeholder will do until then.
+        for (std::size_t i = 0; i < corners.size(); ++i)
+            for (std::size_t j = i + 1; j < corners.size(); ++j)
+                if ((corners[j] - corners[i]).norm() <= 1e-9 * size) return uniformBar(mass, corners[0], corners[1]);
+        // All points on one line: a polygon of zero area, taken as a bar between the farthest two.
+        const Vec2 along = (corners[far1] - corners[far0]) / size;
+        const bool collinear = std::all_of(corners.begin(), corners.end(), [&](const Vec2& c) {
+            return std::abs(cross(along, c - corners[far0])) <= 1e-9 * size;
+        });
+        if (collinear) return uniformBar(mass, corners[far0], corners[far1]);
 
         // Polygon in file order, coordinates relative to its first corner (shoelace sums):
         // A = ½ Σ c_i, centroid = Σ (q_i + q_{i+1}) c_i / (6A),
@@ -541,11 +573,10 @@ private:
             centroidSum += (a + b) * c;
             polarSum += c * (a.dot(a) + a.dot(b) + b.dot(b));
         }
-        if (std::abs(0.5 * twiceArea) <= 1e-9 * size * size) return uniformBar(mass, corners[far0], corners[far1]);
         for (std::size_t i = 0; i < n; ++i)
             for (std::size_t j = i + 2; j < n; ++j) {
                 if (i == 0 && j == n - 1) continue;  // adjacent through the closing edge
-                if (segmentsTouch(corners[i], corners[i + 1], corners[j], corners[(j + 1) % n], 1e-12 * size * size)) {
+                if (segmentsTouch(corners[i], corners[i + 1], corners[j], corners[(j + 1) % n], size)) {
                     const auto& names = link.points;
                     const auto nameOf = [&](std::size_t k) { return spec_.points[names[k % n].index()].name; };
                     Reader::fail(*fields.get("points"),
@@ -555,6 +586,8 @@ private:
                                              nameOf(i), nameOf(i + 1), nameOf(j), nameOf(j + 1)));
                 }
             }
+        // A simple polygon that is not collinear has an area; this guards the division.
+        if (std::abs(0.5 * twiceArea) <= 1e-12 * size * size) return uniformBar(mass, corners[far0], corners[far1]);
         const Vec2 centroid = centroidSum / (3.0 * twiceArea);
         const double polarAboutFirst = mass / (0.5 * twiceArea) * polarSum / 12.0;
         const double inertia = std::max(0.0, polarAboutFirst - mass * centroid.squaredNorm());
@@ -573,12 +606,11 @@ private:
             j.name = entry.key;
             j.where = entry.keyWhere;
             constexpr std::array types{JointType::revolute, JointType::prismatic, JointType::slot};
-            j.type = types.at(Reader::choice(joint.require("type", "revolute, prismatic or slot"), "joint type",
-                                             kJointTypes));
-            if (j.type == JointType::revolute)
-                joint.allowOnlyFor(strings({"type", "links", "at"}), "a revolute joint");
-            const std::vector<Item> pair =
-                reader_.list(joint.require("links", "the two links it joins: links: [A, B]"), 2, "two link names [A, B]");
+            j.type = types.at(
+                Reader::choice(joint.require("type", "revolute, prismatic or slot"), "joint type", kJointTypes));
+            if (j.type == JointType::revolute) joint.allowOnlyFor(strings({"type", "links", "at"}), "a revolute joint");
+            const std::vector<Item> pair = reader_.list(joint.require("links", "the two links it joins: links: [A, B]"),
+                                                        2, "two link names [A, B]");
             j.links = {links_.resolve(pair[0]), links_.resolve(pair[1])};
             if (const Item* at = joint.get("at")) {
                 j.at = points_.resolve(*at);
@@ -631,64 +663,64 @@ private:
             const bool vowel = a.type == ActuatorType::angle || a.type == ActuatorType::orientation;
             const std::string owner = fmt::format("{} {} actuator", vowel ? "an" : "a", toString(a.type));
             switch (a.type) {
-            case ActuatorType::angle:
-            case ActuatorType::slide:
-            {
-                f.allowOnlyFor(strings({"type", "joint"}), owner);
-                const JointType wanted = a.type == ActuatorType::angle ? JointType::revolute : JointType::prismatic;
-                const Item& joint = f.require("joint", fmt::format("the {} joint it drives", toString(wanted)));
-                a.joint = joints_.resolve(joint);
-                const Joint& j = spec_.joints[a.joint.index()];
-                if (j.type != wanted)  // the same words as the Mechanism constructor's check
-                    Reader::fail(joint, fmt::format("'{}' is a {} joint; {} {} actuator needs a {} joint", j.name,
-                                                    toString(j.type), a.type == ActuatorType::angle ? "an" : "a", toString(a.type), toString(wanted)));
-                break;
-            }
-            case ActuatorType::orientation:
-            case ActuatorType::torque:
-                f.allowOnlyFor(strings({"type", "link"}), owner);
-                a.link = links_.resolve(f.require("link", "the link it acts on"));
-                break;
-            case ActuatorType::distance: {
-                f.allowOnlyFor(strings({"type", "points", "links"}), owner);
-                const std::vector<Item> ends =
-                    reader_.list(f.require("points", "its two end points: points: [X, Y]"), 2, "two point names [X, Y]");
-                a.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
-                if (const Item* on = f.get("links")) {
-                    const std::vector<Item> bodies = reader_.list(*on, 2, "two link names [A, B]");
-                    a.links = {links_.resolve(bodies[0]), links_.resolve(bodies[1])};
+                case ActuatorType::angle:
+                case ActuatorType::slide: {
+                    f.allowOnlyFor(strings({"type", "joint"}), owner);
+                    const JointType wanted = a.type == ActuatorType::angle ? JointType::revolute : JointType::prismatic;
+                    const Item& joint = f.require("joint", fmt::format("the {} joint it drives", toString(wanted)));
+                    a.joint = joints_.resolve(joint);
+                    const Joint& j = spec_.joints[a.joint.index()];
+                    if (j.type != wanted)  // the same words as the Mechanism constructor's check
+                        Reader::fail(joint, fmt::format("'{}' is a {} joint; {} {} actuator needs a {} joint", j.name,
+                                                        toString(j.type), a.type == ActuatorType::angle ? "an" : "a",
+                                                        toString(a.type), toString(wanted)));
+                    break;
                 }
-                else {
-                    for (int k = 0; k < 2; ++k) a.links[k] = firstLinkWith(a.points[k], ends[k]);
-                }
-                break;
-            }
-            case ActuatorType::force: {
-                f.allowOnlyFor(strings({"type", "link", "at", "direction", "along", "normal_to"}), owner);
-                a.link = links_.resolve(f.require("link", "the link it pushes"));
-                a.at = points_.resolve(f.require("at", "the point where it pushes"));
-                std::vector<std::string> given;
-                for (const char* key : {"direction", "along", "normal_to"})
-                    if (f.get(key)) given.push_back(fmt::format("'{}'", key));
-                if (given.empty())
-                    throw ModelError(f.item().where, f.item().path,
-                                     "a force actuator needs one of 'direction', 'along' or 'normal_to'");
-                if (given.size() > 1)
-                    throw ModelError(f.item().where, f.item().path,
-                                     fmt::format("give only one of 'direction', 'along' and 'normal_to' (found {})",
-                                                 alternatives(given, "and")));
-                if (const Item* direction = f.get("direction")) {
-                    a.directionMode = DirectionMode::fixed;
-                    a.direction = readDirection(*direction, "direction");
-                }
-                else {
-                    const Item& points = f.get("along") ? *f.get("along") : *f.get("normal_to");
-                    a.directionMode = f.get("along") ? DirectionMode::along : DirectionMode::normalTo;
-                    const std::vector<Item> ends = reader_.list(points, 2, "two point names [X, Y]");
+                case ActuatorType::orientation:
+                case ActuatorType::torque:
+                    f.allowOnlyFor(strings({"type", "link"}), owner);
+                    a.link = links_.resolve(f.require("link", "the link it acts on"));
+                    break;
+                case ActuatorType::distance: {
+                    f.allowOnlyFor(strings({"type", "points", "links"}), owner);
+                    const std::vector<Item> ends = reader_.list(
+                        f.require("points", "its two end points: points: [X, Y]"), 2, "two point names [X, Y]");
                     a.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
+                    if (const Item* on = f.get("links")) {
+                        const std::vector<Item> bodies = reader_.list(*on, 2, "two link names [A, B]");
+                        a.links = {links_.resolve(bodies[0]), links_.resolve(bodies[1])};
+                    }
+                    else {
+                        for (int k = 0; k < 2; ++k) a.links[k] = firstLinkWith(a.points[k], ends[k]);
+                    }
+                    break;
                 }
-                break;
-            }
+                case ActuatorType::force: {
+                    f.allowOnlyFor(strings({"type", "link", "at", "direction", "along", "normal_to"}), owner);
+                    a.link = links_.resolve(f.require("link", "the link it pushes"));
+                    a.at = points_.resolve(f.require("at", "the point where it pushes"));
+                    std::vector<std::string> given;
+                    for (const char* key : {"direction", "along", "normal_to"})
+                        if (f.get(key)) given.push_back(fmt::format("'{}'", key));
+                    if (given.empty())
+                        throw ModelError(f.item().where, f.item().path,
+                                         "a force actuator needs one of 'direction', 'along' or 'normal_to'");
+                    if (given.size() > 1)
+                        throw ModelError(f.item().where, f.item().path,
+                                         fmt::format("give only one of 'direction', 'along' and 'normal_to' (found {})",
+                                                     alternatives(given, "and")));
+                    if (const Item* direction = f.get("direction")) {
+                        a.directionMode = DirectionMode::fixed;
+                        a.direction = readDirection(*direction, "direction");
+                    }
+                    else {
+                        const Item& points = f.get("along") ? *f.get("along") : *f.get("normal_to");
+                        a.directionMode = f.get("along") ? DirectionMode::along : DirectionMode::normalTo;
+                        const std::vector<Item> ends = reader_.list(points, 2, "two point names [X, Y]");
+                        a.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
+                    }
+                    break;
+                }
             }
             spec_.actuators.push_back(a);
         }
@@ -713,7 +745,8 @@ private:
     void readLoads(const Item& section)
     {
         if (section.node.IsNull()) return;
-        const std::vector<Item> items = reader_.list(section, "of loads, e.g. - {type: force, link: L, at: P, value: [0, -10]}");
+        const std::vector<Item> items =
+            reader_.list(section, "of loads, e.g. - {type: force, link: L, at: P, value: [0, -10]}");
         for (const Item& item : items) {
             const Fields f(reader_, item, "{type: force | torque | spring, ...}");
             f.allowOnly(kLoadKeys);
@@ -722,33 +755,35 @@ private:
             constexpr std::array types{LoadType::force, LoadType::torque, LoadType::spring};
             load.type = types.at(Reader::choice(f.require("type", "force, torque or spring"), "load type", kLoadTypes));
             switch (load.type) {
-            case LoadType::force: {
-                f.allowOnlyFor(strings({"type", "link", "at", "value", "frame"}), "a force load");
-                load.link = links_.resolve(f.require("link", "the link it acts on"));
-                load.at = points_.resolve(f.require("at", "the point where it acts"));
-                load.value = reader_.pair(f.require("value", "[fx, fy]"), Quantity::force, "[fx, fy]");
-                if (const Item* frame = f.get("frame"))
-                    load.followsLink = Reader::choice(*frame, "frame", strings({"ground", "link"})) == 1;
-                break;
-            }
-            case LoadType::torque:
-                f.allowOnlyFor(strings({"type", "link", "value"}), "a torque load");
-                load.link = links_.resolve(f.require("link", "the link it acts on"));
-                load.torque = Reader::quantity(f.require("value", "the torque, CCW positive"), Quantity::torque);
-                break;
-            case LoadType::spring: {
-                f.allowOnlyFor(strings({"type", "links", "points", "stiffness", "rest_length", "damping"}), "a spring");
-                const std::vector<Item> bodies =
-                    reader_.list(f.require("links", "the two links it joins: links: [A, B]"), 2, "two link names [A, B]");
-                load.links = {links_.resolve(bodies[0]), links_.resolve(bodies[1])};
-                const std::vector<Item> ends = reader_.list(
-                    f.require("points", "its end points, one on each link: points: [X, Y]"), 2, "two point names [X, Y]");
-                load.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
-                load.stiffness = nonNegative(f.require("stiffness", "in N/m"), Quantity::stiffness);
-                load.restLength = nonNegative(f.require("rest_length", "the unstretched length"), Quantity::length);
-                if (const Item* damping = f.get("damping")) load.damping = nonNegative(*damping, Quantity::damping);
-                break;
-            }
+                case LoadType::force: {
+                    f.allowOnlyFor(strings({"type", "link", "at", "value", "frame"}), "a force load");
+                    load.link = links_.resolve(f.require("link", "the link it acts on"));
+                    load.at = points_.resolve(f.require("at", "the point where it acts"));
+                    load.value = reader_.pair(f.require("value", "[fx, fy]"), Quantity::force, "[fx, fy]");
+                    if (const Item* frame = f.get("frame"))
+                        load.followsLink = Reader::choice(*frame, "frame", strings({"ground", "link"})) == 1;
+                    break;
+                }
+                case LoadType::torque:
+                    f.allowOnlyFor(strings({"type", "link", "value"}), "a torque load");
+                    load.link = links_.resolve(f.require("link", "the link it acts on"));
+                    load.torque = Reader::quantity(f.require("value", "the torque, CCW positive"), Quantity::torque);
+                    break;
+                case LoadType::spring: {
+                    f.allowOnlyFor(strings({"type", "links", "points", "stiffness", "rest_length", "damping"}),
+                                   "a spring");
+                    const std::vector<Item> bodies = reader_.list(
+                        f.require("links", "the two links it joins: links: [A, B]"), 2, "two link names [A, B]");
+                    load.links = {links_.resolve(bodies[0]), links_.resolve(bodies[1])};
+                    const std::vector<Item> ends =
+                        reader_.list(f.require("points", "its end points, one on each link: points: [X, Y]"), 2,
+                                     "two point names [X, Y]");
+                    load.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
+                    load.stiffness = nonNegative(f.require("stiffness", "in N/m"), Quantity::stiffness);
+                    load.restLength = nonNegative(f.require("rest_length", "the unstretched length"), Quantity::length);
+                    if (const Item* damping = f.get("damping")) load.damping = nonNegative(*damping, Quantity::damping);
+                    break;
+                }
             }
             spec_.loads.push_back(load);
         }
@@ -817,7 +852,8 @@ private:
         driver.from = Reader::quantity(f.require("from", angular ? "the starting angle" : "the starting length"),
                                        angular ? Quantity::angle : Quantity::length);
         driver.to = driver.from;
-        if (const Item* to = f.get("to")) driver.to = Reader::quantity(*to, angular ? Quantity::angle : Quantity::length);
+        if (const Item* to = f.get("to"))
+            driver.to = Reader::quantity(*to, angular ? Quantity::angle : Quantity::length);
         if (const Item* speed = f.get("speed"))
             driver.speed = Reader::quantity(*speed, angular ? Quantity::angularSpeed : Quantity::linearSpeed);
         if (const Item* acceleration = f.get("acceleration"))
@@ -864,7 +900,7 @@ void checkText(const std::string& text, const std::string& file)
             column = 1;
         }
         else {
-            ++column;
+            column += static_cast<int>(length);  // columns count bytes, as yaml-cpp's marks do
         }
         i += length;
     }
@@ -932,7 +968,7 @@ Mechanism loadText(const std::string& text, const std::string& file, std::string
     checkText(text, file);
     const Node document = parseSingleDocument(text, file);
     if (!document.IsDefined() || document.IsNull())
-        throw ModelError(SourceLocation{file, 0, 0}, "",
+        throw ModelError(SourceLocation{file, 1, 1}, "",
                          "the file is empty (expected a map with points, links, joints, actuators and motion)");
     MechanismSpec spec;
     try {

@@ -198,7 +198,8 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
             if (j.type != wanted)
                 throw ModelError(a.where, element + ".joint",
                                  fmt::format("'{}' is a {} joint; {} {} actuator needs a {} joint", j.name,
-                                             toString(j.type), a.type == ActuatorType::angle ? "an" : "a", toString(a.type), toString(wanted)));
+                                             toString(j.type), a.type == ActuatorType::angle ? "an" : "a",
+                                             toString(a.type), toString(wanted)));
             // An angle is measured between the two links' lines through the joint's point
             // (design.md §3): a moving link needs a point other than the pin, or `line:`.
             if (a.type == ActuatorType::angle)

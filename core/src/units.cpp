@@ -64,9 +64,19 @@ constexpr std::array kUnits{
 // clang-format on
 
 constexpr std::array kQuantities{
-    Quantity::number,      Quantity::length,     Quantity::angle,  Quantity::angularSpeed, Quantity::angularAcceleration,
-    Quantity::linearSpeed, Quantity::linearAcceleration, Quantity::force, Quantity::torque, Quantity::mass,
-    Quantity::inertia,     Quantity::stiffness,  Quantity::damping,
+    Quantity::number,
+    Quantity::length,
+    Quantity::angle,
+    Quantity::angularSpeed,
+    Quantity::angularAcceleration,
+    Quantity::linearSpeed,
+    Quantity::linearAcceleration,
+    Quantity::force,
+    Quantity::torque,
+    Quantity::mass,
+    Quantity::inertia,
+    Quantity::stiffness,
+    Quantity::damping,
 };
 
 /// "a length", "an angle", ...
@@ -107,8 +117,7 @@ std::string normaliseUnit(std::string_view unit)
     std::string out;
     bool pendingSeparator = false;
     const auto emit = [&](std::string_view piece) {
-        if (pendingSeparator && !out.empty() && out.back() != '/' && out.back() != '^' && piece != "/" &&
-            piece != "^")
+        if (pendingSeparator && !out.empty() && out.back() != '/' && out.back() != '^' && piece != "/" && piece != "^")
             out += '*';
         pendingSeparator = false;
         out += piece;
@@ -168,19 +177,32 @@ std::string describeExpected(Quantity quantity)
 std::string_view toString(Quantity quantity)
 {
     switch (quantity) {
-    case Quantity::number: return "number";
-    case Quantity::length: return "length";
-    case Quantity::angle: return "angle";
-    case Quantity::angularSpeed: return "angular speed";
-    case Quantity::angularAcceleration: return "angular acceleration";
-    case Quantity::linearSpeed: return "linear speed";
-    case Quantity::linearAcceleration: return "linear acceleration";
-    case Quantity::force: return "force";
-    case Quantity::torque: return "torque";
-    case Quantity::mass: return "mass";
-    case Quantity::inertia: return "inertia";
-    case Quantity::stiffness: return "stiffness";
-    case Quantity::damping: return "damping";
+        case Quantity::number:
+            return "number";
+        case Quantity::length:
+            return "length";
+        case Quantity::angle:
+            return "angle";
+        case Quantity::angularSpeed:
+            return "angular speed";
+        case Quantity::angularAcceleration:
+            return "angular acceleration";
+        case Quantity::linearSpeed:
+            return "linear speed";
+        case Quantity::linearAcceleration:
+            return "linear acceleration";
+        case Quantity::force:
+            return "force";
+        case Quantity::torque:
+            return "torque";
+        case Quantity::mass:
+            return "mass";
+        case Quantity::inertia:
+            return "inertia";
+        case Quantity::stiffness:
+            return "stiffness";
+        case Quantity::damping:
+            return "damping";
     }
     return "unknown";
 }
@@ -210,7 +232,8 @@ std::string acceptedUnits(Quantity quantity)
 double parseQuantity(std::string_view text, Quantity expected)
 {
     const std::string_view written = trim(text);
-    if (written.empty()) throw std::invalid_argument(fmt::format("expected {}, got nothing", describeExpected(expected)));
+    if (written.empty())
+        throw std::invalid_argument(fmt::format("expected {}, got nothing", describeExpected(expected)));
 
     std::string_view rest = written;
     bool negative = false;
@@ -249,8 +272,8 @@ double parseQuantity(std::string_view text, Quantity expected)
                                                     withArticle(expected), acceptedUnits(expected), hint));
         }
         if (unit->quantity != expected)
-            throw std::invalid_argument(
-                fmt::format("expected {}, got '{}' ({})", describeExpected(expected), written, withArticle(unit->quantity)));
+            throw std::invalid_argument(fmt::format("expected {}, got '{}' ({})", describeExpected(expected), written,
+                                                    withArticle(unit->quantity)));
         value = number * unit->toSI;
     }
     // Beyond 1e12 in SI units a value is a typo (or an overflow waiting to happen).

@@ -32,8 +32,8 @@ Indexed indexRows(const Mechanism& mechanism, std::span<const ActuatorId> actuat
     }
     const std::size_t unknowns = 3 * mechanism.movingLinkCount();
     if (out.rows.size() != unknowns)
-        throw std::invalid_argument(fmt::format("global solver: {} constraint rows for {} unknowns", out.rows.size(),
-                                                unknowns));
+        throw std::invalid_argument(
+            fmt::format("global solver: {} constraint rows for {} unknowns", out.rows.size(), unknowns));
     return out;
 }
 
@@ -81,8 +81,8 @@ Outcome fail(StepStatus status, const char* stage, const char* name, double meas
 
 }  // namespace
 
-Outcome globalPositions(const Mechanism& mechanism, std::span<const ActuatorId> actuators,
-                        std::span<BodyState> bodies, std::span<const double> x)
+Outcome globalPositions(const Mechanism& mechanism, std::span<const ActuatorId> actuators, std::span<BodyState> bodies,
+                        std::span<const double> x)
 {
     const Indexed system = indexRows(mechanism, actuators);
     double scale = mechanism.lengthScale();
@@ -94,7 +94,8 @@ Outcome globalPositions(const Mechanism& mechanism, std::span<const ActuatorId> 
     const auto norm = [&](const Eigen::VectorXd& f) {
         double sum = 0.0;
         for (Eigen::Index i = 0; i < f.size(); ++i) {
-            const double v = system.rows[static_cast<std::size_t>(i)].angleType() ? f[i] * mechanism.lengthScale() : f[i];
+            const double v =
+                system.rows[static_cast<std::size_t>(i)].angleType() ? f[i] * mechanism.lengthScale() : f[i];
             sum += v * v;
         }
         return std::sqrt(sum);
@@ -130,9 +131,8 @@ Outcome globalPositions(const Mechanism& mechanism, std::span<const ActuatorId> 
     return fail(StepStatus::noConvergence, "position", "residual", best);
 }
 
-Outcome globalKinematics(const Mechanism& mechanism, std::span<const ActuatorId> actuators,
-                         std::span<BodyState> bodies, std::span<const double> x, std::span<const double> xd,
-                         std::span<const double> xdd)
+Outcome globalKinematics(const Mechanism& mechanism, std::span<const ActuatorId> actuators, std::span<BodyState> bodies,
+                         std::span<const double> x, std::span<const double> xd, std::span<const double> xdd)
 {
     Outcome outcome = globalPositions(mechanism, actuators, bodies, x);
     if (!outcome.ok()) return outcome;

@@ -82,8 +82,8 @@ StepStatus classifySingular(const Mechanism& mechanism, const Plan& plan, const 
 
 /// J_kkᵀ λ_k = W_k on the scaled block: Jsᵀ μ = D_c W, λ = D_r μ.
 Outcome solveNumericMultipliers(const Mechanism& mechanism, const Plan& plan, const Group& group,
-                                std::span<const BodyState> bodies, std::span<const Wrench> effective,
-                                GroupWorkspace& w, Eigen::VectorXd& multipliers)
+                                std::span<const BodyState> bodies, std::span<const Wrench> effective, GroupWorkspace& w,
+                                Eigen::VectorXd& multipliers)
 {
     const double length = mechanism.lengthScale();
     assembleGroup(mechanism, plan, group, bodies, {}, w, true);
@@ -120,12 +120,13 @@ void clear(ForceData& out)
 Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<const BodyState> bodies,
                        AnalysisMode mode, ForceData& out)
 {
-    if (out.groups.size() != plan.groups.size() || out.multipliers.size() != static_cast<Eigen::Index>(plan.rows.size()) ||
+    if (out.groups.size() != plan.groups.size() ||
+        out.multipliers.size() != static_cast<Eigen::Index>(plan.rows.size()) ||
         out.efforts.size() != plan.actuators.size() || out.reactions.size() != mechanism.joints().size())
         throw std::invalid_argument("solveReactions: the ForceData was not built for this plan");
     if (bodies.size() != mechanism.links().size())
-        throw std::invalid_argument(fmt::format("solveReactions: {} body states for {} links", bodies.size(),
-                                                mechanism.links().size()));
+        throw std::invalid_argument(
+            fmt::format("solveReactions: {} body states for {} links", bodies.size(), mechanism.links().size()));
     clear(out);
     bodyWrenches(mechanism, bodies, mode, out.wrenches);
     std::vector<Wrench> effective(out.wrenches);

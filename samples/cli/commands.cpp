@@ -38,6 +38,7 @@ void registerCommands(CLI::App& app, Options& options)
     draw->add_option("--svg", options.svgFile, "output SVG file ('-' = stdout)")->required();
     draw->add_option("--actuator", options.drawActuator, "mark conditioning joints for this actuator");
     draw->add_flag("--animate", options.animate, "one SVG animating the whole sweep (SMIL)");
+    draw->add_flag("--forces", options.forces, "draw the reaction arrows of the chosen actuator (not with --animate)");
     draw->callback([&] { options.command = "draw"; });
 }
 
@@ -84,8 +85,5 @@ int runCheck(const Options& options)
     return 0;
 }
 
-
-
-int runDraw(const Options& options) { return runCheck(options); }
 
 }  // namespace dyad::cli

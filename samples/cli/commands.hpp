@@ -19,6 +19,7 @@ struct Options {
     std::string svgFile;        ///< draw --svg
     std::string drawActuator;   ///< draw --actuator
     bool animate = false;       ///< draw --animate
+    bool forces = false;        ///< draw --forces
 };
 
 void registerCommands(CLI::App& app, Options& options);

@@ -266,12 +266,15 @@ int runReport(const Options& options)
         std::cout << toJson(m, analysis).dump(2) << '\n';
     else
         printText(m, analysis);
-    bool problems = false;
+    std::size_t failed = 0, dead = 0;
     for (const AnalysisStep& step : analysis.steps) {
-        problems = problems || !step.kinematics.ok();
-        for (const ForceStep& f : step.forces) problems = problems || f.outcome.status == StepStatus::deadPoint;
+        failed += step.kinematics.ok() ? 0 : 1;
+        for (const ForceStep& f : step.forces) dead += f.outcome.status == StepStatus::deadPoint ? 1 : 0;
     }
-    return problems ? 1 : 0;
+    if (failed + dead == 0) return 0;
+    std::cerr << fmt::format("dyad: {}: {} of {} steps not solved, {} dead-point step(s) (see the report)\n",
+                             m.sourceFile(), failed, analysis.steps.size(), dead);
+    return 1;
 }
 
 }  // namespace dyad::cli

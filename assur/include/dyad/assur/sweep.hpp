@@ -37,8 +37,8 @@ int columnInGroup(const Group& group, LinkId link);
 
 /// Fills w.residual (scaled rows) and, if `jacobian`, w.jacobian (the scaled block J_kk)
 /// in the state `bodies`, with the plan's driver coordinates `x`.
-void assembleGroup(const Mechanism& mechanism, const Plan& plan, const Group& group,
-                   std::span<const BodyState> bodies, std::span<const double> x, GroupWorkspace& w, bool jacobian);
+void assembleGroup(const Mechanism& mechanism, const Plan& plan, const Group& group, std::span<const BodyState> bodies,
+                   std::span<const double> x, GroupWorkspace& w, bool jacobian);
 
 /// Divides the phi entries (every third, from index 2) by `length`.
 void unscaleColumns(Eigen::VectorXd& v, double length);

@@ -26,13 +26,12 @@ struct GlobalSolution {
 
 /// Positions of all moving bodies for the actuators' coordinates `x` (same order), by
 /// Newton from the state in `bodies` (indexed by LinkId, ground fixed).
-Outcome globalPositions(const Mechanism& mechanism, std::span<const ActuatorId> actuators,
-                        std::span<BodyState> bodies, std::span<const double> x);
+Outcome globalPositions(const Mechanism& mechanism, std::span<const ActuatorId> actuators, std::span<BodyState> bodies,
+                        std::span<const double> x);
 
 /// Positions, then velocities for the rates `xd`, then accelerations for `xdd`.
-Outcome globalKinematics(const Mechanism& mechanism, std::span<const ActuatorId> actuators,
-                         std::span<BodyState> bodies, std::span<const double> x, std::span<const double> xd,
-                         std::span<const double> xdd);
+Outcome globalKinematics(const Mechanism& mechanism, std::span<const ActuatorId> actuators, std::span<BodyState> bodies,
+                         std::span<const double> x, std::span<const double> xd, std::span<const double> xdd);
 
 /// Multipliers, efforts and joint reactions in the kinematic state `bodies` (which may
 /// come from any solver). `singular` (or `deadPoint`, when the rank is lost only with

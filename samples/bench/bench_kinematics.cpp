@@ -1,0 +1,306 @@
+// Speed against accuracy (issue 7, design.md §6): time per configuration of full
+// kinematics + kinetostatics (positions, velocities, accelerations, reactions of the
+// motion plan) for five mechanisms and the methods plan / numeric / global, the Newton
+// methods at tolerances 1e-4 … 1e-14 (bench_support.hpp: newtonPositions), and a
+// hand-written closed-form four-bar in the same binary. Each benchmark reports
+//   s_per_config   seconds per configuration
+//   pos_err        max over the pass of |Δr|/L and |Δphi| against the reference
+//   reaction_err   max |ΔF| of the joint reactions / max |F_ref|
+// against the tightest solution (the library's global method at its own stopping rule).
+// After the run, the ratios measured in this run are printed side by side.
+//
+//   bench_kinematics --benchmark_min_time=0.05 --benchmark_out=samples/bench/results/kinematics.json
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <string>
+
+#include "bench_support.hpp"
+#include "mechanisms.hpp"
+
+using namespace dyad;
+using dyad::bench::Pass;
+using dyad::bench::Runner;
+namespace mech = dyad::test::mechanisms;
+
+namespace {
+
+/// The four-bar of samples/fourbar.yaml (Grashof: Q = (0.9, 0.65)), crank full turn.
+Mechanism grashofFourBar()
+{
+    test::MechanismBuilder b("four-bar");
+    b.point("O", 0, 0).point("P", 0.2, 0.3).point("Q", 0.9, 0.65).point("R", 1, 0);
+    b.ground({"O", "R"});
+    b.link("crank", {"O", "P"}, 1.0).link("coupler", {"P", "Q"}, 2.0).link("rocker", {"R", "Q"}, 1.5);
+    b.revolute("O", "ground", "crank").revolute("P", "crank", "coupler");
+    b.revolute("Q", "coupler", "rocker").revolute("R", "ground", "rocker");
+    b.angle("motor", "O");
+    const double start = std::atan2(0.3, 0.2);
+    b.drive("motor", start, start + mech::kTurn, 37, 10.0, 3.0);
+    return b.build();
+}
+
+struct Subject {
+    std::string name;
+    std::unique_ptr<Mechanism> mechanism;
+    Pass pass;
+    // reference (global method, library stopping rule), per configuration of the pass
+    std::vector<std::vector<BodyState>> bodies;
+    std::vector<std::vector<JointReaction>> reactions;
+    double reactionScale = 1.0;
+};
+
+std::vector<Subject>& subjects()
+{
+    static std::vector<Subject> all = [] {
+        std::vector<Subject> s;
+        const auto add = [&](std::string name, Mechanism m) {
+            Subject subject{std::move(name), std::make_unique<Mechanism>(std::move(m)), {}, {}, {}, 1.0};
+            subject.pass = bench::motionPass(*subject.mechanism);
+            Runner reference(*subject.mechanism, Method::global);
+            double scale = 0.0;
+            for (std::size_t k = 0; k < subject.pass.size(); ++k) {
+                const Outcome o = reference.step(subject.pass.x[k], subject.pass.xd[k], subject.pass.xdd[k]);
+                if (!o.ok())
+                    std::fprintf(stderr, "reference %s step %zu: %s\n", subject.name.c_str(), k, describe(o).c_str());
+                subject.bodies.push_back(reference.data.bodies);
+                subject.reactions.push_back(reference.force.reactions);
+                for (const JointReaction& r : reference.force.reactions) scale = std::max(scale, r.force.norm());
+            }
+            subject.reactionScale = scale > 0.0 ? scale : 1.0;
+            s.push_back(std::move(subject));
+        };
+        add("fourbar", grashofFourBar());
+        add("slider-crank", mech::sliderCrank().build());
+        add("stephensonIII", mech::stephensonIII().build());
+        add("pingpong", mech::pingPongTable().build());
+        // triadMechanism()'s motion (start → start + 0.2) cannot assemble beyond ~+0.01 rad:
+        // run it the other way.
+        MechanismSpec triad = mech::triadMechanism().spec();
+        triad.motion.drivers[0].to = triad.motion.drivers[0].from - 0.2;
+        add("triad", Mechanism(triad));
+        return s;
+    }();
+    return all;
+}
+
+struct Errors {
+    double position = 0.0, reaction = 0.0;
+    int failures = 0;
+};
+
+void accumulate(Errors& e, const Subject& s, std::size_t k, std::span<const BodyState> bodies,
+                std::span<const JointReaction> reactions)
+{
+    const double length = s.mechanism->lengthScale();
+    for (std::size_t l = 1; l < bodies.size(); ++l) {
+        const BodyState& a = bodies[l];
+        const BodyState& b = s.bodies[k][l];
+        e.position = std::max(e.position, (a.r - b.r).norm() / length);
+        e.position = std::max(e.position, std::abs(std::remainder(a.phi - b.phi, 2.0 * std::numbers::pi)));
+    }
+    for (std::size_t j = 0; j < reactions.size(); ++j)
+        e.reaction = std::max(e.reaction, (reactions[j].force - s.reactions[k][j].force).norm() / s.reactionScale);
+}
+
+void report(benchmark::State& state, const Subject& s, const Errors& e, double tolerance)
+{
+    state.counters["s_per_config"] =
+        benchmark::Counter(static_cast<double>(s.pass.size()),
+                           benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["pos_err"] = e.position;
+    state.counters["reaction_err"] = e.reaction;
+    state.counters["tolerance"] = tolerance;
+    state.counters["failures"] = e.failures;
+}
+
+void runMethod(benchmark::State& state, std::size_t subject, Method method, double tolerance)
+{
+    Subject& s = subjects()[subject];
+    Runner runner(*s.mechanism, method, tolerance);
+    // Accuracy pass (untimed).
+    Errors e;
+    for (std::size_t k = 0; k < s.pass.size(); ++k) {
+        if (!runner.step(s.pass.x[k], s.pass.xd[k], s.pass.xdd[k]).ok()) ++e.failures;
+        accumulate(e, s, k, runner.data.bodies, runner.force.reactions);
+    }
+    for (auto _ : state) {
+        for (std::size_t k = 0; k < s.pass.size(); ++k) {
+            Outcome o = runner.step(s.pass.x[k], s.pass.xd[k], s.pass.xdd[k]);
+            benchmark::DoNotOptimize(o);
+        }
+        benchmark::ClobberMemory();
+    }
+    report(state, s, e, tolerance);
+}
+
+// ---------------------------------------------------------------------------------------
+// The hand-written closed-form four-bar (crank + RRR), written plainly: positions,
+// velocities, accelerations, then the joint reactions by the equilibrium of rocker and
+// coupler about their pins. Same geometry, masses and gravity as grashofFourBar().
+
+struct HandFourBar {
+    Vec2 O{0, 0}, R{1, 0}, P0{0.2, 0.3}, Q0{0.9, 0.65};
+    double a = 0, b = 0, c = 0;  // crank, coupler, rocker lengths
+    double m1 = 1.0, m2 = 2.0, m3 = 1.5, I1 = 0, I2 = 0, I3 = 0;
+    int sigma = 1;
+    Vec2 g{0.0, -9.81};
+    HandFourBar()
+    {
+        a = (P0 - O).norm();
+        b = (Q0 - P0).norm();
+        c = (Q0 - R).norm();
+        I1 = m1 * a * a / 12;
+        I2 = m2 * b * b / 12;
+        I3 = m3 * c * c / 12;
+        sigma = cross(R - P0, Q0 - P0) > 0 ? 1 : -1;
+    }
+    struct Out {
+        Vec2 P, Q;
+        double omega2, omega3, alpha2, alpha3;
+        Vec2 FO, FP, FQ, FR;  // exerted by: ground on crank, crank on coupler, coupler on rocker, ground on rocker
+        double torque;
+    };
+    void solve(double theta, double omega, double alpha, Out& o) const
+    {
+        const Vec2 u(std::cos(theta), std::sin(theta));
+        const Vec2 P = O + a * u;
+        const Vec2 d = R - P;
+        const double dd = d.norm();
+        const double p = (b * b - c * c + dd * dd) / (2 * dd);
+        const double h = std::sqrt(std::max(b * b - p * p, 0.0));
+        const Vec2 Q = P + (p / dd) * d + (sigma * h / dd) * perp(d);
+        const Vec2 PQ = Q - P, RQ = Q - R, OP = P - O;
+        // velocities: vP + w2 (Q−P)⊥ = w3 (Q−R)⊥
+        const Vec2 vP = omega * perp(OP);
+        const Vec2 e1 = perp(PQ), e2 = -perp(RQ);
+        const double det = cross(e1, e2);
+        const double w2 = cross(-vP, e2) / det, w3 = cross(e1, -vP) / det;
+        // accelerations: a2 (Q−P)⊥ − a3 (Q−R)⊥ = −aP + w2²(Q−P) − w3²(Q−R)
+        const Vec2 aP = alpha * perp(OP) - omega * omega * OP;
+        const Vec2 rhs = -aP + w2 * w2 * PQ - w3 * w3 * RQ;
+        const double al2 = cross(rhs, e2) / det, al3 = cross(e1, rhs) / det;
+        // centres of mass and their accelerations
+        const Vec2 G1 = O + 0.5 * OP, G2 = P + 0.5 * PQ, G3 = R + 0.5 * RQ;
+        const Vec2 aG1 = alpha * perp(G1 - O) - omega * omega * (G1 - O);
+        const Vec2 aG2 = aP + al2 * perp(G2 - P) - w2 * w2 * (G2 - P);
+        const Vec2 aG3 = al3 * perp(G3 - R) - w3 * w3 * (G3 - R);
+        const Vec2 W1 = m1 * (g - aG1), W2 = m2 * (g - aG2), W3 = m3 * (g - aG3);
+        const double M1 = -I1 * alpha, M2 = -I2 * al2, M3 = -I3 * al3;
+        // F = force of the coupler on the rocker at Q:
+        //   rocker about R: (Q−R)×F + (G3−R)×W3 + M3 = 0
+        //   coupler about P: (Q−P)×(−F) + (G2−P)×W2 + M2 = 0
+        const double k3 = -(cross(G3 - R, W3) + M3), k2 = cross(G2 - P, W2) + M2;
+        // u×F = u.x F.y − u.y F.x
+        const double A11 = -RQ.y(), A12 = RQ.x(), A21 = -PQ.y(), A22 = PQ.x();
+        const double D = A11 * A22 - A12 * A21;
+        const Vec2 F((k3 * A22 - A12 * k2) / D, (A11 * k2 - A21 * k3) / D);
+        o.P = P;
+        o.Q = Q;
+        o.omega2 = w2;
+        o.omega3 = w3;
+        o.alpha2 = al2;
+        o.alpha3 = al3;
+        o.FQ = F;
+        o.FP = F - W2;
+        o.FR = -F - W3;
+        o.FO = o.FP - W1;
+        o.torque = cross(OP, o.FP) - cross(G1 - O, W1) - M1;
+    }
+};
+
+void runHand(benchmark::State& state)
+{
+    Subject& s = subjects()[0];
+    const HandFourBar hand;
+    HandFourBar::Out out{};
+    Errors e;
+    const Mechanism& m = *s.mechanism;
+    const JointId O = m.jointId("O"), P = m.jointId("P"), Q = m.jointId("Q"), R = m.jointId("R");
+    const LinkId coupler = m.linkId("coupler");
+    for (std::size_t k = 0; k < s.pass.size(); ++k) {
+        hand.solve(s.pass.x[k][0], s.pass.xd[k][0], s.pass.xdd[k][0], out);
+        const BodyState& ref = s.bodies[k][coupler.index()];
+        e.position = std::max(e.position, (out.P - ref.r).norm() / m.lengthScale());
+        const auto& r = s.reactions[k];
+        for (auto [joint, force] : {std::pair{O, out.FO}, {P, out.FP}, {Q, out.FQ}, {R, out.FR}})
+            e.reaction = std::max(e.reaction, (force - r[joint.index()].force).norm() / s.reactionScale);
+    }
+    for (auto _ : state) {
+        for (std::size_t k = 0; k < s.pass.size(); ++k) {
+            hand.solve(s.pass.x[k][0], s.pass.xd[k][0], s.pass.xdd[k][0], out);
+            benchmark::DoNotOptimize(out);
+        }
+        benchmark::ClobberMemory();
+    }
+    report(state, s, e, 0.0);
+}
+
+/// Collects every run's time per configuration for the ratio table.
+class RatioReporter : public benchmark::ConsoleReporter {
+public:
+    std::map<std::string, double> perConfig;
+    void ReportRuns(const std::vector<Run>& runs) override
+    {
+        for (const Run& run : runs) {
+            const auto it = run.counters.find("s_per_config");
+            if (it != run.counters.end() && run.run_type == Run::RT_Iteration)
+                perConfig[run.benchmark_name()] = it->second.value;
+        }
+        ConsoleReporter::ReportRuns(runs);
+    }
+};
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    const double tolerances[] = {1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14};
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < subjects().size(); ++i) {
+        const std::string base = "kinematics/" + subjects()[i].name + "/";
+        benchmark::RegisterBenchmark((base + "plan").c_str(), runMethod, i, Method::plan, 0.0);
+        benchmark::RegisterBenchmark((base + "numeric").c_str(), runMethod, i, Method::numeric, 0.0);
+        benchmark::RegisterBenchmark((base + "global").c_str(), runMethod, i, Method::global, 0.0);
+        for (const double t : tolerances)
+            for (const Method method : {Method::numeric, Method::global}) {
+                char name[64];
+                std::snprintf(name, sizeof name, "%s/tol:%.0e", std::string(toString(method)).c_str(), t);
+                benchmark::RegisterBenchmark((base + name).c_str(), runMethod, i, method, t);
+            }
+        if (i == 0) benchmark::RegisterBenchmark("kinematics/fourbar/hand", runHand);
+        names.push_back(subjects()[i].name);
+    }
+    RatioReporter reporter;
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+
+    // The ratios of this run, side by side.
+    const auto& t = reporter.perConfig;
+    const auto get = [&](const std::string& n) {
+        const auto it = t.find(n);
+        return it == t.end() ? std::nan("") : it->second;
+    };
+    std::printf("\n%-14s %12s %12s %12s %14s %14s\n", "mechanism", "plan [ns]", "numeric [ns]", "global [ns]",
+                "global/plan", "numeric/plan");
+    for (const std::string& n : names) {
+        const double plan = get("kinematics/" + n + "/plan"), numeric = get("kinematics/" + n + "/numeric"),
+                     global = get("kinematics/" + n + "/global");
+        std::printf("%-14s %12.0f %12.0f %12.0f %14.2f %14.2f\n", n.c_str(), plan * 1e9, numeric * 1e9, global * 1e9,
+                    global / plan, numeric / plan);
+    }
+    const double hand = get("kinematics/fourbar/hand"), plan = get("kinematics/fourbar/plan");
+    const double global12 = get("kinematics/fourbar/global/tol:1e-12");
+    std::printf(
+        "\nfour-bar: hand-written closed form %.0f ns, plan %.0f ns: plan/hand = %.2f; "
+        "global(1e-12)/plan = %.2f\n",
+        hand * 1e9, plan * 1e9, plan / hand, global12 / plan);
+    benchmark::Shutdown();
+    return 0;
+}

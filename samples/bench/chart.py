@@ -1,0 +1,129 @@
+#!/usr/bin/python3
+"""Charts from the benchmarks' own JSON (samples/bench/results/*.json).
+
+    /usr/bin/python3 samples/bench/chart.py [results-dir] [output-dir]
+
+speed-accuracy.png  error (positions, reactions) against time per configuration, one
+                    curve per method and mechanism (Newton tolerances 1e-4 ... 1e-14)
+scaling.png         time per configuration against the number of groups of a chain of
+                    four-bars, per method, with the fitted growth exponents; and the
+                    time to decompose against the number of links
+Times are CPU time per configuration (the counter s_per_config).
+"""
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
+
+here = os.path.dirname(os.path.abspath(__file__))
+results = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "results")
+output = sys.argv[2] if len(sys.argv) > 2 else here
+
+
+def load(name):
+    with open(os.path.join(results, name)) as f:
+        return [b for b in json.load(f)["benchmarks"] if b.get("run_type") == "iteration"]
+
+
+def fit(xs, ys):
+    """Least-squares slope of log y against log x: the growth exponent."""
+    lx = [math.log(x) for x in xs]
+    ly = [math.log(y) for y in ys]
+    mx, my = sum(lx) / len(lx), sum(ly) / len(ly)
+    return sum((a - mx) * (b - my) for a, b in zip(lx, ly)) / sum((a - mx) ** 2 for a in lx)
+
+
+floor = 1e-17  # errors of exactly 0 (the reference itself) are drawn at this floor
+
+
+def speed_accuracy():
+    runs = load("kinematics.json")
+    mechanisms = []
+    for b in runs:
+        m = b["name"].split("/")[1]
+        if m not in mechanisms:
+            mechanisms.append(m)
+    fig, axes = plt.subplots(2, len(mechanisms), figsize=(4 * len(mechanisms), 7), squeeze=False)
+    for column, mech in enumerate(mechanisms):
+        for row, (key, label) in enumerate([("pos_err", "position error"), ("reaction_err", "reaction error")]):
+            ax = axes[row][column]
+            for method, style in [("numeric", "o-"), ("global", "s-")]:
+                points = sorted(
+                    (b["tolerance"], b["s_per_config"], max(b[key], floor))
+                    for b in runs
+                    if b["name"].startswith(f"kinematics/{mech}/{method}/tol:")
+                )
+                if points:
+                    ax.plot([p[1] * 1e6 for p in points], [p[2] for p in points], style, label=f"{method} (tol 1e-4…1e-14)")
+            for b in runs:
+                n = b["name"].split("/")
+                if len(n) == 3 and n[0] == "kinematics" and n[1] == mech:
+                    marker = {"plan": "*", "numeric": "o", "global": "s", "hand": "P"}[n[2]]
+                    size = 14 if n[2] in ("plan", "hand") else 8
+                    ax.plot(b["s_per_config"] * 1e6, max(b[key], floor), marker, markersize=size,
+                            markerfacecolor="none" if n[2] in ("numeric", "global") else None,
+                            label=f"{n[2]} (library default)" if n[2] != "hand" else "hand-written closed form")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.xaxis.set_minor_formatter(NullFormatter())
+            ax.grid(True, which="both", alpha=0.3)
+            ax.set_title(f"{mech}: {label}")
+            ax.set_xlabel("time per configuration [µs]")
+            if column == 0:
+                ax.set_ylabel(f"{label} vs tightest")
+            if row == 0 and column == 0:
+                ax.legend(fontsize=7)
+    fig.suptitle("Full kinematics + kinetostatics: speed against accuracy (errors of 0 drawn at 1e-17)")
+    fig.tight_layout()
+    path = os.path.join(output, "speed-accuracy.png")
+    fig.savefig(path, dpi=110)
+    print("wrote", path)
+
+
+def scaling():
+    runs = load("scaling.json")
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 5))
+    for method, style in [("plan", "*-"), ("numeric", "o-"), ("global", "s-")]:
+        points = sorted((b["groups"], b["s_per_config"]) for b in runs if b["name"].startswith(f"chain/{method}/"))
+        if not points:
+            continue
+        exponent = fit([p[0] for p in points], [p[1] for p in points])
+        left.plot([p[0] for p in points], [p[1] * 1e6 for p in points], style, label=f"{method}: exponent {exponent:.2f}")
+        print(f"chain/{method}: growth exponent {exponent:.3f} over N = {points[0][0]:.0f} … {points[-1][0]:.0f}")
+        if method == "plan":
+            print(f"chain/plan: per-group cost N={points[-1][0]:.0f} / N={points[0][0]:.0f} = "
+                  f"{points[-1][1] / points[-1][0] / (points[0][1] / points[0][0]):.3f}")
+    left.set_xscale("log")
+    left.set_yscale("log")
+    left.set_xlabel("groups N (RRR dyads in the chain)")
+    left.set_ylabel("time per configuration [µs]")
+    left.set_title("Chain of N four-bars: kinematics + kinetostatics")
+    left.grid(True, which="both", alpha=0.3)
+    left.legend()
+    points = sorted((b["links"], b["cpu_time"] * 1e-6) for b in runs if b["name"].startswith("decompose/"))
+    if points:
+        exponent = fit([p[0] for p in points], [p[1] for p in points])
+        right.plot([p[0] for p in points], [p[1] for p in points], "d-", label=f"decompose(): exponent {exponent:.2f}")
+        print(f"decompose: growth exponent {exponent:.3f}")
+    right.set_xscale("log")
+    right.set_yscale("log")
+    right.set_xlabel("links")
+    right.set_ylabel("time to decompose [ms]")
+    right.set_title("decompose() of the chain (plan method)")
+    right.grid(True, which="both", alpha=0.3)
+    right.legend()
+    fig.tight_layout()
+    path = os.path.join(output, "scaling.png")
+    fig.savefig(path, dpi=110)
+    print("wrote", path)
+
+
+if __name__ == "__main__":
+    speed_accuracy()
+    scaling()

@@ -1,0 +1,3 @@
+# tests/bad: the document is a list, not a map
+- points
+- links

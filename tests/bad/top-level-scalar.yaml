@@ -1,0 +1,2 @@
+# tests/bad: the document is a scalar
+just some words

@@ -1,0 +1,36 @@
+# tests/bad: a 'billion laughs' alias bomb (10^12 nodes if expanded) under an unknown key
+points:
+  O: [0, 0]
+  P: [0.2, 0.3]
+  Q: [0.9, 0.65]
+  R: [1.0, 0]
+  A: [0.5, -0.2]
+links:
+  ground:  {points: [O, R, A]}
+  crank:   {points: [O, P], mass: 1.0}
+  coupler: {points: [P, Q], mass: 2.0}
+  rocker:  {points: [R, Q], mass: 1.5}
+joints:
+  O: {type: revolute, links: [ground, crank]}
+  P: {type: revolute, links: [crank, coupler]}
+  Q: {type: revolute, links: [coupler, rocker]}
+  R: {type: revolute, links: [ground, rocker]}
+actuators:
+  motor:    {type: angle, joint: O}
+  cylinder: {type: distance, points: [A, P], links: [ground, crank]}
+motion: {by: motor, from: 20 deg, to: 140 deg, steps: 5}
+loads:
+  - {type: force, link: rocker, at: Q, value: [0, -50]}
+bomb:
+  - &a0 [x, x, x, x, x, x, x, x, x, x]
+  - &a1 [*a0, *a0, *a0, *a0, *a0, *a0, *a0, *a0, *a0, *a0]
+  - &a2 [*a1, *a1, *a1, *a1, *a1, *a1, *a1, *a1, *a1, *a1]
+  - &a3 [*a2, *a2, *a2, *a2, *a2, *a2, *a2, *a2, *a2, *a2]
+  - &a4 [*a3, *a3, *a3, *a3, *a3, *a3, *a3, *a3, *a3, *a3]
+  - &a5 [*a4, *a4, *a4, *a4, *a4, *a4, *a4, *a4, *a4, *a4]
+  - &a6 [*a5, *a5, *a5, *a5, *a5, *a5, *a5, *a5, *a5, *a5]
+  - &a7 [*a6, *a6, *a6, *a6, *a6, *a6, *a6, *a6, *a6, *a6]
+  - &a8 [*a7, *a7, *a7, *a7, *a7, *a7, *a7, *a7, *a7, *a7]
+  - &a9 [*a8, *a8, *a8, *a8, *a8, *a8, *a8, *a8, *a8, *a8]
+  - &a10 [*a9, *a9, *a9, *a9, *a9, *a9, *a9, *a9, *a9, *a9]
+  - &a11 [*a10, *a10, *a10, *a10, *a10, *a10, *a10, *a10, *a10, *a10]
