@@ -237,7 +237,11 @@ void checkDeterminate(const Mechanism& m, PebbleGame& game, std::span<const Actu
     for (std::uint32_t v = 1; v < n; ++v)
         if (loose[v]) looseLinks.push_back(v);
 
-    throw ModelError(fileOnly(m), "actuators",
+    // Point at the first link left loose: that is where a joint or an actuator is missing.
+    const SourceLocation where = looseLinks.empty() ? fileOnly(m) : m.link(LinkId{looseLinks.front()}).where;
+    const std::string element =
+        looseLinks.empty() ? std::string("actuators") : "links." + m.link(LinkId{looseLinks.front()}).name;
+    throw ModelError(where.line > 0 ? where : fileOnly(m), where.line > 0 ? element : std::string("actuators"),
                      fmt::format("{} driver{} missing: the mechanism has {} DOF but {} (links not positioned: {})",
                                  missing, missing == 1 ? "" : "s", missing + locked,
                                  locked == 1 ? std::string("1 actuator locks a coordinate")

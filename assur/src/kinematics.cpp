@@ -110,12 +110,11 @@ double stepSize(const Eigen::VectorXd& step, double length)
 /// converges linearly; iterating on brings the state within ~sqrt(eps) of the
 /// singularity, so that the rcond test below recognises an exact toggle).
 Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std::size_t g, Data& data,
-                              std::span<const double> x)
+                              std::span<const double> x, double scale)
 {
     const Group& group = plan.groups[g];
     GroupWorkspace& w = data.groups[g];
     const double length = mechanism.lengthScale();
-    const double scale = positionScale(mechanism);
     const double tolerance = 1e-13 * scale;
     Eigen::VectorXd& base = w.rhs;  // the rhs buffer holds the Newton base point during the position solve
 
@@ -268,6 +267,7 @@ Outcome solveStage(const Mechanism& mechanism, const Plan& plan, Data& data, std
     if (data.groups.size() != plan.groups.size() || data.bodies.size() != mechanism.links().size())
         throw std::invalid_argument(
             fmt::format("{}: the Data was not built for this plan", kNames[static_cast<int>(stage)]));
+    double scale = -1.0;  // positionScale, computed once per call (it loops over every point)
     for (std::size_t g = 0; g < plan.groups.size(); ++g) {
         const Group& group = plan.groups[g];
         checkGroup(mechanism, group);
@@ -299,7 +299,10 @@ Outcome solveStage(const Mechanism& mechanism, const Plan& plan, Data& data, std
         }
         Outcome outcome;
         switch (stage) {
-        case Stage::position: outcome = solveNumericPositions(mechanism, plan, g, data, values); break;
+        case Stage::position:
+            if (scale < 0.0) scale = positionScale(mechanism);
+            outcome = solveNumericPositions(mechanism, plan, g, data, values, scale);
+            break;
         case Stage::velocity: outcome = solveNumericRates(mechanism, plan, g, data, values, 1); break;
         case Stage::acceleration: outcome = solveNumericRates(mechanism, plan, g, data, values, 2); break;
         }

@@ -145,6 +145,26 @@ struct Entry {
     Item value;
 };
 
+/// Names and keys are printable text: a control character (a newline, a NUL) would break
+/// the one-line messages and every output format.
+void requirePrintable(const std::string& text, const SourceLocation& where, const std::string& path)
+{
+    for (const char c : text) {
+        const auto code = static_cast<unsigned char>(c);
+        if (code < 0x20 || code == 0x7f) {
+            std::string escaped;
+            for (const char d : text) {
+                const auto u = static_cast<unsigned char>(d);
+                escaped += (u < 0x20 || u == 0x7f) ? fmt::format("\\u{:04X}", u) : std::string(1, d);
+            }
+            throw ModelError(where, path,
+                             fmt::format("the name \"{}\" contains a control character (U+{:04X}); names are "
+                                         "printable text",
+                                         escaped, code));
+        }
+    }
+}
+
 class Reader {
 public:
     explicit Reader(std::string file) : file_(std::move(file)) {}
@@ -217,6 +237,7 @@ public:
         if (!item.node.IsScalar()) fail(item, fmt::format("expected {} name, got {}", what, describe(item.node)));
         const std::string& text = item.node.Scalar();
         if (text.empty()) fail(item, fmt::format("expected {} name, got an empty string", what));
+        requirePrintable(text, item.where, item.path);
         return text;
     }
 
@@ -253,11 +274,13 @@ public:
                                  fmt::format("expected a name as key, got {}",
                                              key.IsScalar() ? std::string("an empty string") : describe(key)));
             const std::string& text = key.Scalar();
-            for (const Entry& earlier : entries_)
-                if (earlier.key == text)
-                    throw ModelError(keyWhere, map.path,
-                                     fmt::format("duplicate key '{}' (first given at line {}, column {})", text,
-                                                 earlier.keyWhere.line, earlier.keyWhere.column));
+            requirePrintable(text, keyWhere, map.path);
+            const auto [earlier, fresh] = index_.emplace(text, entries_.size());
+            if (!fresh)
+                throw ModelError(keyWhere, map.path,
+                                 fmt::format("duplicate key '{}' (first given at line {}, column {})", text,
+                                             entries_[earlier->second].keyWhere.line,
+                                             entries_[earlier->second].keyWhere.column));
             entries_.push_back(Entry{text, keyWhere,
                                      Item{it->second, childPath(map.path, text), reader.locate(it->second, keyWhere)}});
         }
@@ -268,9 +291,8 @@ public:
 
     [[nodiscard]] const Entry* find(std::string_view key) const
     {
-        for (const Entry& entry : entries_)
-            if (entry.key == key) return &entry;
-        return nullptr;
+        const auto found = index_.find(std::string(key));
+        return found == index_.end() ? nullptr : &entries_[found->second];
     }
     [[nodiscard]] const Item* get(std::string_view key) const
     {
@@ -312,6 +334,7 @@ public:
 private:
     Item map_;
     std::vector<Entry> entries_;
+    std::unordered_map<std::string, std::size_t> index_;
 };
 
 /// Names of one kind of element, in file order, for references.
@@ -990,6 +1013,11 @@ Mechanism loadMechanism(const std::string& path)
     std::error_code error;
     if (!std::filesystem::exists(path, error)) throw ModelError(file, "", "cannot open file (no such file)");
     if (std::filesystem::is_directory(path, error)) throw ModelError(file, "", "cannot open file (it is a directory)");
+    constexpr std::uintmax_t kMaxFileBytes = 16u << 20;  // documented limit (README "Limits")
+    const std::uintmax_t bytes = std::filesystem::file_size(path, error);
+    if (!error && bytes > kMaxFileBytes)
+        throw ModelError(SourceLocation{path, 1, 1}, "",
+                         fmt::format("file too large ({} bytes; the limit is 16 MiB)", bytes));
     std::ifstream in(path, std::ios::binary);
     if (!in) throw ModelError(file, "", "cannot open file");
     std::ostringstream text;

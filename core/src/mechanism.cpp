@@ -311,11 +311,6 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
     }
 }
 
-const Point& Mechanism::point(PointId id) const { return spec_.points.at(id.index()); }
-const Link& Mechanism::link(LinkId id) const { return spec_.links.at(id.index()); }
-const Joint& Mechanism::joint(JointId id) const { return spec_.joints.at(id.index()); }
-const Actuator& Mechanism::actuator(ActuatorId id) const { return spec_.actuators.at(id.index()); }
-
 namespace {
 template <class IdType>
 IdType lookUp(const std::unordered_map<std::string, IdType>& index, std::string_view name, const char* what)

@@ -5,6 +5,7 @@
 // constraint force of row r on body b is −J_{r,b}ᵀ λ_r (dyad/assur/equations.hpp).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
@@ -23,7 +24,10 @@ ForceData::ForceData(const Mechanism& mechanism, const Plan& plan)
       reactions(mechanism.joints().size()),
       efforts(plan.actuators.size(), 0.0),
       multipliers(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(plan.rows.size()))),
-      groups(plan.groups.size())
+      groups(plan.groups.size()),
+      effective(mechanism.links().size()),
+      rowTerms(plan.rows.size()),
+      rowEvaluated(plan.rows.size(), 0)
 {
     for (std::size_t g = 0; g < plan.groups.size(); ++g) {
         const auto rows = static_cast<Eigen::Index>(plan.groups[g].rows.size());
@@ -129,7 +133,12 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
             fmt::format("solveReactions: {} body states for {} links", bodies.size(), mechanism.links().size()));
     clear(out);
     bodyWrenches(mechanism, bodies, mode, out.wrenches);
-    std::vector<Wrench> effective(out.wrenches);
+    if (out.effective.size() != out.wrenches.size() || out.rowTerms.size() != plan.rows.size() ||
+        out.rowEvaluated.size() != plan.rows.size())
+        throw std::invalid_argument("solveReactions: the ForceData was not built for this plan");
+    std::vector<Wrench>& effective = out.effective;
+    effective.assign(out.wrenches.begin(), out.wrenches.end());
+    std::fill(out.rowEvaluated.begin(), out.rowEvaluated.end(), 0);
 
     for (std::size_t g = plan.groups.size(); g-- > 0;) {
         const Group& group = plan.groups[g];
@@ -161,7 +170,9 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
             }
             // The row's reaction on the earlier bodies it touches.
             const Row& row = plan.rows[r];
-            const RowTerms terms = evaluateRow(mechanism, row, bodies, 0.0);
+            RowTerms& terms = out.rowTerms[r];
+            terms = evaluateRow(mechanism, row, bodies, 0.0);
+            out.rowEvaluated[r] = 1;
             for (int side = 0; side < 2; ++side) {
                 const LinkId link = row.links[side];
                 if (link == kGround || columnInGroup(group, link) >= 0) continue;
@@ -184,7 +195,8 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
         }
         if (!row.joint) continue;
         const Joint& joint = mechanism.joint(*row.joint);
-        const RowTerms terms = evaluateRow(mechanism, row, bodies, 0.0);
+        if (!out.rowEvaluated[r]) out.rowTerms[r] = evaluateRow(mechanism, row, bodies, 0.0);
+        const RowTerms& terms = out.rowTerms[r];
         const Vec2 at = bodies[joint.links[1].index()].position(mechanism.local(joint.links[1], joint.at));
         Vec2 force;
         double momentAtPoint;

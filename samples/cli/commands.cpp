@@ -4,6 +4,7 @@
 
 #include <iostream>
 
+#include "dyad/assur/plan.hpp"
 #include "dyad/core/load.hpp"
 
 namespace dyad::cli {
@@ -76,12 +77,23 @@ int runCheck(const Options& options)
         std::cout << fmt::format("  motion: {} from {:g} to {:g} in {} steps, rate {:g}, acceleration {:g}\n",
                                  m.actuator(d.actuator).name, d.from, d.to, m.motion().steps, d.speed, d.acceleration);
     std::cout << fmt::format("  analysis: {}\n", toString(m.analysis()));
-    if (dof != drivers) {
-        std::cerr << fmt::format("dyad: error: {}: motion: the mechanism has {} DOF but the motion prescribes {} "
-                                 "coordinate(s): {}\n",
-                                 m.sourceFile(), dof, drivers, dof > drivers ? "under-constrained" : "over-constrained");
-        return 2;
-    }
+    // The count that decides is the decomposition's (pebble game + rank check): it names
+    // the element at fault; Grübler is only the generic estimate printed above.
+    std::vector<ActuatorId> motion;
+    for (const Driver& d : m.motion().drivers) motion.push_back(d.actuator);
+    const Plan plan = decompose(m, motion);
+    std::cout << fmt::format("  structure: {} group(s) for the motion's actuator(s)\n", plan.groups.size());
+    if (motion.size() == 1)
+        for (std::uint32_t a = 0; a < m.actuators().size(); ++a) {
+            if (ActuatorId{a} == motion[0]) continue;
+            const ActuatorId alternative[] = {ActuatorId{a}};
+            const Plan other = decompose(m, alternative);
+            std::cout << fmt::format("  actuator {}: {} group(s)\n", m.actuators()[a].name, other.groups.size());
+        }
+    if (dof != drivers)
+        std::cout << fmt::format("  note: Grübler counts {} DOF for {} prescribed coordinate(s); the decomposition "
+                                 "accepts the model (special geometry)\n",
+                                 dof, drivers);
     return 0;
 }
 

@@ -404,10 +404,12 @@ int runDraw(const Options& options)
         if (lastOk) frames.push_back(*lastOk);
     }
     const std::size_t shown = static_cast<std::size_t>(options.step);
-    if (!analysis.steps[shown].kinematics.ok())
-        throw std::invalid_argument(fmt::format("step {} did not solve ({}); choose another --step", shown,
-                                                describe(analysis.steps[shown].kinematics)));
-    if (frames.empty()) throw std::invalid_argument("no step of the sweep solved");
+    // A valid model whose analysis fails is exit 1 (like report and analyze), not bad input.
+    if (frames.empty() || !analysis.steps[shown].kinematics.ok()) {
+        std::cerr << fmt::format("dyad: {}: step {} did not solve ({}); nothing drawn, choose another --step\n",
+                                 m.sourceFile(), shown, describe(analysis.steps[shown].kinematics));
+        return 1;
+    }
 
     Painter painter(m, analysis, set);
     // The view box: every point over the whole sweep.

@@ -153,10 +153,11 @@ public:
     [[nodiscard]] std::span<const Actuator> actuators() const { return spec_.actuators; }
     [[nodiscard]] std::span<const Load> loads() const { return spec_.loads; }
 
-    [[nodiscard]] const Point& point(PointId id) const;
-    [[nodiscard]] const Link& link(LinkId id) const;
-    [[nodiscard]] const Joint& joint(JointId id) const;
-    [[nodiscard]] const Actuator& actuator(ActuatorId id) const;
+    // Inline: these are on every solver's hot path. Bounds-checked (std::out_of_range).
+    [[nodiscard]] const Point& point(PointId id) const { return spec_.points.at(id.index()); }
+    [[nodiscard]] const Link& link(LinkId id) const { return spec_.links.at(id.index()); }
+    [[nodiscard]] const Joint& joint(JointId id) const { return spec_.joints.at(id.index()); }
+    [[nodiscard]] const Actuator& actuator(ActuatorId id) const { return spec_.actuators.at(id.index()); }
 
     /// Look-ups by name; throw std::out_of_range("no link named 'x'") when absent.
     [[nodiscard]] PointId pointId(std::string_view name) const;

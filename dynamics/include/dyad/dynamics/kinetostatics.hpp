@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dyad/assur/data.hpp"
+#include "dyad/assur/equations.hpp"
 #include "dyad/core/status.hpp"
 
 namespace dyad {
@@ -42,6 +43,11 @@ public:
     std::vector<double> efforts;           ///< by plan actuator (Plan::actuators order)
     Eigen::VectorXd multipliers;           ///< by plan row
     std::vector<GroupWorkspace> groups;    ///< by group index
+
+    // Scratch of solveReactions (kept here so that a solve does not allocate).
+    std::vector<Wrench> effective;   ///< by LinkId: body wrenches plus the later groups' reactions
+    std::vector<RowTerms> rowTerms;  ///< by plan row: the row's derivatives at the current state
+    std::vector<char> rowEvaluated;  ///< by plan row: rowTerms[r] is valid for this solve
 };
 
 /// Reverse-order equilibrium of `plan`'s groups in the kinematic state `bodies` (which
