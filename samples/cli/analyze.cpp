@@ -268,9 +268,7 @@ int runAnalyze(const Options& options)
 {
     const Mechanism m = loadMechanism(options.model);
     AnalysisOptions analysisOptions;
-    analysisOptions.method = options.method == "global"    ? Method::global
-                             : options.method == "numeric" ? Method::numeric
-                                                           : Method::plan;
+    analysisOptions.method = parseMethod(options.method);
     for (const std::string& name : options.actuators) {
         try {
             analysisOptions.only.push_back(m.actuatorId(name));

@@ -47,6 +47,13 @@ std::vector<std::string> linkNames(const Mechanism& mechanism, const std::vector
     return names;
 }
 
+Method parseMethod(const std::string& text)
+{
+    if (text == "numeric") return Method::numeric;
+    if (text == "global") return Method::global;
+    return Method::plan;
+}
+
 double finiteOrZero(double value)
 {
     if (std::isfinite(value)) return value;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "dyad/assur/plan.hpp"
 #include "dyad/core/mechanism.hpp"
 
 namespace dyad::cli {
@@ -18,6 +19,8 @@ std::string formatCoordinate(const Actuator& actuator, double value);
 std::string joinNames(const std::vector<std::string>& names);
 std::vector<std::string> jointNames(const Mechanism& mechanism, const std::vector<JointId>& joints);
 std::vector<std::string> linkNames(const Mechanism& mechanism, const std::vector<LinkId>& links);
+/// The --method option: "plan" (default), "numeric" or "global" (CLI11 checks the word).
+Method parseMethod(const std::string& text);
 /// A finite number, or 0 with a warning if something upstream produced NaN/inf (never printed).
 double finiteOrZero(double value);
 

@@ -18,13 +18,6 @@ namespace {
 
 using nlohmann::ordered_json;
 
-Method parseMethod(const std::string& text)
-{
-    if (text == "numeric") return Method::numeric;
-    if (text == "global") return Method::global;
-    return Method::plan;
-}
-
 /// Relative tolerance under which two reactions count as equal.
 constexpr double kEqualTolerance = 1e-9;
 

@@ -52,8 +52,10 @@ public:
 
 /// Reverse-order equilibrium of `plan`'s groups in the kinematic state `bodies` (which
 /// may come from another plan's Data: the motion is the same). Fills reactions and
-/// efforts; a group whose equilibrium matrix is singular returns `singular` (for the
-/// group holding the actuator: `deadPoint`).
+/// efforts; a group whose equilibrium matrix is singular returns `deadPoint` when the
+/// motion's own drivers keep that group regular in this state (the force plan's
+/// actuator has lost control, e.g. a piston at top dead centre under a crank motion),
+/// else `singular`.
 Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<const BodyState> bodies,
                        AnalysisMode mode, ForceData& out);
 
