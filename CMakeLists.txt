@@ -29,6 +29,12 @@ dyad_require(yaml-cpp libyaml-cpp-dev)
 
 add_library(dyad_warnings INTERFACE)
 target_compile_options(dyad_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# GCC 12 warns -Wrestrict inside libstdc++ for `"literal" + std::string` once inlined
+# (GCC bug 105329, a known false positive); off for GCC 12 only.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(dyad_warnings INTERFACE -Wno-restrict)
+endif()
 
 include(GNUInstallDirs)
 add_subdirectory(core)

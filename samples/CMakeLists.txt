@@ -32,11 +32,13 @@ foreach(sample IN ITEMS shelf slider-crank)
   set_tests_properties(sample-${sample} PROPERTIES LABELS samples)
 endforeach()
 
-# `dyad draw` writes well-formed SVG (a still picture with forces, and an animation); it
-# exits 1 for the shelf, whose sweep has a dead point, and still writes the picture.
+# `dyad draw` writes well-formed SVG for every sample (a still picture with forces, and an
+# animation); samples/check_svg.py also checks that the still picture's labels do not
+# overlap and that every animated attribute has one value per frame and moves without
+# jumps. Draw exits 1 for the samples whose sweep has a dead point, and still writes the picture.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
-  foreach(sample IN ITEMS pingpong shelf quick-return)
+  foreach(sample IN LISTS DYAD_SAMPLES ITEMS shelf slider-crank)
     foreach(kind IN ITEMS still animated)
       set(svg ${CMAKE_CURRENT_BINARY_DIR}/draw-${sample}-${kind}.svg)
       if(kind STREQUAL "still")
@@ -45,8 +47,9 @@ if(Python3_Interpreter_FOUND)
         set(flags --animate)
       endif()
       add_test(NAME draw-${sample}-${kind}
-               COMMAND sh -c "\"$1\" draw \"$2\" --svg \"$3\" ${flags}; test $? -le 1 && \"$4\" -c \"import sys, xml.dom.minidom; xml.dom.minidom.parse(sys.argv[1])\" \"$3\""
-                       sh $<TARGET_FILE:dyad> ${CMAKE_CURRENT_SOURCE_DIR}/${sample}.yaml ${svg} ${Python3_EXECUTABLE})
+               COMMAND sh -c "\"$1\" draw \"$2\" --svg \"$3\" ${flags}; test $? -le 1 && \"$4\" \"$5\" \"$3\""
+                       sh $<TARGET_FILE:dyad> ${CMAKE_CURRENT_SOURCE_DIR}/${sample}.yaml ${svg} ${Python3_EXECUTABLE}
+                       ${CMAKE_CURRENT_SOURCE_DIR}/check_svg.py)
       set_tests_properties(draw-${sample}-${kind} PROPERTIES LABELS samples)
     endforeach()
   endforeach()

@@ -10,16 +10,23 @@
 # run together step by step. The decomposition is crank{crank1}, crank{crank4},
 # RRR{link2, link3}. The two motors form one actuator set ("m1+m4"), and the analysis
 # gives both torques at every step.
+#
+# A cylinder from G (on the frame) to C can replace motor m4 (not m1: crank4 would have
+# two drivers and crank1 none), giving the second set "m1+cyl". Its efforts follow from
+# the motors' by virtual power, τ2 = (∂x2/∂x1)^{-T} τ1, and the pair rule predicts that
+# only the reactions at O1 and O5 change (the groups holding crank1 and crank4, the
+# bodies acted on by either set); A, B and C are invariant.
 name: Five-bar (2 DOF)
 gravity: [0, -9.81]
 points:
   O1: [0, 0]
   O5: [1, 0]
+  G: [1.3, 0.9]
   A: [0.1, 0.4]
   B: [0.5, 0.8]
   C: [0.9, 0.45]
 links:
-  ground: {points: [O1, O5]}
+  ground: {points: [O1, O5, G]}
   crank1: {points: [O1, A], mass: 1.0}
   link2: {points: [A, B], mass: 1.0}
   link3: {points: [C, B], mass: 1.0}
@@ -33,6 +40,7 @@ joints:
 actuators:
   m1: {type: angle, joint: O1}
   m4: {type: angle, joint: O5}
+  cyl: {type: distance, points: [G, C], links: [ground, crank4]}
 motion:
   steps: 21
   drivers:

@@ -7,10 +7,13 @@ Usage:
                             [--title TEXT] [--out chart.png]
 
 Draws one panel per actuator with its effort (torque or force) against the motion
-coordinate (degrees for angles), and with --joint a last panel with that joint's reaction
-component (fx, fy, fn or m) under every actuator, one line style each (the paper's Fig. 6).
-Dead points (an actuator's effort is unbounded: the CSV leaves it empty) are marked with a
-red dashed line. Needs matplotlib (Debian: python3-matplotlib).
+coordinate (degrees for angles), and a last panel with one joint's reaction component
+(fx, fy, fn or m) under every actuator, one line style each (the paper's Fig. 6). Without
+--joint that panel shows the reaction that differs most between the actuators (a
+conditioning joint: the point of the paper); with a single actuator set, the largest one.
+Dead points (an actuator's effort is unbounded: the CSV leaves it empty) are marked in
+every panel with a red dashed line labelled with the actuator's name; steps that did not
+assemble are shaded grey. Needs matplotlib (Debian: python3-matplotlib).
 """
 import argparse
 import csv
@@ -22,16 +25,60 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+COLOURS = ["#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf"]
+STYLES = ["-", "--", ":", "-."]
+
 
 def number(text):
     return float(text) if text not in ("", None) else None
 
 
+def reaction_columns(header):
+    """{(joint, component): {set: column}} for every reaction column of the CSV."""
+    found = {}
+    for k, h in enumerate(header):
+        if " [" not in h or ".effort" in h:
+            continue
+        name = h.split(" [")[0]
+        parts = name.split(".")
+        if len(parts) < 3 or parts[-1] not in ("fx", "fy", "fn", "m"):
+            continue
+        found.setdefault((".".join(parts[1:-1]), parts[-1]), {})[parts[0]] = k
+    return found
+
+
+def most_telling(columns, rows):
+    """The (joint, component) whose value differs most between actuator sets, relative to
+    the largest reaction; with one set, the largest reaction."""
+    best, best_score = None, -1.0
+    scale = 0.0
+    for by_set in columns.values():
+        for k in by_set.values():
+            for row in rows:
+                v = number(row[k])
+                if v is not None:
+                    scale = max(scale, abs(v))
+    for key, by_set in columns.items():
+        if key[1] == "m":
+            continue
+        score = 0.0
+        for row in rows:
+            values = [number(row[k]) for k in by_set.values()]
+            values = [v for v in values if v is not None]
+            if not values:
+                continue
+            score = max(score, (max(values) - min(values)) if len(by_set) > 1 else max(abs(v) for v in values))
+        if score > best_score * (1 + 1e-9) + 1e-12 * scale:
+            best, best_score = key, score
+    return best
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("csv", help="output of dyad analyze --csv")
-    parser.add_argument("--joint", help="also plot this joint's reaction under every actuator")
-    parser.add_argument("--component", default="fy", help="fx, fy, fn (slot/prismatic) or m (prismatic)")
+    parser.add_argument("--joint", help="the joint whose reaction is drawn under every actuator (default: the "
+                        "one that differs most between them)")
+    parser.add_argument("--component", default=None, help="fx, fy, fn (slot/prismatic) or m (prismatic)")
     parser.add_argument("--actuator", action="append", help="only these actuators' efforts (repeatable)")
     parser.add_argument("--title", help="chart title (default: the CSV's name)")
     parser.add_argument("--out", default="chart.png", help="PNG file to write")
@@ -51,49 +98,76 @@ def main():
 
     efforts = [(k, h) for k, h in enumerate(header) if ".effort [" in h]
     if args.actuator:
-        efforts = [(k, h) for k, h in efforts if h.split(".effort")[0] in args.actuator]
+        efforts = [(k, h) for k, h in efforts if h.split(".effort")[0].split(".")[-1] in args.actuator
+                   or h.split(".effort")[0] in args.actuator]
     if not efforts:
         sys.exit(f"plot.py: no effort columns in {args.csv} (was the analysis kinematic?)")
-    reaction = []
+
+    columns = reaction_columns(header)
+    if args.actuator:  # the reaction panel compares the chosen actuators only
+        columns = {key: {n: k for n, k in by_set.items() if n in args.actuator} for key, by_set in columns.items()}
+        columns = {key: by_set for key, by_set in columns.items() if by_set}
     if args.joint:
-        suffix = f".{args.joint}.{args.component} ["
-        reaction = [(k, h) for k, h in enumerate(header) if suffix in h and ".effort" not in h]
-        if not reaction:
-            sys.exit(f"plot.py: no column '*{suffix}...' in {args.csv}")
+        component = args.component or "fy"
+        key = (args.joint, component)
+        if key not in columns:
+            sys.exit(f"plot.py: no column '*.{args.joint}.{component} [...]' in {args.csv}")
+    else:
+        key = most_telling(columns, rows) if columns else None
+        if key and args.component:
+            key = (key[0], args.component) if (key[0], args.component) in columns else key
+    reaction = sorted(columns[key].items(), key=lambda item: item[1]) if key else []
+
+    # Dead points per actuator column: the effort is empty although the step assembled.
+    status = [row[1] for row in rows]
+    dead = {}
+    for k, h in efforts:
+        name = h.split(".effort ")[0]
+        dead[name] = [x for x, row, s in zip(xs, rows, status)
+                      if row[k] == "" and s != "cannot-assemble" and x is not None]
+    failed = [x for x, s in zip(xs, status) if s == "cannot-assemble" and x is not None]
+    step = (max(xs) - min(xs)) / max(len(xs) - 1, 1) if len(xs) > 1 else 1.0
 
     panels = len(efforts) + (1 if reaction else 0)
-    fig, axes = plt.subplots(panels, 1, figsize=(7.5, 2.6 * panels + 0.6), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(panels, 1, figsize=(7.5, 2.5 * panels + 0.9), sharex=True, squeeze=False)
     axes = [a[0] for a in axes]
-    status = [row[1] for row in rows]
-    for ax, (k, h) in zip(axes, efforts):
+
+    def mark(ax):
+        for n, (name, where) in enumerate(dead.items()):
+            for i, x in enumerate(where):
+                ax.axvline(x, color="#d62728", ls="--", lw=1.5,
+                           label=f"dead point of {name}" if i == 0 else None)
+        for x in failed:
+            ax.axvspan(x - step / 2, x + step / 2, color="#bbb", alpha=0.5, lw=0)
+
+    for i, (ax, (k, h)) in enumerate(zip(axes, efforts)):
         name, unit = h.split(".effort ")
         ys = [number(row[k]) for row in rows]
-        ax.plot(xs, [y if y is not None else math.nan for y in ys], "-", color="#1f77b4", lw=2)
-        dead = [x for x, y, s in zip(xs, ys, status) if y is None and s != "cannot-assemble" and x is not None]
-        for i, x in enumerate(dead):
-            ax.axvline(x, color="#d62728", ls="--", lw=1.5, label="dead point" if i == 0 else None)
+        ax.plot(xs, [y if y is not None else math.nan for y in ys], "-", color=COLOURS[i % len(COLOURS)], lw=2,
+                marker="." if len(xs) <= 40 else None, label=f"effort of {name}")
+        mark(ax)
         ax.axhline(0, color="#999", lw=0.8)
         ax.set_ylabel(f"{name} {unit}")
         ax.grid(alpha=0.3)
-        if dead:
-            ax.legend(loc="best")
+        ax.legend(loc="best", fontsize=8)
     if reaction:
         ax = axes[-1]
-        styles = ["-", "--", ":", "-."]
-        for i, (k, h) in enumerate(reaction):
+        joint, component = key
+        for i, (set_name, k) in enumerate(reaction):
             ys = [number(row[k]) for row in rows]
-            ax.plot(xs, [y if y is not None else math.nan for y in ys], styles[i % 4], lw=2,
-                    label=f"with {h.split('.' + args.joint + '.')[0]}")
-        unit = reaction[0][1].split(" ")[-1]
-        ax.set_ylabel(f"{args.joint}.{args.component} {unit}")
+            ax.plot(xs, [y if y is not None else math.nan for y in ys], STYLES[i % 4], lw=2,
+                    color=COLOURS[i % len(COLOURS)], label=f"{joint}.{component} with {set_name}")
+        mark(ax)
+        unit = header[reaction[0][1]].split(" ")[-1]
+        ax.set_ylabel(f"reaction {joint}.{component} {unit}")
         ax.axhline(0, color="#999", lw=0.8)
         ax.grid(alpha=0.3)
-        ax.legend(loc="best")
+        ax.legend(loc="best", fontsize=8)
     axes[-1].set_xlabel(xlabel)
     fig.suptitle(args.title or args.csv)
     fig.tight_layout()
     fig.savefig(args.out, dpi=110)
-    print(f"plot.py: wrote {args.out}")
+    print(f"plot.py: wrote {args.out}" + (f" (reaction panel: {key[0]}.{key[1]})" if key else ""))
 
 
 if __name__ == "__main__":

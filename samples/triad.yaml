@@ -1,29 +1,31 @@
 # A mechanism with a class-III Assur group (a triad), driven by a crank.
 #
-#     O ------- A3              crank O–A3 (0.54 m), driven by the motor at O
-#                 \
-#                  \ l3         l3 A3–B3 joins the crank to the triad
-#                   B3
-#                  /  \         ternary {B1, B2, B3}: a triangular plate
-#                B1 -- B2       held by three binary links:
-#               /        \        l1 A1–B1 and l2 A2–B2 to the frame,
-#             A1          A2      l3 A3–B3 to the crank
+#   crank   O–A3, driven by the motor at O
+#   l3      A3–B3 joins the crank to the triad
+#   ternary {B1, B2, B3}: a triangular plate held by three binary links:
+#           l1 A1–B1 and l2 A2–B2 to the frame, l3 A3–B3 to the crank
+#   (the links cross each other in the drawing: they move in parallel planes)
 #
 # With the motor at O the four bodies ternary, l1, l2, l3 form ONE group: none of its
 # dyads can be solved alone (removing any one binary link leaves the rest movable), so
 # the whole triad is solved at once (three external joints, class III). Driving the
 # ternary's orientation instead (`tilt`) breaks it up: generic{ternary, l1, l2} then the
 # dyad RRR{crank, l3}.
+#
+# At the drawn crank angle the triad has six assemblies; the drawing picks one of them,
+# and the sweep starts on it (README, "Numerics": which assembly is the drawn one). That
+# assembly follows the crank without a lock-up at least from 67° to 296° (sweeps of
+# −1.5 rad and +2.5 rad from the drawing); the motion below stays well inside.
 name: Crank and class-III triad
 gravity: [0, -9.81]
 points:
-  O: [0.3, 2.0]
-  A3: [0.84, 2.04]
-  A1: [0.5, 0.3]
-  A2: [1.8, 0.2]
-  B1: [0.9, 1.0]
-  B2: [1.5, 0.9]
-  B3: [1.1, 1.5]
+  O: [1.55, 0.6]
+  A3: [0.25, 1.25]
+  A1: [0.45, 0.95]
+  A2: [1.95, 0.2]
+  B1: [1.75, 1.0]
+  B2: [0.85, 1.7]
+  B3: [1.55, 0.15]
 links:
   ground: {points: [O, A1, A2]}
   crank: {points: [O, A3], mass: 1.0}
@@ -44,8 +46,8 @@ actuators:
   tilt: {type: orientation, link: ternary}
 motion:
   by: motor
-  from: 4 deg        # drawn: 4.24° = atan2(0.04, 0.54); the triad locks just above 4.5°
-  to: -26 deg        # the crank turns down by 30°
+  from: 153 deg      # drawn: 153.43° = atan2(0.65, -1.3)
+  to: 123 deg        # the crank turns down by 30°
   steps: 21
   speed: 1 rad/s
 analysis: kinetostatic

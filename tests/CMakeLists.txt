@@ -32,6 +32,7 @@ if(TARGET dyad)
   # test_honesty also runs the tool and scans every output format for nan/inf.
   add_dependencies(test_honesty dyad)
   target_compile_definitions(test_honesty PRIVATE DYAD_TOOL="$<TARGET_FILE:dyad>")
+  target_link_libraries(test_honesty PRIVATE nlohmann_json::nlohmann_json)
 endif()
 
 # Fuzzing (tests/fuzz/): with clang, the libFuzzer harness and a 60 s run; otherwise the

@@ -3,9 +3,12 @@
 // power, dead points are flagged.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
+#include "dyad/assur/kinematics.hpp"
 #include "dyad/dynamics/analysis.hpp"
 #include "support/mechanisms.hpp"
 
@@ -135,8 +138,8 @@ TEST_CASE("virtual power: the converted effort equals the force actuator solved 
     for (const AnalysisStep& step : a.steps) {
         REQUIRE(step.forces[tilt].efforts[0]);
         REQUIRE(step.forces[hand].efforts[0]);
-        const auto converted =
-            convertEffort(*step.forces[tilt].efforts[0], step.forces[tilt].rateRatios[0], step.forces[hand].rateRatios[0]);
+        const auto converted = convertEffort(*step.forces[tilt].efforts[0], step.forces[tilt].rateRatios[0],
+                                             step.forces[hand].rateRatios[0]);
         REQUIRE(converted);
         CHECK(*converted == doctest::Approx(*step.forces[hand].efforts[0]).epsilon(1e-9));
         CHECK(step.forces[hand].virtualPowerResidual < 1e-9);
@@ -231,4 +234,282 @@ TEST_CASE("a two-DOF five-bar is analysed with both motors together")
     REQUIRE(a.sets.size() >= 1);
     CHECK(a.sets[0].actuators.size() == 2);
     CHECK(a.steps.size() == 11);
+}
+
+// ---------------------------------------------------------------------------------------
+// n DOF: actuator sets, the virtual-power conversion τ2 = (∂x2/∂x1)^{−T}·τ1 and the pair
+// rule for sets (algorithms.md §4).
+
+namespace {
+
+/// The five-bar (2 DOF, motors m1 at O1 and m4 at O5) with a cylinder `cyl` from ground
+/// point G to C on crank4 and an elbow motor (relative angle at A). With `hangingDyad`, a
+/// dyad D–E–F hangs off crank1 (D on crank1, F on ground) and a rocker motor mF drives it
+/// at F. With deadStep ≥ 0, G lies on the line O5–C of that step: the cylinder is at a dead
+/// point there.
+Mechanism fiveBarVariant(bool hangingDyad, int deadStep = -1)
+{
+    const int steps = 11;
+    const double a1 = std::atan2(0.4, 0.1), a4 = std::atan2(0.45, -0.1);
+    Vec2 g(1.3, 0.9);
+    if (deadStep >= 0) {
+        const double theta = a4 - 0.3 * deadStep / (steps - 1);
+        g = Vec2(1.0, 0.0) + 1.8 * std::hypot(0.1, 0.45) * Vec2(std::cos(theta), std::sin(theta));
+    }
+    test::MechanismBuilder b(hangingDyad ? "five-bar with a hanging dyad" : "five-bar with a cylinder");
+    b.point("O1", 0, 0).point("O5", 1, 0).point("A", 0.1, 0.4).point("B", 0.5, 0.8).point("C", 0.9, 0.45);
+    b.point("G", g.x(), g.y());
+    if (hangingDyad) {
+        b.point("D", 0.05, 0.2).point("E", -0.4, 0.4).point("F", -0.5, 0.0);
+        b.ground({"O1", "O5", "G", "F"});
+        b.link("crank1", {"O1", "A", "D"}, 1.0);
+    }
+    else {
+        b.ground({"O1", "O5", "G"});
+        b.link("crank1", {"O1", "A"}, 1.0);
+    }
+    b.link("link2", {"A", "B"}, 1.0).link("link3", {"C", "B"}, 1.5).link("crank4", {"O5", "C"}, 0.8);
+    b.revolute("O1", "ground", "crank1").revolute("A", "crank1", "link2").revolute("B", "link2", "link3");
+    b.revolute("C", "link3", "crank4").revolute("O5", "ground", "crank4");
+    if (hangingDyad) {
+        b.link("link5", {"D", "E"}, 0.7).link("link6", {"F", "E"}, 0.5);
+        b.revolute("D", "crank1", "link5").revolute("E", "link5", "link6").revolute("F", "ground", "link6");
+    }
+    b.angle("m1", "O1").angle("m4", "O5").distance("cyl", "G", "ground", "C", "crank4");
+    if (hangingDyad)
+        b.angle("mF", "F");
+    else
+        b.angle("elbow", "A");
+    b.drive("m1", a1, a1 + 0.3, steps, 1.0, 2.0).drive("m4", a4, a4 - 0.3, steps, -1.0, 0.5);
+    b.gravity(0, -9.81).analysis(AnalysisMode::kinetostatic);
+    return b.build();
+}
+
+double relativeDifference(double a, double b) { return std::abs(a - b) / std::max({std::abs(a), std::abs(b), 1e-300}); }
+
+}  // namespace
+
+TEST_CASE("n DOF: the actuator sets are the motion set and every swap that still drives the mechanism")
+{
+    const Mechanism five = fiveBarVariant(false);
+    const Analysis a = analyze(five);
+    std::vector<std::string> names;
+    for (const ActuatorSet& s : a.sets) names.push_back(s.name);
+    // cyl for m1 leaves crank4 with two drivers and crank1 with none: not a set.
+    CHECK(names == std::vector<std::string>{"m1+m4", "m1+cyl", "elbow+m4", "m1+elbow"});
+    const Mechanism hanging = fiveBarVariant(true);
+    names.clear();
+    for (const ActuatorSet& s : analyze(hanging).sets) names.push_back(s.name);
+    CHECK(names == std::vector<std::string>{"m1+m4", "m1+cyl", "mF+m4"});
+}
+
+TEST_CASE("n DOF virtual power: the converted efforts equal each set's own force plan, and power balances")
+{
+    for (bool hanging : {false, true}) {
+        const Mechanism m = fiveBarVariant(hanging);
+        CAPTURE(m.name());
+        for (Method method : {Method::plan, Method::global}) {
+            const std::string methodName(toString(method));
+            CAPTURE(methodName);
+            const Analysis a = analyze(m, {method, {}});
+            requireAllStepsSolved(a);
+            REQUIRE(a.sets.size() >= 3);
+            Data rates(m, a.motionPlan);  // holds each step's bodies to read actual coordinate rates
+            for (const AnalysisStep& step : a.steps) {
+                std::copy(step.bodies.begin(), step.bodies.end(), rates.bodies.begin());
+                // The motion set's power with the sweep's own rates (speeds 1 and −1 rad/s).
+                double motionPower = 0.0, motionScale = 0.0;
+                for (std::size_t k = 0; k < 2; ++k) {
+                    const double term = *step.forces[0].efforts[k] * actuatorRate(m, a.sets[0].actuators[k], rates);
+                    motionPower += term;
+                    motionScale = std::max(motionScale, std::abs(term));
+                }
+                for (std::size_t s = 1; s < a.sets.size(); ++s) {
+                    CAPTURE(a.sets[s].name);
+                    const ForceStep& f = step.forces[s];
+                    REQUIRE(f.efforts.size() == 2);
+                    REQUIRE(f.convertedEfforts.size() == 2);
+                    REQUIRE(f.rates.size() == 4);
+                    double power = 0.0, scale = motionScale;
+                    for (std::size_t k = 0; k < 2; ++k) {
+                        REQUIRE(f.efforts[k]);
+                        REQUIRE(f.convertedEfforts[k]);
+                        // Conversion from the motion set vs the direct solve of this set's plan.
+                        CHECK(relativeDifference(*f.convertedEfforts[k], *f.efforts[k]) <= 1e-9);
+                        const double term = *f.efforts[k] * actuatorRate(m, a.sets[s].actuators[k], rates);
+                        power += term;
+                        scale = std::max(scale, std::abs(term));
+                    }
+                    CHECK(std::abs(power - motionPower) <= 1e-9 * scale);
+                    CHECK(f.virtualPowerResidual < 1e-9);
+                    CHECK(f.rateConditioning > 1e-3);
+                }
+            }
+        }
+    }
+}
+
+TEST_CASE("n DOF: the rate matrix equals finite differences of the coordinates")
+{
+    const Mechanism m = fiveBarVariant(false);
+    std::vector<ActuatorId> motion{m.actuatorId("m1"), m.actuatorId("m4")};
+    const std::vector<ActuatorId> to{m.actuatorId("cyl"), m.actuatorId("elbow"), m.actuatorId("m1")};
+    for (Method method : {Method::plan, Method::numeric, Method::global}) {
+        const std::string methodName(toString(method));
+        CAPTURE(methodName);
+        const Plan plan = decompose(m, motion, method);
+        Data state(m, plan), buffer(m, plan), probe(m, plan);
+        const std::vector<double> x{std::atan2(0.4, 0.1) + 0.1, std::atan2(0.45, -0.1) - 0.2};
+        REQUIRE(solvePositions(m, plan, state, x).ok());
+        Eigen::MatrixXd rates;
+        REQUIRE(actuatorRateMatrix(m, plan, state, to, buffer, rates).ok());
+        REQUIRE(rates.rows() == 3);
+        REQUIRE(rates.cols() == 2);
+        const double h = 1e-6;
+        for (std::size_t i = 0; i < 2; ++i) {
+            std::vector<double> plus = x, minus = x;
+            plus[i] += h;
+            minus[i] -= h;
+            std::vector<double> up, down;
+            probe = state;
+            REQUIRE(solvePositions(m, plan, probe, plus).ok());
+            for (ActuatorId id : to) up.push_back(actuatorCoordinate(m, id, probe));
+            probe = state;
+            REQUIRE(solvePositions(m, plan, probe, minus).ok());
+            for (ActuatorId id : to) down.push_back(actuatorCoordinate(m, id, probe));
+            for (std::size_t k = 0; k < to.size(); ++k) {
+                const double difference = (up[k] - down[k]) / (2 * h);
+                CHECK(rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) ==
+                      doctest::Approx(difference).epsilon(1e-6).scale(1.0));
+            }
+        }
+        // The state's own velocities are left alone.
+        for (std::size_t l = 0; l < state.bodies.size(); ++l) CHECK(state.bodies[l].omega == 0.0);
+    }
+}
+
+TEST_CASE("n DOF pair rule: joints outside Down(S12) in both plans coincide, conditioning ones differ")
+{
+    const Mechanism m = fiveBarVariant(true);
+    const Analysis a = analyze(m);
+    requireAllStepsSolved(a);
+    const auto predicted = [&](const PairComparison& pair) {
+        std::vector<std::string> names;
+        for (JointId j : pair.predictedConditioning) names.push_back(m.joint(j).name);
+        return names;
+    };
+    // The cylinder for the motor on the same crank: only the crank's ground joint.
+    CHECK(predicted(pairOf(m, a, "m1+m4", "m1+cyl")) == std::vector<std::string>{"O1", "O5"});
+    // The rocker motor for the crank motor: the hanging dyad's loop too (crank1 is acted by
+    // m1, link6 by mF: in each plan the group of the other's body uses the first).
+    CHECK(predicted(pairOf(m, a, "m1+m4", "mF+m4")) == std::vector<std::string>{"O1", "O5", "D", "E", "F"});
+    CHECK(predicted(pairOf(m, a, "m1+cyl", "mF+m4")) == std::vector<std::string>{"O1", "O5", "D", "E", "F"});
+    for (const PairComparison& pair : a.pairs) {
+        CAPTURE(a.sets[pair.first].name);
+        CAPTURE(a.sets[pair.second].name);
+        bool someDiffers = false;
+        for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
+            CAPTURE(m.joints()[j].name);
+            if (predictedDifferent(m, pair, m.joints()[j].name))
+                someDiffers = someDiffers || pair.maxDifference[j] > 1e-6 * pair.scale;
+            else
+                CHECK(pair.maxDifference[j] <= 1e-9 * pair.scale);
+        }
+        CHECK(someDiffers);
+    }
+    // Independently of maxDifference: the reactions at A, B, C of two sets at one step.
+    const AnalysisStep& step = a.steps[7];
+    const std::size_t x = setIndex(m, a, "m1+m4"), y = setIndex(m, a, "mF+m4");
+    for (const char* joint : {"A", "B", "C"}) {
+        const JointId j = m.jointId(joint);
+        const Vec2 fx = step.forces[x].reactions[j.index()].force, fy = step.forces[y].reactions[j.index()].force;
+        CHECK((fx - fy).norm() <= 1e-9 * (1.0 + fx.norm()));
+    }
+    const JointId d = m.jointId("D");
+    CHECK((step.forces[x].reactions[d.index()].force - step.forces[y].reactions[d.index()].force).norm() > 1e-3);
+
+    // The five-bar with a cylinder: the elbow acts on link2, so every group is conditioning.
+    const Mechanism five = fiveBarVariant(false);
+    const Analysis b = analyze(five);
+    requireAllStepsSolved(b);
+    const PairComparison& cylinder = pairOf(five, b, "m1+m4", "m1+cyl");
+    for (const char* joint : {"A", "B", "C"}) {
+        CAPTURE(joint);
+        CHECK_FALSE(predictedDifferent(five, cylinder, joint));
+        CHECK(difference(five, cylinder, joint) <= 1e-9 * cylinder.scale);
+    }
+    CHECK(difference(five, cylinder, "O5") > 1e-3 * cylinder.scale);
+    const PairComparison& elbow = pairOf(five, b, "m1+m4", "m1+elbow");
+    CHECK(elbow.predictedConditioning.size() == five.joints().size());
+}
+
+TEST_CASE("n DOF dead point: a singular rate matrix gives the dead-point value, not a huge number")
+{
+    // Rank one: the second actuator's rate follows the first.
+    Eigen::MatrixXd singular(2, 2);
+    singular << 1.0, 2.0, 0.5, 1.0;
+    const std::vector<double> tau{3.0, -4.0};
+    const EffortConversion dead = convertEfforts(tau, singular);
+    CHECK((dead.outcome.status == StepStatus::deadPoint));
+    CHECK(dead.outcome.measureName == "rate conditioning");
+    CHECK(std::isfinite(dead.rateConditioning));
+    CHECK(dead.rateConditioning < 1e-9);
+    REQUIRE(dead.efforts.size() == 2);
+    CHECK_FALSE(dead.efforts[0]);
+    CHECK_FALSE(dead.efforts[1]);
+    // Non-finite rates are a dead point too, never NaN.
+    Eigen::MatrixXd infinite = Eigen::MatrixXd::Identity(2, 2);
+    infinite(1, 0) = std::numeric_limits<double>::infinity();
+    CHECK((convertEfforts(tau, infinite).outcome.status == StepStatus::deadPoint));
+    CHECK(convertEfforts(tau, infinite).rateConditioning == 0.0);
+
+    // A regular one against the hand solution of Rᵀ·τ2 = τ1.
+    Eigen::MatrixXd rates(2, 2);
+    rates << 2.0, 1.0, 0.0, 4.0;  // x2a = 2·x1a + x1b, x2b = 4·x1b
+    const EffortConversion ok = convertEfforts(tau, rates);
+    REQUIRE(ok.outcome.ok());
+    // 2·τa = 3 → τa = 1.5; τa + 4·τb = −4 → τb = −1.375.
+    CHECK(*ok.efforts[0] == doctest::Approx(1.5).epsilon(1e-14));
+    CHECK(*ok.efforts[1] == doctest::Approx(-1.375).epsilon(1e-14));
+    // The measure is dimensionless: a length coordinate with unit 0.01 m and a rate of 1e-5
+    // m/rad is 1e-3 units per radian (regular); with unit 1 m it would be 1e-5.
+    Eigen::MatrixXd slow(1, 1);
+    slow << 1e-5;
+    const std::vector<double> one{1.0}, unitFrom{1.0}, unitTo{0.01};
+    CHECK(convertEfforts(one, slow, unitFrom, unitTo, 1e-4).outcome.ok());
+    CHECK((convertEfforts(one, slow, {}, {}, 1e-4).outcome.status == StepStatus::deadPoint));
+    // 1×1 equals the 1-DOF call.
+    CHECK(*convertEfforts(std::vector<double>{10.0}, Eigen::MatrixXd::Constant(1, 1, 4.0)).efforts[0] ==
+          doctest::Approx(*convertEffort(10.0, 1.0, 4.0)));
+    CHECK_THROWS_AS((void)convertEfforts(tau, Eigen::MatrixXd::Identity(2, 3)), std::invalid_argument);
+    CHECK_THROWS_AS((void)convertEfforts(std::vector<double>{1.0}, rates), std::invalid_argument);
+
+    // In a sweep: the cylinder along O5–C at step 5 of the five-bar.
+    const Mechanism m = fiveBarVariant(false, 5);
+    const Analysis a = analyze(m);
+    const std::size_t cyl = setIndex(m, a, "m1+cyl");
+    int deadSteps = 0;
+    for (std::size_t k = 0; k < a.steps.size(); ++k) {
+        CAPTURE(k);
+        const AnalysisStep& step = a.steps[k];
+        REQUIRE(step.kinematics.ok());
+        const ForceStep& f = step.forces[cyl];
+        if (k == 5) {
+            CHECK((f.outcome.status == StepStatus::deadPoint));
+            CHECK(f.rateConditioning < 1e-6);
+            CHECK(std::isfinite(f.rateConditioning));
+            CHECK(std::isfinite(f.outcome.measure));
+            for (std::size_t i = 0; i < 2; ++i) {
+                CHECK_FALSE(f.efforts[i]);
+                CHECK_FALSE(f.convertedEfforts[i]);
+            }
+        }
+        deadSteps += f.outcome.status == StepStatus::deadPoint ? 1 : 0;
+        if (k != 5) {
+            CHECK(f.outcome.ok());
+        }
+        for (std::size_t s = 0; s < a.sets.size(); ++s)
+            if (s != cyl) CHECK(step.forces[s].outcome.ok());
+    }
+    CHECK(deadSteps == 1);
 }

@@ -12,8 +12,11 @@
 #include <optional>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "dyad/assur/plan.hpp"
 #include "dyad/core/load.hpp"
@@ -46,6 +49,40 @@ std::vector<CorpusEntry> readCorpusList()
     while (std::getline(in, line))
         if (std::regex_match(line, match, entry)) entries.push_back({match[1].str(), match[2].str()});
     return entries;
+}
+
+/// A corpus file with a line "#@repeat N TEXT" (N lines TEXT, {i} = 0 .. N-1; the files over
+/// the model-size limits) expanded into a temporary folder named bad/ like the corpus (the
+/// same rule as tests/bad/run.cmake); any other file as it is.
+fs::path expanded(const fs::path& file)
+{
+    std::ifstream in(file, std::ios::binary);
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    const std::string content = buffer.str();
+    const std::string marker = "#@repeat ";
+    std::size_t at = content.rfind(marker, 0) == 0 ? 0 : content.find("\n" + marker);
+    if (at == std::string::npos) return file;
+    if (at > 0) ++at;  // past the newline
+    const std::size_t end = content.find('\n', at);
+    const std::string directive = content.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    const std::size_t space = directive.find(' ', marker.size());
+    REQUIRE(space != std::string::npos);
+    const long count = std::stol(directive.substr(marker.size(), space - marker.size()));
+    const std::string text = directive.substr(space + 1);
+    std::string lines;
+    for (long i = 0; i < count; ++i) {
+        std::string line = text;
+        for (std::size_t p = line.find("{i}"); p != std::string::npos; p = line.find("{i}", p))
+            line.replace(p, 3, std::to_string(i));
+        lines += line + "\n";
+    }
+    const fs::path folder = fs::temp_directory_path() / ("dyad-corpus-" + std::to_string(::getpid())) / "bad";
+    fs::create_directories(folder);
+    const fs::path out = folder / file.filename();
+    std::ofstream(out, std::ios::binary) << content.substr(0, at) << lines
+                                         << (end == std::string::npos ? std::string() : content.substr(end + 1));
+    return out;
 }
 
 /// Loads, decomposes and analyses (two steps); the ModelError if one is thrown.
@@ -90,7 +127,7 @@ TEST_CASE("every bad file is a ModelError naming the file, a line and the proble
     for (const CorpusEntry& e : readCorpusList()) {
         if (e.name.rfind("exit1-", 0) == 0) continue;
         CAPTURE(e.name);
-        const fs::path file = kCorpus / e.name;
+        const fs::path file = expanded(kCorpus / e.name);
         const std::optional<ModelError> error = rejection(file);
         REQUIRE_MESSAGE(error.has_value(), e.name, " was accepted");
         const std::string message = error->what();
@@ -102,6 +139,7 @@ TEST_CASE("every bad file is a ModelError naming the file, a line and the proble
         CHECK_MESSAGE(message.find(e.fragment) != std::string::npos, "expected the fragment '", e.fragment, "'");
         CHECK(message.find('\n') == std::string::npos);
     }
+    fs::remove_all(fs::temp_directory_path() / ("dyad-corpus-" + std::to_string(::getpid())));
 }
 
 TEST_CASE("exit1 files load and their analysis reports the failure as a status")

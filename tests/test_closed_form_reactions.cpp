@@ -3,12 +3,12 @@
 // check), agree with an LU solve, match hand calculations, give the global multipliers
 // when chained through a four-bar, and report toggles and dead points.
 //
-// The random cases come from test_closed_form.cpp (included without its test cases).
-#define DYAD_TEST_CLOSED_FORM_CASES_ONLY
-#include "test_closed_form.cpp"
-#undef DYAD_TEST_CLOSED_FORM_CASES_ONLY
+// The random cases come from support/closed_form_cases.hpp (shared with test_closed_form.cpp).
+#include <doctest/doctest.h>
 
 #include <limits>
+
+#include "support/closed_form_cases.hpp"
 
 #include "dyad/dynamics/closed_form_reactions.hpp"
 

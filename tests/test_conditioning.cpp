@@ -105,10 +105,7 @@ std::set<std::string> conditioningByRemoval(const Mechanism& m, const Plan& plan
     return result;
 }
 
-std::set<std::string> asSet(const Names& v)
-{
-    return {v.begin(), v.end()};
-}
+std::set<std::string> asSet(const Names& v) { return {v.begin(), v.end()}; }
 
 }  // namespace
 
@@ -288,4 +285,103 @@ TEST_CASE("API misuse: a plan of another mechanism")
     CHECK_THROWS_WITH_AS((void)conditioning(four, plan, std::vector<ActuatorId>{four.actuatorId("motor")}),
                          "conditioning: the plan was not made for this mechanism (link count differs)",
                          std::invalid_argument);
+}
+
+namespace {
+
+/// The five-bar (motors m1 at O1, m4 at O5) with a cylinder from ground point G to C on
+/// crank4, an elbow motor (relative angle at A), and a dyad D–E–F hanging off crank1 with a
+/// rocker motor mF at F.
+Mechanism fiveBarWithHangingDyad()
+{
+    test::MechanismBuilder b("five-bar with a hanging dyad");
+    b.point("O1", 0, 0).point("O5", 1, 0).point("A", 0.1, 0.4).point("B", 0.5, 0.8).point("C", 0.9, 0.45);
+    b.point("G", 1.3, 0.9).point("D", 0.05, 0.2).point("E", -0.4, 0.4).point("F", -0.5, 0.0);
+    b.ground({"O1", "O5", "G", "F"});
+    b.link("crank1", {"O1", "A", "D"}, 1.0).link("link2", {"A", "B"}, 1.0).link("link3", {"C", "B"}, 1.0);
+    b.link("crank4", {"O5", "C"}, 1.0).link("link5", {"D", "E"}, 1.0).link("link6", {"F", "E"}, 1.0);
+    b.revolute("O1", "ground", "crank1").revolute("A", "crank1", "link2").revolute("B", "link2", "link3");
+    b.revolute("C", "link3", "crank4").revolute("O5", "ground", "crank4");
+    b.revolute("D", "crank1", "link5").revolute("E", "link5", "link6").revolute("F", "ground", "link6");
+    b.angle("m1", "O1").angle("m4", "O5").distance("cyl", "G", "ground", "C", "crank4").angle("mF", "F");
+    b.angle("elbow", "A");
+    const double a1 = std::atan2(0.4, 0.1), a4 = std::atan2(0.45, -0.1);
+    b.drive("m1", a1, a1 + 0.3, 5, 1.0).drive("m4", a4, a4 - 0.3, 5, -1.0);
+    return b.build();
+}
+
+std::vector<ActuatorId> ids(const Mechanism& m, const std::vector<std::string>& actuators)
+{
+    std::vector<ActuatorId> out;
+    for (const auto& n : actuators) out.push_back(m.actuatorId(n));
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("pair rule for actuator sets (n DOF): S12 holds the acted bodies of both sets, in both plans")
+{
+    const Mechanism m = fiveBarWithHangingDyad();
+    const std::vector<std::vector<std::string>> sets{
+        {"m1", "m4"}, {"m1", "cyl"}, {"mF", "m4"}, {"elbow", "m4"}, {"m1", "elbow"}};
+    const auto pair = [&](const std::vector<std::string>& a, const std::vector<std::string>& b) {
+        return names(m, pairConditioning(m, planFor(m, a), planFor(m, b), ids(m, a), ids(m, b)));
+    };
+    // By hand (joints in file order O1 A B C O5 D E F): the cylinder replaces the motor on the
+    // same crank; the rocker motor's link6 and crank1 share the hanging dyad's groups.
+    CHECK(pair({"m1", "m4"}, {"m1", "cyl"}) == Names{"O1", "O5"});
+    CHECK(pair({"m1", "m4"}, {"mF", "m4"}) == Names{"O1", "O5", "D", "E", "F"});
+    CHECK(pair({"m1", "cyl"}, {"mF", "m4"}) == Names{"O1", "O5", "D", "E", "F"});
+    // The elbow acts on link2: the five-bar's dyad and everything it uses.
+    CHECK(pair({"m1", "m4"}, {"m1", "elbow"}) == Names{"O1", "A", "B", "C", "O5"});
+    // Each set alone is not enough (the union of the single-set rules misses D and E).
+    const auto alone = [&](const std::vector<std::string>& s) {
+        return asSet(names(m, conditioning(m, planFor(m, s), ids(m, s)).conditioning));
+    };
+    std::set<std::string> unionOfSingles = alone({"m1", "m4"});
+    for (const auto& j : alone({"mF", "m4"})) unionOfSingles.insert(j);
+    CHECK(unionOfSingles == std::set<std::string>{"O1", "O5", "F"});
+
+    // Against the paper's definition: removing a joint frees a motion of a body acted by
+    // either set, in one of the plans.
+    int checked = 0;
+    for (std::size_t i = 0; i < sets.size(); ++i)
+        for (std::size_t k = i + 1; k < sets.size(); ++k) {
+            CAPTURE(i);
+            CAPTURE(k);
+            const Plan planA = planFor(m, sets[i]), planB = planFor(m, sets[k]);
+            std::vector<LinkId> acted;
+            for (const auto* s : {&sets[i], &sets[k]})
+                for (ActuatorId a : ids(m, *s))
+                    for (LinkId l : actedLinks(m, a)) acted.push_back(l);
+            std::set<std::string> expected = conditioningByRemoval(m, planA, acted);
+            for (const auto& j : conditioningByRemoval(m, planB, acted)) expected.insert(j);
+            CHECK(asSet(pair(sets[i], sets[k])) == expected);
+            // Symmetric in its arguments.
+            CHECK(pair(sets[k], sets[i]) == pair(sets[i], sets[k]));
+            ++checked;
+        }
+    CHECK(checked == 10);
+}
+
+TEST_CASE("pair rule: the set overload with one actuator per set is the single-actuator rule")
+{
+    using Make = test::MechanismBuilder (*)();
+    for (Make make : {Make{&mech::quickReturn}, Make{&mech::fourBar}, Make{&mech::pingPongTable}}) {
+        const Mechanism m = make().build();
+        for (std::uint32_t a = 0; a < m.actuators().size(); ++a)
+            for (std::uint32_t b = a + 1; b < m.actuators().size(); ++b) {
+                const ActuatorId x{a}, y{b};
+                Plan planX, planY;
+                try {
+                    planX = decompose(m, std::vector<ActuatorId>{x});
+                    planY = decompose(m, std::vector<ActuatorId>{y});
+                }
+                catch (const ModelError&) {
+                    continue;  // e.g. a force actuator that cannot drive alone
+                }
+                CHECK(pairConditioning(m, planX, planY, std::vector<ActuatorId>{x}, std::vector<ActuatorId>{y}) ==
+                      pairConditioning(m, planX, planY, x, y));
+            }
+    }
 }

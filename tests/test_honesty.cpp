@@ -161,6 +161,8 @@ TEST_CASE("analyze(): every valid number of every sample and loadable corpus fil
 }
 
 #ifdef DYAD_TOOL
+#include <nlohmann/json.hpp>
+
 TEST_CASE("the tool: no output of any command contains nan or inf")
 {
     const fs::path out = fs::temp_directory_path() / ("dyad-honesty-" + std::to_string(::getpid()) + ".txt");
@@ -184,6 +186,33 @@ TEST_CASE("the tool: no output of any command contains nan or inf")
             text << in.rdbuf();
             const std::optional<std::string> found = nanOrInf(text.str());
             CHECK_MESSAGE(!found, "nan/inf in the output: ...", found.value_or(""), "...");
+        }
+    }
+    fs::remove(out);
+}
+
+TEST_CASE("the tool: the JSON of analyze (streamed step by step) and report parse, one record per step")
+{
+    const fs::path out = fs::temp_directory_path() / ("dyad-json-" + std::to_string(::getpid()) + ".json");
+    for (const fs::directory_entry& entry : fs::directory_iterator(DYAD_SAMPLES_DIR)) {
+        if (entry.path().extension() != ".yaml") continue;
+        const Mechanism m = loadMechanism(entry.path().string());
+        for (const char* command : {"analyze '{}' --json '{}'", "report --json '{}' > '{}'"}) {
+            std::string line = std::string("'") + DYAD_TOOL + "' " + command;
+            line.replace(line.find("{}"), 2, entry.path().string());
+            line.replace(line.find("{}"), 2, out.string());
+            CAPTURE(line);
+            const int status = std::system((line + " 2>/dev/null").c_str());
+            REQUIRE(WIFEXITED(status));
+            std::ifstream in(out);
+            nlohmann::json doc;
+            REQUIRE_NOTHROW(doc = nlohmann::json::parse(in));
+            if (std::string(command).starts_with("analyze")) {
+                REQUIRE(doc.contains("steps"));
+                CHECK(doc["steps"].size() == static_cast<std::size_t>(m.motion().steps));
+                CHECK(doc["steps"].front()["step"] == 0);
+                CHECK(doc["actuators"].is_array());
+            }
         }
     }
     fs::remove(out);

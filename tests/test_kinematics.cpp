@@ -13,6 +13,7 @@
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/dynamics/global.hpp"
 #include "support/builder.hpp"
+#include "support/mechanisms.hpp"
 
 using namespace dyad;
 
@@ -21,71 +22,16 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 double deg(double d) { return d * kPi / 180.0; }
 
-/// A plan by hand: `groups` lists each group's links in solving order; each row goes to
-/// the latest group among its links (block lower-triangular order).
-Plan handPlan(const Mechanism& m, std::vector<std::string> actuators, std::vector<std::vector<std::string>> groups)
-{
-    Plan plan;
-    plan.method = Method::numeric;
-    for (const auto& name : actuators) plan.actuators.push_back(m.actuatorId(name));
-    plan.rows = constraintRows(m, plan.actuators);
-    plan.groupOfLink.assign(m.links().size(), -1);
-    plan.groups.resize(groups.size());
-    for (std::size_t g = 0; g < groups.size(); ++g)
-        for (const auto& name : groups[g]) {
-            plan.groups[g].links.push_back(m.linkId(name));
-            plan.groupOfLink[m.linkId(name).index()] = static_cast<int>(g);
-        }
-    for (std::uint32_t r = 0; r < plan.rows.size(); ++r) {
-        const Row& row = plan.rows[r];
-        const int g = std::max(plan.groupOfLink[row.links[0].index()], plan.groupOfLink[row.links[1].index()]);
-        if (g < 0) throw std::logic_error("row on ground only");
-        plan.groups[static_cast<std::size_t>(g)].rows.push_back(r);
-        if (row.actuator) plan.groups[static_cast<std::size_t>(g)].drivers.push_back(*row.actuator);
-    }
-    for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
-        const Joint& joint = m.joints()[j];
-        const int g0 = plan.groupOfLink[joint.links[0].index()], g1 = plan.groupOfLink[joint.links[1].index()];
-        if (g0 == g1)
-            plan.groups[static_cast<std::size_t>(g0)].internalJoints.push_back(JointId{j});
-        else
-            plan.groups[static_cast<std::size_t>(std::max(g0, g1))].externalJoints.push_back(JointId{j});
-    }
-    for (const Group& group : plan.groups)
-        if (group.rows.size() != 3 * group.links.size()) throw std::logic_error("hand plan: group not square");
-    return plan;
-}
+namespace mech = dyad::test::mechanisms;
+using mech::handPlan;
 
-/// Intersection of circle(a, ra) and circle(c, rc) on the left of a→c (sigma = +1) or right.
-Vec2 circles(const Vec2& a, double ra, const Vec2& c, double rc, int sigma)
-{
-    const Vec2 d = c - a;
-    const double D = d.norm();
-    const double p = (ra * ra - rc * rc + D * D) / (2 * D);
-    const double h = std::sqrt(ra * ra - p * p);
-    return a + (p / D) * d + sigma * (h / D) * Vec2(-d.y(), d.x());
-}
-
-/// Grashof crank-rocker: ground 1, crank 0.3, coupler 0.9, rocker 0.7.
+/// Grashof crank-rocker: ground 1, crank 0.3, coupler 0.9, rocker 0.7; with a cylinder
+/// E(ground)–P(crank) and a full turn of the motor.
 Mechanism fourBar()
 {
-    const Vec2 P = 0.3 * Vec2(std::cos(deg(60)), std::sin(deg(60)));
-    const Vec2 Q = circles(P, 0.9, Vec2(1, 0), 0.7, -1);
-    return test::MechanismBuilder("four-bar")
-        .point("O", 0, 0)
-        .point("P", P.x(), P.y())
-        .point("Q", Q.x(), Q.y())
-        .point("R", 1, 0)
+    return mech::grashofCrankRocker()
         .point("E", 0.5, -0.4)
-        .ground({"O", "R", "E"})
-        .link("crank", {"O", "P"}, 1.0)
-        .link("coupler", {"P", "Q"}, 2.0)
-        .link("rocker", {"R", "Q"}, 1.5)
-        .revolute("O", "ground", "crank")
-        .revolute("P", "crank", "coupler")
-        .revolute("Q", "coupler", "rocker")
-        .revolute("R", "ground", "rocker")
-        .angle("motor", "O")
+        .ground({"E"})
         .distance("cylinder", "E", "ground", "P", "crank")
         .drive("motor", deg(60), deg(420), 73, 10.0, 3.0)
         .build();
@@ -260,22 +206,8 @@ TEST_CASE("a closed-form plan (or its numeric fallback) gives the numeric plan's
 TEST_CASE("slider-crank: the piston follows the analytic formula, crank- or piston-driven")
 {
     const double r = std::hypot(0.1, 0.15), l = 0.4;
-    const double xB = 0.1 + std::sqrt(l * l - 0.15 * 0.15);
-    const Mechanism m = test::MechanismBuilder("slider-crank")
-                            .point("O", 0, 0)
-                            .point("A", 0.1, 0.15)
-                            .point("B", xB, 0)
-                            .ground({"O"})
-                            .link("crank", {"O", "A"}, 1.0)
-                            .link("rod", {"A", "B"}, 0.5)
-                            .link("slider", {"B"}, 0.8)
-                            .revolute("O", "ground", "crank")
-                            .revolute("A", "crank", "rod")
-                            .revolute("B", "rod", "slider")
-                            .prismatic("guide", "ground", "slider", "B", 1, 0)
-                            .angle("motor", "O")
-                            .slide("piston", "guide")
-                            .build();
+    const double xB = 0.1 + std::sqrt(l * l - 0.15 * 0.15);  // as in mech::shortSliderCrank()
+    const Mechanism m = mech::shortSliderCrank().build();
     const double theta0 = std::atan2(0.15, 0.1);
     const Plan byCrank = handPlan(m, {"motor"}, {{"crank"}, {"rod", "slider"}});
     const Plan byPiston = handPlan(m, {"piston"}, {{"slider"}, {"crank", "rod"}});
@@ -307,22 +239,8 @@ TEST_CASE("slider-crank: the piston follows the analytic formula, crank- or pist
 
 TEST_CASE("slot mechanism: the slotted lever points at the crank pin")
 {
-    const Vec2 C(0.0, -0.5), A(0.2, 0.1);
-    const Vec2 axis = (A - C).normalized();
-    const Vec2 D = C + 0.9 * axis;
-    const Mechanism m = test::MechanismBuilder("quick return")
-                            .point("O", 0, 0)
-                            .point("A", A.x(), A.y())
-                            .point("C", C.x(), C.y())
-                            .point("D", D.x(), D.y())
-                            .ground({"O", "C"})
-                            .link("crank", {"O", "A"}, 1.0)
-                            .link("lever", {"C", "D"}, 2.0)
-                            .revolute("O", "ground", "crank")
-                            .revolute("C", "ground", "lever")
-                            .slot("slot", "lever", "crank", "A", axis.x(), axis.y())
-                            .angle("motor", "O")
-                            .build();
+    const Vec2 C(0.0, -0.5), A(0.2, 0.1);  // as in mech::slottedLever()
+    const Mechanism m = mech::slottedLever().build();
     const Plan groups = handPlan(m, {"motor"}, {{"crank"}, {"lever"}});
     const Plan global = handPlan(m, {"motor"}, {{"crank", "lever"}});
     Data a(m, groups), b(m, global);
@@ -345,25 +263,7 @@ TEST_CASE("slot mechanism: the slotted lever points at the crank pin")
 
 TEST_CASE("five-bar with two drivers (2 DOF)")
 {
-    const Mechanism m = test::MechanismBuilder("five-bar")
-                            .point("O1", 0, 0)
-                            .point("O2", 0.6, 0)
-                            .point("A", 0.1, 0.3)
-                            .point("B", 0.7, 0.3)
-                            .point("C", 0.35, 0.7)
-                            .ground({"O1", "O2"})
-                            .link("left", {"O1", "A"}, 1.0)
-                            .link("right", {"O2", "B"}, 1.0)
-                            .link("upperLeft", {"A", "C"}, 1.0)
-                            .link("upperRight", {"B", "C"}, 1.0)
-                            .revolute("O1", "ground", "left")
-                            .revolute("O2", "ground", "right")
-                            .revolute("A", "left", "upperLeft")
-                            .revolute("B", "right", "upperRight")
-                            .revolute("C", "upperLeft", "upperRight")
-                            .angle("m1", "O1")
-                            .angle("m2", "O2")
-                            .build();
+    const Mechanism m = mech::twoCrankFiveBar().build();
     const Plan groups = handPlan(m, {"m1", "m2"}, {{"left"}, {"right"}, {"upperLeft", "upperRight"}});
     const Plan global = handPlan(m, {"m1", "m2"}, {{"left", "right", "upperLeft", "upperRight"}});
     Data a(m, groups), b(m, global);

@@ -14,6 +14,7 @@
 #include "dyad/dynamics/global.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
 #include "support/builder.hpp"
+#include "support/mechanisms.hpp"
 
 using namespace dyad;
 
@@ -23,45 +24,11 @@ constexpr double kPi = std::numbers::pi;
 double deg(double d) { return d * kPi / 180.0; }
 std::string status(const Outcome& outcome) { return std::string(toString(outcome.status)); }
 
-/// A plan by hand: each row goes to the latest group among its links.
-Plan handPlan(const Mechanism& m, std::vector<std::string> actuators, std::vector<std::vector<std::string>> groups)
-{
-    Plan plan;
-    plan.method = Method::numeric;
-    for (const auto& name : actuators) plan.actuators.push_back(m.actuatorId(name));
-    plan.rows = constraintRows(m, plan.actuators);
-    plan.groupOfLink.assign(m.links().size(), -1);
-    plan.groups.resize(groups.size());
-    for (std::size_t g = 0; g < groups.size(); ++g)
-        for (const auto& name : groups[g]) {
-            plan.groups[g].links.push_back(m.linkId(name));
-            plan.groupOfLink[m.linkId(name).index()] = static_cast<int>(g);
-        }
-    for (std::uint32_t r = 0; r < plan.rows.size(); ++r) {
-        const Row& row = plan.rows[r];
-        const int g = std::max(plan.groupOfLink[row.links[0].index()], plan.groupOfLink[row.links[1].index()]);
-        plan.groups.at(static_cast<std::size_t>(g)).rows.push_back(r);
-        if (row.actuator) plan.groups[static_cast<std::size_t>(g)].drivers.push_back(*row.actuator);
-    }
-    for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
-        const Joint& joint = m.joints()[j];
-        const int g0 = plan.groupOfLink[joint.links[0].index()], g1 = plan.groupOfLink[joint.links[1].index()];
-        (g0 == g1 ? plan.groups[static_cast<std::size_t>(g0)].internalJoints
-                  : plan.groups[static_cast<std::size_t>(std::max(g0, g1))].externalJoints)
-            .push_back(JointId{j});
-    }
-    for (const Group& group : plan.groups)
-        if (group.rows.size() != 3 * group.links.size()) throw std::logic_error("hand plan: group not square");
-    return plan;
-}
-
+namespace mech = dyad::test::mechanisms;
+using mech::handPlan;
 Vec2 circles(const Vec2& a, double ra, const Vec2& c, double rc, int sigma)
 {
-    const Vec2 d = c - a;
-    const double D = d.norm();
-    const double p = (ra * ra - rc * rc + D * D) / (2 * D);
-    const double h = std::sqrt(ra * ra - p * p);
-    return a + (p / D) * d + sigma * (h / D) * Vec2(-d.y(), d.x());
+    return mech::circleIntersection(a, ra, c, rc, sigma);
 }
 
 /// A loaded Grashof four-bar with several alternative actuators. Joint R is given as
@@ -419,24 +386,8 @@ TEST_CASE("slider-crank: piston force by virtual power, guide normal and couple 
 
 TEST_CASE("slot: a frictionless slot pushes only along its normal")
 {
-    const Vec2 C(0.0, -0.5), A(0.2, 0.1);
-    const Vec2 axis = (A - C).normalized();
-    const Vec2 D = C + 0.9 * axis;
-    const Mechanism m = test::MechanismBuilder("quick return")
-                            .point("O", 0, 0)
-                            .point("A", A.x(), A.y())
-                            .point("C", C.x(), C.y())
-                            .point("D", D.x(), D.y())
-                            .ground({"O", "C"})
-                            .link("crank", {"O", "A"}, 1.0)
-                            .link("lever", {"C", "D"}, 2.0)
-                            .revolute("O", "ground", "crank")
-                            .revolute("C", "ground", "lever")
-                            .slot("slot", "lever", "crank", "A", axis.x(), axis.y())
-                            .angle("motor", "O")
-                            .torque("leverMotor", "lever")
-                            .pointForce("lever", "D", 20, -10)
-                            .build();
+    const Vec2 axis = (Vec2(0.2, 0.1) - Vec2(0.0, -0.5)).normalized();  // the slot of mech::slottedLever()
+    const Mechanism m = mech::slottedLever().torque("leverMotor", "lever").pointForce("lever", "D", 20, -10).build();
     const Plan plan = handPlan(m, {"motor"}, {{"crank"}, {"lever"}});
     const Plan lever = handPlan(m, {"leverMotor"}, {{"lever"}, {"crank"}});
     Data data(m, plan);

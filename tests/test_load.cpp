@@ -10,7 +10,15 @@
 #include <random>
 #include <string>
 
+#include <fmt/format.h>
+#include <malloc.h>
+
+#include <optional>
+#include <sstream>
+#include <vector>
+
 #include "dyad/core/load.hpp"
+#include "dyad/dynamics/analysis.hpp"
 
 using namespace dyad;
 using doctest::Approx;
@@ -19,10 +27,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-Mechanism load(const std::string& text)
-{
-    return loadMechanismFromString(text, "m.yaml");
-}
+Mechanism load(const std::string& text) { return loadMechanismFromString(text, "m.yaml"); }
 
 // A four-bar in flow style; the line numbers of the messages below refer to it.
 const std::string kFourBar = R"(points:
@@ -56,15 +61,9 @@ std::string variant(const std::string& from, const std::string& to, const std::s
     return text;
 }
 
-std::string withExtra(const std::string& extra)
-{
-    return kFourBar + extra;
-}
+std::string withExtra(const std::string& extra) { return kFourBar + extra; }
 
-const Link& linkNamed(const Mechanism& m, const char* name)
-{
-    return m.link(m.linkId(name));
-}
+const Link& linkNamed(const Mechanism& m, const char* name) { return m.link(m.linkId(name)); }
 
 // Every key of the format, with units everywhere.
 const std::string kEverything = R"(name: Everything
@@ -712,7 +711,10 @@ TEST_CASE("numbers out of their range")
     CHECK_THROWS_WITH_AS((void)load(variant("steps: 10}", "steps: 7.5}")),
                          "m.yaml:18:55: motion.steps: expected a whole number of steps from 1 to 1000000, got '7.5'",
                          ModelError);
-    CHECK(load(variant("steps: 10}", "steps: 1000000}")).motion().steps == 1'000'000);
+    // 10^6 steps is in range, but a four-bar's stored analysis would exceed the memory budget.
+    CHECK(load(variant("steps: 10}", "steps: 100000}")).motion().steps == 100'000);
+    CHECK_THROWS_WITH_AS((void)load(variant("steps: 10}", "steps: 1000000}")),
+                         doctest::Contains("m.yaml:18:55: motion.steps: 1 000 000 steps × "), ModelError);
     CHECK_THROWS_WITH_AS((void)load(variant("Q: {type: revolute, links: [coupler, rocker]}",
                                             "Q: {type: slot, links: [coupler, rocker], axis: [0, 0]}")),
                          "m.yaml:14:51: joints.Q.axis: the axis must be a non-zero vector", ModelError);
@@ -858,14 +860,12 @@ TEST_CASE("random damage to a valid file gives a model or a ModelError, never an
             const std::size_t at = random() % (text.size() + 1);
             const char c = alphabet[random() % alphabet.size()];
             switch (random() % 3) {
-                case 0:
-                    if (at < text.size()) text.erase(at, 1 + random() % 4);
-                    break;
-                case 1:
-                    text.insert(at, 1, c);
-                    break;
-                default:
-                    if (at < text.size()) text[at] = c;
+            case 0:
+                if (at < text.size()) text.erase(at, 1 + random() % 4);
+                break;
+            case 1: text.insert(at, 1, c); break;
+            default:
+                if (at < text.size()) text[at] = c;
             }
         }
         try {
@@ -883,4 +883,136 @@ TEST_CASE("random damage to a valid file gives a model or a ModelError, never an
     CHECK(other == 0);
     CHECK(loaded > 0);
     CHECK(rejected > 0);
+}
+
+// ---- limits (docs/model-format.md, "Limits") ----------------------------------------------
+
+namespace {
+
+/// A chain of `dyads` RRR dyads driven by a crank at O (1 DOF), with `extra` angle actuators
+/// at the dyads' ground joints (points O, P0, Q_k, G_k; links crank, a_k, b_k).
+std::string dyadChain(int dyads, int steps, std::string_view analysis, int extra = 0)
+{
+    std::string text = "points:\n  O: [0, 0]\n  P0: [0, 1]\n";
+    for (int k = 1; k <= dyads; ++k) text += fmt::format("  Q{0}: [{0}, 1.3]\n  G{0}: [{0}, 0]\n", k);
+    text += "links:\n  ground: {points: [O";
+    for (int k = 1; k <= dyads; ++k) text += fmt::format(", G{}", k);
+    text += "]}\n  crank: {points: [O, P0], mass: 1}\n";
+    for (int k = 1; k <= dyads; ++k)
+        text += fmt::format("  a{0}: {{points: [{1}, Q{0}], mass: 1}}\n  b{0}: {{points: [G{0}, Q{0}], mass: 1}}\n", k,
+                            k == 1 ? std::string("P0") : fmt::format("Q{}", k - 1));
+    text += "joints:\n  O: {type: revolute, links: [ground, crank]}\n";
+    for (int k = 1; k <= dyads; ++k)
+        text += fmt::format(
+            "  J{0}: {{type: revolute, links: [{1}, a{0}], at: {2}}}\n"
+            "  Q{0}: {{type: revolute, links: [a{0}, b{0}]}}\n"
+            "  G{0}: {{type: revolute, links: [ground, b{0}]}}\n",
+            k, k == 1 ? std::string("crank") : fmt::format("b{}", k - 1),
+            k == 1 ? std::string("P0") : fmt::format("Q{}", k - 1));
+    text += "actuators:\n  motor: {type: angle, joint: O}\n";
+    for (int k = 1; k <= extra; ++k) text += fmt::format("  m{0}: {{type: angle, joint: G{0}}}\n", k);
+    text += fmt::format("motion: {{by: motor, from: 90 deg, to: 100 deg, steps: {}, speed: 1}}\nanalysis: {}\n", steps,
+                        analysis);
+    return text;
+}
+
+/// Bytes in use on the heap (glibc); 0 where a sanitizer replaces the allocator.
+std::size_t heapInUse() { return mallinfo2().uordblks; }
+
+}  // namespace
+
+TEST_CASE("the analysis footprint mirrors the sizes of the stored structures")
+{
+    // analysisFootprint() (core) counts these sizes without seeing the dynamics headers.
+    CHECK(sizeof(AnalysisStep) <= 256);
+    CHECK(sizeof(ForceStep) <= 384);
+    CHECK(sizeof(BodyState) <= 128);
+    CHECK(sizeof(JointReaction) <= 48);
+    CHECK(sizeof(std::optional<double>) <= 16);
+}
+
+TEST_CASE("the analysis footprint is an upper bound of what analyze() keeps, within a factor")
+{
+    struct Case {
+        std::string name;
+        std::string text;
+    };
+    std::ifstream in(DYAD_SAMPLES_DIR "/fourbar.yaml");
+    std::stringstream fourbar;
+    fourbar << in.rdbuf();
+    std::string manySteps = fourbar.str();
+    manySteps.replace(manySteps.find("steps: 49"), 9, "steps: 1000");
+    const std::vector<Case> cases{{"fourbar, 1000 steps", manySteps},
+                                  {"chain of 10 dyads, 6 actuators", dyadChain(10, 50, "kinetostatic", 5)},
+                                  {"chain of 20 dyads, kinematic", dyadChain(20, 100, "kinematic", 3)},
+                                  {"chain of 5 dyads, 6 actuators, static", dyadChain(5, 20, "static", 5)}};
+    for (const Case& c : cases) {
+        CAPTURE(c.name);
+        const Mechanism m = loadMechanismFromString(c.text, "m.yaml");
+        const AnalysisFootprint footprint = analysisFootprint(m);
+        const std::size_t before = heapInUse();
+        const Analysis analysis = analyze(m);
+        const std::size_t after = heapInUse();
+        CHECK(analysis.steps.size() == static_cast<std::size_t>(m.motion().steps));
+        if (after <= before) {
+            MESSAGE("heap statistics unavailable (sanitizer allocator): footprint not measured");
+            continue;
+        }
+        const auto kept = static_cast<double>(after - before);
+        const auto estimate = static_cast<double>(footprint.total(static_cast<std::uint64_t>(m.motion().steps)));
+        CAPTURE(kept);
+        CAPTURE(estimate);
+        CHECK(kept <= estimate);
+        CHECK(estimate <= 8.0 * kept);
+    }
+}
+
+TEST_CASE("motion.steps within the memory budget: the bound the message names is exact")
+{
+    std::string text = kFourBar;
+    const std::size_t steps = text.find("steps: ");
+    REQUIRE(steps != std::string::npos);
+    const std::size_t end = text.find_first_of(",}\n", steps);
+    const auto withSteps = [&](long n) {
+        std::string t = text;
+        t.replace(steps, end - steps, fmt::format("steps: {}", n));
+        return t;
+    };
+    std::string message;
+    try {
+        (void)load(withSteps(1'000'000));
+    }
+    catch (const ModelError& e) {
+        message = e.what();
+    }
+    CAPTURE(message);
+    REQUIRE(message.find("motion.steps: 1 000 000 steps × ") != std::string::npos);
+    CHECK(message.find("over the 1.0 GiB memory budget for the stored analysis") != std::string::npos);
+    const std::string marker = "this model allows at most ";
+    REQUIRE(message.find(marker) != std::string::npos);
+    std::string digits;
+    for (char c : message.substr(message.find(marker) + marker.size()))
+        if (c >= '0' && c <= '9')
+            digits += c;
+        else if (c != ' ')
+            break;
+    const long allowed = std::stol(digits);
+    CHECK(allowed > 100'000);  // a four-bar: ≈ 2.6 kB per step
+    const Mechanism m = load(withSteps(allowed));
+    CHECK(analysisFootprint(m).total(static_cast<std::uint64_t>(allowed)) <= kAnalysisMemoryBudget);
+    CHECK_THROWS_AS((void)load(withSteps(allowed + 1)), ModelError);
+}
+
+TEST_CASE("a ground with many points loads in linear time and still finds coincident points")
+{
+    // 1 000 ground points and joints on ground (pairwise: 10^6 comparisons per check).
+    const Mechanism m = load(dyadChain(1'000, 2, "kinematic"));
+    CHECK(m.links()[0].points.size() == 1'001);
+    // The grid check finds the same pair as the pairwise one, past its 32-point threshold.
+    std::string text = dyadChain(40, 2, "kinematic");
+    text.replace(text.find("  G37: [37, 0]"), 14, "  G37: [3, 0]");
+    CHECK_THROWS_WITH_AS((void)load(text),
+                         "m.yaml:85:3: links.ground.points[37]: points 'G3' and 'G37' coincide: a "
+                         "link's points must be distinct",
+                         ModelError);
 }

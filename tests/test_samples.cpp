@@ -16,10 +16,7 @@ using namespace dyad;
 
 namespace {
 
-std::string samplePath(const std::string& name)
-{
-    return std::string(DYAD_SAMPLES_DIR) + "/" + name + ".yaml";
-}
+std::string samplePath(const std::string& name) { return std::string(DYAD_SAMPLES_DIR) + "/" + name + ".yaml"; }
 
 std::string readText(const std::string& path)
 {
@@ -78,10 +75,7 @@ void requireAllOk(const Analysis& a, const std::vector<std::pair<std::size_t, st
     }
 }
 
-double relative(double a, double b)
-{
-    return std::abs(a - b) / std::max({std::abs(a), std::abs(b), 1e-300});
-}
+double relative(double a, double b) { return std::abs(a - b) / std::max({std::abs(a), std::abs(b), 1e-300}); }
 
 }  // namespace
 
@@ -263,15 +257,33 @@ TEST_CASE("triad: the crank's plan holds a class-III group")
     CHECK(plan.groups[1].links.size() == 4);
 }
 
-TEST_CASE("five-bar: two drivers, one actuator set with two efforts")
+TEST_CASE("five-bar: two drivers; the motors and the cylinder swapped in for m4, compared")
 {
     const Mechanism m = loadMechanism(samplePath("five-bar"));
     CHECK(m.mobility() == 2);
     const Analysis a = analyze(m);
     requireAllOk(a);
-    REQUIRE(a.sets.size() == 1);
-    CHECK(a.sets[0].actuators.size() == 2);
-    for (const AnalysisStep& s : a.steps) CHECK(s.forces[0].efforts.size() == 2);
+    REQUIRE(a.sets.size() == 2);
+    CHECK(a.sets[0].name == "m1+m4");
+    CHECK(a.sets[1].name == "m1+cyl");
+    for (const AnalysisStep& s : a.steps) {
+        REQUIRE(s.forces[0].efforts.size() == 2);
+        REQUIRE(s.forces[1].efforts.size() == 2);
+        // Virtual power: τ2 = (∂x2/∂x1)^{-T}·τ1 from the motors' torques equals the direct
+        // solve of the cylinder set's own force plan.
+        for (std::size_t k = 0; k < 2; ++k) {
+            REQUIRE(s.forces[1].convertedEfforts[k]);
+            CHECK(*s.forces[1].convertedEfforts[k] == doctest::Approx(*s.forces[1].efforts[k]).epsilon(1e-9));
+        }
+        CHECK(s.forces[1].virtualPowerResidual < 1e-9);
+    }
+    REQUIRE(a.pairs.size() == 1);
+    const PairComparison& pair = a.pairs[0];
+    std::vector<std::string> predicted;
+    for (JointId j : pair.predictedConditioning) predicted.push_back(m.joint(j).name);
+    CHECK(predicted == std::vector<std::string>{"O1", "O5"});
+    for (const char* joint : {"A", "B", "C"}) CHECK(pair.maxDifference[m.jointId(joint).index()] <= 1e-9 * pair.scale);
+    CHECK(pair.maxDifference[m.jointId("O5").index()] > 1e-3 * pair.scale);
 }
 
 TEST_CASE("slider-crank: the piston force has dead points at the crank's dead centres only")

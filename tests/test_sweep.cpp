@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <random>
 #include <numbers>
 #include <stdexcept>
 #include <tuple>
@@ -11,7 +12,58 @@
 #include "dyad/assur/equations.hpp"
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/assur/sweep.hpp"
+#include "dyad/dynamics/kinetostatics.hpp"
 #include "support/builder.hpp"
+#include "support/mechanisms.hpp"
+
+// ---------------------------------------------------------------------------------------
+// Allocation counting for "no allocation inside a sweep step" (issue 4). Without
+// AddressSanitizer this executable interposes malloc/calloc/realloc (glibc's __libc_*
+// do the work), which sees operator new and Eigen's heap buffers alike; under ASan, whose
+// runtime owns malloc, it replaces the global operator new instead (Eigen's own
+// aligned_malloc is then not seen).
+namespace {
+bool countAllocations = false;
+long allocationCount = 0;
+}  // namespace
+
+#if defined(__SANITIZE_ADDRESS__)
+#include <cstdlib>
+#include <new>
+void* operator new(std::size_t size)
+{
+    if (countAllocations) ++allocationCount;
+    if (void* p = std::malloc(size ? size : 1)) return p;
+    throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#else
+#include <cstddef>
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* malloc(std::size_t size) noexcept
+{
+    if (countAllocations) ++allocationCount;
+    return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) noexcept
+{
+    if (countAllocations) ++allocationCount;
+    return __libc_calloc(count, size);
+}
+void* realloc(void* p, std::size_t size) noexcept
+{
+    if (countAllocations) ++allocationCount;
+    return __libc_realloc(p, size);
+}
+}
+#endif
 
 using namespace dyad;
 
@@ -21,94 +73,17 @@ constexpr double kPi = std::numbers::pi;
 double deg(double d) { return d * kPi / 180.0; }
 std::string status(const Outcome& outcome) { return std::string(toString(outcome.status)); }
 
-/// A plan by hand: each row goes to the latest group among its links.
-Plan handPlan(const Mechanism& m, std::vector<std::string> actuators, std::vector<std::vector<std::string>> groups)
-{
-    Plan plan;
-    plan.method = Method::numeric;
-    for (const auto& name : actuators) plan.actuators.push_back(m.actuatorId(name));
-    plan.rows = constraintRows(m, plan.actuators);
-    plan.groupOfLink.assign(m.links().size(), -1);
-    plan.groups.resize(groups.size());
-    for (std::size_t g = 0; g < groups.size(); ++g)
-        for (const auto& name : groups[g]) {
-            plan.groups[g].links.push_back(m.linkId(name));
-            plan.groupOfLink[m.linkId(name).index()] = static_cast<int>(g);
-        }
-    for (std::uint32_t r = 0; r < plan.rows.size(); ++r) {
-        const Row& row = plan.rows[r];
-        const int g = std::max(plan.groupOfLink[row.links[0].index()], plan.groupOfLink[row.links[1].index()]);
-        plan.groups.at(static_cast<std::size_t>(g)).rows.push_back(r);
-        if (row.actuator) plan.groups[static_cast<std::size_t>(g)].drivers.push_back(*row.actuator);
-    }
-    for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
-        const Joint& joint = m.joints()[j];
-        const int g0 = plan.groupOfLink[joint.links[0].index()], g1 = plan.groupOfLink[joint.links[1].index()];
-        (g0 == g1 ? plan.groups[static_cast<std::size_t>(g0)].internalJoints
-                  : plan.groups[static_cast<std::size_t>(std::max(g0, g1))].externalJoints)
-            .push_back(JointId{j});
-    }
-    for (const Group& group : plan.groups)
-        if (group.rows.size() != 3 * group.links.size()) throw std::logic_error("hand plan: group not square");
-    return plan;
-}
-
+namespace mech = dyad::test::mechanisms;
+using mech::handPlan;
 Vec2 circles(const Vec2& a, double ra, const Vec2& c, double rc, int sigma)
 {
-    const Vec2 d = c - a;
-    const double D = d.norm();
-    const double p = (ra * ra - rc * rc + D * D) / (2 * D);
-    const double h = std::sqrt(ra * ra - p * p);
-    return a + (p / D) * d + sigma * (h / D) * Vec2(-d.y(), d.x());
+    return mech::circleIntersection(a, ra, c, rc, sigma);
 }
-
 /// Grashof crank-rocker (ground 1, crank 0.3, coupler 0.9, rocker 0.7), crank drawn at 60°.
-test::MechanismBuilder fourBar()
-{
-    const Vec2 P = 0.3 * Vec2(std::cos(deg(60)), std::sin(deg(60)));
-    const Vec2 Q = circles(P, 0.9, Vec2(1, 0), 0.7, -1);
-    test::MechanismBuilder b("four-bar");
-    b.point("O", 0, 0)
-        .point("P", P.x(), P.y())
-        .point("Q", Q.x(), Q.y())
-        .point("R", 1, 0)
-        .ground({"O", "R"})
-        .link("crank", {"O", "P"}, 1.0)
-        .link("coupler", {"P", "Q"}, 2.0)
-        .link("rocker", {"R", "Q"}, 1.5)
-        .revolute("O", "ground", "crank")
-        .revolute("P", "crank", "coupler")
-        .revolute("Q", "coupler", "rocker")
-        .revolute("R", "ground", "rocker")
-        .angle("motor", "O");
-    return b;
-}
-
+test::MechanismBuilder fourBar() { return mech::grashofCrankRocker(); }
 /// The sample's non-Grashof four-bar: the crank stops at ±toggle() from the x axis.
-test::MechanismBuilder nonGrashof()
-{
-    test::MechanismBuilder b("non-Grashof");
-    b.point("O", 0, 0)
-        .point("P", 0.2, 0.3)
-        .point("Q", 0.9, 0.55)
-        .point("R", 1, 0)
-        .ground({"O", "R"})
-        .link("crank", {"O", "P"}, 1.0)
-        .link("coupler", {"P", "Q"}, 2.0)
-        .link("rocker", {"R", "Q"}, 1.5)
-        .revolute("O", "ground", "crank")
-        .revolute("P", "crank", "coupler")
-        .revolute("Q", "coupler", "rocker")
-        .revolute("R", "ground", "rocker")
-        .angle("motor", "O");
-    return b;
-}
-
-double toggle()
-{
-    const double crank = std::hypot(0.2, 0.3), reach = std::hypot(0.7, 0.25) + std::hypot(0.1, 0.55);
-    return std::acos((crank * crank + 1.0 - reach * reach) / (2 * crank));
-}
+test::MechanismBuilder nonGrashof() { return mech::nonGrashofFourBar(); }
+double toggle() { return mech::nonGrashofToggle(); }
 
 bool finite(const std::vector<BodyState>& bodies)
 {
@@ -298,22 +273,7 @@ TEST_CASE("slider-crank, slot and five-bar sweeps")
 {
     SUBCASE("slider-crank")
     {
-        const double xB = 0.1 + std::sqrt(0.16 - 0.0225);
-        const Mechanism m = test::MechanismBuilder("slider-crank")
-                                .point("O", 0, 0)
-                                .point("A", 0.1, 0.15)
-                                .point("B", xB, 0)
-                                .ground({"O"})
-                                .link("crank", {"O", "A"}, 1.0)
-                                .link("rod", {"A", "B"}, 0.5)
-                                .link("slider", {"B"}, 0.8)
-                                .revolute("O", "ground", "crank")
-                                .revolute("A", "crank", "rod")
-                                .revolute("B", "rod", "slider")
-                                .prismatic("guide", "ground", "slider", "B", 1, 0)
-                                .angle("motor", "O")
-                                .drive("motor", 0.0, 2 * kPi, 37, 5.0)
-                                .build();
+        const Mechanism m = mech::shortSliderCrank().drive("motor", 0.0, 2 * kPi, 37, 5.0).build();
         const Plan plan = handPlan(m, {"motor"}, {{"crank"}, {"rod", "slider"}});
         const SweepResult r = sweep(m, plan);
         CHECK(r.ok());
@@ -325,23 +285,8 @@ TEST_CASE("slider-crank, slot and five-bar sweeps")
     }
     SUBCASE("slotted lever")
     {
-        const Vec2 C(0.0, -0.5), A(0.2, 0.1);
-        const Vec2 axis = (A - C).normalized();
-        const Vec2 D = C + 0.9 * axis;
-        const Mechanism m = test::MechanismBuilder("quick return")
-                                .point("O", 0, 0)
-                                .point("A", A.x(), A.y())
-                                .point("C", C.x(), C.y())
-                                .point("D", D.x(), D.y())
-                                .ground({"O", "C"})
-                                .link("crank", {"O", "A"}, 1.0)
-                                .link("lever", {"C", "D"}, 2.0)
-                                .revolute("O", "ground", "crank")
-                                .revolute("C", "ground", "lever")
-                                .slot("slot", "lever", "crank", "A", axis.x(), axis.y())
-                                .angle("motor", "O")
-                                .drive("motor", 0.0, 2 * kPi, 25, 2.0)
-                                .build();
+        const Vec2 C(0.0, -0.5), A(0.2, 0.1);  // as in mech::slottedLever()
+        const Mechanism m = mech::slottedLever().drive("motor", 0.0, 2 * kPi, 25, 2.0).build();
         const SweepResult r = sweep(m, handPlan(m, {"motor"}, {{"crank", "lever"}}));
         CHECK(r.ok());
         for (const SweepStep& step : r.steps) {
@@ -352,24 +297,7 @@ TEST_CASE("slider-crank, slot and five-bar sweeps")
     }
     SUBCASE("five-bar, two drivers")
     {
-        const Mechanism m = test::MechanismBuilder("five-bar")
-                                .point("O1", 0, 0)
-                                .point("O2", 0.6, 0)
-                                .point("A", 0.1, 0.3)
-                                .point("B", 0.7, 0.3)
-                                .point("C", 0.35, 0.7)
-                                .ground({"O1", "O2"})
-                                .link("left", {"O1", "A"}, 1.0)
-                                .link("right", {"O2", "B"}, 1.0)
-                                .link("upperLeft", {"A", "C"}, 1.0)
-                                .link("upperRight", {"B", "C"}, 1.0)
-                                .revolute("O1", "ground", "left")
-                                .revolute("O2", "ground", "right")
-                                .revolute("A", "left", "upperLeft")
-                                .revolute("B", "right", "upperRight")
-                                .revolute("C", "upperLeft", "upperRight")
-                                .angle("m1", "O1")
-                                .angle("m2", "O2")
+        const Mechanism m = mech::twoCrankFiveBar()
                                 .drive("m1", std::atan2(0.3, 0.1), std::atan2(0.3, 0.1) + 0.4, 9, 1.0)
                                 .drive("m2", std::atan2(0.3, 0.1), std::atan2(0.3, 0.1) - 0.3, 9, -0.5)
                                 .build();
@@ -427,6 +355,112 @@ TEST_CASE("steps of 90 degrees without sub-steps: the branch checks keep the ass
             INFO("step ", k);
             CHECK(positionDifference(fine.steps[static_cast<std::size_t>(k)].bodies,
                                      result.steps[static_cast<std::size_t>(k)].bodies) <= 1e-10);
+        }
+    }
+}
+
+namespace {
+
+/// Allocations made by `f`.
+template <class F>
+long allocationsIn(F&& f)
+{
+    allocationCount = 0;
+    countAllocations = true;
+    f();
+    countAllocations = false;
+    return allocationCount;
+}
+
+}  // namespace
+
+TEST_CASE("no allocation inside a sweep step: kinematics and reactions, every method")
+{
+    // The counter works: a vector allocates.
+    CHECK(allocationsIn([] {
+              std::vector<double> v(100, 1.0);
+              CHECK(v.size() == 100);
+          }) > 0);
+    const std::vector<std::pair<std::string, test::MechanismBuilder>> subjects{
+        {"four-bar", mech::fourBar()},
+        {"slider-crank", mech::sliderCrank()},
+        {"Stephenson III", mech::stephensonIII()},
+        {"triad", mech::triadMechanism()},
+        {"quick-return", mech::quickReturn()},
+        {"five-bar", mech::fiveBar()}};
+    for (const auto& [name, builder] : subjects) {
+        const Mechanism m = builder.build();
+        std::vector<ActuatorId> actuators;
+        for (const Driver& d : m.motion().drivers) actuators.push_back(d.actuator);
+        for (Method method : {Method::plan, Method::numeric, Method::global}) {
+            CAPTURE(name);
+            const std::string methodName(toString(method));
+            CAPTURE(methodName);
+            const Plan plan = decompose(m, actuators, method);
+            Data data(m, plan);
+            ForceData force(m, plan);
+            const std::size_t drivers = actuators.size();
+            std::vector<double> x(drivers), xd(drivers), xdd(drivers);
+            int steps = 0;
+            for (int k = 0; k < m.motion().steps; ++k) {
+                for (std::size_t d = 0; d < drivers; ++d) {
+                    x[d] = m.motion().coordinate(d, k);
+                    xd[d] = m.motion().drivers[d].speed;
+                    xdd[d] = 0.5;
+                }
+                Outcome position, velocity, acceleration, reactions;
+                const long positionAllocations = allocationsIn([&] { position = solvePositions(m, plan, data, x); });
+                const long velocityAllocations = allocationsIn([&] { velocity = solveVelocities(m, plan, data, xd); });
+                const long accelerationAllocations =
+                    allocationsIn([&] { acceleration = solveAccelerations(m, plan, data, xdd); });
+                const long reactionAllocations = allocationsIn(
+                    [&] { reactions = solveReactions(m, plan, data.bodies, AnalysisMode::kinetostatic, force); });
+                CAPTURE(k);
+                // Only ok steps promise no allocation (a failure's Outcome names its group).
+                if (!(position.ok() && velocity.ok() && acceleration.ok() && reactions.ok())) continue;
+                if (k >= 1) {  // step 0 is the warm-up
+                    CHECK(positionAllocations == 0);
+                    CHECK(velocityAllocations == 0);
+                    CHECK(accelerationAllocations == 0);
+                    CHECK(reactionAllocations == 0);
+                }
+                ++steps;
+            }
+            CHECK(steps >= m.motion().steps / 2);
+        }
+    }
+}
+
+TEST_CASE("reciprocalCondition and solveWith: Eigen's rcond and solves, without allocating")
+{
+    std::mt19937 random(3);
+    std::uniform_real_distribution<double> entry(-1.0, 1.0);
+    for (int n : {1, 2, 3, 6, 9, 12}) {
+        for (int trial = 0; trial < 20; ++trial) {
+            CAPTURE(n);
+            CAPTURE(trial);
+            Eigen::MatrixXd a(n, n);
+            for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = entry(random);
+            if (trial % 4 == 1 && n > 1) a.col(0) = a.col(n - 1) + 1e-6 * a.col(0);  // nearly singular
+            if (trial % 4 == 2) a.row(0) *= 1e-6;                                    // badly scaled
+            Eigen::VectorXd b(n), x(n), y(n);
+            for (Eigen::Index i = 0; i < n; ++i) b[i] = entry(random);
+            const Eigen::PartialPivLU<Eigen::MatrixXd> lu(a);
+            const double reference = lu.rcond();
+            (void)reciprocalCondition(lu, a);  // warm-up of the scratch vectors
+            solveWith(lu, b, x, true);
+            double ours = 0.0;
+            const long allocations = allocationsIn([&] {
+                ours = reciprocalCondition(lu, a);
+                solveWith(lu, b, x);
+                solveWith(lu, b, y, true);
+            });
+            CHECK(allocations == 0);
+            CHECK(ours == doctest::Approx(reference).epsilon(1e-10));
+            const Eigen::VectorXd ex = lu.solve(b), ey = lu.transpose().solve(b);
+            CHECK((x - ex).norm() <= 1e-9 * (1.0 + ex.norm()));
+            CHECK((y - ey).norm() <= 1e-9 * (1.0 + ey.norm()));
+            CHECK((a * x - b).norm() <= 1e-12 * (1.0 + a.norm() * x.norm()));
         }
     }
 }

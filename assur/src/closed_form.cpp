@@ -84,10 +84,7 @@ TwoSlides twoSlides(const Vec2& delta, const Vec2& u1, const Vec2& u2)
 
 namespace {
 
-LinkId otherLink(const std::array<LinkId, 2>& links, LinkId body)
-{
-    return links[0] == body ? links[1] : links[0];
-}
+LinkId otherLink(const std::array<LinkId, 2>& links, LinkId body) { return links[0] == body ? links[1] : links[0]; }
 
 bool isUnitKind(GroupKind kind)
 {
@@ -97,16 +94,14 @@ bool isUnitKind(GroupKind kind)
 bool isDyadKind(GroupKind kind)
 {
     switch (kind) {
-        case GroupKind::RRR:
-        case GroupKind::RRP:
-        case GroupKind::PRR:
-        case GroupKind::RPR:
-        case GroupKind::PRP:
-        case GroupKind::RPP:
-        case GroupKind::PPR:
-            return true;
-        default:
-            return false;
+    case GroupKind::RRR:
+    case GroupKind::RRP:
+    case GroupKind::PRR:
+    case GroupKind::RPR:
+    case GroupKind::PRP:
+    case GroupKind::RPP:
+    case GroupKind::PPR: return true;
+    default: return false;
     }
 }
 
@@ -264,12 +259,9 @@ std::optional<ClosedFormLayout> unitLayout(const Mechanism& mechanism, const Pla
 char jointLetter(const Joint& joint)
 {
     switch (joint.type) {
-        case JointType::revolute:
-            return 'R';
-        case JointType::prismatic:
-            return 'P';
-        case JointType::slot:
-            return 'S';
+    case JointType::revolute: return 'R';
+    case JointType::prismatic: return 'P';
+    case JointType::slot: return 'S';
     }
     return '?';
 }
@@ -367,18 +359,50 @@ std::optional<ClosedFormLayout> dyadLayout(const Mechanism& mechanism, const Pla
     // A link between two of its revolute joints at the same point has no length.
     const auto pinPoint = [&](int k) { return mechanism.point(mechanism.joint(layout.joints[k]).at).position; };
     switch (layout.pattern) {
-        case ClosedFormPattern::RRR:
-            if (!distinctPoints(mechanism, pinPoint(0), pinPoint(1)) ||
-                !distinctPoints(mechanism, pinPoint(1), pinPoint(2)))
-                return std::nullopt;
-            break;
-        case ClosedFormPattern::RRP:
-            if (!distinctPoints(mechanism, pinPoint(0), pinPoint(1))) return std::nullopt;
-            break;
-        default:
-            break;
+    case ClosedFormPattern::RRR:
+        if (!distinctPoints(mechanism, pinPoint(0), pinPoint(1)) ||
+            !distinctPoints(mechanism, pinPoint(1), pinPoint(2)))
+            return std::nullopt;
+        break;
+    case ClosedFormPattern::RRP:
+        if (!distinctPoints(mechanism, pinPoint(0), pinPoint(1))) return std::nullopt;
+        break;
+    default: break;
     }
     return layout;
+}
+
+}  // namespace
+
+namespace {
+
+/// Copies the drawn geometry the solvers need into the layout (no lookups per solve).
+void fillGeometry(const Mechanism& mechanism, const Plan& plan, ClosedFormLayout& layout)
+{
+    const int jointCount =
+        layout.pattern == ClosedFormPattern::crank || layout.pattern == ClosedFormPattern::slider ||
+                layout.pattern == ClosedFormPattern::revoluteDistance
+            ? 1
+        : layout.pattern == ClosedFormPattern::revoluteSlot || layout.pattern == ClosedFormPattern::prismaticSlot ? 2
+                                                                                                                  : 3;
+    for (int k = 0; k < jointCount; ++k) {
+        const Joint& joint = mechanism.joint(layout.joints[k]);
+        layout.geometry[k] = ClosedFormJoint{joint.links, mechanism.point(joint.at).position, joint.axis, joint.type};
+    }
+    if (!layout.hasDriver) return;
+    const Row& row = plan.rows[layout.driverRow];
+    layout.driverKind = row.kind;
+    layout.driverLinks = row.links;
+    const Actuator& actuator = mechanism.actuator(*row.actuator);
+    switch (row.kind) {
+    case RowKind::driveAngle: layout.driverOffset = drawnCoordinate(mechanism, *row.actuator); break;
+    case RowKind::driveOrientation: layout.driverOffset = mechanism.link(layout.bodies[0]).theta0; break;
+    case RowKind::driveDistance:
+        layout.driverPoints = {mechanism.point(actuator.points[0]).position,
+                               mechanism.point(actuator.points[1]).position};
+        break;
+    default: break;
+    }
 }
 
 }  // namespace
@@ -387,9 +411,28 @@ std::optional<ClosedFormLayout> closedFormLayout(const Mechanism& mechanism, con
 {
     for (LinkId l : group.links)
         if (l.index() >= mechanism.links().size()) return std::nullopt;
-    if (group.links.size() == 1 && isUnitKind(group.kind)) return unitLayout(mechanism, plan, group);
-    if (group.links.size() == 2 && isDyadKind(group.kind)) return dyadLayout(mechanism, plan, group);
-    return std::nullopt;
+    std::optional<ClosedFormLayout> layout;
+    if (group.links.size() == 1 && isUnitKind(group.kind)) layout = unitLayout(mechanism, plan, group);
+    if (group.links.size() == 2 && isDyadKind(group.kind)) layout = dyadLayout(mechanism, plan, group);
+    if (layout) fillGeometry(mechanism, plan, *layout);
+    return layout;
+}
+
+const ClosedFormLayout* cachedClosedFormLayout(const Plan& plan, const Group& group)
+{
+    if (plan.closedForms.size() != plan.groups.size() || plan.groups.empty()) return nullptr;
+    const Group* first = plan.groups.data();
+    if (&group < first || &group >= first + plan.groups.size()) return nullptr;
+    const auto& cached = plan.closedForms[static_cast<std::size_t>(&group - first)];
+    return cached ? &*cached : nullptr;
+}
+
+void cacheClosedFormLayouts(const Mechanism& mechanism, Plan& plan)
+{
+    plan.closedForms.assign(plan.groups.size(), std::nullopt);
+    for (std::size_t g = 0; g < plan.groups.size(); ++g)
+        if (plan.groups[g].solver == SolverKind::closedForm)
+            plan.closedForms[g] = closedFormLayout(mechanism, plan, plan.groups[g]);
 }
 
 bool hasClosedForm(const Mechanism& mechanism, const Plan& plan, const Group& group)
@@ -399,10 +442,7 @@ bool hasClosedForm(const Mechanism& mechanism, const Plan& plan, const Group& gr
 
 namespace {
 
-int signOf(double value)
-{
-    return value < 0.0 ? -1 : 1;
-}
+int signOf(double value) { return value < 0.0 ? -1 : 1; }
 
 }  // namespace
 
@@ -413,24 +453,19 @@ int closedFormBranch(const Mechanism& mechanism, const Plan& plan, const Group& 
     const auto pin = [&](int k) { return mechanism.point(mechanism.joint(layout->joints[k]).at).position; };
     const auto axis = [&](int k) { return mechanism.joint(layout->joints[k]).axis; };
     switch (layout->pattern) {
-        case ClosedFormPattern::RRR:
-            return signOf(cross(pin(2) - pin(0), pin(1) - pin(0)));  // σ = sign(d×(B−A))
-        case ClosedFormPattern::RRP:
-            return signOf((pin(1) - pin(0)).dot(axis(2)));  // σ = sign((B−A)·u)
-        case ClosedFormPattern::RPR:
-            return signOf((pin(2) - pin(0)).dot(axis(1)));  // σ = sign(ρ)
-        case ClosedFormPattern::revoluteDistance: {
-            const Row& row = plan.rows[layout->driverRow];
-            const Actuator& actuator = mechanism.actuator(*row.actuator);
-            const int side = row.links[1] == layout->bodies[0] ? 1 : 0;
-            const Vec2 driven = mechanism.point(actuator.points[side]).position;
-            const Vec2 far = mechanism.point(actuator.points[1 - side]).position;
-            return signOf(cross(far - pin(0), driven - pin(0)));
-        }
-        case ClosedFormPattern::revoluteSlot:
-            return signOf((pin(1) - pin(0)).dot(axis(1)));
-        default:
-            return 1;  // linear closed forms: one solution
+    case ClosedFormPattern::RRR: return signOf(cross(pin(2) - pin(0), pin(1) - pin(0)));  // σ = sign(d×(B−A))
+    case ClosedFormPattern::RRP: return signOf((pin(1) - pin(0)).dot(axis(2)));           // σ = sign((B−A)·u)
+    case ClosedFormPattern::RPR: return signOf((pin(2) - pin(0)).dot(axis(1)));           // σ = sign(ρ)
+    case ClosedFormPattern::revoluteDistance: {
+        const Row& row = plan.rows[layout->driverRow];
+        const Actuator& actuator = mechanism.actuator(*row.actuator);
+        const int side = row.links[1] == layout->bodies[0] ? 1 : 0;
+        const Vec2 driven = mechanism.point(actuator.points[side]).position;
+        const Vec2 far = mechanism.point(actuator.points[1 - side]).position;
+        return signOf(cross(far - pin(0), driven - pin(0)));
+    }
+    case ClosedFormPattern::revoluteSlot: return signOf((pin(1) - pin(0)).dot(axis(1)));
+    default: return 1;  // linear closed forms: one solution
     }
 }
 
@@ -444,20 +479,14 @@ enum class Stage { position, velocity, acceleration };
 const char* stageName(Stage stage)
 {
     switch (stage) {
-        case Stage::position:
-            return "position";
-        case Stage::velocity:
-            return "velocity";
-        case Stage::acceleration:
-            return "acceleration";
+    case Stage::position: return "position";
+    case Stage::velocity: return "velocity";
+    case Stage::acceleration: return "acceleration";
     }
     return "";
 }
 
-Vec2 pointVelocity(const BodyState& body, const Vec2& point)
-{
-    return body.v + body.omega * perp(point - body.r);
-}
+Vec2 pointVelocity(const BodyState& body, const Vec2& point) { return body.v + body.omega * perp(point - body.r); }
 
 Vec2 pointAcceleration(const BodyState& body, const Vec2& point)
 {
@@ -469,7 +498,7 @@ Vec2 pointAcceleration(const BodyState& body, const Vec2& point)
 /// rotation from its previous state.
 void setRotation(BodyState& body, double c, double s)
 {
-    const double norm = std::hypot(c, s);
+    const double norm = std::sqrt(c * c + s * s);  // c, s are products of lengths: no overflow
     c /= norm;
     s /= norm;
     body.phi += std::atan2(s * body.c - c * body.s, c * body.c + s * body.s);
@@ -497,12 +526,14 @@ struct Solver {
     std::span<BodyState> bodies;
     int sigma;
     Stage stage;
+    /// The links, indexed without Mechanism::link's range check: every link of a layout is
+    /// a joint's link (valid by construction) and checkSpans() saw one body per link.
+    std::span<const Link> links = mechanism.links();
 
     [[nodiscard]] BodyState& body(LinkId l) const { return bodies[l.index()]; }
-    [[nodiscard]] const Joint& joint(int k) const { return mechanism.joint(layout.joints[k]); }
-    [[nodiscard]] Vec2 drawn(PointId p) const { return mechanism.point(p).position; }
-    [[nodiscard]] Vec2 pin(int k) const { return drawn(joint(k).at); }
-    [[nodiscard]] Vec2 origin(LinkId l) const { return mechanism.link(l).origin; }
+    [[nodiscard]] const ClosedFormJoint& joint(int k) const { return layout.geometry[k]; }
+    [[nodiscard]] const Vec2& pin(int k) const { return layout.geometry[k].point; }
+    [[nodiscard]] Vec2 origin(LinkId l) const { return links[l.index()].origin; }
     /// Current position of the point of body l that was drawn at `drawnPosition`.
     [[nodiscard]] Vec2 material(LinkId l, const Vec2& drawnPosition) const
     {
@@ -576,10 +607,7 @@ struct Solver {
     [[nodiscard]] static bool singularSine(double sine) { return !(std::abs(sine) > kClosedFormSingularSine); }
 };
 
-double ratioOrZero(double numerator, double denominator)
-{
-    return denominator > 0.0 ? numerator / denominator : 0.0;
-}
+double ratioOrZero(double numerator, double denominator) { return denominator > 0.0 ? numerator / denominator : 0.0; }
 
 // ----- RRR: i (A to a), B, j (C to c) ---------------------------------------------------
 
@@ -1030,9 +1058,8 @@ struct CrankAngle {
 CrankAngle crankAngle(const Solver& s, const Row& row)
 {
     const LinkId b = s.layout.bodies[0];
-    if (row.kind == RowKind::driveOrientation) return {kGround, 1.0, s.mechanism.link(b).theta0};
-    const double offset = drawnCoordinate(s.mechanism, *row.actuator);
-    return {otherLink(row.links, b), row.links[1] == b ? 1.0 : -1.0, offset};
+    if (row.kind == RowKind::driveOrientation) return {kGround, 1.0, s.layout.driverOffset};
+    return {otherLink(row.links, b), row.links[1] == b ? 1.0 : -1.0, s.layout.driverOffset};
 }
 
 Outcome positionsCrank(const Solver& s, const Row& row, double x)
@@ -1063,10 +1090,7 @@ Outcome accelerationsCrank(const Solver& s, const Row& row, double xdd)
 }
 
 /// Slider: the driver is the relative translation along the joint's axis.
-double sliderSign(const Solver& s)
-{
-    return s.joint(0).links[1] == s.layout.bodies[0] ? 1.0 : -1.0;
-}
+double sliderSign(const Solver& s) { return s.joint(0).links[1] == s.layout.bodies[0] ? 1.0 : -1.0; }
 
 Outcome positionsSlider(const Solver& s, double x)
 {
@@ -1100,9 +1124,8 @@ struct DistanceParts {
 
 DistanceParts distanceParts(const Solver& s, const Row& row)
 {
-    const Actuator& actuator = s.mechanism.actuator(*row.actuator);
     const int side = row.links[1] == s.layout.bodies[0] ? 1 : 0;
-    return {s.drawn(actuator.points[side]), s.drawn(actuator.points[1 - side]), row.links[1 - side]};
+    return {s.layout.driverPoints[side], s.layout.driverPoints[1 - side], row.links[1 - side]};
 }
 
 Outcome positionsRevoluteDistance(const Solver& s, const Row& row, double x)
@@ -1169,10 +1192,10 @@ struct SlotParts {
 
 SlotParts slotParts(const Solver& s)
 {
-    const Joint& slot = s.joint(1);
+    const ClosedFormJoint& slot = s.joint(1);
     const LinkId b = s.layout.bodies[0];
     const bool pinOnBody = slot.links[1] == b;
-    return {pinOnBody ? slot.links[0] : slot.links[1], pinOnBody, s.drawn(slot.at), slot.axis};
+    return {pinOnBody ? slot.links[0] : slot.links[1], pinOnBody, slot.point, slot.axis};
 }
 
 Outcome positionsRevoluteSlot(const Solver& s)
@@ -1331,59 +1354,98 @@ Outcome noClosedForm(const Mechanism& mechanism, const Group& group, Stage stage
     return Outcome{StepStatus::noConvergence, group.label(mechanism), stageName(stage), "no closed form", 0.0};
 }
 
-Outcome solve(const Mechanism& mechanism, const Plan& plan, const Group& group, std::span<BodyState> bodies,
-              std::span<const double> coordinates, Stage stage, const char* function)
+Outcome solveWithLayout(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                        const ClosedFormLayout& layout, std::span<BodyState> bodies,
+                        std::span<const double> coordinates, Stage stage, const char* function)
 {
-    const auto layout = closedFormLayout(mechanism, plan, group);
-    if (!layout) return noClosedForm(mechanism, group, stage);
-    checkSpans(mechanism, *layout, bodies, coordinates, function);
-    const Solver s{mechanism, group, *layout, bodies, group.branch < 0 ? -1 : 1, stage};
-    const double value = layout->hasDriver ? coordinates[layout->driverIndex] : 0.0;
-    const Row* driver = layout->hasDriver ? &plan.rows[layout->driverRow] : nullptr;
+    checkSpans(mechanism, layout, bodies, coordinates, function);
+    const Solver s{mechanism, group, layout, bodies, group.branch < 0 ? -1 : 1, stage};
+    const double value = layout.hasDriver ? coordinates[layout.driverIndex] : 0.0;
+    const Row* driver = layout.hasDriver ? &plan.rows[layout.driverRow] : nullptr;
 
-    switch (layout->pattern) {
-        case ClosedFormPattern::crank:
-            if (stage == Stage::position) return positionsCrank(s, *driver, value);
-            if (stage == Stage::velocity) return velocitiesCrank(s, *driver, value);
-            return accelerationsCrank(s, *driver, value);
-        case ClosedFormPattern::slider:
-            if (stage == Stage::position) return positionsSlider(s, value);
-            if (stage == Stage::velocity) return velocitiesSlider(s, value);
-            return accelerationsSlider(s, value);
-        case ClosedFormPattern::revoluteDistance:
-            if (stage == Stage::position) return positionsRevoluteDistance(s, *driver, value);
-            return ratesRevoluteDistance(s, *driver, value, stage == Stage::acceleration);
-        case ClosedFormPattern::revoluteSlot:
-            if (stage == Stage::position) return positionsRevoluteSlot(s);
-            return ratesRevoluteSlot(s, stage == Stage::acceleration);
-        case ClosedFormPattern::prismaticSlot:
-            if (stage == Stage::position) return positionsPrismaticSlot(s);
-            return ratesPrismaticSlot(s, stage == Stage::acceleration);
-        case ClosedFormPattern::RRR:
-            if (stage == Stage::position) return positionsRRR(s);
-            if (stage == Stage::velocity) return velocitiesRRR(s);
-            return accelerationsRRR(s);
-        case ClosedFormPattern::RRP:
-            if (stage == Stage::position) return positionsRRP(s);
-            if (stage == Stage::velocity) return velocitiesRRP(s);
-            return accelerationsRRP(s);
-        case ClosedFormPattern::RPR:
-            if (stage == Stage::position) return positionsRPR(s);
-            if (stage == Stage::velocity) return velocitiesRPR(s);
-            return accelerationsRPR(s);
-        case ClosedFormPattern::PRP:
-            if (stage == Stage::position) return positionsPRP(s);
-            if (stage == Stage::velocity) return velocitiesPRP(s);
-            return accelerationsPRP(s);
-        case ClosedFormPattern::RPP:
-            if (stage == Stage::position) return positionsRPP(s);
-            if (stage == Stage::velocity) return velocitiesRPP(s);
-            return accelerationsRPP(s);
+    switch (layout.pattern) {
+    case ClosedFormPattern::crank:
+        if (stage == Stage::position) return positionsCrank(s, *driver, value);
+        if (stage == Stage::velocity) return velocitiesCrank(s, *driver, value);
+        return accelerationsCrank(s, *driver, value);
+    case ClosedFormPattern::slider:
+        if (stage == Stage::position) return positionsSlider(s, value);
+        if (stage == Stage::velocity) return velocitiesSlider(s, value);
+        return accelerationsSlider(s, value);
+    case ClosedFormPattern::revoluteDistance:
+        if (stage == Stage::position) return positionsRevoluteDistance(s, *driver, value);
+        return ratesRevoluteDistance(s, *driver, value, stage == Stage::acceleration);
+    case ClosedFormPattern::revoluteSlot:
+        if (stage == Stage::position) return positionsRevoluteSlot(s);
+        return ratesRevoluteSlot(s, stage == Stage::acceleration);
+    case ClosedFormPattern::prismaticSlot:
+        if (stage == Stage::position) return positionsPrismaticSlot(s);
+        return ratesPrismaticSlot(s, stage == Stage::acceleration);
+    case ClosedFormPattern::RRR:
+        if (stage == Stage::position) return positionsRRR(s);
+        if (stage == Stage::velocity) return velocitiesRRR(s);
+        return accelerationsRRR(s);
+    case ClosedFormPattern::RRP:
+        if (stage == Stage::position) return positionsRRP(s);
+        if (stage == Stage::velocity) return velocitiesRRP(s);
+        return accelerationsRRP(s);
+    case ClosedFormPattern::RPR:
+        if (stage == Stage::position) return positionsRPR(s);
+        if (stage == Stage::velocity) return velocitiesRPR(s);
+        return accelerationsRPR(s);
+    case ClosedFormPattern::PRP:
+        if (stage == Stage::position) return positionsPRP(s);
+        if (stage == Stage::velocity) return velocitiesPRP(s);
+        return accelerationsPRP(s);
+    case ClosedFormPattern::RPP:
+        if (stage == Stage::position) return positionsRPP(s);
+        if (stage == Stage::velocity) return velocitiesRPP(s);
+        return accelerationsRPP(s);
     }
     return noClosedForm(mechanism, group, stage);
 }
 
+/// A plan without cached layouts: derive the layout for this call (kept off the hot path,
+/// the optional layout is not built when the cache answers).
+[[gnu::noinline]] Outcome solveDerived(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                       std::span<BodyState> bodies, std::span<const double> coordinates, Stage stage,
+                                       const char* function)
+{
+    const std::optional<ClosedFormLayout> derived = closedFormLayout(mechanism, plan, group);
+    if (!derived) return noClosedForm(mechanism, group, stage);
+    return solveWithLayout(mechanism, plan, group, *derived, bodies, coordinates, stage, function);
+}
+
+Outcome solve(const Mechanism& mechanism, const Plan& plan, const Group& group, std::span<BodyState> bodies,
+              std::span<const double> coordinates, Stage stage, const char* function)
+{
+    if (const ClosedFormLayout* layout = cachedClosedFormLayout(plan, group))
+        return solveWithLayout(mechanism, plan, group, *layout, bodies, coordinates, stage, function);
+    return solveDerived(mechanism, plan, group, bodies, coordinates, stage, function);
+}
+
 }  // namespace
+
+Outcome solveClosedFormPositions(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                 const ClosedFormLayout& layout, std::span<BodyState> bodies, std::span<const double> x)
+{
+    return solveWithLayout(mechanism, plan, group, layout, bodies, x, Stage::position, "solveClosedFormPositions");
+}
+
+Outcome solveClosedFormVelocities(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                  const ClosedFormLayout& layout, std::span<BodyState> bodies,
+                                  std::span<const double> xd)
+{
+    return solveWithLayout(mechanism, plan, group, layout, bodies, xd, Stage::velocity, "solveClosedFormVelocities");
+}
+
+Outcome solveClosedFormAccelerations(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                     const ClosedFormLayout& layout, std::span<BodyState> bodies,
+                                     std::span<const double> xdd)
+{
+    return solveWithLayout(mechanism, plan, group, layout, bodies, xdd, Stage::acceleration,
+                           "solveClosedFormAccelerations");
+}
 
 Outcome solveClosedFormPositions(const Mechanism& mechanism, const Plan& plan, const Group& group,
                                  std::span<BodyState> bodies, std::span<const double> x)

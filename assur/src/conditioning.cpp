@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <set>
 #include <stdexcept>
 
@@ -89,18 +90,12 @@ std::vector<LinkId> actedLinks(const Mechanism& mechanism, ActuatorId actuator)
     const Actuator& a = mechanism.actuator(actuator);
     std::array<LinkId, 2> ends{};
     switch (a.type) {
-        case ActuatorType::angle:
-        case ActuatorType::slide:
-            ends = mechanism.joint(a.joint).links;
-            break;
-        case ActuatorType::distance:
-            ends = a.links;
-            break;
-        case ActuatorType::orientation:
-        case ActuatorType::force:
-        case ActuatorType::torque:
-            ends = {a.link, a.link};
-            break;
+    case ActuatorType::angle:
+    case ActuatorType::slide: ends = mechanism.joint(a.joint).links; break;
+    case ActuatorType::distance: ends = a.links; break;
+    case ActuatorType::orientation:
+    case ActuatorType::force:
+    case ActuatorType::torque: ends = {a.link, a.link}; break;
     }
     std::vector<LinkId> links;
     for (LinkId l : ends)
@@ -125,12 +120,23 @@ ConditioningSet conditioning(const Mechanism& mechanism, const Plan& plan, std::
 std::vector<JointId> pairConditioning(const Mechanism& mechanism, const Plan& planA, const Plan& planB, ActuatorId a,
                                       ActuatorId b)
 {
+    const std::array<ActuatorId, 1> setA{a}, setB{b};
+    return pairConditioning(mechanism, planA, planB, setA, setB);
+}
+
+std::vector<JointId> pairConditioning(const Mechanism& mechanism, const Plan& planA, const Plan& planB,
+                                      std::span<const ActuatorId> setA, std::span<const ActuatorId> setB)
+{
     checkPlan(mechanism, planA);
     checkPlan(mechanism, planB);
-    const std::array<ActuatorId, 2> pair{a, b};
-    const std::vector<LinkId> acted = actedUnion(mechanism, pair);
-    std::set<JointId> joints = jointsOf(planA, downClosure(planA, seedGroups(planA, acted, pair)));
-    const std::set<JointId> inB = jointsOf(planB, downClosure(planB, seedGroups(planB, acted, pair)));
+    // Every actuator of either set: its acted bodies must stay still in the virtual motion
+    // that removing an invariant joint frees (algorithms.md §4 "Pairs").
+    std::vector<ActuatorId> both(setA.begin(), setA.end());
+    for (ActuatorId id : setB)
+        if (std::find(both.begin(), both.end(), id) == both.end()) both.push_back(id);
+    const std::vector<LinkId> acted = actedUnion(mechanism, both);
+    std::set<JointId> joints = jointsOf(planA, downClosure(planA, seedGroups(planA, acted, both)));
+    const std::set<JointId> inB = jointsOf(planB, downClosure(planB, seedGroups(planB, acted, both)));
     joints.insert(inB.begin(), inB.end());
     return {joints.begin(), joints.end()};
 }

@@ -74,10 +74,7 @@ std::string linkList(const Mechanism& m, const std::vector<std::uint32_t>& links
     return text;
 }
 
-SourceLocation fileOnly(const Mechanism& m)
-{
-    return SourceLocation{m.sourceFile(), 0, 0};
-}
+SourceLocation fileOnly(const Mechanism& m) { return SourceLocation{m.sourceFile(), 0, 0}; }
 
 /// The smallest rigid block holding u and v (tight sets holding both are closed under
 /// intersection, so it is unique): drop each vertex in turn while u, v stay rigid in the
@@ -566,6 +563,7 @@ Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators
             g.solver = SolverKind::numeric;
         }
     }
+    cacheClosedFormLayouts(mechanism, plan);  // each closed-form group's layout, derived once
     return plan;
 }
 

@@ -110,12 +110,14 @@ double stepSize(const Eigen::VectorXd& step, double length)
 /// converges linearly; iterating on brings the state within ~sqrt(eps) of the
 /// singularity, so that the rcond test below recognises an exact toggle).
 Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std::size_t g, Data& data,
-                              std::span<const double> x, double scale)
+                              std::span<const double> x, double scale, const SolveOptions& options)
 {
     const Group& group = plan.groups[g];
     GroupWorkspace& w = data.groups[g];
     const double length = mechanism.lengthScale();
-    const double tolerance = 1e-13 * scale;
+    const double floor = 1e-13 * scale;  // the default rule's tolerance
+    const bool custom = options.tolerance > 0.0 && options.tolerance * scale > floor;
+    const double tolerance = custom ? options.tolerance * scale : floor;
     Eigen::VectorXd& base = w.rhs;  // the rhs buffer holds the Newton base point during the position solve
 
     assembleGroup(mechanism, plan, group, data.bodies, x, w, true);
@@ -128,12 +130,13 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
         if (!std::isfinite(residualNorm))
             return failure(StepStatus::noConvergence, mechanism, group, "position", "residual", minResidual);
         w.lu.compute(w.jacobian);
-        w.step = -w.residual;
-        w.step = w.lu.solve(w.step);
+        solveWith(w.lu, w.residual, w.step);  // sweep.hpp: no allocation (lu.solve in place allocates)
+        w.step = -w.step;
         const bool finiteStep = allFinite(w.step);
         if (finiteStep) unscaleColumns(w.step, length);
         const double size = finiteStep ? stepSize(w.step, length) : std::numeric_limits<double>::infinity();
-        if (residualNorm <= tolerance &&
+        if (custom && residualNorm <= tolerance) break;  // SolveOptions::tolerance: stop at once
+        if (residualNorm <= floor &&
             (!finiteStep || size <= 1e-10 * scale || size >= 0.9 * previousStep || iteration == kMaxIterations))
             break;
         if (iteration == kMaxIterations) {
@@ -198,7 +201,7 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
         assembleGroup(mechanism, plan, group, data.bodies, x, w, true);
     }
 
-    const double rcond = w.lu.rcond();
+    const double rcond = reciprocalCondition(w.lu, w.jacobian);  // sweep.hpp: lu.rcond() without allocating
     if (!(rcond >= kSingularRcond)) return failure(StepStatus::singular, mechanism, group, "position", "rcond", rcond);
     return Outcome::success();
 }
@@ -236,7 +239,7 @@ Outcome solveNumericRates(const Mechanism& mechanism, const Plan& plan, std::siz
     const Group& group = plan.groups[g];
     GroupWorkspace& w = data.groups[g];
     const char* stage = order == 1 ? "velocity" : "acceleration";
-    const double rcond = w.lu.rcond();
+    const double rcond = reciprocalCondition(w.lu, w.jacobian);  // sweep.hpp: lu.rcond() without allocating
     if (!(rcond >= kSingularRcond)) return failure(StepStatus::singular, mechanism, group, stage, "rcond", rcond);
     kinematicRhs(mechanism, plan, group, data.bodies, rates, order, w);
     w.step = w.lu.solve(w.rhs);
@@ -260,7 +263,7 @@ Outcome solveNumericRates(const Mechanism& mechanism, const Plan& plan, std::siz
 enum class Stage { position, velocity, acceleration };
 
 Outcome solveStage(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> values,
-                   Stage stage)
+                   Stage stage, const SolveOptions& options = {})
 {
     static constexpr const char* kNames[] = {"solvePositions", "solveVelocities", "solveAccelerations"};
     checkDrivers(plan, values, kNames[static_cast<int>(stage)]);
@@ -268,26 +271,25 @@ Outcome solveStage(const Mechanism& mechanism, const Plan& plan, Data& data, std
         throw std::invalid_argument(
             fmt::format("{}: the Data was not built for this plan", kNames[static_cast<int>(stage)]));
     double scale = -1.0;  // positionScale, computed once per call (it loops over every point)
+    const bool cached = plan.closedForms.size() == plan.groups.size();  // Plan::closedForms filled
     for (std::size_t g = 0; g < plan.groups.size(); ++g) {
         const Group& group = plan.groups[g];
         checkGroup(mechanism, group);
         if (group.solver == SolverKind::closedForm) {
-            Outcome outcome;
-            switch (stage) {
-            case Stage::position:
-                outcome = solveClosedFormPositions(mechanism, plan, group, data.bodies, values);
-                break;
-            case Stage::velocity:
-                outcome = solveClosedFormVelocities(mechanism, plan, group, data.bodies, values);
-                break;
-            case Stage::acceleration:
-                outcome = solveClosedFormAccelerations(mechanism, plan, group, data.bodies, values);
-                break;
-            }
-            if (outcome.status != StepStatus::noConvergence) {
-                if (!outcome.ok()) return outcome;
-                continue;
-            }
+            // Built in place (no Outcome moved or assigned on the hot path); the cached
+            // layout is passed straight on (no lookup per group and stage).
+            const ClosedFormLayout* layout = cached && plan.closedForms[g] ? &*plan.closedForms[g] : nullptr;
+            const Outcome outcome =
+                layout                     ? (stage == Stage::position
+                                                  ? solveClosedFormPositions(mechanism, plan, group, *layout, data.bodies, values)
+                                              : stage == Stage::velocity
+                                                  ? solveClosedFormVelocities(mechanism, plan, group, *layout, data.bodies, values)
+                                                  : solveClosedFormAccelerations(mechanism, plan, group, *layout, data.bodies, values))
+                : stage == Stage::position ? solveClosedFormPositions(mechanism, plan, group, data.bodies, values)
+                : stage == Stage::velocity ? solveClosedFormVelocities(mechanism, plan, group, data.bodies, values)
+                                           : solveClosedFormAccelerations(mechanism, plan, group, data.bodies, values);
+            if (outcome.ok()) continue;
+            if (outcome.status != StepStatus::noConvergence) return outcome;
             // A closed form that does not handle this group: solve it numerically instead.
             logger()->debug("closed form of {} unavailable ({}), solving it numerically", group.label(mechanism),
                             describe(outcome));
@@ -301,7 +303,7 @@ Outcome solveStage(const Mechanism& mechanism, const Plan& plan, Data& data, std
         switch (stage) {
         case Stage::position:
             if (scale < 0.0) scale = positionScale(mechanism);
-            outcome = solveNumericPositions(mechanism, plan, g, data, values, scale);
+            outcome = solveNumericPositions(mechanism, plan, g, data, values, scale, options);
             break;
         case Stage::velocity: outcome = solveNumericRates(mechanism, plan, g, data, values, 1); break;
         case Stage::acceleration: outcome = solveNumericRates(mechanism, plan, g, data, values, 2); break;
@@ -422,6 +424,12 @@ Outcome solvePositions(const Mechanism& mechanism, const Plan& plan, Data& data,
     return solveStage(mechanism, plan, data, x, Stage::position);
 }
 
+Outcome solvePositions(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
+                       const SolveOptions& options)
+{
+    return solveStage(mechanism, plan, data, x, Stage::position, options);
+}
+
 Outcome solveVelocities(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> xd)
 {
     return solveStage(mechanism, plan, data, xd, Stage::velocity);
@@ -436,6 +444,16 @@ Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data
                         std::span<const double> xd, std::span<const double> xdd)
 {
     Outcome outcome = solvePositions(mechanism, plan, data, x);
+    if (!outcome.ok()) return outcome;
+    outcome = solveVelocities(mechanism, plan, data, xd);
+    if (!outcome.ok()) return outcome;
+    return solveAccelerations(mechanism, plan, data, xdd);
+}
+
+Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
+                        std::span<const double> xd, std::span<const double> xdd, const SolveOptions& options)
+{
+    Outcome outcome = solvePositions(mechanism, plan, data, x, options);
     if (!outcome.ok()) return outcome;
     outcome = solveVelocities(mechanism, plan, data, xd);
     if (!outcome.ok()) return outcome;

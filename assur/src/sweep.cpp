@@ -9,6 +9,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "dyad/assur/assembly.hpp"
 #include "dyad/assur/equations.hpp"
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/core/log.hpp"
@@ -134,6 +135,81 @@ public:
         return outcome;
     }
 
+    /// The first step of a sweep on a plan with triad groups (algorithms.md §2 "Triads"):
+    /// the state must be the triad's drawn assembly at `target`. The drawn assembly at x is
+    /// the end of the continuation of the drawn configuration to x (`reached` ok), checked
+    /// against the list of all assemblies at x: the state must be one of them (within
+    /// 1e-6·L). When the continuation failed, the assembly is chosen from the list by the
+    /// drawing's signature instead: same sign of det(J_kk) as drawn, and nearest the drawn
+    /// configuration (groupDistance); the later groups are then solved from there.
+    Outcome startOnDrawnAssembly(const std::vector<double>& target, const Outcome& reached)
+    {
+        std::vector<std::size_t> triads;
+        for (std::size_t g = 0; g < plan_.groups.size(); ++g)
+            if (plan_.groups[g].kind == GroupKind::triad) triads.push_back(g);
+        if (triads.empty()) return reached;
+        const double tolerance = 1e-6 * mechanism_.lengthScale();
+        if (reached.ok()) {
+            for (std::size_t g : triads) {
+                const Group& group = plan_.groups[g];
+                const Assemblies all = triadAssemblies(mechanism_, plan_, group, data_.bodies);
+                const int nearest = nearestAssembly(mechanism_, group, all, data_.bodies);
+                std::vector<BodyState> listed = data_.bodies;
+                if (nearest >= 0) applyAssembly(group, all.solutions[static_cast<std::size_t>(nearest)], listed);
+                const double d = nearest >= 0 ? groupDistance(mechanism_, group, listed, data_.bodies) : -1.0;
+                if (nearest < 0 || d > tolerance)
+                    logger()->warn("sweep: the start of {} is not one of its {} assemblies (distance {:.3g})",
+                                   group.label(mechanism_), all.solutions.size(), d);
+                else
+                    logger()->debug("sweep: {} starts on assembly {} of {}", group.label(mechanism_), nearest + 1,
+                                    all.solutions.size());
+            }
+            return reached;
+        }
+        // The continuation did not reach the start: pick each triad's assembly by the drawing.
+        data_.bodies = drawn_;
+        std::vector<bool> placed(plan_.groups.size(), false);
+        Outcome solved = solvePositions(mechanism_, plan_, data_, target);
+        while (!solved.ok()) {
+            std::size_t failed = plan_.groups.size();
+            for (std::size_t g : triads)
+                if (!placed[g] && solved.group == plan_.groups[g].label(mechanism_)) failed = g;
+            if (failed == plan_.groups.size()) break;
+            const Group& group = plan_.groups[failed];
+            placed[failed] = true;
+            for (LinkId link : group.links) data_.bodies[link.index()] = drawn_[link.index()];
+            const Assemblies all = triadAssemblies(mechanism_, plan_, group, data_.bodies);
+            int chosen = -1;
+            double best = 0.0;
+            for (std::size_t k = 0; k < all.solutions.size(); ++k) {
+                const Assembly& a = all.solutions[k];
+                if (a.singular || (drawnSigns_[failed] != 0 && a.determinantSign != drawnSigns_[failed])) continue;
+                std::vector<BodyState> trial = data_.bodies;
+                applyAssembly(group, a, trial);
+                const double d = groupDistance(mechanism_, group, trial, drawn_);
+                if (chosen < 0 || d < best) {
+                    chosen = static_cast<int>(k);
+                    best = d;
+                }
+            }
+            if (chosen < 0) break;
+            applyAssembly(group, all.solutions[static_cast<std::size_t>(chosen)], data_.bodies);
+            logger()->info("sweep: the continuation to the start failed ({}); {} starts on assembly {} of {}",
+                           describe(reached), group.label(mechanism_), chosen + 1, all.solutions.size());
+            solved = solvePositions(mechanism_, plan_, data_, target);
+        }
+        if (!solved.ok()) {
+            restore();
+            return reached;
+        }
+        x_ = target;
+        good_ = data_.bodies;
+        recordDeterminants(detSigns_);
+        gap_ = false;
+        lastFailure_ = StepStatus::ok;
+        return solved;
+    }
+
 private:
     Outcome continueTo(const std::vector<double>& target, int& substeps)
     {
@@ -245,7 +321,8 @@ private:
         // Only numeric groups, and only where the sign is meaningful (not singular).
         for (std::size_t g = 0; g < plan_.groups.size(); ++g) {
             const auto& lu = data_.groups[g].lu;
-            const bool known = plan_.groups[g].solver == SolverKind::numeric && lu.rcond() >= kSingularRcond;
+            const bool known = plan_.groups[g].solver == SolverKind::numeric &&
+                               reciprocalCondition(lu, data_.groups[g].jacobian) >= kSingularRcond;
             signs[g] = known ? sign(lu.determinant()) : 0;
         }
     }
@@ -290,7 +367,8 @@ private:
         for (std::size_t g = 0; g < plan_.groups.size(); ++g) {
             if (signs[g] != 0 && detSigns_[g] != 0 && signs[g] != detSigns_[g]) {
                 return Outcome{StepStatus::singular, plan_.groups[g].label(mechanism_), "position",
-                               "determinant sign change", data_.groups[g].lu.rcond()};
+                               "determinant sign change",
+                               reciprocalCondition(data_.groups[g].lu, data_.groups[g].jacobian)};
             }
         }
         // An elbow flipping although the predictor kept it clearly on its side: branch jump.
@@ -359,6 +437,96 @@ void zeroRates(std::vector<BodyState>& bodies)
 
 }  // namespace
 
+namespace {
+
+/// Work vectors of reciprocalCondition and solveWith, one set per matrix size, kept for
+/// the thread's lifetime (allocated at the first use of each size only).
+struct ConditionScratch {
+    Eigen::VectorXd v, w, sign, oldSign, y;
+};
+
+ConditionScratch& scratchFor(Eigen::Index n)
+{
+    thread_local std::vector<ConditionScratch> bySize;
+    const auto index = static_cast<std::size_t>(n);
+    if (bySize.size() <= index) bySize.resize(index + 1);
+    ConditionScratch& s = bySize[index];
+    if (s.v.size() != n) {
+        for (Eigen::VectorXd* vector : {&s.v, &s.w, &s.sign, &s.oldSign, &s.y}) vector->resize(n);
+    }
+    return s;
+}
+
+}  // namespace
+
+void solveWith(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+               bool transposed)
+{
+    // A = P⁻¹ L U: A x = b ⇔ L U x = P b; Aᵀ x = b ⇔ Uᵀ Lᵀ (P x) = b.
+    const auto& indices = lu.permutationP().indices();
+    const Eigen::Index n = b.size();
+    if (!transposed) {
+        for (Eigen::Index i = 0; i < n; ++i) x[indices[i]] = b[i];
+        lu.matrixLU().triangularView<Eigen::UnitLower>().solveInPlace(x);
+        lu.matrixLU().triangularView<Eigen::Upper>().solveInPlace(x);
+        return;
+    }
+    Eigen::VectorXd& y = scratchFor(n).y;
+    y = b;
+    lu.matrixLU().transpose().triangularView<Eigen::Lower>().solveInPlace(y);
+    lu.matrixLU().transpose().triangularView<Eigen::UnitUpper>().solveInPlace(y);
+    for (Eigen::Index i = 0; i < n; ++i) x[i] = y[indices[i]];
+}
+
+double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXd& matrix)
+{
+    // Eigen's rcond_estimate_helper / rcond_invmatrix_L1_norm_estimate, step by step, with
+    // the work vectors kept.
+    const Eigen::Index n = matrix.rows();
+    if (n == 0) return 1.0;
+    double norm = 0.0;  // ‖A‖₁: the largest column sum
+    for (Eigen::Index c = 0; c < n; ++c) norm = std::max(norm, matrix.col(c).cwiseAbs().sum());
+    if (norm == 0.0) return 0.0;
+    ConditionScratch& scratch = scratchFor(n);
+    Eigen::VectorXd &v = scratch.v, &w = scratch.w, &sign = scratch.sign, &oldSign = scratch.oldSign;
+    w.setConstant(1.0 / static_cast<double>(n));
+    solveWith(lu, w, v);
+    double lower = v.lpNorm<1>();
+    if (n == 1) return lower == 0.0 ? 0.0 : 1.0 / (lower * norm);
+    const auto signs = [&](const Eigen::VectorXd& of, Eigen::VectorXd& into) {
+        for (Eigen::Index i = 0; i < n; ++i) into[i] = of[i] >= 0.0 ? 1.0 : -1.0;
+    };
+    double oldLower = lower;
+    signs(v, sign);
+    oldSign = sign;
+    Eigen::Index index = -1, oldIndex = -1;
+    for (int k = 0; k < 4; ++k) {
+        solveWith(lu, sign, v, true);
+        v.cwiseAbs().maxCoeff(&index);
+        if (index == oldIndex) break;
+        w.setZero();
+        w[index] = 1.0;
+        solveWith(lu, w, v);
+        lower = v.lpNorm<1>();
+        if (lower <= oldLower) break;
+        signs(v, sign);
+        if (sign == oldSign) break;
+        oldSign = sign;
+        oldIndex = index;
+        oldLower = lower;
+    }
+    // The alternating-sign vector guards against the estimator's worst cases.
+    double alternating = 1.0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+        w[i] = alternating * (1.0 + static_cast<double>(i) / static_cast<double>(n - 1));
+        alternating = -alternating;
+    }
+    solveWith(lu, w, v);
+    const double alternate = 2.0 * v.lpNorm<1>() / (3.0 * static_cast<double>(n));
+    const double estimate = std::max(lower, alternate);
+    return estimate == 0.0 ? 0.0 : (1.0 / estimate) / norm;
+}
+
 SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptions& options)
 {
     const Motion& motion = mechanism.motion();
@@ -397,6 +565,7 @@ SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptio
             target[d] = step.x[d] + turns[d];
         }
         step.outcome = continuation.advance(target, step.substeps);
+        if (k == 0) step.outcome = continuation.startOnDrawnAssembly(target, step.outcome);
         const bool positioned = step.outcome.ok();
         step.reached = continuation.coordinates();
         for (std::size_t d = 0; d < drivers; ++d) step.reached[d] -= turns[d];

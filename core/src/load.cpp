@@ -24,6 +24,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
+#include <utility>
 
 #include "dyad/core/log.hpp"
 #include "dyad/core/units.hpp"
@@ -31,10 +32,7 @@
 namespace dyad {
 
 namespace {
-char lowerAscii(char c)
-{
-    return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
-}
+char lowerAscii(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
 }  // namespace
 
 std::size_t editDistance(std::string_view a, std::string_view b)
@@ -81,7 +79,34 @@ namespace {
 
 using YAML::Node;
 
-constexpr int kMaxSteps = 1'000'000;
+/// "100 000" for messages.
+std::string thousands(std::uint64_t value)
+{
+    std::string digits = std::to_string(value);
+    for (int i = static_cast<int>(digits.size()) - 3; i > 0; i -= 3) digits.insert(static_cast<std::size_t>(i), " ");
+    return digits;
+}
+
+/// "1.5 GiB", "12.3 MiB", "512 KiB".
+std::string bytesText(std::uint64_t bytes)
+{
+    const double b = static_cast<double>(bytes);
+    if (bytes >= (std::uint64_t{1} << 30)) return fmt::format("{:.1f} GiB", b / double(std::uint64_t{1} << 30));
+    if (bytes >= (std::uint64_t{1} << 20)) return fmt::format("{:.1f} MiB", b / double(std::uint64_t{1} << 20));
+    return fmt::format("{:.0f} KiB", b / 1024.0);
+}
+
+/// Rejects the element past the limit of kMaxElements (`count` elements of `kind`, the
+/// first extra one at `extra`).
+void requireWithinElementLimit(std::size_t count, std::string_view kind, const SourceLocation& extra,
+                               const std::string& path)
+{
+    if (count <= kMaxElements) return;
+    throw ModelError(extra, path,
+                     fmt::format("too many {}s ({}; a model holds at most {} {}s, which keeps loading within "
+                                 "seconds and the analysis within its memory budget)",
+                                 kind, thousands(count), thousands(kMaxElements), kind));
+}
 
 /// "a, b or c" (quoted: "'a', 'b' or 'c'").
 std::string alternatives(const std::vector<std::string>& words, std::string_view conjunction = "or")
@@ -110,19 +135,16 @@ std::string withArticle(std::string_view noun)
 std::string describe(const Node& node)
 {
     switch (node.Type()) {
-        case YAML::NodeType::Scalar: {
-            const std::string& text = node.Scalar();
-            if (text.size() <= 60) return fmt::format("'{}'", text);
-            std::size_t cut = 57;
-            while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xc0) == 0x80) --cut;  // keep UTF-8 whole
-            return fmt::format("'{}...'", text.substr(0, cut));
-        }
-        case YAML::NodeType::Sequence:
-            return "a list";
-        case YAML::NodeType::Map:
-            return "a map";
-        default:
-            return "nothing";
+    case YAML::NodeType::Scalar: {
+        const std::string& text = node.Scalar();
+        if (text.size() <= 60) return fmt::format("'{}'", text);
+        std::size_t cut = 57;
+        while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xc0) == 0x80) --cut;  // keep UTF-8 whole
+        return fmt::format("'{}...'", text.substr(0, cut));
+    }
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Map: return "a map";
+    default: return "nothing";
     }
 }
 
@@ -277,10 +299,10 @@ public:
             requirePrintable(text, keyWhere, map.path);
             const auto [earlier, fresh] = index_.emplace(text, entries_.size());
             if (!fresh)
-                throw ModelError(keyWhere, map.path,
-                                 fmt::format("duplicate key '{}' (first given at line {}, column {})", text,
-                                             entries_[earlier->second].keyWhere.line,
-                                             entries_[earlier->second].keyWhere.column));
+                throw ModelError(
+                    keyWhere, map.path,
+                    fmt::format("duplicate key '{}' (first given at line {}, column {})", text,
+                                entries_[earlier->second].keyWhere.line, entries_[earlier->second].keyWhere.column));
             entries_.push_back(Entry{text, keyWhere,
                                      Item{it->second, childPath(map.path, text), reader.locate(it->second, keyWhere)}});
         }
@@ -468,8 +490,22 @@ public:
     }
 
 private:
+    /// kMaxElements for a section's entries (`already`: elements not listed, like ground),
+    /// checked before the entries are read.
+    void limitEntries(const Item& section, std::string_view kind, std::size_t already = 0) const
+    {
+        const Node& node = section.node;
+        if (!node.IsMap() || node.size() + already <= kMaxElements) return;
+        auto extra = node.begin();
+        std::advance(extra, static_cast<std::ptrdiff_t>(kMaxElements - already));
+        const Node key = extra->first;
+        requireWithinElementLimit(node.size() + already, kind, reader_.locate(key, section.where),
+                                  childPath(section.path, key.IsScalar() ? key.Scalar() : std::string("?")));
+    }
+
     void readPoints(const Item& section)
     {
+        limitEntries(section, "point");
         const Fields fields(reader_, section, "of point names to [x, y]");
         if (fields.entries().empty()) Reader::fail(section, "no points (expected name: [x, y] entries)");
         for (const Entry& entry : fields.entries()) {
@@ -481,6 +517,7 @@ private:
 
     void readLinks(const Item& section)
     {
+        limitEntries(section, "link", section.node.IsMap() && std::as_const(section.node)["ground"] ? 0 : 1);
         const Fields fields(reader_, section, "of link names to {points: [...]}");
         Link ground;
         ground.name = "ground";
@@ -619,6 +656,7 @@ private:
 
     void readJoints(const Item& section)
     {
+        limitEntries(section, "joint");
         const Fields fields(reader_, section, "of joint names to {type: ..., links: [A, B]}");
         if (fields.entries().empty()) Reader::fail(section, "no joints (expected name: {type: ..., links: [A, B]})");
         for (const Entry& entry : fields.entries()) joints_.add(entry.key);
@@ -672,7 +710,9 @@ private:
 
     void readActuators(const Item& section)
     {
+        limitEntries(section, "actuator");
         const Fields fields(reader_, section, "of actuator names to {type: ..., ...}");
+        actuatorsWhere_ = section.where;
         if (fields.entries().empty()) Reader::fail(section, "no actuators (expected name: {type: angle, joint: J})");
         for (const Entry& entry : fields.entries()) actuators_.add(entry.key);
         for (const Entry& entry : fields.entries()) {
@@ -686,64 +726,64 @@ private:
             const bool vowel = a.type == ActuatorType::angle || a.type == ActuatorType::orientation;
             const std::string owner = fmt::format("{} {} actuator", vowel ? "an" : "a", toString(a.type));
             switch (a.type) {
-                case ActuatorType::angle:
-                case ActuatorType::slide: {
-                    f.allowOnlyFor(strings({"type", "joint"}), owner);
-                    const JointType wanted = a.type == ActuatorType::angle ? JointType::revolute : JointType::prismatic;
-                    const Item& joint = f.require("joint", fmt::format("the {} joint it drives", toString(wanted)));
-                    a.joint = joints_.resolve(joint);
-                    const Joint& j = spec_.joints[a.joint.index()];
-                    if (j.type != wanted)  // the same words as the Mechanism constructor's check
-                        Reader::fail(joint, fmt::format("'{}' is a {} joint; {} {} actuator needs a {} joint", j.name,
-                                                        toString(j.type), a.type == ActuatorType::angle ? "an" : "a",
-                                                        toString(a.type), toString(wanted)));
-                    break;
+            case ActuatorType::angle:
+            case ActuatorType::slide: {
+                f.allowOnlyFor(strings({"type", "joint"}), owner);
+                const JointType wanted = a.type == ActuatorType::angle ? JointType::revolute : JointType::prismatic;
+                const Item& joint = f.require("joint", fmt::format("the {} joint it drives", toString(wanted)));
+                a.joint = joints_.resolve(joint);
+                const Joint& j = spec_.joints[a.joint.index()];
+                if (j.type != wanted)  // the same words as the Mechanism constructor's check
+                    Reader::fail(joint, fmt::format("'{}' is a {} joint; {} {} actuator needs a {} joint", j.name,
+                                                    toString(j.type), a.type == ActuatorType::angle ? "an" : "a",
+                                                    toString(a.type), toString(wanted)));
+                break;
+            }
+            case ActuatorType::orientation:
+            case ActuatorType::torque:
+                f.allowOnlyFor(strings({"type", "link"}), owner);
+                a.link = links_.resolve(f.require("link", "the link it acts on"));
+                break;
+            case ActuatorType::distance: {
+                f.allowOnlyFor(strings({"type", "points", "links"}), owner);
+                const std::vector<Item> ends = reader_.list(f.require("points", "its two end points: points: [X, Y]"),
+                                                            2, "two point names [X, Y]");
+                a.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
+                if (const Item* on = f.get("links")) {
+                    const std::vector<Item> bodies = reader_.list(*on, 2, "two link names [A, B]");
+                    a.links = {links_.resolve(bodies[0]), links_.resolve(bodies[1])};
                 }
-                case ActuatorType::orientation:
-                case ActuatorType::torque:
-                    f.allowOnlyFor(strings({"type", "link"}), owner);
-                    a.link = links_.resolve(f.require("link", "the link it acts on"));
-                    break;
-                case ActuatorType::distance: {
-                    f.allowOnlyFor(strings({"type", "points", "links"}), owner);
-                    const std::vector<Item> ends = reader_.list(
-                        f.require("points", "its two end points: points: [X, Y]"), 2, "two point names [X, Y]");
+                else {
+                    for (int k = 0; k < 2; ++k) a.links[k] = firstLinkWith(a.points[k], ends[k]);
+                }
+                break;
+            }
+            case ActuatorType::force: {
+                f.allowOnlyFor(strings({"type", "link", "at", "direction", "along", "normal_to"}), owner);
+                a.link = links_.resolve(f.require("link", "the link it pushes"));
+                a.at = points_.resolve(f.require("at", "the point where it pushes"));
+                std::vector<std::string> given;
+                for (const char* key : {"direction", "along", "normal_to"})
+                    if (f.get(key)) given.push_back(fmt::format("'{}'", key));
+                if (given.empty())
+                    throw ModelError(f.item().where, f.item().path,
+                                     "a force actuator needs one of 'direction', 'along' or 'normal_to'");
+                if (given.size() > 1)
+                    throw ModelError(f.item().where, f.item().path,
+                                     fmt::format("give only one of 'direction', 'along' and 'normal_to' (found {})",
+                                                 alternatives(given, "and")));
+                if (const Item* direction = f.get("direction")) {
+                    a.directionMode = DirectionMode::fixed;
+                    a.direction = readDirection(*direction, "direction");
+                }
+                else {
+                    const Item& points = f.get("along") ? *f.get("along") : *f.get("normal_to");
+                    a.directionMode = f.get("along") ? DirectionMode::along : DirectionMode::normalTo;
+                    const std::vector<Item> ends = reader_.list(points, 2, "two point names [X, Y]");
                     a.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
-                    if (const Item* on = f.get("links")) {
-                        const std::vector<Item> bodies = reader_.list(*on, 2, "two link names [A, B]");
-                        a.links = {links_.resolve(bodies[0]), links_.resolve(bodies[1])};
-                    }
-                    else {
-                        for (int k = 0; k < 2; ++k) a.links[k] = firstLinkWith(a.points[k], ends[k]);
-                    }
-                    break;
                 }
-                case ActuatorType::force: {
-                    f.allowOnlyFor(strings({"type", "link", "at", "direction", "along", "normal_to"}), owner);
-                    a.link = links_.resolve(f.require("link", "the link it pushes"));
-                    a.at = points_.resolve(f.require("at", "the point where it pushes"));
-                    std::vector<std::string> given;
-                    for (const char* key : {"direction", "along", "normal_to"})
-                        if (f.get(key)) given.push_back(fmt::format("'{}'", key));
-                    if (given.empty())
-                        throw ModelError(f.item().where, f.item().path,
-                                         "a force actuator needs one of 'direction', 'along' or 'normal_to'");
-                    if (given.size() > 1)
-                        throw ModelError(f.item().where, f.item().path,
-                                         fmt::format("give only one of 'direction', 'along' and 'normal_to' (found {})",
-                                                     alternatives(given, "and")));
-                    if (const Item* direction = f.get("direction")) {
-                        a.directionMode = DirectionMode::fixed;
-                        a.direction = readDirection(*direction, "direction");
-                    }
-                    else {
-                        const Item& points = f.get("along") ? *f.get("along") : *f.get("normal_to");
-                        a.directionMode = f.get("along") ? DirectionMode::along : DirectionMode::normalTo;
-                        const std::vector<Item> ends = reader_.list(points, 2, "two point names [X, Y]");
-                        a.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
-                    }
-                    break;
-                }
+                break;
+            }
             }
             spec_.actuators.push_back(a);
         }
@@ -757,10 +797,15 @@ private:
     }
 
     /// The first link in file order (ground first) that lists point p.
-    LinkId firstLinkWith(PointId p, const Item& where) const
+    LinkId firstLinkWith(PointId p, const Item& where)
     {
-        for (std::uint32_t l = 0; l < spec_.links.size(); ++l)
-            if (spec_.links[l].hasPoint(p)) return LinkId{l};
+        if (firstLinkOfPoint_.empty()) {  // built once: a scan per actuator would be links × actuators
+            firstLinkOfPoint_.assign(spec_.points.size(), std::nullopt);
+            for (std::uint32_t l = 0; l < spec_.links.size(); ++l)
+                for (const PointId q : spec_.links[l].points)
+                    if (!firstLinkOfPoint_[q.index()]) firstLinkOfPoint_[q.index()] = LinkId{l};
+        }
+        if (const std::optional<LinkId> first = firstLinkOfPoint_.at(p.index())) return *first;
         Reader::fail(where, fmt::format("point '{}' is on no link (list it in a link's points, or give 'links:')",
                                         spec_.points[p.index()].name));
     }
@@ -768,6 +813,10 @@ private:
     void readLoads(const Item& section)
     {
         if (section.node.IsNull()) return;
+        if (section.node.IsSequence() && section.node.size() > kMaxElements)
+            requireWithinElementLimit(section.node.size(), "load",
+                                      reader_.locate(std::as_const(section.node)[kMaxElements], section.where),
+                                      fmt::format("{}[{}]", section.path, kMaxElements));
         const std::vector<Item> items =
             reader_.list(section, "of loads, e.g. - {type: force, link: L, at: P, value: [0, -10]}");
         for (const Item& item : items) {
@@ -778,35 +827,34 @@ private:
             constexpr std::array types{LoadType::force, LoadType::torque, LoadType::spring};
             load.type = types.at(Reader::choice(f.require("type", "force, torque or spring"), "load type", kLoadTypes));
             switch (load.type) {
-                case LoadType::force: {
-                    f.allowOnlyFor(strings({"type", "link", "at", "value", "frame"}), "a force load");
-                    load.link = links_.resolve(f.require("link", "the link it acts on"));
-                    load.at = points_.resolve(f.require("at", "the point where it acts"));
-                    load.value = reader_.pair(f.require("value", "[fx, fy]"), Quantity::force, "[fx, fy]");
-                    if (const Item* frame = f.get("frame"))
-                        load.followsLink = Reader::choice(*frame, "frame", strings({"ground", "link"})) == 1;
-                    break;
-                }
-                case LoadType::torque:
-                    f.allowOnlyFor(strings({"type", "link", "value"}), "a torque load");
-                    load.link = links_.resolve(f.require("link", "the link it acts on"));
-                    load.torque = Reader::quantity(f.require("value", "the torque, CCW positive"), Quantity::torque);
-                    break;
-                case LoadType::spring: {
-                    f.allowOnlyFor(strings({"type", "links", "points", "stiffness", "rest_length", "damping"}),
-                                   "a spring");
-                    const std::vector<Item> bodies = reader_.list(
-                        f.require("links", "the two links it joins: links: [A, B]"), 2, "two link names [A, B]");
-                    load.links = {links_.resolve(bodies[0]), links_.resolve(bodies[1])};
-                    const std::vector<Item> ends =
-                        reader_.list(f.require("points", "its end points, one on each link: points: [X, Y]"), 2,
-                                     "two point names [X, Y]");
-                    load.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
-                    load.stiffness = nonNegative(f.require("stiffness", "in N/m"), Quantity::stiffness);
-                    load.restLength = nonNegative(f.require("rest_length", "the unstretched length"), Quantity::length);
-                    if (const Item* damping = f.get("damping")) load.damping = nonNegative(*damping, Quantity::damping);
-                    break;
-                }
+            case LoadType::force: {
+                f.allowOnlyFor(strings({"type", "link", "at", "value", "frame"}), "a force load");
+                load.link = links_.resolve(f.require("link", "the link it acts on"));
+                load.at = points_.resolve(f.require("at", "the point where it acts"));
+                load.value = reader_.pair(f.require("value", "[fx, fy]"), Quantity::force, "[fx, fy]");
+                if (const Item* frame = f.get("frame"))
+                    load.followsLink = Reader::choice(*frame, "frame", strings({"ground", "link"})) == 1;
+                break;
+            }
+            case LoadType::torque:
+                f.allowOnlyFor(strings({"type", "link", "value"}), "a torque load");
+                load.link = links_.resolve(f.require("link", "the link it acts on"));
+                load.torque = Reader::quantity(f.require("value", "the torque, CCW positive"), Quantity::torque);
+                break;
+            case LoadType::spring: {
+                f.allowOnlyFor(strings({"type", "links", "points", "stiffness", "rest_length", "damping"}), "a spring");
+                const std::vector<Item> bodies = reader_.list(
+                    f.require("links", "the two links it joins: links: [A, B]"), 2, "two link names [A, B]");
+                load.links = {links_.resolve(bodies[0]), links_.resolve(bodies[1])};
+                const std::vector<Item> ends =
+                    reader_.list(f.require("points", "its end points, one on each link: points: [X, Y]"), 2,
+                                 "two point names [X, Y]");
+                load.points = {points_.resolve(ends[0]), points_.resolve(ends[1])};
+                load.stiffness = nonNegative(f.require("stiffness", "in N/m"), Quantity::stiffness);
+                load.restLength = nonNegative(f.require("rest_length", "the unstretched length"), Quantity::length);
+                if (const Item* damping = f.get("damping")) load.damping = nonNegative(*damping, Quantity::damping);
+                break;
+            }
             }
             spec_.loads.push_back(load);
         }
@@ -827,7 +875,11 @@ private:
         keys.push_back("steps");
         keys.push_back("drivers");
         f.allowOnly(keys);
-        if (const Item* steps = f.get("steps")) spec_.motion.steps = readSteps(*steps);
+        stepsWhere_ = section.where;
+        if (const Item* steps = f.get("steps")) {
+            spec_.motion.steps = readSteps(*steps);
+            stepsWhere_ = steps->where;
+        }
         if (const Item* drivers = f.get("drivers")) {
             if (f.get("by"))
                 throw ModelError(f.find("by")->keyWhere, section.path,
@@ -891,6 +943,11 @@ private:
     NameTable<LinkId> links_{"link"};
     NameTable<JointId> joints_{"joint"};
     NameTable<ActuatorId> actuators_{"actuator"};
+    std::vector<std::optional<LinkId>> firstLinkOfPoint_;  ///< by PointId, for firstLinkWith
+
+public:
+    SourceLocation actuatorsWhere_;  ///< the actuators section, for the analysis budget
+    SourceLocation stepsWhere_;      ///< motion.steps (or the motion when it has none)
 };
 
 /// Rejects what is not text before yaml-cpp sees it (it would guess UTF-16/32 from NUL
@@ -926,6 +983,32 @@ void checkText(const std::string& text, const std::string& file)
             column += static_cast<int>(length);  // columns count bytes, as yaml-cpp's marks do
         }
         i += length;
+    }
+}
+
+/// The memory the analysis would keep (it stores every step) must stay within
+/// kAnalysisMemoryBudget: first what does not depend on the steps, then the steps.
+void requireWithinAnalysisBudget(const Mechanism& m, const SourceLocation& actuatorsWhere,
+                                 const SourceLocation& stepsWhere)
+{
+    const AnalysisFootprint footprint = analysisFootprint(m);
+    const auto steps = static_cast<std::uint64_t>(m.motion().steps);
+    const std::string budget =
+        fmt::format("the {} memory budget for the stored analysis", bytesText(kAnalysisMemoryBudget));
+    if (footprint.total(1) > kAnalysisMemoryBudget)
+        throw ModelError(actuatorsWhere, "actuators",
+                         fmt::format("{} actuator sets × {} joints: their plans and pairwise comparisons would take "
+                                     "≈ {}, over {} (fewer actuators, or a smaller model)",
+                                     thousands(footprint.actuatorSets), thousands(m.joints().size()),
+                                     bytesText(footprint.total(1)), budget));
+    if (footprint.total(steps) > kAnalysisMemoryBudget) {
+        const std::uint64_t allowed = (kAnalysisMemoryBudget - footprint.fixed) / footprint.perStep;
+        throw ModelError(stepsWhere, "motion.steps",
+                         fmt::format("{} steps × {} bytes per step ({} links, {} joints, {} actuator sets) ≈ {}, "
+                                     "over {}; this model allows at most {} steps",
+                                     thousands(steps), thousands(footprint.perStep), thousands(m.links().size()),
+                                     thousands(m.joints().size()), thousands(footprint.actuatorSets),
+                                     bytesText(footprint.total(steps)), budget, thousands(allowed)));
     }
 }
 
@@ -994,18 +1077,65 @@ Mechanism loadText(const std::string& text, const std::string& file, std::string
         throw ModelError(SourceLocation{file, 1, 1}, "",
                          "the file is empty (expected a map with points, links, joints, actuators and motion)");
     MechanismSpec spec;
+    ModelReader reader(file, std::move(defaultName));
     try {
-        spec = ModelReader(file, std::move(defaultName)).read(document);
+        spec = reader.read(document);
     }
     catch (const YAML::Exception& e) {  // a node access that should not fail: still a clean error
         throw ModelError(at(file, e.mark), "", fmt::format("cannot read the model: {}", e.msg));
     }
     logger()->debug("loaded model '{}' from {}: {} points, {} links, {} joints, {} actuators", spec.name, file,
                     spec.points.size(), spec.links.size(), spec.joints.size(), spec.actuators.size());
-    return Mechanism(std::move(spec));
+    Mechanism mechanism(std::move(spec));
+    requireWithinAnalysisBudget(mechanism, reader.actuatorsWhere_, reader.stepsWhere_);
+    return mechanism;
 }
 
 }  // namespace
+
+AnalysisFootprint analysisFootprint(const Mechanism& m)
+{
+    // Mirrors dynamics/include/dyad/dynamics/analysis.hpp with room to grow (64-bit
+    // libstdc++; tests/test_load.cpp asserts the sizes are within these): an AnalysisStep
+    // ≤ 256 bytes, a ForceStep ≤ 384 with ≤ 6 vectors of per-actuator values (≤ D² values
+    // of ≤ 16 bytes), a BodyState ≤ 128, a JointReaction ≤ 48. A heap block is its size + 8
+    // rounded up to 16, at least 32; a vector grown by push_back may hold twice its size.
+    // In double (exact below 2^53), saturated: with 10^5 actuators and drivers the products
+    // exceed 64 bits.
+    const auto block = [](double bytes) {
+        return bytes <= 0.0 ? 0.0 : std::max(32.0, std::ceil((bytes + 8) / 16) * 16);
+    };
+    const auto saturated = [](double bytes) {
+        return bytes >= 1.8e19 ? std::numeric_limits<std::uint64_t>::max() : static_cast<std::uint64_t>(bytes);
+    };
+    const auto links = static_cast<double>(m.links().size());
+    const auto joints = static_cast<double>(m.joints().size());
+    const auto actuators = static_cast<double>(m.actuators().size());
+    const double drivers = std::max(1.0, static_cast<double>(m.motion().drivers.size()));
+    // Every actuator is a set of its own (1 DOF); n DOF: the motion's set and each other
+    // actuator swapped in for each driver (dynamics/src/analysis.cpp, actuatorSets).
+    const double sets =
+        drivers == 1.0 ? std::max(1.0, actuators) : 1.0 + (actuators > drivers ? (actuators - drivers) * drivers : 0.0);
+    const bool forces = m.analysis() != AnalysisMode::kinematic;
+    constexpr double kOutcomeText = 96;  // a failed step's group, stage and measure names
+
+    // The steps vector may be reallocating (old and new buffers: 3 records per step).
+    double perStep = 3 * 256 + block(8 * drivers) + block(128 * links) + kOutcomeText;
+    if (forces)
+        perStep +=
+            block(2 * 384 * sets) + sets * (6 * block(2 * 16 * drivers * drivers) + block(48 * joints) + kOutcomeText);
+    // Plans (rows, groups, per link), conditioning and the force buffers of every set, the
+    // motion plan, the sweep's data; in force modes the pair comparisons (per joint: the
+    // measured difference and the predicted class).
+    double fixed = (sets + 1) * (4096 + 1024 * links + 256 * joints) + 3 * (4096 + 1024 * (links + joints));
+    if (forces) fixed += sets * (sets - 1) / 2 * (128 + block(8 * joints) + block(4 * joints));
+
+    AnalysisFootprint f;
+    f.actuatorSets = saturated(sets);
+    f.perStep = saturated(perStep);
+    f.fixed = saturated(fixed);
+    return f;
+}
 
 Mechanism loadMechanism(const std::string& path)
 {
@@ -1013,11 +1143,12 @@ Mechanism loadMechanism(const std::string& path)
     std::error_code error;
     if (!std::filesystem::exists(path, error)) throw ModelError(file, "", "cannot open file (no such file)");
     if (std::filesystem::is_directory(path, error)) throw ModelError(file, "", "cannot open file (it is a directory)");
-    constexpr std::uintmax_t kMaxFileBytes = 16u << 20;  // documented limit (README "Limits")
     const std::uintmax_t bytes = std::filesystem::file_size(path, error);
     if (!error && bytes > kMaxFileBytes)
         throw ModelError(SourceLocation{path, 1, 1}, "",
-                         fmt::format("file too large ({} bytes; the limit is 16 MiB)", bytes));
+                         fmt::format("file too large ({} bytes; the limit is 16 MiB: yaml-cpp needs ≈ 100 bytes of "
+                                     "memory per byte of text)",
+                                     bytes));
     std::ifstream in(path, std::ios::binary);
     if (!in) throw ModelError(file, "", "cannot open file");
     std::ostringstream text;

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <set>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace dyad {
 
@@ -63,14 +65,66 @@ void indexNames(const std::vector<Element>& elements, std::unordered_map<std::st
 {
     for (std::uint32_t i = 0; i < elements.size(); ++i) {
         const auto& element = elements[i];
-        if (element.name.empty())
-            throw ModelError(SourceLocation{}, fmt::format("{}[{}]", section, i), "has no name");
+        if (element.name.empty()) throw ModelError(SourceLocation{}, fmt::format("{}[{}]", section, i), "has no name");
         if (!index.emplace(element.name, IdType{i}).second) {
             SourceLocation where;
             if constexpr (requires { element.where; }) where = element.where;
             throw ModelError(where, fmt::format("{}.{}", section, element.name), "duplicate name");
         }
     }
+}
+
+/// The first pair (m, k), m < k, of a link's points that are the same point or drawn within
+/// `coincident` of each other, for the smallest such k and then the smallest m. Linear in
+/// the number of points (a grid of cells of size `coincident`: points closer than that are
+/// in the same or adjacent cells), so that a ground with 10^5 points is checked in
+/// milliseconds; a short list is checked pairwise, which gives the same answer.
+std::optional<std::pair<std::size_t, std::size_t>> firstCoincidentPair(const std::vector<Point>& points,
+                                                                       const std::vector<PointId>& onLink,
+                                                                       double coincident)
+{
+    const auto same = [&](std::size_t m, std::size_t k) {
+        return onLink[m] == onLink[k] ||
+               (points[onLink[m].index()].position - points[onLink[k].index()].position).norm() <= coincident;
+    };
+    constexpr std::size_t kPairwise = 32;
+    if (onLink.size() <= kPairwise || !std::isfinite(coincident) || !(coincident > 0.0)) {
+        for (std::size_t k = 1; k < onLink.size(); ++k)
+            for (std::size_t m = 0; m < k; ++m)
+                if (same(m, k)) return std::pair{m, k};
+        return std::nullopt;
+    }
+    // Cells of size `coincident` (> 0, finite: positions are finite and the scale is > 0);
+    // coordinates are at most ~1e9 cells from the first point, which fits in 64 bits.
+    const Vec2 origin = points[onLink[0].index()].position;
+    const auto cellOf = [&](const Vec2& p) {
+        return std::pair<std::int64_t, std::int64_t>{
+            static_cast<std::int64_t>(std::floor((p.x() - origin.x()) / coincident)),
+            static_cast<std::int64_t>(std::floor((p.y() - origin.y()) / coincident))};
+    };
+    struct CellHash {
+        std::size_t operator()(const std::pair<std::int64_t, std::int64_t>& c) const
+        {
+            return std::hash<std::uint64_t>{}(static_cast<std::uint64_t>(c.first) * 0x9E3779B97F4A7C15ULL ^
+                                              static_cast<std::uint64_t>(c.second));
+        }
+    };
+    std::unordered_map<std::pair<std::int64_t, std::int64_t>, std::vector<std::size_t>, CellHash> cells;
+    cells.reserve(onLink.size());
+    for (std::size_t k = 0; k < onLink.size(); ++k) {
+        const auto [cx, cy] = cellOf(points[onLink[k].index()].position);
+        std::optional<std::size_t> earliest;
+        for (std::int64_t dx = -1; dx <= 1; ++dx)
+            for (std::int64_t dy = -1; dy <= 1; ++dy) {
+                const auto found = cells.find({cx + dx, cy + dy});
+                if (found == cells.end()) continue;
+                for (const std::size_t m : found->second)
+                    if ((!earliest || m < *earliest) && same(m, k)) earliest = m;
+            }
+        if (earliest) return std::pair{*earliest, k};
+        cells[{cx, cy}].push_back(k);
+    }
+    return std::nullopt;
 }
 
 }  // namespace
@@ -109,19 +163,18 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
     for (std::size_t li = 0; li < spec_.links.size(); ++li) {
         Link& link = spec_.links[li];
         const std::string element = "links." + link.name;
-        for (std::size_t k = 0; k < link.points.size(); ++k) {
+        for (std::size_t k = 0; k < link.points.size(); ++k)
             if (!validPoint(link.points[k])) throw ModelError(link.where, element, "refers to a missing point");
-            for (std::size_t m = 0; m < k; ++m) {
-                const Point& a = point(link.points[m]);
-                const Point& b = point(link.points[k]);
-                if (link.points[m] == link.points[k])
-                    throw ModelError(link.where, fmt::format("{}.points[{}]", element, k),
-                                     fmt::format("point '{}' is listed twice", b.name));
-                if ((a.position - b.position).norm() <= coincident)
-                    throw ModelError(link.where, fmt::format("{}.points[{}]", element, k),
-                                     fmt::format("points '{}' and '{}' coincide: a link's points must be distinct",
-                                                 a.name, b.name));
-            }
+        if (const auto pair = firstCoincidentPair(spec_.points, link.points, coincident)) {
+            const auto [m, k] = *pair;
+            const Point& a = point(link.points[m]);
+            const Point& b = point(link.points[k]);
+            if (link.points[m] == link.points[k])
+                throw ModelError(link.where, fmt::format("{}.points[{}]", element, k),
+                                 fmt::format("point '{}' is listed twice", b.name));
+            throw ModelError(
+                link.where, fmt::format("{}.points[{}]", element, k),
+                fmt::format("points '{}' and '{}' coincide: a link's points must be distinct", a.name, b.name));
         }
         if (li == 0) {
             link.origin = Vec2::Zero();
@@ -145,7 +198,8 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
         if (link.mass) {
             const MassProperties& m = *link.mass;
             if (!std::isfinite(m.mass) || !(m.mass > 0.0))
-                throw ModelError(link.where, element + ".mass", fmt::format("must be positive and finite, got {}", m.mass));
+                throw ModelError(link.where, element + ".mass",
+                                 fmt::format("must be positive and finite, got {}", m.mass));
             if (!std::isfinite(m.inertia) || m.inertia < 0.0)
                 throw ModelError(link.where, element + ".inertia",
                                  fmt::format("must be non-negative and finite, got {}", m.inertia));
@@ -153,7 +207,18 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
         }
     }
 
+    // Membership of points in links by binary search (Link::hasPoint scans its list: a
+    // ground with n points and n joints on it would cost n² here).
+    std::vector<std::vector<PointId>> sortedPoints(spec_.links.size());
+    for (std::size_t li = 0; li < spec_.links.size(); ++li) {
+        sortedPoints[li] = spec_.links[li].points;
+        std::sort(sortedPoints[li].begin(), sortedPoints[li].end());
+    }
     const auto validLink = [&](LinkId l) { return l.index() < spec_.links.size(); };
+    const auto onLink = [&](LinkId l, PointId p) {
+        const std::vector<PointId>& sorted = sortedPoints.at(l.index());
+        return std::binary_search(sorted.begin(), sorted.end(), p);
+    };
     for (Joint& joint : spec_.joints) {
         const std::string element = "joints." + joint.name;
         if (!validLink(joint.links[0]) || !validLink(joint.links[1]))
@@ -166,16 +231,16 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
         const Link& second = link(joint.links[1]);
         const std::string& pin = point(joint.at).name;
         if (joint.type == JointType::revolute) {
-            for (const Link* l : {&first, &second})
-                if (!l->hasPoint(joint.at))
+            for (const LinkId l : joint.links)
+                if (!onLink(l, joint.at))
                     throw ModelError(joint.where, element,
-                                     fmt::format("point '{}' is not a point of link '{}'", pin, l->name));
+                                     fmt::format("point '{}' is not a point of link '{}'", pin, link(l).name));
         }
         else {
-            if (!second.hasPoint(joint.at))
+            if (!onLink(joint.links[1], joint.at))
                 throw ModelError(joint.where, element + ".at",
                                  fmt::format("point '{}' must be a point of the second link '{}'", pin, second.name));
-            if (first.hasPoint(joint.at))
+            if (onLink(joint.links[0], joint.at))
                 throw ModelError(joint.where, element + ".at",
                                  fmt::format("point '{}' is also a point of the first link '{}': that would weld "
                                              "the links (the first link carries the line, not the point)",
@@ -196,10 +261,10 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
             const Joint& j = joint(a.joint);
             const JointType wanted = a.type == ActuatorType::angle ? JointType::revolute : JointType::prismatic;
             if (j.type != wanted)
-                throw ModelError(a.where, element + ".joint",
-                                 fmt::format("'{}' is a {} joint; {} {} actuator needs a {} joint", j.name,
-                                             toString(j.type), a.type == ActuatorType::angle ? "an" : "a",
-                                             toString(a.type), toString(wanted)));
+                throw ModelError(
+                    a.where, element + ".joint",
+                    fmt::format("'{}' is a {} joint; {} {} actuator needs a {} joint", j.name, toString(j.type),
+                                a.type == ActuatorType::angle ? "an" : "a", toString(a.type), toString(wanted)));
             // An angle is measured between the two links' lines through the joint's point
             // (design.md §3): a moving link needs a point other than the pin, or `line:`.
             if (a.type == ActuatorType::angle)
@@ -223,7 +288,7 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
                 throw ModelError(a.where, element + ".link",
                                  fmt::format("link '{}' has no line (needs two points or `line:`)", link(a.link).name));
             if (a.type == ActuatorType::force) {
-                if (!validPoint(a.at) || !link(a.link).hasPoint(a.at))
+                if (!validPoint(a.at) || !onLink(a.link, a.at))
                     throw ModelError(a.where, element + ".at", "must be a point of the actuator's link");
                 if (a.directionMode == DirectionMode::fixed) {
                     if (!finite(a.direction) || !(a.direction.norm() > 1e-12))
@@ -232,8 +297,9 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
                 }
                 else {
                     for (PointId p : a.points)
-                        if (!validPoint(p) || !link(a.link).hasPoint(p))
-                            throw ModelError(a.where, element, "direction points must be points of the actuator's link");
+                        if (!validPoint(p) || !onLink(a.link, p))
+                            throw ModelError(a.where, element,
+                                             "direction points must be points of the actuator's link");
                     if ((point(a.points[1]).position - point(a.points[0]).position).norm() <= coincident)
                         throw ModelError(a.where, element, "direction points coincide");
                 }
@@ -241,7 +307,7 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
             break;
         case ActuatorType::distance:
             for (int k = 0; k < 2; ++k) {
-                if (!validPoint(a.points[k]) || !validLink(a.links[k]) || !link(a.links[k]).hasPoint(a.points[k]))
+                if (!validPoint(a.points[k]) || !validLink(a.links[k]) || !onLink(a.links[k], a.points[k]))
                     throw ModelError(a.where, fmt::format("{}.points[{}]", element, k),
                                      "must be a point of the link it is taken on");
             }
@@ -260,7 +326,7 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
         case LoadType::force:
             if (!validLink(load.link) || load.link == kGround)
                 throw ModelError(load.where, element + ".link", "must name a moving link");
-            if (!validPoint(load.at) || !link(load.link).hasPoint(load.at))
+            if (!validPoint(load.at) || !onLink(load.link, load.at))
                 throw ModelError(load.where, element + ".at", "must be a point of the load's link");
             if (!finite(load.value)) throw ModelError(load.where, element + ".value", "must be finite");
             break;
@@ -271,8 +337,7 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
             break;
         case LoadType::spring:
             for (int k = 0; k < 2; ++k)
-                if (!validPoint(load.points[k]) || !validLink(load.links[k]) ||
-                    !link(load.links[k]).hasPoint(load.points[k]))
+                if (!validPoint(load.points[k]) || !validLink(load.links[k]) || !onLink(load.links[k], load.points[k]))
                     throw ModelError(load.where, fmt::format("{}.points[{}]", element, k),
                                      "must be a point of the link it is taken on");
             if (load.links[0] == load.links[1])

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/assur/sweep.hpp"
@@ -86,6 +87,90 @@ std::optional<double> convertEffort(double effort, double rateFrom, double rateT
     return effort * rateFrom / rateTo;
 }
 
+EffortConversion convertEfforts(std::span<const double> efforts, const Eigen::MatrixXd& rates,
+                                std::span<const double> scalesFrom, std::span<const double> scalesTo, double tolerance)
+{
+    const auto n = static_cast<std::size_t>(rates.rows());
+    if (static_cast<std::size_t>(rates.cols()) != n)
+        throw std::invalid_argument(
+            fmt::format("convertEfforts: the rate matrix is {}×{}, not square", rates.rows(), rates.cols()));
+    if (efforts.size() != n)
+        throw std::invalid_argument(
+            fmt::format("convertEfforts: {} efforts for a rate matrix with {} columns", efforts.size(), n));
+    if (!scalesFrom.empty() && scalesFrom.size() != n)
+        throw std::invalid_argument(
+            fmt::format("convertEfforts: {} scalesFrom for {} actuators", scalesFrom.size(), n));
+    if (!scalesTo.empty() && scalesTo.size() != n)
+        throw std::invalid_argument(fmt::format("convertEfforts: {} scalesTo for {} actuators", scalesTo.size(), n));
+    for (std::size_t k = 0; k < n; ++k)
+        if (!std::isfinite(efforts[k]))
+            throw std::invalid_argument(fmt::format("convertEfforts: effort {} is not finite", k));
+    const auto from = [&](std::size_t k) { return scalesFrom.empty() ? 1.0 : scalesFrom[k]; };
+    const auto to = [&](std::size_t k) { return scalesTo.empty() ? 1.0 : scalesTo[k]; };
+
+    EffortConversion result;
+    result.efforts.assign(n, std::nullopt);
+    if (n == 0) {
+        result.rateConditioning = 1.0;
+        return result;
+    }
+    // Dimensionless R̂ = diag(1/s_to)·R·diag(s_from): rates per unit of each coordinate.
+    Eigen::MatrixXd scaled(rates.rows(), rates.cols());
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = 0; j < n; ++j) {
+            const auto r = static_cast<Eigen::Index>(i), c = static_cast<Eigen::Index>(j);
+            scaled(r, c) = rates(r, c) * from(j) / to(i);
+        }
+    double measure = 0.0;
+    if (scaled.allFinite()) {
+        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled);
+        const Eigen::VectorXd& sigma = svd.singularValues();  // descending
+        measure = sigma[sigma.size() - 1] / std::max(1.0, sigma[0]);
+    }
+    result.rateConditioning = std::isfinite(measure) ? measure : 0.0;
+    const auto dead = [&] {
+        result.efforts.assign(n, std::nullopt);
+        result.outcome =
+            Outcome{StepStatus::deadPoint, "", "virtual power", "rate conditioning", result.rateConditioning};
+        return result;
+    };
+    if (!(result.rateConditioning >= tolerance)) return dead();
+    // τ_to = R^{−T}·τ_from, solved in the dimensionless form R̂ᵀ·(s_to ∘ τ_to) = s_from ∘ τ_from.
+    Eigen::VectorXd rhs(scaled.rows());
+    for (std::size_t k = 0; k < n; ++k) rhs[static_cast<Eigen::Index>(k)] = efforts[k] * from(k);
+    const Eigen::VectorXd y = scaled.transpose().partialPivLu().solve(rhs);
+    if (!y.allFinite()) return dead();
+    for (std::size_t k = 0; k < n; ++k) result.efforts[k] = y[static_cast<Eigen::Index>(k)] / to(k);
+    return result;
+}
+
+Outcome actuatorRateMatrix(const Mechanism& mechanism, const Plan& motionPlan, const Data& state,
+                           std::span<const ActuatorId> to, Data& buffer, Eigen::MatrixXd& rates)
+{
+    if (state.groups.size() != motionPlan.groups.size() || buffer.groups.size() != motionPlan.groups.size() ||
+        state.bodies.size() != mechanism.links().size() || buffer.bodies.size() != mechanism.links().size() ||
+        state.x.size() != motionPlan.actuators.size())
+        throw std::invalid_argument("actuatorRateMatrix: the Data was not built for this plan");
+    const std::size_t dof = motionPlan.actuators.size();
+    rates.resize(static_cast<Eigen::Index>(to.size()), static_cast<Eigen::Index>(dof));
+    // Only what a velocity solve reads: the positions, the driver coordinates and the
+    // factorizations of the numeric groups at these positions (same sizes: no allocation).
+    std::copy(state.bodies.begin(), state.bodies.end(), buffer.bodies.begin());
+    std::copy(state.x.begin(), state.x.end(), buffer.x.begin());
+    for (std::size_t g = 0; g < motionPlan.groups.size(); ++g)
+        if (motionPlan.groups[g].solver == SolverKind::numeric) buffer.groups[g].lu = state.groups[g].lu;
+    std::vector<double> unit(dof, 0.0);
+    for (std::size_t i = 0; i < dof; ++i) {
+        std::fill(unit.begin(), unit.end(), 0.0);
+        unit[i] = 1.0;
+        const Outcome outcome = solveVelocities(mechanism, motionPlan, buffer, unit);
+        if (!outcome.ok()) return outcome;
+        for (std::size_t k = 0; k < to.size(); ++k)
+            rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) = actuatorRate(mechanism, to[k], buffer);
+    }
+    return Outcome::success();
+}
+
 Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
 {
     Analysis analysis;
@@ -98,17 +183,29 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
     const bool forces = mechanism.analysis() != AnalysisMode::kinematic;
     analysis.sets = actuatorSets(mechanism, motionActuators, options);
     for (const ActuatorSet& set : analysis.sets) {
-        analysis.forcePlans.push_back(set.actuators == motionActuators ? analysis.motionPlan
-                                                                        : decompose(mechanism, set.actuators,
-                                                                                    options.method));
+        analysis.forcePlans.push_back(set.actuators == motionActuators
+                                          ? analysis.motionPlan
+                                          : decompose(mechanism, set.actuators, options.method));
         analysis.conditioning.push_back(conditioning(mechanism, analysis.forcePlans.back(), set.actuators));
     }
 
     std::vector<ForceData> forceData;
     for (const Plan& plan : analysis.forcePlans) forceData.emplace_back(mechanism, plan);
-    const std::size_t dof = motionActuators.size();
-    Data unitRates(mechanism, analysis.motionPlan);
-    std::vector<double> unit(dof, 0.0);
+    // The columns of every rate matrix: the motion plan's drivers, in its order.
+    const std::vector<ActuatorId>& drivers = analysis.motionPlan.actuators;
+    const std::size_t dof = drivers.size();
+    const auto scalesOf = [&](const std::vector<ActuatorId>& ids) {
+        std::vector<double> scales;
+        for (ActuatorId id : ids) scales.push_back(coordinateScale(mechanism, id));
+        return scales;
+    };
+    const std::vector<double> motionScales = scalesOf(drivers);
+    std::vector<std::vector<double>> setScales;
+    for (const ActuatorSet& set : analysis.sets) setScales.push_back(scalesOf(set.actuators));
+    // Velocity-only buffer for the unit-rate solves (the sweep's own Data stays untouched).
+    Data rateBuffer(mechanism, analysis.motionPlan);
+    std::vector<Eigen::MatrixXd> rateMatrices(analysis.sets.size());
+    std::vector<double> motionEfforts(dof, 0.0);
 
     SweepOptions sweepOptions;
     sweepOptions.storeBodies = false;
@@ -118,49 +215,70 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
         step.kinematics = outcome;
         step.bodies = data.bodies;
         if (forces && outcome.ok()) {
-            // Rates of every actuator coordinate per unit rate of the motion (1 DOF) — the
-            // distribution of virtual displacements (paper §2.1).
-            std::vector<double> motionEffortPower;
-            unitRates = data;  // same sizes: copies the factorizations too, no allocation
-            Outcome unitOutcome = Outcome::success();
-            if (dof == 1) {
-                unit[0] = 1.0;
-                unitOutcome = solveVelocities(mechanism, analysis.motionPlan, unitRates, unit);
-            }
-            double motionEffort = 0.0;
+            bool motionSolved = false;
             for (std::size_t s = 0; s < analysis.sets.size(); ++s) {
                 const ActuatorSet& set = analysis.sets[s];
+                const std::size_t n = set.actuators.size();
                 ForceStep force;
-                force.outcome = solveReactions(mechanism, analysis.forcePlans[s], data.bodies, mechanism.analysis(),
-                                               forceData[s]);
+                force.outcome =
+                    solveReactions(mechanism, analysis.forcePlans[s], data.bodies, mechanism.analysis(), forceData[s]);
                 force.reactions = forceData[s].reactions;
-                for (std::size_t k = 0; k < set.actuators.size(); ++k) {
-                    const ActuatorId id = set.actuators[k];
-                    double ratio = 1.0;
-                    if (dof == 1 && unitOutcome.ok()) ratio = actuatorRate(mechanism, id, unitRates);
-                    force.rateRatios.push_back(ratio);
-                    const double normalized =
-                        ratio * coordinateScale(mechanism, id) / coordinateScale(mechanism, motionActuators[0]);
-                    const bool dead = force.outcome.status == StepStatus::deadPoint ||
-                                      (dof == 1 && std::abs(normalized) < kDeadPointRatio);
-                    if (dead) {
-                        if (force.outcome.ok())
-                            force.outcome = Outcome{StepStatus::deadPoint, set.name, "rates", "rate ratio", ratio};
-                        force.efforts.push_back(std::nullopt);
-                    }
-                    else if (force.outcome.ok()) {
-                        force.efforts.push_back(forceData[s].efforts[k]);
-                    }
-                    else {
-                        force.efforts.push_back(std::nullopt);
+                // ∂x_set/∂x_motion from velocity solves at unit rate of each motion driver — the
+                // distribution of virtual displacements (paper §2.1). The motion set's is I.
+                Eigen::MatrixXd& rates = rateMatrices[s];
+                Outcome rateOutcome = Outcome::success();
+                if (set.actuators == drivers)
+                    rates = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(dof));
+                else
+                    rateOutcome =
+                        actuatorRateMatrix(mechanism, analysis.motionPlan, data, set.actuators, rateBuffer, rates);
+                const bool square = n == dof;
+                EffortConversion conversion;
+                if (rateOutcome.ok()) {
+                    for (Eigen::Index k = 0; k < rates.rows(); ++k)
+                        for (Eigen::Index i = 0; i < rates.cols(); ++i) force.rates.push_back(rates(k, i));
+                    if (dof == 1) force.rateRatios.assign(force.rates.begin(), force.rates.end());
+                    if (square) {
+                        // The motion's efforts when solved, else zeros: the dead-point measure
+                        // does not depend on them.
+                        const std::vector<double> zeros(dof, 0.0);
+                        conversion = convertEfforts(motionSolved ? motionEfforts : zeros, rates, motionScales,
+                                                    setScales[s], kDeadPointRatio);
+                        force.rateConditioning = conversion.rateConditioning;
                     }
                 }
-                if (dof == 1 && s == 0 && force.efforts[0]) motionEffort = *force.efforts[0];
-                if (dof == 1 && s > 0 && force.efforts[0]) {
-                    // Virtual power: τ·ẋ equals the motion actuator's τ_m·ẋ_m (ẋ_m = 1).
-                    const double scale = std::max({std::abs(motionEffort), std::abs(*force.efforts[0] * force.rateRatios[0]),
-                                                   1e-300});
-                    force.virtualPowerResidual = std::abs(*force.efforts[0] * force.rateRatios[0] - motionEffort) / scale;
+                const bool dead = force.outcome.status == StepStatus::deadPoint ||
+                                  (rateOutcome.ok() && square && !conversion.outcome.ok());
+                if (dead && force.outcome.ok()) {
+                    force.outcome = dof == 1 ? Outcome{StepStatus::deadPoint, set.name, "rates", "rate ratio",
+                                                       force.rateRatios.empty() ? 0.0 : force.rateRatios[0]}
+                                             : Outcome{StepStatus::deadPoint, set.name, "rates", "rate conditioning",
+                                                       force.rateConditioning};
+                }
+                for (std::size_t k = 0; k < n; ++k)
+                    force.efforts.push_back(force.outcome.ok() ? std::optional<double>(forceData[s].efforts[k])
+                                                               : std::nullopt);
+                const bool solved = force.outcome.ok();
+                if (s == 0 && solved && set.actuators == drivers) {
+                    motionEfforts.assign(forceData[s].efforts.begin(), forceData[s].efforts.end());
+                    motionSolved = true;
+                }
+                force.convertedEfforts.assign(n, std::nullopt);
+                if (motionSolved && solved && rateOutcome.ok() && square) {
+                    if (conversion.outcome.ok()) force.convertedEfforts = conversion.efforts;
+                    // Virtual power per unit rate of each motion driver i: Σ_k τ_k·R_ki = τ_motion,i
+                    // (made dimensionless by the coordinate unit s_i, so that one scale serves).
+                    double worst = 0.0, scale = 1e-300;
+                    for (std::size_t i = 0; i < dof; ++i) {
+                        double power = 0.0;
+                        for (std::size_t k = 0; k < n; ++k)
+                            power += forceData[s].efforts[k] *
+                                     rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
+                        worst = std::max(worst, std::abs(power - motionEfforts[i]) * motionScales[i]);
+                        scale = std::max(
+                            {scale, std::abs(power) * motionScales[i], std::abs(motionEfforts[i]) * motionScales[i]});
+                    }
+                    force.virtualPowerResidual = worst / scale;
                 }
                 step.forces.push_back(std::move(force));
             }
@@ -183,10 +301,9 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
                 pair.first = a;
                 pair.second = b;
                 pair.scale = scale > 0.0 ? scale : 1.0;
-                if (dof == 1)
-                    pair.predictedConditioning =
-                        pairConditioning(mechanism, analysis.forcePlans[a], analysis.forcePlans[b],
-                                         analysis.sets[a].actuators[0], analysis.sets[b].actuators[0]);
+                // Pair rule (algorithms.md §4): every acted body of both sets, in both plans.
+                pair.predictedConditioning = pairConditioning(mechanism, analysis.forcePlans[a], analysis.forcePlans[b],
+                                                              analysis.sets[a].actuators, analysis.sets[b].actuators);
                 pair.maxDifference.assign(mechanism.joints().size(), 0.0);
                 for (const AnalysisStep& step : analysis.steps) {
                     if (step.forces.empty() || !step.forces[a].outcome.ok() || !step.forces[b].outcome.ok()) continue;

@@ -18,6 +18,7 @@
 #include "dyad/dynamics/closed_form_reactions.hpp"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "dyad/assur/closed_form.hpp"
@@ -26,15 +27,9 @@ namespace dyad {
 
 namespace {
 
-double ratioOrZero(double numerator, double denominator)
-{
-    return denominator > 0.0 ? numerator / denominator : 0.0;
-}
+double ratioOrZero(double numerator, double denominator) { return denominator > 0.0 ? numerator / denominator : 0.0; }
 
-bool singularSine(double sine)
-{
-    return !(std::abs(sine) > kClosedFormSingularSine);
-}
+bool singularSine(double sine) { return !(std::abs(sine) > kClosedFormSingularSine); }
 
 /// Solves a1·f = b1, a2·f = b2 for the 2-vector f (a1×a2 ≠ 0).
 Vec2 solveTwo(const Vec2& a1, const Vec2& a2, double b1, double b2)
@@ -49,14 +44,17 @@ struct Statics {
     std::span<const BodyState> bodies;
     std::span<const Wrench> effective;
     Eigen::VectorXd& lambda;
+    /// The links, indexed without Mechanism::link's range check: every link of a layout is
+    /// a joint's link (valid by construction) and bodies holds one entry per link.
+    std::span<const Link> links = mechanism.links();
 
     [[nodiscard]] const BodyState& body(LinkId l) const { return bodies[l.index()]; }
-    [[nodiscard]] const Joint& joint(int k) const { return mechanism.joint(layout.joints[k]); }
-    [[nodiscard]] Vec2 pin(int k) const { return mechanism.point(joint(k).at).position; }
+    [[nodiscard]] const ClosedFormJoint& joint(int k) const { return layout.geometry[k]; }
+    [[nodiscard]] const Vec2& pin(int k) const { return layout.geometry[k].point; }
     /// Current position of the point of body l drawn at `drawnPosition`.
     [[nodiscard]] Vec2 material(LinkId l, const Vec2& drawnPosition) const
     {
-        return body(l).position(drawnPosition - mechanism.link(l).origin);
+        return body(l).position(drawnPosition - links[l.index()].origin);
     }
     [[nodiscard]] Vec2 force(LinkId b) const { return effective[b.index()].force; }
     /// Moment of W_b about the point X.
@@ -126,9 +124,8 @@ Outcome sliderMultipliers(const Statics& s, const Row& driver)
 Outcome revoluteDistanceMultipliers(const Statics& s, const Row& driver)
 {
     const LinkId b = s.layout.bodies[0];
-    const Actuator& actuator = s.mechanism.actuator(*driver.actuator);
-    const Vec2 P0 = s.material(driver.links[0], s.mechanism.point(actuator.points[0]).position);
-    const Vec2 P1 = s.material(driver.links[1], s.mechanism.point(actuator.points[1]).position);
+    const Vec2 P0 = s.material(driver.links[0], s.layout.driverPoints[0]);
+    const Vec2 P1 = s.material(driver.links[1], s.layout.driverPoints[1]);
     const Vec2 E = driver.links[1] == b ? P1 : P0;  // the driven point on b
     const Vec2 O = s.material(b, s.pin(0));
     const double length = (P1 - P0).norm();
@@ -274,57 +271,66 @@ Outcome rppMultipliers(const Statics& s)
     return Outcome::success();
 }
 
+Outcome dispatchMultipliers(const Statics& s, const ClosedFormLayout& layout, const Row* driver)
+{
+    switch (layout.pattern) {
+    case ClosedFormPattern::crank: return crankMultipliers(s, *driver);
+    case ClosedFormPattern::slider: return sliderMultipliers(s, *driver);
+    case ClosedFormPattern::revoluteDistance: return revoluteDistanceMultipliers(s, *driver);
+    case ClosedFormPattern::revoluteSlot: return revoluteSlotMultipliers(s);
+    case ClosedFormPattern::prismaticSlot: return prismaticSlotMultipliers(s);
+    case ClosedFormPattern::RRR: return rrrMultipliers(s);
+    case ClosedFormPattern::RRP: return rrpMultipliers(s);
+    case ClosedFormPattern::RPR: return rprMultipliers(s);
+    case ClosedFormPattern::PRP: return prpMultipliers(s);
+    case ClosedFormPattern::RPP: return rppMultipliers(s);
+    }
+    return Outcome::success();
+}
+
+Outcome multipliersWithLayout(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                              const ClosedFormLayout& layout, std::span<const BodyState> bodies,
+                              std::span<const Wrench> effective, Eigen::VectorXd& multipliers)
+{
+    if (bodies.size() < mechanism.links().size() || effective.size() < mechanism.links().size())
+        throw std::invalid_argument("solveClosedFormMultipliers: bodies and effective need one entry per link");
+    if (multipliers.size() != static_cast<Eigen::Index>(plan.rows.size()))
+        throw std::invalid_argument("solveClosedFormMultipliers: multipliers need one entry per plan row");
+
+    const Statics s{mechanism, group, layout, bodies, effective, multipliers};
+    const Row* driver = layout.hasDriver ? &plan.rows[layout.driverRow] : nullptr;
+    Outcome outcome = dispatchMultipliers(s, layout, driver);  // built in place (no Outcome assigned)
+    if (!outcome.ok())
+        for (std::uint32_t r : group.rows) multipliers[r] = 0.0;  // no stale or unbounded values
+    return outcome;
+}
+
+/// A plan without cached layouts: derive the layout for this call (off the hot path).
+[[gnu::noinline]] Outcome multipliersDerived(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                             std::span<const BodyState> bodies, std::span<const Wrench> effective,
+                                             Eigen::VectorXd& multipliers)
+{
+    const std::optional<ClosedFormLayout> derived = closedFormLayout(mechanism, plan, group);
+    if (!derived) return Outcome{StepStatus::noConvergence, group.label(mechanism), "reactions", "no closed form", 0.0};
+    return multipliersWithLayout(mechanism, plan, group, *derived, bodies, effective, multipliers);
+}
+
 }  // namespace
 
 Outcome solveClosedFormMultipliers(const Mechanism& mechanism, const Plan& plan, const Group& group,
                                    std::span<const BodyState> bodies, std::span<const Wrench> effective,
                                    Eigen::VectorXd& multipliers)
 {
-    const auto layout = closedFormLayout(mechanism, plan, group);
-    if (!layout) return Outcome{StepStatus::noConvergence, group.label(mechanism), "reactions", "no closed form", 0.0};
-    if (bodies.size() < mechanism.links().size() || effective.size() < mechanism.links().size())
-        throw std::invalid_argument("solveClosedFormMultipliers: bodies and effective need one entry per link");
-    if (multipliers.size() != static_cast<Eigen::Index>(plan.rows.size()))
-        throw std::invalid_argument("solveClosedFormMultipliers: multipliers need one entry per plan row");
+    if (const ClosedFormLayout* layout = cachedClosedFormLayout(plan, group))
+        return multipliersWithLayout(mechanism, plan, group, *layout, bodies, effective, multipliers);
+    return multipliersDerived(mechanism, plan, group, bodies, effective, multipliers);
+}
 
-    const Statics s{mechanism, group, *layout, bodies, effective, multipliers};
-    const Row* driver = layout->hasDriver ? &plan.rows[layout->driverRow] : nullptr;
-    Outcome outcome;
-    switch (layout->pattern) {
-        case ClosedFormPattern::crank:
-            outcome = crankMultipliers(s, *driver);
-            break;
-        case ClosedFormPattern::slider:
-            outcome = sliderMultipliers(s, *driver);
-            break;
-        case ClosedFormPattern::revoluteDistance:
-            outcome = revoluteDistanceMultipliers(s, *driver);
-            break;
-        case ClosedFormPattern::revoluteSlot:
-            outcome = revoluteSlotMultipliers(s);
-            break;
-        case ClosedFormPattern::prismaticSlot:
-            outcome = prismaticSlotMultipliers(s);
-            break;
-        case ClosedFormPattern::RRR:
-            outcome = rrrMultipliers(s);
-            break;
-        case ClosedFormPattern::RRP:
-            outcome = rrpMultipliers(s);
-            break;
-        case ClosedFormPattern::RPR:
-            outcome = rprMultipliers(s);
-            break;
-        case ClosedFormPattern::PRP:
-            outcome = prpMultipliers(s);
-            break;
-        case ClosedFormPattern::RPP:
-            outcome = rppMultipliers(s);
-            break;
-    }
-    if (!outcome.ok())
-        for (std::uint32_t r : group.rows) multipliers[r] = 0.0;  // no stale or unbounded values
-    return outcome;
+Outcome solveClosedFormMultipliers(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                   const ClosedFormLayout& layout, std::span<const BodyState> bodies,
+                                   std::span<const Wrench> effective, Eigen::VectorXd& multipliers)
+{
+    return multipliersWithLayout(mechanism, plan, group, layout, bodies, effective, multipliers);
 }
 
 }  // namespace dyad

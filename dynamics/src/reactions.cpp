@@ -29,6 +29,7 @@ ForceData::ForceData(const Mechanism& mechanism, const Plan& plan)
       rowTerms(plan.rows.size()),
       rowEvaluated(plan.rows.size(), 0)
 {
+    precompute(mechanism, plan);
     for (std::size_t g = 0; g < plan.groups.size(); ++g) {
         const auto rows = static_cast<Eigen::Index>(plan.groups[g].rows.size());
         const auto columns = static_cast<Eigen::Index>(3 * plan.groups[g].links.size());
@@ -41,7 +42,54 @@ ForceData::ForceData(const Mechanism& mechanism, const Plan& plan)
     }
 }
 
+void ForceData::precompute(const Mechanism& mechanism, const Plan& plan)
+{
+    massTerms.clear();
+    for (std::uint32_t l = 1; l < mechanism.links().size(); ++l) {
+        const Link& link = mechanism.links()[l];
+        if (link.mass) massTerms.push_back({l, link.mass->mass, link.mass->com - link.origin, link.mass->inertia});
+    }
+    rowGeometry.assign(plan.rows.size(), RowGeometry{});
+    for (std::size_t r = 0; r < plan.rows.size(); ++r) {
+        const Row& row = plan.rows[r];
+        if ((row.kind != RowKind::pinX && row.kind != RowKind::pinY) || !row.joint) continue;
+        const PointId at = mechanism.joint(*row.joint).at;
+        rowGeometry[r] = {true, row.kind == RowKind::pinX ? 0 : 1, mechanism.local(row.links[0], at),
+                          mechanism.local(row.links[1], at)};
+    }
+    for (const Group& group : plan.groups)
+        for (std::uint32_t r : group.rows) {
+            if (r >= plan.rows.size()) continue;
+            const Row& row = plan.rows[r];
+            for (int side = 0; side < 2; ++side) {
+                const LinkId link = row.links[side];
+                bool inside = false;
+                for (LinkId l : group.links) inside = inside || l == link;
+                rowGeometry[r].earlier[side] = link != kGround && !inside;
+            }
+        }
+    builtForMechanism = &mechanism;
+    builtForPlan = &plan;
+}
+
 namespace {
+
+/// evaluateRow's partials of a pin row (Φ = P on links[0] − P on links[1], one axis) from
+/// the precomputed local coordinates: d0 = (e, (R0 s0)⊥·e), d1 = −(e, (R1 s1)⊥·e).
+void pinPartials(const ForceData::RowGeometry& geometry, const Row& row, std::span<const BodyState> bodies,
+                 RowTerms& terms)
+{
+    terms = RowTerms{};
+    const int axis = geometry.axis;
+    if (row.links[0] != kGround) {
+        const Vec2 d = perp(bodies[row.links[0].index()].turn(geometry.local0));
+        terms.d0 = {axis == 0 ? 1.0 : 0.0, axis == 0 ? 0.0 : 1.0, d[axis]};
+    }
+    if (row.links[1] != kGround) {
+        const Vec2 d = perp(bodies[row.links[1].index()].turn(geometry.local1));
+        terms.d1 = {axis == 0 ? -1.0 : 0.0, axis == 0 ? 0.0 : -1.0, -d[axis]};
+    }
+}
 
 bool holdsDriver(const Plan& plan, const Group& group)
 {
@@ -92,7 +140,7 @@ Outcome solveNumericMultipliers(const Mechanism& mechanism, const Plan& plan, co
     const double length = mechanism.lengthScale();
     assembleGroup(mechanism, plan, group, bodies, {}, w, true);
     w.lu.compute(w.jacobian);
-    const double rcond = w.lu.rcond();
+    const double rcond = reciprocalCondition(w.lu, w.jacobian);  // sweep.hpp: lu.rcond() without allocating
     if (!(rcond >= kSingularRcond))
         return Outcome{classifySingular(mechanism, plan, group, bodies), group.label(mechanism), "reactions", "rcond",
                        rcond};
@@ -101,7 +149,7 @@ Outcome solveNumericMultipliers(const Mechanism& mechanism, const Plan& plan, co
         w.rhs.segment<3>(static_cast<Eigen::Index>(3 * k)) << wrench.force.x(), wrench.force.y(),
             wrench.moment / length;
     }
-    w.step = w.lu.transpose().solve(w.rhs);
+    solveWith(w.lu, w.rhs, w.step, true);  // Jsᵀ μ = rhs without allocating
     if (!w.step.allFinite())
         return Outcome{classifySingular(mechanism, plan, group, bodies), group.label(mechanism), "reactions", "rcond",
                        rcond};
@@ -131,8 +179,10 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
     if (bodies.size() != mechanism.links().size())
         throw std::invalid_argument(
             fmt::format("solveReactions: {} body states for {} links", bodies.size(), mechanism.links().size()));
+    if (out.builtForMechanism != &mechanism || out.builtForPlan != &plan || out.rowGeometry.size() != plan.rows.size())
+        out.precompute(mechanism, plan);
     clear(out);
-    bodyWrenches(mechanism, bodies, mode, out.wrenches);
+    bodyWrenches(mechanism, bodies, mode, out.massTerms, out.wrenches);
     if (out.effective.size() != out.wrenches.size() || out.rowTerms.size() != plan.rows.size() ||
         out.rowEvaluated.size() != plan.rows.size())
         throw std::invalid_argument("solveReactions: the ForceData was not built for this plan");
@@ -140,6 +190,7 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
     effective.assign(out.wrenches.begin(), out.wrenches.end());
     std::fill(out.rowEvaluated.begin(), out.rowEvaluated.end(), 0);
 
+    const bool cached = plan.closedForms.size() == plan.groups.size();  // Plan::closedForms filled
     for (std::size_t g = plan.groups.size(); g-- > 0;) {
         const Group& group = plan.groups[g];
         if (group.rows.size() != 3 * group.links.size())
@@ -147,8 +198,10 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
                                                     group.rows.size(), 3 * group.links.size()));
         bool solved = false;
         if (group.solver == SolverKind::closedForm) {
+            const ClosedFormLayout* layout = cached && plan.closedForms[g] ? &*plan.closedForms[g] : nullptr;
             const Outcome outcome =
-                solveClosedFormMultipliers(mechanism, plan, group, bodies, effective, out.multipliers);
+                layout ? solveClosedFormMultipliers(mechanism, plan, group, *layout, bodies, effective, out.multipliers)
+                       : solveClosedFormMultipliers(mechanism, plan, group, bodies, effective, out.multipliers);
             solved = outcome.ok();
             if (!solved)
                 logger()->debug("closed-form reactions of {}: {}; solving numerically", group.label(mechanism),
@@ -170,12 +223,17 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
             }
             // The row's reaction on the earlier bodies it touches.
             const Row& row = plan.rows[r];
+            const std::array<bool, 2> earlier = out.rowGeometry[r].earlier;  // precompute(): outside the group
+            if (!earlier[0] && !earlier[1]) continue;
             RowTerms& terms = out.rowTerms[r];
-            terms = evaluateRow(mechanism, row, bodies, 0.0);
+            if (out.rowGeometry[r].pin)
+                pinPartials(out.rowGeometry[r], row, bodies, terms);
+            else
+                terms = evaluateRow(mechanism, row, bodies, 0.0);
             out.rowEvaluated[r] = 1;
             for (int side = 0; side < 2; ++side) {
+                if (!earlier[side]) continue;
                 const LinkId link = row.links[side];
-                if (link == kGround || columnInGroup(group, link) >= 0) continue;
                 const auto& d = side == 0 ? terms.d0 : terms.d1;
                 Wrench& w = effective[link.index()];
                 w.force -= lambda * Vec2(d[0], d[1]);
@@ -194,6 +252,12 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
             continue;
         }
         if (!row.joint) continue;
+        JointReaction& reaction = out.reactions[row.joint->index()];
+        if (out.rowGeometry[r].pin) {
+            // Pin rows: λ is the force exerted by links[0] on links[1] along the row's axis.
+            reaction.force[out.rowGeometry[r].axis] += lambda;
+            continue;
+        }
         const Joint& joint = mechanism.joint(*row.joint);
         if (!out.rowEvaluated[r]) out.rowTerms[r] = evaluateRow(mechanism, row, bodies, 0.0);
         const RowTerms& terms = out.rowTerms[r];
@@ -211,7 +275,6 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
             force = -onFirst;
             momentAtPoint = -(-lambda * terms.d0[2] - cross(at - b.r, onFirst));
         }
-        JointReaction& reaction = out.reactions[row.joint->index()];
         reaction.force += force;
         if (joint.type == JointType::prismatic) reaction.moment += momentAtPoint;
     }

@@ -18,6 +18,27 @@ void addForce(std::vector<Wrench>& out, LinkId link, const BodyState& body, cons
 
 }  // namespace
 
+namespace {
+
+/// Gravity and (kinetostatic) inertia of one body: force m(g − a_G) at G, couple −I·α.
+void addMass(Wrench& w, const BodyState& body, double mass, const Vec2& comLocal, double inertia, const Vec2& gravity,
+             bool inertial)
+{
+    const Vec2 arm = body.turn(comLocal);  // G − r
+    Vec2 force = mass * gravity;
+    double moment = 0.0;
+    if (inertial) {
+        force -= mass * (body.a + body.alpha * perp(arm) - body.omega * body.omega * arm);
+        moment -= inertia * body.alpha;
+    }
+    w.force += force;
+    w.moment += moment + cross(arm, force);
+}
+
+void addLoads(const Mechanism& mechanism, std::span<const BodyState> bodies, std::vector<Wrench>& out);
+
+}  // namespace
+
 void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies, AnalysisMode mode,
                   std::vector<Wrench>& out)
 {
@@ -28,17 +49,29 @@ void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies,
     for (std::uint32_t l = 1; l < mechanism.links().size(); ++l) {
         const Link& link = mechanism.links()[l];
         if (!link.mass) continue;
-        const LinkId id{l};
-        const BodyState& body = bodies[l];
-        const Vec2 comLocal = link.mass->com - link.origin;
-        const Vec2 com = body.position(comLocal);
-        addForce(out, id, body, com, link.mass->mass * mechanism.gravity());
-        if (mode == AnalysisMode::kinetostatic) {
-            addForce(out, id, body, com, -link.mass->mass * body.acceleration(comLocal));
-            out[l].moment -= link.mass->inertia * body.alpha;
-        }
+        addMass(out[l], bodies[l], link.mass->mass, link.mass->com - link.origin, link.mass->inertia,
+                mechanism.gravity(), mode == AnalysisMode::kinetostatic);
     }
+    addLoads(mechanism, bodies, out);
+}
 
+void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies, AnalysisMode mode,
+                  std::span<const ForceData::MassTerm> masses, std::vector<Wrench>& out)
+{
+    out.resize(mechanism.links().size());
+    for (Wrench& w : out) w = Wrench{};
+    if (mode == AnalysisMode::kinematic) return;
+    const Vec2 gravity = mechanism.gravity();
+    const bool inertial = mode == AnalysisMode::kinetostatic;
+    for (const ForceData::MassTerm& m : masses)
+        addMass(out[m.link], bodies[m.link], m.mass, m.comLocal, m.inertia, gravity, inertial);
+    addLoads(mechanism, bodies, out);
+}
+
+namespace {
+
+void addLoads(const Mechanism& mechanism, std::span<const BodyState> bodies, std::vector<Wrench>& out)
+{
     for (const Load& load : mechanism.loads()) {
         switch (load.type) {
         case LoadType::force: {
@@ -70,5 +103,7 @@ void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies,
     }
     out[kGround.index()] = Wrench{};
 }
+
+}  // namespace
 
 }  // namespace dyad

@@ -1,7 +1,7 @@
 // Speed against accuracy (issue 7, design.md §6): time per configuration of full
 // kinematics + kinetostatics (positions, velocities, accelerations, reactions of the
 // motion plan) for five mechanisms and the methods plan / numeric / global, the Newton
-// methods at tolerances 1e-4 … 1e-14 (bench_support.hpp: newtonPositions), and a
+// methods at Newton tolerances 1e-4 … 1e-14 (SolveOptions::tolerance), and a
 // hand-written closed-form four-bar in the same binary. Each benchmark reports
 //   s_per_config   seconds per configuration
 //   pos_err        max over the pass of |Δr|/L and |Δphi| against the reference
@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "bench_support.hpp"
@@ -281,26 +282,42 @@ int main(int argc, char** argv)
     RatioReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);
 
-    // The ratios of this run, side by side.
+    // The ratios of this run, side by side. Only benchmarks that ran in this invocation
+    // have a time: a mechanism filtered out (--benchmark_filter) is left out of the table
+    // and a missing entry prints as "-" (it used to print nan: the lookup of a benchmark
+    // that did not run returned NaN and NaN/x was printed as a ratio).
     const auto& t = reporter.perConfig;
-    const auto get = [&](const std::string& n) {
+    const auto get = [&](const std::string& n) -> std::optional<double> {
         const auto it = t.find(n);
-        return it == t.end() ? std::nan("") : it->second;
+        if (it == t.end() || !std::isfinite(it->second)) return std::nullopt;
+        return it->second;
+    };
+    const auto cell = [](std::optional<double> value, double factor, const char* format) {
+        char text[32];
+        if (!value) return std::string("-");
+        std::snprintf(text, sizeof text, format, *value * factor);
+        return std::string(text);
+    };
+    const auto ratio = [](std::optional<double> a, std::optional<double> b) -> std::optional<double> {
+        if (!a || !b) return std::nullopt;
+        return *a / *b;
     };
     std::printf("\n%-14s %12s %12s %12s %14s %14s\n", "mechanism", "plan [ns]", "numeric [ns]", "global [ns]",
                 "global/plan", "numeric/plan");
     for (const std::string& n : names) {
-        const double plan = get("kinematics/" + n + "/plan"), numeric = get("kinematics/" + n + "/numeric"),
-                     global = get("kinematics/" + n + "/global");
-        std::printf("%-14s %12.0f %12.0f %12.0f %14.2f %14.2f\n", n.c_str(), plan * 1e9, numeric * 1e9, global * 1e9,
-                    global / plan, numeric / plan);
+        const auto plan = get("kinematics/" + n + "/plan"), numeric = get("kinematics/" + n + "/numeric"),
+                   global = get("kinematics/" + n + "/global");
+        if (!plan && !numeric && !global) continue;
+        std::printf("%-14s %12s %12s %12s %14s %14s\n", n.c_str(), cell(plan, 1e9, "%.0f").c_str(),
+                    cell(numeric, 1e9, "%.0f").c_str(), cell(global, 1e9, "%.0f").c_str(),
+                    cell(ratio(global, plan), 1.0, "%.2f").c_str(), cell(ratio(numeric, plan), 1.0, "%.2f").c_str());
     }
-    const double hand = get("kinematics/fourbar/hand"), plan = get("kinematics/fourbar/plan");
-    const double global12 = get("kinematics/fourbar/global/tol:1e-12");
-    std::printf(
-        "\nfour-bar: hand-written closed form %.0f ns, plan %.0f ns: plan/hand = %.2f; "
-        "global(1e-12)/plan = %.2f\n",
-        hand * 1e9, plan * 1e9, plan / hand, global12 / plan);
+    const auto hand = get("kinematics/fourbar/hand"), plan = get("kinematics/fourbar/plan");
+    const auto global12 = get("kinematics/fourbar/global/tol:1e-12");
+    if (hand || plan)
+        std::printf("\nfour-bar: hand-written closed form %s ns, plan %s ns: plan/hand = %s; global(1e-12)/plan = %s\n",
+                    cell(hand, 1e9, "%.0f").c_str(), cell(plan, 1e9, "%.0f").c_str(),
+                    cell(ratio(plan, hand), 1.0, "%.2f").c_str(), cell(ratio(global12, plan), 1.0, "%.2f").c_str());
     benchmark::Shutdown();
     return 0;
 }

@@ -54,14 +54,15 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis)
         const auto body = [l](const AnalysisStep& s) -> const BodyState& { return s.bodies[l]; };
         cols.push_back({link.name + ".x [m]", kinematic([=](const AnalysisStep& s) { return body(s).r.x(); })});
         cols.push_back({link.name + ".y [m]", kinematic([=](const AnalysisStep& s) { return body(s).r.y(); })});
-        cols.push_back({link.name + ".theta [rad]",
-                        kinematic([=](const AnalysisStep& s) { return theta0 + body(s).phi; })});
+        cols.push_back(
+            {link.name + ".theta [rad]", kinematic([=](const AnalysisStep& s) { return theta0 + body(s).phi; })});
         cols.push_back({link.name + ".vx [m/s]", kinematic([=](const AnalysisStep& s) { return body(s).v.x(); })});
         cols.push_back({link.name + ".vy [m/s]", kinematic([=](const AnalysisStep& s) { return body(s).v.y(); })});
         cols.push_back({link.name + ".omega [rad/s]", kinematic([=](const AnalysisStep& s) { return body(s).omega; })});
         cols.push_back({link.name + ".ax [m/s²]", kinematic([=](const AnalysisStep& s) { return body(s).a.x(); })});
         cols.push_back({link.name + ".ay [m/s²]", kinematic([=](const AnalysisStep& s) { return body(s).a.y(); })});
-        cols.push_back({link.name + ".alpha [rad/s²]", kinematic([=](const AnalysisStep& s) { return body(s).alpha; })});
+        cols.push_back(
+            {link.name + ".alpha [rad/s²]", kinematic([=](const AnalysisStep& s) { return body(s).alpha; })});
     }
     for (std::uint32_t p = 0; p < m.points().size(); ++p) {
         const auto on = carrier(m, PointId{p});
@@ -98,12 +99,40 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis)
                                 if (s.forces.size() <= set) return std::nullopt;
                                 return s.forces[set].efforts.at(k);
                             }});
-            cols.push_back({fmt::format("{}.rate_ratio", prefix),
-                            [set, k](const AnalysisStep& s) -> std::optional<double> {
-                                if (s.forces.size() <= set || s.forces[set].rateRatios.size() <= k) return std::nullopt;
-                                return s.forces[set].rateRatios[k];
-                            }});
+            if (analysis.sets[set].actuators.size() == 1) {
+                cols.push_back(
+                    {fmt::format("{}.rate_ratio", prefix), [set, k](const AnalysisStep& s) -> std::optional<double> {
+                         if (s.forces.size() <= set || s.forces[set].rateRatios.size() <= k) return std::nullopt;
+                         return s.forces[set].rateRatios[k];
+                     }});
+                continue;
+            }
+            // n DOF: row k of ∂x_set/∂x_motion, one column per motion driver.
+            const std::size_t dof = m.motion().drivers.size();
+            for (std::size_t i = 0; i < dof; ++i) {
+                const std::string& driver = m.actuator(analysis.motionPlan.actuators[i]).name;
+                cols.push_back({fmt::format("{}.rate[{}]", prefix, driver),
+                                [set, k, i, dof](const AnalysisStep& s) -> std::optional<double> {
+                                    if (s.forces.size() <= set) return std::nullopt;
+                                    const std::vector<double>& rates = s.forces[set].rates;
+                                    if (rates.size() <= k * dof + i) return std::nullopt;
+                                    return rates[k * dof + i];
+                                }});
+            }
         }
+        if (analysis.sets[set].actuators.size() > 1)
+            cols.push_back({setName + ".rate_conditioning", [set](const AnalysisStep& s) -> std::optional<double> {
+                                if (s.forces.size() <= set || s.forces[set].rates.empty()) return std::nullopt;
+                                return s.forces[set].rateConditioning;
+                            }});
+        if (set > 0)
+            cols.push_back({setName + ".virtual_power_residual", [set](const AnalysisStep& s) -> std::optional<double> {
+                                if (s.forces.size() <= set) return std::nullopt;
+                                const ForceStep& f = s.forces[set];
+                                for (const auto& c : f.convertedEfforts)
+                                    if (!c) return std::nullopt;
+                                return f.virtualPowerResidual;
+                            }});
         for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
             const Joint& joint = m.joints()[j];
             const auto reaction = [set, j](auto get) {
@@ -168,16 +197,15 @@ ordered_json number(std::optional<double> v)
     return nullptr;
 }
 
+/// Streams the document step by step (one step's tree in memory at a time, so that a long
+/// sweep needs no more than its Analysis): the same JSON as one dump of the whole tree.
 void writeJson(std::ostream& out, const Mechanism& m, const Analysis& analysis)
 {
-    ordered_json doc;
-    doc["model"] = m.name();
-    doc["file"] = m.sourceFile();
-    doc["analysis"] = std::string(toString(m.analysis()));
     ordered_json sets = ordered_json::array();
     for (const ActuatorSet& s : analysis.sets) sets.push_back(s.name);
-    doc["actuators"] = sets;
-    ordered_json steps = ordered_json::array();
+    out << "{\n \"model\": " << ordered_json(m.name()).dump() << ",\n \"file\": " << ordered_json(m.sourceFile()).dump()
+        << ",\n \"analysis\": " << ordered_json(std::string(toString(m.analysis()))).dump()
+        << ",\n \"actuators\": " << sets.dump() << ",\n \"steps\": [";
     for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
         const AnalysisStep& step = analysis.steps[k];
         ordered_json s;
@@ -190,11 +218,10 @@ void writeJson(std::ostream& out, const Mechanism& m, const Analysis& analysis)
         for (std::uint32_t l = 1; l < m.links().size(); ++l) {
             const BodyState& b = step.bodies[l];
             const auto v = [ok](double x) { return ok ? number(x) : ordered_json(nullptr); };
-            links[m.links()[l].name] = {{"x", v(b.r.x())},       {"y", v(b.r.y())},
-                                        {"theta", v(m.links()[l].theta0 + b.phi)},
-                                        {"vx", v(b.v.x())},      {"vy", v(b.v.y())},
-                                        {"omega", v(b.omega)},   {"ax", v(b.a.x())},
-                                        {"ay", v(b.a.y())},      {"alpha", v(b.alpha)}};
+            links[m.links()[l].name] = {
+                {"x", v(b.r.x())},  {"y", v(b.r.y())},  {"theta", v(m.links()[l].theta0 + b.phi)},
+                {"vx", v(b.v.x())}, {"vy", v(b.v.y())}, {"omega", v(b.omega)},
+                {"ax", v(b.a.x())}, {"ay", v(b.a.y())}, {"alpha", v(b.alpha)}};
         }
         s["links"] = links;
         ordered_json points = ordered_json::object();
@@ -204,9 +231,8 @@ void writeJson(std::ostream& out, const Mechanism& m, const Analysis& analysis)
                 return ok ? ordered_json::array({number(x.x()), number(x.y())}) : ordered_json(nullptr);
             };
             if (!on) {
-                points[m.points()[p].name] = {{"p", vec(m.points()[p].position)},
-                                              {"v", vec(Vec2::Zero())},
-                                              {"a", vec(Vec2::Zero())}};
+                points[m.points()[p].name] = {
+                    {"p", vec(m.points()[p].position)}, {"v", vec(Vec2::Zero())}, {"a", vec(Vec2::Zero())}};
                 continue;
             }
             const BodyState& b = step.bodies[on->index()];
@@ -225,9 +251,34 @@ void writeJson(std::ostream& out, const Mechanism& m, const Analysis& analysis)
                 ordered_json efforts = ordered_json::array();
                 for (const auto& e : f.efforts) efforts.push_back(number(e));
                 a["effort"] = efforts.size() == 1 ? efforts[0] : efforts;
-                ordered_json ratios = ordered_json::array();
-                for (double r : f.rateRatios) ratios.push_back(number(r));
-                a["rate_ratio"] = ratios.size() == 1 ? ratios[0] : ratios;
+                const std::size_t n = analysis.sets[set].actuators.size();
+                if (n == 1) {
+                    ordered_json ratios = ordered_json::array();
+                    for (double r : f.rateRatios) ratios.push_back(number(r));
+                    a["rate_ratio"] = ratios.size() == 1 ? ratios[0] : ratios;
+                }
+                else {
+                    // ∂x_set/∂x_motion by rows (set actuators) and columns (motion drivers).
+                    ordered_json rates = ordered_json::array();
+                    const std::size_t dof = n == 0 ? 0 : f.rates.size() / n;
+                    for (std::size_t k = 0; k < n && dof > 0; ++k) {
+                        ordered_json row = ordered_json::array();
+                        for (std::size_t i = 0; i < dof; ++i) row.push_back(number(f.rates[k * dof + i]));
+                        rates.push_back(row);
+                    }
+                    a["rates"] = f.rates.empty() ? ordered_json(nullptr) : rates;
+                    a["rate_conditioning"] = f.rates.empty() ? ordered_json(nullptr) : number(f.rateConditioning);
+                }
+                if (set > 0) {
+                    ordered_json converted = ordered_json::array();
+                    bool all = true;
+                    for (const auto& c : f.convertedEfforts) {
+                        converted.push_back(number(c));
+                        all = all && c.has_value();
+                    }
+                    a["converted_effort"] = converted.size() == 1 ? converted[0] : converted;
+                    a["virtual_power_residual"] = all ? number(f.virtualPowerResidual) : ordered_json(nullptr);
+                }
                 const bool solved = f.outcome.ok();
                 ordered_json reactions = ordered_json::object();
                 for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
@@ -244,10 +295,12 @@ void writeJson(std::ostream& out, const Mechanism& m, const Analysis& analysis)
             }
             s["actuators"] = actuators;
         }
-        steps.push_back(s);
+        std::string text = s.dump(1);
+        for (std::size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at + 3))
+            text.replace(at, 1, "\n  ");
+        out << (k == 0 ? "\n  " : ",\n  ") << text;
     }
-    doc["steps"] = steps;
-    out << doc.dump(1) << '\n';
+    out << (analysis.steps.empty() ? "]\n}\n" : "\n ]\n}\n");
 }
 
 template <class Writer>
@@ -291,9 +344,13 @@ int runAnalyze(const Options& options)
         for (std::size_t s = 0; s < step.forces.size(); ++s)
             if (step.forces[s].outcome.status == StepStatus::deadPoint) {
                 ++dead;
-                std::cerr << fmt::format("dyad: step {}: actuator {}: dead point (rate ratio {:.3g})\n", k,
-                                         analysis.sets[s].name,
-                                         step.forces[s].rateRatios.empty() ? 0.0 : step.forces[s].rateRatios[0]);
+                const ForceStep& f = step.forces[s];
+                if (analysis.sets[s].actuators.size() == 1)
+                    std::cerr << fmt::format("dyad: step {}: actuator {}: dead point (rate ratio {:.3g})\n", k,
+                                             analysis.sets[s].name, f.rateRatios.empty() ? 0.0 : f.rateRatios[0]);
+                else
+                    std::cerr << fmt::format("dyad: step {}: actuator set {}: dead point (rate conditioning {:.3g})\n",
+                                             k, analysis.sets[s].name, f.rateConditioning);
             }
     }
     if (options.csvFile.empty() && options.jsonFile.empty())

@@ -21,29 +21,52 @@ using nlohmann::ordered_json;
 /// Relative tolerance under which two reactions count as equal.
 constexpr double kEqualTolerance = 1e-9;
 
-struct EffortSummary {
+struct EffortRange {
     double min = 0.0, max = 0.0;
     bool any = false;
+};
+
+struct EffortSummary {
+    std::vector<EffortRange> ranges;  ///< by set actuator
     std::vector<std::size_t> deadPoints;
-    double virtualPower = 0.0;
+    double virtualPower = 0.0;  ///< max virtual power residual over the steps solved
+    bool anyResidual = false;
 };
 
 EffortSummary summarize(const Analysis& analysis, std::size_t set)
 {
     EffortSummary s;
+    s.ranges.resize(analysis.sets[set].actuators.size());
     for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
         const AnalysisStep& step = analysis.steps[k];
         if (step.forces.size() <= set) continue;
         const ForceStep& f = step.forces[set];
         if (f.outcome.status == StepStatus::deadPoint) s.deadPoints.push_back(k);
-        if (f.efforts.empty() || !f.efforts[0]) continue;
-        const double e = *f.efforts[0];
-        s.min = s.any ? std::min(s.min, e) : e;
-        s.max = s.any ? std::max(s.max, e) : e;
-        s.any = true;
-        s.virtualPower = std::max(s.virtualPower, f.virtualPowerResidual);
+        bool solved = !f.efforts.empty();
+        for (std::size_t a = 0; a < f.efforts.size() && a < s.ranges.size(); ++a) {
+            if (!f.efforts[a]) {
+                solved = false;
+                continue;
+            }
+            EffortRange& r = s.ranges[a];
+            const double e = *f.efforts[a];
+            r.min = r.any ? std::min(r.min, e) : e;
+            r.max = r.any ? std::max(r.max, e) : e;
+            r.any = true;
+        }
+        if (solved) {
+            s.virtualPower = std::max(s.virtualPower, f.virtualPowerResidual);
+            s.anyResidual = true;
+        }
     }
     return s;
+}
+
+/// "−1.2 … 3.4 N·m" or "none solved".
+std::string rangeText(const EffortRange& r, const Actuator& a)
+{
+    if (!r.any) return "none solved";
+    return fmt::format("{:.4g} … {:.4g} {}", r.min, r.max, effortUnit(a));
 }
 
 std::string verdict(bool predictedDifferent, double difference, double tolerance)
@@ -94,7 +117,8 @@ ordered_json toJson(const Mechanism& m, const Analysis& analysis)
                               {"joints", jointNames(m, joints)},
                               {"internal_joints", jointNames(m, g.internalJoints)},
                               {"external_joints", jointNames(m, g.externalJoints)},
-                              {"drivers", [&] {
+                              {"drivers",
+                               [&] {
                                    std::vector<std::string> names;
                                    for (ActuatorId a : g.drivers) names.push_back(m.actuator(a).name);
                                    return names;
@@ -116,21 +140,47 @@ ordered_json toJson(const Mechanism& m, const Analysis& analysis)
         ordered_json efforts = ordered_json::object();
         for (std::size_t s = 0; s < analysis.sets.size(); ++s) {
             const EffortSummary e = summarize(analysis, s);
-            const Actuator& a = m.actuator(analysis.sets[s].actuators[0]);
+            const ActuatorSet& set = analysis.sets[s];
+            const bool single = set.actuators.size() == 1;
             ordered_json dead = ordered_json::array();
             for (std::size_t k : e.deadPoints) {
                 const ForceStep& f = analysis.steps[k].forces[s];
-                dead.push_back({{"step", k},
-                                {"coordinate", analysis.steps[k].coordinates.empty()
-                                                   ? 0.0
-                                                   : finiteOrZero(analysis.steps[k].coordinates[0])},
-                                {"rate_ratio", f.rateRatios.empty() ? 0.0 : finiteOrZero(f.rateRatios[0])}});
+                const std::vector<double>& x = analysis.steps[k].coordinates;
+                if (single)
+                    dead.push_back({{"step", k},
+                                    {"coordinate", x.empty() ? 0.0 : finiteOrZero(x[0])},
+                                    {"rate_ratio", f.rateRatios.empty() ? 0.0 : finiteOrZero(f.rateRatios[0])}});
+                else {
+                    ordered_json coordinates = ordered_json::array();
+                    for (double v : x) coordinates.push_back(finiteOrZero(v));
+                    dead.push_back({{"step", k},
+                                    {"coordinates", coordinates},
+                                    {"rate_conditioning", finiteOrZero(f.rateConditioning)}});
+                }
             }
-            efforts[analysis.sets[s].name] = {{"min", e.any ? ordered_json(finiteOrZero(e.min)) : ordered_json()},
-                                              {"max", e.any ? ordered_json(finiteOrZero(e.max)) : ordered_json()},
-                                              {"unit", effortUnit(a)},
-                                              {"dead_points", dead},
-                                              {"virtual_power_residual", finiteOrZero(e.virtualPower)}};
+            const auto range = [](const EffortRange& r) {
+                return std::pair{r.any ? ordered_json(finiteOrZero(r.min)) : ordered_json(),
+                                 r.any ? ordered_json(finiteOrZero(r.max)) : ordered_json()};
+            };
+            if (single) {
+                const auto [min, max] = range(e.ranges[0]);
+                efforts[set.name] = {{"min", min},
+                                     {"max", max},
+                                     {"unit", effortUnit(m.actuator(set.actuators[0]))},
+                                     {"dead_points", dead},
+                                     {"virtual_power_residual", finiteOrZero(e.virtualPower)}};
+                continue;
+            }
+            // n DOF: one range per actuator of the set.
+            ordered_json actuators = ordered_json::object();
+            for (std::size_t k = 0; k < set.actuators.size(); ++k) {
+                const Actuator& a = m.actuator(set.actuators[k]);
+                const auto [min, max] = range(e.ranges[k]);
+                actuators[a.name] = {{"min", min}, {"max", max}, {"unit", effortUnit(a)}};
+            }
+            efforts[set.name] = {{"actuators", actuators},
+                                 {"dead_points", dead},
+                                 {"virtual_power_residual", finiteOrZero(e.virtualPower)}};
         }
         out["efforts"] = efforts;
         ordered_json joints = ordered_json::object();
@@ -186,9 +236,11 @@ void printText(const Mechanism& m, const Analysis& analysis)
     }
     for (std::size_t s = 0; s < analysis.sets.size(); ++s) {
         const ActuatorSet& set = analysis.sets[s];
-        const Actuator& a = m.actuator(set.actuators[0]);
-        std::cout << fmt::format("\nActuator {} ({}){}\n", set.name, toString(a.type),
-                                 s == 0 ? " — prescribes the motion" : "");
+        std::string types;
+        for (ActuatorId id : set.actuators)
+            types += (types.empty() ? "" : "+") + std::string(toString(m.actuator(id).type));
+        std::cout << fmt::format("\n{} {} ({}){}\n", set.actuators.size() == 1 ? "Actuator" : "Actuator set", set.name,
+                                 types, s == 0 ? " — prescribes the motion" : "");
         std::cout << "  groups in solving order:\n";
         const Plan& plan = analysis.forcePlans[s];
         for (std::size_t g = 0; g < plan.groups.size(); ++g) {
@@ -205,10 +257,18 @@ void printText(const Mechanism& m, const Analysis& analysis)
         std::cout << fmt::format("  non-conditioning joints: {}\n", joinNames(jointNames(m, c.nonConditioning)));
         if (m.analysis() != AnalysisMode::kinematic) {
             const EffortSummary e = summarize(analysis, s);
-            if (e.any)
-                std::cout << fmt::format("  effort: {:.4g} … {:.4g} {}", e.min, e.max, effortUnit(a));
-            else
-                std::cout << "  effort: none solved";
+            if (set.actuators.size() == 1)
+                std::cout << fmt::format("  effort: {}", rangeText(e.ranges[0], m.actuator(set.actuators[0])));
+            else {
+                std::vector<std::string> parts;
+                for (std::size_t k = 0; k < set.actuators.size(); ++k) {
+                    const Actuator& a = m.actuator(set.actuators[k]);
+                    parts.push_back(fmt::format("{} {}", a.name, rangeText(e.ranges[k], a)));
+                }
+                std::string joined;
+                for (const std::string& part : parts) joined += (joined.empty() ? "" : "; ") + part;
+                std::cout << "  efforts: " << joined;
+            }
             if (e.deadPoints.empty())
                 std::cout << ", no dead points";
             else {
@@ -216,7 +276,7 @@ void printText(const Mechanism& m, const Analysis& analysis)
                 for (std::size_t k : e.deadPoints) where.push_back(fmt::format("step {}", k));
                 std::cout << fmt::format(", dead points at {}", joinNames(where));
             }
-            if (s > 0 && e.any) std::cout << fmt::format(" (virtual power residual {:.1e})", e.virtualPower);
+            if (s > 0 && e.anyResidual) std::cout << fmt::format(" (virtual power residual {:.1e})", e.virtualPower);
             std::cout << '\n';
         }
     }

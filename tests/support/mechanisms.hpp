@@ -12,17 +12,107 @@
 // `permuteJoints()` rebuilds a spec with its joints in another order.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "builder.hpp"
+#include "dyad/assur/constraints.hpp"
+#include "dyad/assur/plan.hpp"
 
 namespace dyad::test::mechanisms {
 
 inline constexpr double kTurn = 2.0 * std::numbers::pi;
+
+/// Intersection of circle(a, ra) and circle(c, rc) on the left of a→c (sigma = +1) or on
+/// its right (sigma = −1). The circles must meet.
+inline Vec2 circleIntersection(const Vec2& a, double ra, const Vec2& c, double rc, int sigma)
+{
+    const Vec2 d = c - a;
+    const double D = d.norm();
+    const double p = (ra * ra - rc * rc + D * D) / (2 * D);
+    const double h = std::sqrt(ra * ra - p * p);
+    return a + (p / D) * d + sigma * (h / D) * Vec2(-d.y(), d.x());
+}
+
+/// Grashof crank-rocker: ground O–R of 1, crank 0.3 drawn at 60°, coupler 0.9, rocker 0.7
+/// (Q below the line P→R). Links crank {O, P} (1 kg), coupler {P, Q} (2 kg), rocker
+/// {R, Q} (1.5 kg); joints O, P, Q, R; ground {O, R}; actuator motor (angle at O), no motion.
+/// Tests add points (`.point(...).ground({...})`), actuators and the motion they need.
+inline MechanismBuilder grashofCrankRocker()
+{
+    const double start = std::numbers::pi / 3.0;
+    const Vec2 P = 0.3 * Vec2(std::cos(start), std::sin(start));
+    const Vec2 Q = circleIntersection(P, 0.9, Vec2(1, 0), 0.7, -1);
+    MechanismBuilder b("four-bar");
+    b.point("O", 0, 0).point("P", P.x(), P.y()).point("Q", Q.x(), Q.y()).point("R", 1, 0).ground({"O", "R"});
+    b.link("crank", {"O", "P"}, 1.0).link("coupler", {"P", "Q"}, 2.0).link("rocker", {"R", "Q"}, 1.5);
+    b.revolute("O", "ground", "crank").revolute("P", "crank", "coupler");
+    b.revolute("Q", "coupler", "rocker").revolute("R", "ground", "rocker");
+    b.angle("motor", "O");
+    return b;
+}
+
+/// The paper's non-Grashof four-bar (fourBar()'s joints and masses without its extra
+/// points and actuators): O, P (0.2, 0.3), Q (0.9, 0.55), R (1, 0); actuator motor, no motion.
+/// The crank stops at ±nonGrashofToggle() from the x axis.
+inline MechanismBuilder nonGrashofFourBar()
+{
+    MechanismBuilder b("non-Grashof");
+    b.point("O", 0, 0).point("P", 0.2, 0.3).point("Q", 0.9, 0.55).point("R", 1, 0).ground({"O", "R"});
+    b.link("crank", {"O", "P"}, 1.0).link("coupler", {"P", "Q"}, 2.0).link("rocker", {"R", "Q"}, 1.5);
+    b.revolute("O", "ground", "crank").revolute("P", "crank", "coupler");
+    b.revolute("Q", "coupler", "rocker").revolute("R", "ground", "rocker");
+    b.angle("motor", "O");
+    return b;
+}
+
+/// The crank angle of nonGrashofFourBar()'s toggle (coupler and rocker in line).
+inline double nonGrashofToggle()
+{
+    const double crank = std::hypot(0.2, 0.3), reach = std::hypot(0.7, 0.25) + std::hypot(0.1, 0.55);
+    return std::acos((crank * crank + 1.0 - reach * reach) / (2 * crank));
+}
+
+/// A plan by hand (method numeric): `groups` lists each group's links in solving order;
+/// each row goes to the latest group among its links (block lower-triangular order).
+/// Throws std::logic_error for a row on ground only or a group that is not square.
+inline Plan handPlan(const Mechanism& m, const std::vector<std::string>& actuators,
+                     const std::vector<std::vector<std::string>>& groups)
+{
+    Plan plan;
+    plan.method = Method::numeric;
+    for (const auto& name : actuators) plan.actuators.push_back(m.actuatorId(name));
+    plan.rows = constraintRows(m, plan.actuators);
+    plan.groupOfLink.assign(m.links().size(), -1);
+    plan.groups.resize(groups.size());
+    for (std::size_t g = 0; g < groups.size(); ++g)
+        for (const auto& name : groups[g]) {
+            plan.groups[g].links.push_back(m.linkId(name));
+            plan.groupOfLink[m.linkId(name).index()] = static_cast<int>(g);
+        }
+    for (std::uint32_t r = 0; r < plan.rows.size(); ++r) {
+        const Row& row = plan.rows[r];
+        const int g = std::max(plan.groupOfLink[row.links[0].index()], plan.groupOfLink[row.links[1].index()]);
+        if (g < 0) throw std::logic_error("hand plan: row on ground only");
+        plan.groups[static_cast<std::size_t>(g)].rows.push_back(r);
+        if (row.actuator) plan.groups[static_cast<std::size_t>(g)].drivers.push_back(*row.actuator);
+    }
+    for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
+        const Joint& joint = m.joints()[j];
+        const int g0 = plan.groupOfLink[joint.links[0].index()], g1 = plan.groupOfLink[joint.links[1].index()];
+        (g0 == g1 ? plan.groups[static_cast<std::size_t>(g0)].internalJoints
+                  : plan.groups[static_cast<std::size_t>(std::max(g0, g1))].externalJoints)
+            .push_back(JointId{j});
+    }
+    for (const Group& group : plan.groups)
+        if (group.rows.size() != 3 * group.links.size()) throw std::logic_error("hand plan: group not square");
+    return plan;
+}
 
 /// Four-bar of the paper's Fig. 2 (and samples/fourbar.yaml).
 /// Links: crank {O, P}, coupler {P, Q, E}, rocker {R, Q}. Joints: O, P, Q, R (revolute).
@@ -220,11 +310,14 @@ inline MechanismBuilder quickReturn()
 /// Joints O, A1, A2, A3, B1, B2, B3. Actuators:
 ///   motor angle at O                  → crank{crank}; triad{ternary, l1, l2, l3}
 ///   tilt  orientation of the ternary  → generic{ternary, l1, l2}; RRR{crank, l3}
+/// Drawn well inside its range: the drawn assembly follows the crank without a lock-up at
+/// least from start − 1.5 rad to start + 2.5 rad (sweeps), and at the drawn crank angle the
+/// triad has six real assemblies (tests/test_assembly.cpp); samples/triad.yaml is the same.
 inline MechanismBuilder triadMechanism()
 {
     MechanismBuilder b("class-III triad");
-    b.point("O", 0.1, 1.0).point("A3", 0.45, 1.55).point("A1", 0.5, 0.3).point("A2", 1.8, 0.2);
-    b.point("B1", 0.9, 1.0).point("B2", 1.5, 0.9).point("B3", 1.1, 1.5);
+    b.point("O", 1.55, 0.6).point("A3", 0.25, 1.25).point("A1", 0.45, 0.95).point("A2", 1.95, 0.2);
+    b.point("B1", 1.75, 1.0).point("B2", 0.85, 1.7).point("B3", 1.55, 0.15);
     b.ground({"O", "A1", "A2"});
     b.link("crank", {"O", "A3"}, 1.0).link("ternary", {"B1", "B2", "B3"}, 2.0);
     b.link("l1", {"A1", "B1"}, 1.0).link("l2", {"A2", "B2"}, 1.0).link("l3", {"A3", "B3"}, 1.0);
@@ -232,7 +325,7 @@ inline MechanismBuilder triadMechanism()
     b.revolute("A3", "crank", "l3").revolute("B1", "ternary", "l1").revolute("B2", "l2", "ternary");
     b.revolute("B3", "ternary", "l3");
     b.angle("motor", "O").orientation("tilt", "ternary");
-    const double start = std::atan2(0.55, 0.35);
+    const double start = std::atan2(0.65, -1.3);
     b.drive("motor", start, start + 0.2, 11, 1.0);
     return b;
 }
@@ -252,6 +345,60 @@ inline MechanismBuilder fiveBar()
     b.angle("m1", "O1").angle("m4", "O5");
     const double a1 = std::atan2(0.4, 0.1), a4 = std::atan2(0.45, -0.1);
     b.drive("m1", a1, a1 + 0.3, 11, 1.0).drive("m4", a4, a4 - 0.3, 11, -1.0);
+    return b;
+}
+
+/// Slider-crank with the guide through O: crank {O, A} (1 kg), rod {A, B} (0.5 kg, 0.4 m),
+/// slider {B} (0.8 kg); O = (0, 0), A = (0.1, 0.15), B on the x axis. Joints O, A, B
+/// revolute; guide prismatic ground–slider at B along x. Actuators motor (angle at O),
+/// piston (slide of guide); no motion.
+///   motor → crank{crank}; RRP{rod, slider}     piston → slider{slider}; RRR{crank, rod}
+inline MechanismBuilder shortSliderCrank()
+{
+    const double xB = 0.1 + std::sqrt(0.4 * 0.4 - 0.15 * 0.15);
+    MechanismBuilder b("slider-crank");
+    b.point("O", 0, 0).point("A", 0.1, 0.15).point("B", xB, 0).ground({"O"});
+    b.link("crank", {"O", "A"}, 1.0).link("rod", {"A", "B"}, 0.5).link("slider", {"B"}, 0.8);
+    b.revolute("O", "ground", "crank").revolute("A", "crank", "rod").revolute("B", "rod", "slider");
+    b.prismatic("guide", "ground", "slider", "B", 1, 0);
+    b.angle("motor", "O").slide("piston", "guide");
+    return b;
+}
+
+/// Slotted lever (the core of a quick-return): crank {O, A} (1 kg) whose pin A runs in a
+/// slot of the lever {C, D} (2 kg) along C→A; O = (0, 0), A = (0.2, 0.1), C = (0, −0.5),
+/// D = C + 0.9·(A − C)/|A − C|. Joints O, C revolute, slot (lever carries the line, pin A
+/// on the crank). Actuator motor (angle at O), no motion.
+///   motor → crank{crank}; unit{lever}
+inline MechanismBuilder slottedLever()
+{
+    const Vec2 C(0.0, -0.5), A(0.2, 0.1);
+    const Vec2 axis = (A - C).normalized();
+    const Vec2 D = C + 0.9 * axis;
+    MechanismBuilder b("quick return");
+    b.point("O", 0, 0).point("A", A.x(), A.y()).point("C", C.x(), C.y()).point("D", D.x(), D.y());
+    b.ground({"O", "C"});
+    b.link("crank", {"O", "A"}, 1.0).link("lever", {"C", "D"}, 2.0);
+    b.revolute("O", "ground", "crank").revolute("C", "ground", "lever");
+    b.slot("slot", "lever", "crank", "A", axis.x(), axis.y());
+    b.angle("motor", "O");
+    return b;
+}
+
+/// A two-DOF five-bar with both cranks on ground at the same angle (no motion).
+/// Links left {O1, A}, right {O2, B}, upperLeft {A, C}, upperRight {B, C} (1 kg each);
+/// joints O1, O2, A, B, C; actuators m1 angle at O1, m2 angle at O2.
+///   {m1, m2} → crank{left}; crank{right}; RRR{upperLeft, upperRight}
+inline MechanismBuilder twoCrankFiveBar()
+{
+    MechanismBuilder b("five-bar");
+    b.point("O1", 0, 0).point("O2", 0.6, 0).point("A", 0.1, 0.3).point("B", 0.7, 0.3).point("C", 0.35, 0.7);
+    b.ground({"O1", "O2"});
+    b.link("left", {"O1", "A"}, 1.0).link("right", {"O2", "B"}, 1.0);
+    b.link("upperLeft", {"A", "C"}, 1.0).link("upperRight", {"B", "C"}, 1.0);
+    b.revolute("O1", "ground", "left").revolute("O2", "ground", "right").revolute("A", "left", "upperLeft");
+    b.revolute("B", "right", "upperRight").revolute("C", "upperLeft", "upperRight");
+    b.angle("m1", "O1").angle("m2", "O2");
     return b;
 }
 

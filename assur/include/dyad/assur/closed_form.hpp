@@ -8,6 +8,8 @@
 //
 // The closed forms read the structure off the group's rows themselves (closedFormLayout),
 // so a dyad whose links come in the mirrored order (RRP given as PRR) is solved too.
+// decompose() derives each closed-form group's layout once and keeps it in the plan
+// (Plan::closedForms); a solve then reads only that layout and the body states.
 //
 // Conventions of the solvers here:
 // - Known bodies (earlier groups) are read from `bodies`; only the group's bodies are written.
@@ -49,6 +51,16 @@ Outcome solveClosedFormVelocities(const Mechanism& mechanism, const Plan& plan, 
                                   std::span<BodyState> bodies, std::span<const double> xd);
 Outcome solveClosedFormAccelerations(const Mechanism& mechanism, const Plan& plan, const Group& group,
                                      std::span<BodyState> bodies, std::span<const double> xdd);
+/// The same with the group's layout given (e.g. plan.closedForms[g]): no cache lookup.
+Outcome solveClosedFormPositions(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                 const ClosedFormLayout& layout, std::span<BodyState> bodies,
+                                 std::span<const double> x);
+Outcome solveClosedFormVelocities(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                  const ClosedFormLayout& layout, std::span<BodyState> bodies,
+                                  std::span<const double> xd);
+Outcome solveClosedFormAccelerations(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                     const ClosedFormLayout& layout, std::span<BodyState> bodies,
+                                     std::span<const double> xdd);
 
 // ---------------------------------------------------------------------------------------
 // Tolerances and pure primitives (usable by other solvers and tests).
@@ -103,40 +115,19 @@ TwoSlides twoSlides(const Vec2& delta, const Vec2& u1, const Vec2& u2);
 // The structure of a closed-form group, as read off its rows (shared with the closed-form
 // reactions in dyad/dynamics/closed_form_reactions.hpp).
 
-enum class ClosedFormPattern {
-    crank,             ///< revolute to a known body + driveAngle or driveOrientation
-    slider,            ///< prismatic to a known body + driveSlide of that joint
-    revoluteDistance,  ///< revolute + distance driver (circle–circle)
-    revoluteSlot,      ///< revolute + slot, the pin on either side (circle–line or slotted lever)
-    prismaticSlot,     ///< prismatic + slot (e.g. the yoke of a Scotch yoke)
-    RRR,
-    RRP,  ///< also PRR (bodies reordered)
-    RPR,
-    PRP,
-    RPP,  ///< also PPR (bodies reordered)
-};
-
-/// Roles by pattern (a "known" body is one outside the group):
-/// - units: bodies = {b, b}; joints[0] = the revolute/prismatic joint, joints[1] = the slot
-///   (slot patterns); driverRow = the actuator row (crank, slider, revoluteDistance).
-/// - RRR: bodies {i, j}, joints {A (i–a), B (i–j), C (j–c)}.
-/// - RRP: bodies {crank k, slider s}, joints {R at A (k–known), R at B (k–s), P (s–known)}.
-/// - RPR: bodies {i, j}, joints {R at A (i–a), P (i–j), R at C (j–c)}.
-/// - PRP: bodies {i, j}, joints {P (i–a), R at B (i–j), P (j–c)}.
-/// - RPP: bodies {X, Y}, joints {R at Z (X–known), P (X–Y), P (Y–known K)}.
-/// jointRows[k] are the plan rows of joints[k]: {pinX, pinY} or {parallel, onLine}; a
-/// slot's single onLine row is stored twice.
-struct ClosedFormLayout {
-    ClosedFormPattern pattern = ClosedFormPattern::RRR;
-    std::array<LinkId, 2> bodies{};
-    std::array<JointId, 3> joints{};
-    std::array<std::array<std::uint32_t, 2>, 3> jointRows{};
-    bool hasDriver = false;
-    std::uint32_t driverRow = 0;  ///< index into Plan::rows
-    std::size_t driverIndex = 0;  ///< index into Plan::actuators (and x, xd, xdd)
-};
+// ClosedFormPattern and ClosedFormLayout are defined in dyad/assur/plan.hpp (the plan
+// caches one layout per closed-form group, Plan::closedForms).
 
 /// The layout of a group that has a closed form, or nullopt.
 std::optional<ClosedFormLayout> closedFormLayout(const Mechanism& mechanism, const Plan& plan, const Group& group);
+
+/// The layout cached by decompose() for `group` (which must be an element of
+/// plan.groups), or nullptr when the plan holds none for it (a plan built by hand, or a
+/// group passed by copy). The solvers use it and fall back to closedFormLayout().
+const ClosedFormLayout* cachedClosedFormLayout(const Plan& plan, const Group& group);
+
+/// Fills plan.closedForms (one entry per group, a layout for every closed-form group).
+/// decompose() calls it; call it again after editing a plan's groups by hand.
+void cacheClosedFormLayouts(const Mechanism& mechanism, Plan& plan);
 
 }  // namespace dyad

@@ -22,6 +22,21 @@ double actuatorRate(const Mechanism& mechanism, ActuatorId actuator, const Data&
 /// groups converge from the current state.
 Outcome solvePositions(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x);
 
+/// Options of the numeric position solve.
+struct SolveOptions {
+    /// Newton stopping tolerance of the numeric groups: a group has converged when its
+    /// scaled residual ‖Φs‖ (angle rows × L) is at most tolerance·S, S = the mechanism's
+    /// position scale (its extent or its distance from the origin, whichever is larger).
+    /// 0 (the default): the library's own rule — ‖Φs‖ ≤ 1e-13·S, then iterate on while the
+    /// Newton step still shrinks. A tolerance below the round-off floor falls back to that
+    /// rule. Closed-form groups are exact and ignore it.
+    double tolerance = 0.0;
+};
+
+/// solvePositions with options (SolveOptions{} gives the same result as the overload above).
+Outcome solvePositions(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
+                       const SolveOptions& options);
+
 /// Velocities for the driver rates `xd` (positions must be solved).
 Outcome solveVelocities(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> xd);
 
@@ -31,5 +46,7 @@ Outcome solveAccelerations(const Mechanism& mechanism, const Plan& plan, Data& d
 /// The three in order; stops at the first failure.
 Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
                         std::span<const double> xd, std::span<const double> xdd);
+Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
+                        std::span<const double> xd, std::span<const double> xdd, const SolveOptions& options);
 
 }  // namespace dyad

@@ -2,7 +2,9 @@
 // Assur groups in solving order (algorithms.md §1.3), computed once per actuator set.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -14,9 +16,9 @@
 namespace dyad {
 
 enum class GroupKind {
-    crank,    ///< one body: revolute to a known body + angle/orientation driver
-    slider,   ///< one body: prismatic to a known body + slide driver
-    unit,     ///< any other one-body group (e.g. R + slot, R + distance driver)
+    crank,   ///< one body: revolute to a known body + angle/orientation driver
+    slider,  ///< one body: prismatic to a known body + slide driver
+    unit,    ///< any other one-body group (e.g. R + slot, R + distance driver)
     RRR,
     RRP,
     PRR,
@@ -45,15 +47,15 @@ std::string_view toString(SolverKind kind);
 ///   internalJoints = {ternary–b1, ternary–b2, ternary–b3}, externalJoints = {on b1, b2, b3}.
 struct Group {
     GroupKind kind = GroupKind::generic;
-    int assurClass = 0;              ///< 1 driver unit, 2 dyad, 3 triad, 0 other
-    std::vector<LinkId> links;       ///< the group's bodies
-    std::vector<std::uint32_t> rows; ///< indices into Plan::rows owned by this group (3 per body)
-    std::vector<JointId> internalJoints;  ///< both links in the group
-    std::vector<JointId> externalJoints;  ///< one link in the group, the other known before
-    std::vector<ActuatorId> drivers;      ///< actuators whose locked coordinate is in this group
-    std::vector<std::uint32_t> dependsOn; ///< groups (indices into Plan::groups) this one uses directly
+    int assurClass = 0;                    ///< 1 driver unit, 2 dyad, 3 triad, 0 other
+    std::vector<LinkId> links;             ///< the group's bodies
+    std::vector<std::uint32_t> rows;       ///< indices into Plan::rows owned by this group (3 per body)
+    std::vector<JointId> internalJoints;   ///< both links in the group
+    std::vector<JointId> externalJoints;   ///< one link in the group, the other known before
+    std::vector<ActuatorId> drivers;       ///< actuators whose locked coordinate is in this group
+    std::vector<std::uint32_t> dependsOn;  ///< groups (indices into Plan::groups) this one uses directly
     SolverKind solver = SolverKind::numeric;
-    int branch = 1;                  ///< assembly mode σ of a closed-form dyad, read off the drawing
+    int branch = 1;  ///< assembly mode σ of a closed-form dyad, read off the drawing
 
     /// e.g. "RRR{coupler, rocker}"
     [[nodiscard]] std::string label(const Mechanism& mechanism) const;
@@ -67,12 +69,65 @@ enum class Method {
 };
 std::string_view toString(Method method);
 
+enum class ClosedFormPattern {
+    crank,             ///< revolute to a known body + driveAngle or driveOrientation
+    slider,            ///< prismatic to a known body + driveSlide of that joint
+    revoluteDistance,  ///< revolute + distance driver (circle–circle)
+    revoluteSlot,      ///< revolute + slot, the pin on either side (circle–line or slotted lever)
+    prismaticSlot,     ///< prismatic + slot (e.g. the yoke of a Scotch yoke)
+    RRR,
+    RRP,  ///< also PRR (bodies reordered)
+    RPR,
+    PRP,
+    RPP,  ///< also PPR (bodies reordered)
+};
+
+/// The drawn geometry of one joint of a closed-form layout (copied from the Mechanism so
+/// that a solve needs no lookups): its links, its `at` point as drawn and its axis.
+struct ClosedFormJoint {
+    std::array<LinkId, 2> links{};
+    Vec2 point{0.0, 0.0};  ///< drawn position of the joint's `at` point
+    Vec2 axis{1.0, 0.0};   ///< prismatic/slot axis (local to links[0] = global as drawn)
+    JointType type = JointType::revolute;
+};
+
+/// Roles by pattern (a "known" body is one outside the group):
+/// - units: bodies = {b, b}; joints[0] = the revolute/prismatic joint, joints[1] = the slot
+///   (slot patterns); driverRow = the actuator row (crank, slider, revoluteDistance).
+/// - RRR: bodies {i, j}, joints {A (i–a), B (i–j), C (j–c)}.
+/// - RRP: bodies {crank k, slider s}, joints {R at A (k–known), R at B (k–s), P (s–known)}.
+/// - RPR: bodies {i, j}, joints {R at A (i–a), P (i–j), R at C (j–c)}.
+/// - PRP: bodies {i, j}, joints {P (i–a), R at B (i–j), P (j–c)}.
+/// - RPP: bodies {X, Y}, joints {R at Z (X–known), P (X–Y), P (Y–known K)}.
+/// jointRows[k] are the plan rows of joints[k]: {pinX, pinY} or {parallel, onLine}; a
+/// slot's single onLine row is stored twice.
+struct ClosedFormLayout {
+    ClosedFormPattern pattern = ClosedFormPattern::RRR;
+    std::array<LinkId, 2> bodies{};
+    std::array<JointId, 3> joints{};
+    std::array<std::array<std::uint32_t, 2>, 3> jointRows{};
+    bool hasDriver = false;
+    std::uint32_t driverRow = 0;  ///< index into Plan::rows
+    std::size_t driverIndex = 0;  ///< index into Plan::actuators (and x, xd, xdd)
+
+    // Precomputed geometry (filled by closedFormLayout()).
+    std::array<ClosedFormJoint, 3> geometry{};  ///< of joints[k] (units: entries past the joint count unused)
+    RowKind driverKind = RowKind::driveAngle;   ///< the driver row's kind
+    std::array<LinkId, 2> driverLinks{};        ///< the driver row's links
+    double driverOffset = 0.0;                  ///< angle: drawnCoordinate; orientation: the link's theta0
+    std::array<Vec2, 2> driverPoints{};         ///< distance driver: drawn positions of its two points
+};
+
 struct Plan {
     Method method = Method::plan;
-    std::vector<ActuatorId> actuators;   ///< the locked coordinates, in row order
-    std::vector<Row> rows;               ///< constraintRows(mechanism, actuators)
-    std::vector<Group> groups;           ///< in solving order
-    std::vector<int> groupOfLink;        ///< by LinkId index; -1 for ground
+    std::vector<ActuatorId> actuators;  ///< the locked coordinates, in row order
+    std::vector<Row> rows;              ///< constraintRows(mechanism, actuators)
+    std::vector<Group> groups;          ///< in solving order
+    std::vector<int> groupOfLink;       ///< by LinkId index; -1 for ground
+    /// By group index: the closed-form layout of each closed-form group, derived once by
+    /// decompose() (dyad/assur/closed_form.hpp, cacheClosedFormLayouts); empty for a plan
+    /// built by hand (the solvers then derive the layout on each call).
+    std::vector<std::optional<ClosedFormLayout>> closedForms;
 };
 
 /// Groups are in solving order: a group comes after every group it depends on, and among

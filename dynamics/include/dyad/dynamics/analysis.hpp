@@ -4,7 +4,9 @@
 // of every pair of actuators against the decomposition's prediction.
 #pragma once
 
+#include <Eigen/Dense>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -17,7 +19,7 @@ namespace dyad {
 /// A set of actuators that can produce the motion (one per DOF). For a 1-DOF mechanism
 /// every actuator of the model is its own set.
 struct ActuatorSet {
-    std::string name;                 ///< the actuator's name (n-DOF: names joined by '+')
+    std::string name;  ///< the actuator's name (n-DOF: names joined by '+')
     std::vector<ActuatorId> actuators;
 };
 
@@ -28,33 +30,45 @@ struct AnalysisOptions {
 
 /// The forces under one actuator set at one step.
 struct ForceStep {
-    Outcome outcome;                       ///< ok, singular, dead-point...
+    Outcome outcome;                             ///< ok, singular, dead-point...
     std::vector<std::optional<double>> efforts;  ///< per set actuator; nullopt at a dead point
-    std::vector<double> rateRatios;        ///< ∂x_actuator/∂x_motion (1-DOF), per set actuator
+    std::vector<double> rateRatios;  ///< 1-DOF: ∂x_actuator/∂x_motion per set actuator; n-DOF: empty (see rates)
+    /// ∂x_set/∂x_motion, row-major: row k = set actuator k, column i = motion driver i (in
+    /// the motion plan's order). Empty when the unit-rate velocity solve failed.
+    std::vector<double> rates;
+    /// σ_min/max(1, σ_max) of the dimensionless rate matrix (EffortConversion); below 1e-6
+    /// the set is at a dead point. 1-DOF: min(1, |ẋ/ẋ_motion|) in coordinate units.
+    double rateConditioning = 1.0;
+    /// The motion set's efforts converted to this set by virtual power (convertEfforts),
+    /// per set actuator; nullopt when either is not available (dead point, failed solve).
+    std::vector<std::optional<double>> convertedEfforts;
     std::vector<JointReaction> reactions;  ///< by JointId (valid when outcome is ok)
-    double virtualPowerResidual = 0.0;     ///< |τ·ẋ − τ_motion·ẋ_motion| / scale (1-DOF)
+    /// Virtual power: max over unit rates of each motion driver i of
+    /// |Σ_k τ_k·∂x_k/∂x_i − τ_motion,i|·s_i / scale (s_i the coordinate unit, scale the
+    /// largest such power term); 1-DOF: |τ·ẋ − τ_motion·ẋ_motion| / scale.
+    double virtualPowerResidual = 0.0;
 };
 
 struct AnalysisStep {
     std::vector<double> coordinates;  ///< the motion drivers' values
     Outcome kinematics;
-    std::vector<BodyState> bodies;    ///< by LinkId (valid when kinematics is ok)
-    std::vector<ForceStep> forces;    ///< by actuator set (empty in kinematic mode)
+    std::vector<BodyState> bodies;  ///< by LinkId (valid when kinematics is ok)
+    std::vector<ForceStep> forces;  ///< by actuator set (empty in kinematic mode)
 };
 
 /// Per joint and pair of actuator sets: predicted class and measured difference.
 struct PairComparison {
-    std::size_t first = 0, second = 0;         ///< indices into Analysis::sets
+    std::size_t first = 0, second = 0;           ///< indices into Analysis::sets
     std::vector<JointId> predictedConditioning;  ///< pair rule (algorithms.md §4)
-    std::vector<double> maxDifference;          ///< by JointId: max over ok steps of |ΔF| (+|ΔM|/L)
-    double scale = 1.0;                         ///< max reaction magnitude over the sweep (for tolerances)
+    std::vector<double> maxDifference;           ///< by JointId: max over ok steps of |ΔF| (+|ΔM|/L)
+    double scale = 1.0;                          ///< max reaction magnitude over the sweep (for tolerances)
 };
 
 struct Analysis {
     Plan motionPlan;
     std::vector<ActuatorSet> sets;
-    std::vector<Plan> forcePlans;              ///< by set
-    std::vector<ConditioningSet> conditioning; ///< by set
+    std::vector<Plan> forcePlans;               ///< by set
+    std::vector<ConditioningSet> conditioning;  ///< by set
     std::vector<AnalysisStep> steps;
     std::vector<PairComparison> pairs;
 };
@@ -67,5 +81,35 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options = {}
 /// virtual work as `effort` of actuator `from`, given their rates in the same motion
 /// (τ_to = τ_from·ẋ_from/ẋ_to). nullopt when |ẋ_to| is zero relative to |ẋ_from| (dead point).
 std::optional<double> convertEffort(double effort, double rateFrom, double rateTo, double tolerance = 1e-9);
+
+/// The n-DOF virtual-power conversion (algorithms.md §4): the efforts of another actuator set.
+struct EffortConversion {
+    Outcome outcome;                             ///< ok, or deadPoint with measure "rate conditioning"
+    std::vector<std::optional<double>> efforts;  ///< by `to` actuator; every one nullopt at a dead point
+    double rateConditioning = 0.0;               ///< σ_min/max(1, σ_max) of the dimensionless rate matrix
+};
+
+/// Virtual power, n DOF (algorithms.md §4): τ_to = (∂x_to/∂x_from)^{−T} τ_from, since
+/// τ_to·ẋ_to = τ_from·ẋ_from for every ẋ_from with ẋ_to = (∂x_to/∂x_from)·ẋ_from.
+/// `rates` is ∂x_to/∂x_from (square: rows = `to` actuators, columns = `from` actuators, the
+/// order of `efforts`). `scalesFrom`/`scalesTo` are the units of the coordinates (1 for
+/// angles, the mechanism's length scale for lengths; empty: all 1), giving the dimensionless
+/// R̂ = diag(1/s_to)·R·diag(s_from). Dead point when σ_min(R̂)/max(1, σ_max(R̂)) < tolerance:
+/// the smallest singular value relative to the matrix's own scale, and to the unit rate of
+/// the `from` set (so that in 1 DOF it is |ẋ_to/ẋ_from| < tolerance, as convertEffort).
+/// Returns a value, never an exception, for a singular or non-finite matrix; throws
+/// std::invalid_argument when the sizes do not match.
+EffortConversion convertEfforts(std::span<const double> efforts, const Eigen::MatrixXd& rates,
+                                std::span<const double> scalesFrom = {}, std::span<const double> scalesTo = {},
+                                double tolerance = 1e-9);
+
+/// ∂x_to/∂x_motion in the state `state` (positions solved for `motionPlan`): column i holds
+/// the rates of the `to` actuators' coordinates (actuatorRate) after a velocity solve of
+/// `motionPlan` at unit rate of its driver i (the others zero). `buffer` is a Data built for
+/// `motionPlan`; only what a velocity solve reads is copied from `state` (bodies, x and the
+/// factorizations of the numeric groups), not the whole Data. Returns the velocity solve's
+/// outcome (the matrix is valid when ok).
+Outcome actuatorRateMatrix(const Mechanism& mechanism, const Plan& motionPlan, const Data& state,
+                           std::span<const ActuatorId> to, Data& buffer, Eigen::MatrixXd& rates);
 
 }  // namespace dyad

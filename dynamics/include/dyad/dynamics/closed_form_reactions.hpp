@@ -22,5 +22,9 @@ namespace dyad {
 Outcome solveClosedFormMultipliers(const Mechanism& mechanism, const Plan& plan, const Group& group,
                                    std::span<const BodyState> bodies, std::span<const Wrench> effective,
                                    Eigen::VectorXd& multipliers);
+/// The same with the group's layout given (e.g. plan.closedForms[g]): no cache lookup.
+Outcome solveClosedFormMultipliers(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                   const ClosedFormLayout& layout, std::span<const BodyState> bodies,
+                                   std::span<const Wrench> effective, Eigen::VectorXd& multipliers);
 
 }  // namespace dyad

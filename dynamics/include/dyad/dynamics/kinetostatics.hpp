@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <array>
 #include <span>
 #include <vector>
 
@@ -48,7 +49,38 @@ public:
     std::vector<Wrench> effective;   ///< by LinkId: body wrenches plus the later groups' reactions
     std::vector<RowTerms> rowTerms;  ///< by plan row: the row's derivatives at the current state
     std::vector<char> rowEvaluated;  ///< by plan row: rowTerms[r] is valid for this solve
+
+    /// Mass properties of one body, in its frame (precomputed for bodyWrenches).
+    struct MassTerm {
+        std::uint32_t link = 0;  ///< LinkId index
+        double mass = 0.0;
+        Vec2 comLocal{0.0, 0.0};
+        double inertia = 0.0;
+    };
+    /// What solveReactions needs of a plan row without looking it up: pin rows (pinX/pinY)
+    /// with the joint point's local coordinates on both links.
+    struct RowGeometry {
+        bool pin = false;
+        int axis = 0;  ///< 0 pinX, 1 pinY
+        Vec2 local0{0.0, 0.0}, local1{0.0, 0.0};
+        /// By side: the row touches an earlier body there (not ground, not in the row's group).
+        std::array<bool, 2> earlier{false, false};
+    };
+    std::vector<MassTerm> massTerms;               ///< every link with a mass
+    std::vector<RowGeometry> rowGeometry;          ///< by plan row
+    const Mechanism* builtForMechanism = nullptr;  ///< what the precomputed terms describe
+    const Plan* builtForPlan = nullptr;            ///< (compared by address, never dereferenced)
+
+    /// (Re)computes massTerms and rowGeometry (pin geometry, and which sides of each row touch
+    /// earlier groups); solveReactions calls it when it is given
+    /// another mechanism or plan than the ones this ForceData was built (or last used) for.
+    void precompute(const Mechanism& mechanism, const Plan& plan);
 };
+
+/// bodyWrenches with the mass properties taken from `masses` (ForceData::massTerms) instead
+/// of the mechanism's links: the same result, without lookups.
+void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies, AnalysisMode mode,
+                  std::span<const ForceData::MassTerm> masses, std::vector<Wrench>& out);
 
 /// Reverse-order equilibrium of `plan`'s groups in the kinematic state `bodies` (which
 /// may come from another plan's Data: the motion is the same). Fills reactions and

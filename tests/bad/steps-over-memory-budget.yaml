@@ -1,0 +1,24 @@
+# tests/bad: a four-bar with 10^6 steps (the steps limit) whose stored analysis, ≈ 2.6 kB per
+# step, would exceed the 1 GiB memory budget
+points:
+  O: [0, 0]
+  P: [0.2, 0.3]
+  Q: [0.9, 0.65]
+  R: [1.0, 0]
+  A: [0.5, -0.2]
+links:
+  ground:  {points: [O, R, A]}
+  crank:   {points: [O, P], mass: 1.0}
+  coupler: {points: [P, Q], mass: 2.0}
+  rocker:  {points: [R, Q], mass: 1.5}
+joints:
+  O: {type: revolute, links: [ground, crank]}
+  P: {type: revolute, links: [crank, coupler]}
+  Q: {type: revolute, links: [coupler, rocker]}
+  R: {type: revolute, links: [ground, rocker]}
+actuators:
+  motor:    {type: angle, joint: O}
+  cylinder: {type: distance, points: [A, P], links: [ground, crank]}
+motion: {by: motor, from: 20 deg, to: 140 deg, steps: 1000000}
+loads:
+  - {type: force, link: rocker, at: Q, value: [0, -50]}
