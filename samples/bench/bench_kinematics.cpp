@@ -80,11 +80,9 @@ std::vector<Subject>& subjects()
         add("slider-crank", mech::sliderCrank().build());
         add("stephensonIII", mech::stephensonIII().build());
         add("pingpong", mech::pingPongTable().build());
-        // triadMechanism()'s motion (start → start + 0.2) cannot assemble beyond ~+0.01 rad:
-        // run it the other way.
-        MechanismSpec triad = mech::triadMechanism().spec();
-        triad.motion.drivers[0].to = triad.motion.drivers[0].from - 0.2;
-        add("triad", Mechanism(triad));
+        // triadMechanism()'s own motion, start → start + 0.2 rad (the fixture was redrawn: it
+        // assembles from start − 1.5 to start + 2.5 rad, tests/support/mechanisms.hpp).
+        add("triad", mech::triadMechanism().build());
         return s;
     }();
     return all;

@@ -21,8 +21,8 @@ double parseQuantity(const std::string& text, const std::string& quantity);
 
 // ---- limits (docs/model-format.md, "Limits"), enforced by the loader with a ModelError ----
 
-/// A model file's size: 16 MiB. yaml-cpp keeps ≈ 100 bytes per byte of text while it
-/// parses (≈ 1.6 GB for 16 MiB) and reads ≈ 1 MB/s.
+/// A model file's size: 16 MiB. yaml-cpp keeps ≈ 90 bytes per byte of text while it
+/// parses (≈ 1.5 GB for 16 MiB) and reads ≈ 1.3 MB/s (measured: README "Bad input and limits").
 inline constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{16} << 20;
 /// Points, links (ground included), joints, actuators and loads: at most 100 000 of each.
 inline constexpr std::size_t kMaxElements = 100'000;
