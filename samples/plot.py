@@ -125,7 +125,34 @@ def main():
         name = h.split(".effort ")[0]
         dead[name] = [x for x, row, s in zip(xs, rows, status)
                       if row[k] == "" and s != "cannot-assemble" and x is not None]
+    # A dead point between two steps: the actuator's rate ratio changes sign (its coordinate
+    # turns back), so its effort passes through infinity there. Mark it at the linear
+    # interpolation of the ratio's zero and break that actuator's curves there.
+    breaks = {}
+    for k, h in efforts:
+        name = h.split(".effort ")[0]
+        ratio = header.index(f"{name}.rate_ratio") if f"{name}.rate_ratio" in header else None
+        if ratio is None:
+            continue
+        rs = [number(row[ratio]) for row in rows]
+        for i in range(len(rows) - 1):
+            r0, r1, x0, x1 = rs[i], rs[i + 1], xs[i], xs[i + 1]
+            if None in (r0, r1, x0, x1) or r0 * r1 >= 0:
+                continue
+            breaks.setdefault(name, []).append(i)
+            dead[name].append(x0 + (x1 - x0) * r0 / (r0 - r1))
     failed = [x for x, s in zip(xs, status) if s == "cannot-assemble" and x is not None]
+
+    def curve(name, ys):
+        """xs and ys with a NaN gap at each of the actuator's dead points between steps."""
+        px, py = [], []
+        for i, (x, y) in enumerate(zip(xs, ys)):
+            px.append(x)
+            py.append(y if y is not None else math.nan)
+            if i in breaks.get(name, []):
+                px.append(math.nan)
+                py.append(math.nan)
+        return px, py
     step = (max(xs) - min(xs)) / max(len(xs) - 1, 1) if len(xs) > 1 else 1.0
 
     panels = len(efforts) + (1 if reaction else 0)
@@ -142,8 +169,7 @@ def main():
 
     for i, (ax, (k, h)) in enumerate(zip(axes, efforts)):
         name, unit = h.split(".effort ")
-        ys = [number(row[k]) for row in rows]
-        ax.plot(xs, [y if y is not None else math.nan for y in ys], "-", color=COLOURS[i % len(COLOURS)], lw=2,
+        ax.plot(*curve(name, [number(row[k]) for row in rows]), "-", color=COLOURS[i % len(COLOURS)], lw=2,
                 marker="." if len(xs) <= 40 else None, label=f"effort of {name}")
         mark(ax)
         ax.axhline(0, color="#999", lw=0.8)
@@ -154,8 +180,7 @@ def main():
         ax = axes[-1]
         joint, component = key
         for i, (set_name, k) in enumerate(reaction):
-            ys = [number(row[k]) for row in rows]
-            ax.plot(xs, [y if y is not None else math.nan for y in ys], STYLES[i % 4], lw=2,
+            ax.plot(*curve(set_name, [number(row[k]) for row in rows]), STYLES[i % 4], lw=2,
                     color=COLOURS[i % len(COLOURS)], label=f"{joint}.{component} with {set_name}")
         mark(ax)
         unit = header[reaction[0][1]].split(" ")[-1]
