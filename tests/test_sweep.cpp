@@ -30,6 +30,11 @@ long allocationCount = 0;
 #if defined(__SANITIZE_ADDRESS__)
 #include <cstdlib>
 #include <new>
+// The replacement operator new takes its memory from malloc, so the replacement delete's
+// free() matches it; GCC 12 cannot see that through the replacement (-Wmismatched-new-delete).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 void* operator new(std::size_t size)
 {
     if (countAllocations) ++allocationCount;
