@@ -381,21 +381,7 @@ TEST_CASE("closed forms: a crank–rocker sweep keeps angles unwrapped and close
     const double D = d.norm();
     const double a = (0.81 - 0.64 + D * D) / (2 * D);
     const Vec2 Q = P + (a / D) * d + (std::sqrt(0.81 - a * a) / D) * perp(d);
-    const Mechanism m = MechanismBuilder("four-bar")
-                            .point("O", 0, 0)
-                            .point("P", P.x(), P.y())
-                            .point("Q", Q.x(), Q.y())
-                            .point("R", 1, 0)
-                            .ground({"O", "R"})
-                            .link("crank", {"O", "P"})
-                            .link("coupler", {"P", "Q"})
-                            .link("rocker", {"R", "Q"})
-                            .revolute("O", "ground", "crank")
-                            .revolute("P", "crank", "coupler")
-                            .revolute("Q", "coupler", "rocker")
-                            .revolute("R", "ground", "rocker")
-                            .angle("motor", "O")
-                            .build();
+    const Mechanism m = dyad::test::mechanisms::fourBarThrough("four-bar", P, Q).build();
     Plan plan;
     plan.actuators = {m.actuatorId("motor")};
     plan.rows = constraintRows(m, plan.actuators);

@@ -335,21 +335,7 @@ TEST_CASE("a toggle input is singular, beyond it the dyad cannot assemble; never
 
 TEST_CASE("a link too short to reach cannot assemble at once")
 {
-    const Mechanism m = test::MechanismBuilder("too short")
-                            .point("O", 0, 0)
-                            .point("P", 0.2, 0.3)
-                            .point("Q", 0.5, 0.45)
-                            .point("R", 1, 0)
-                            .ground({"O", "R"})
-                            .link("crank", {"O", "P"})
-                            .link("coupler", {"P", "Q"})
-                            .link("rocker", {"R", "Q"})
-                            .revolute("O", "ground", "crank")
-                            .revolute("P", "crank", "coupler")
-                            .revolute("Q", "coupler", "rocker")
-                            .revolute("R", "ground", "rocker")
-                            .angle("motor", "O")
-                            .build();
+    const Mechanism m = mech::fourBarThrough("too short", Vec2(0.2, 0.3), Vec2(0.5, 0.45)).build();
     // Coupler 0.34 + rocker 0.67 < |P − R| = 1.24 with the crank turned 180° from the drawing.
     const Plan plan = handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}});
     Data data(m, plan);

@@ -333,22 +333,7 @@ TEST_CASE("steps of 90 degrees without sub-steps: the branch checks keep the ass
          {std::tuple{0.670, 0.985, 0.709, 5.099, 2.734, 3}, std::tuple{1.238, 1.258, 1.433, 5.168, 2.848, 11}}) {
         const Vec2 P = a * Vec2(std::cos(theta), std::sin(theta));
         const Vec2 Q = circles(P, b, Vec2(1, 0), c, 1);
-        const Mechanism m = test::MechanismBuilder("four-bar")
-                                .point("O", 0, 0)
-                                .point("P", P.x(), P.y())
-                                .point("Q", Q.x(), Q.y())
-                                .point("R", 1, 0)
-                                .ground({"O", "R"})
-                                .link("crank", {"O", "P"})
-                                .link("coupler", {"P", "Q"})
-                                .link("rocker", {"R", "Q"})
-                                .revolute("O", "ground", "crank")
-                                .revolute("P", "crank", "coupler")
-                                .revolute("Q", "coupler", "rocker")
-                                .revolute("R", "ground", "rocker")
-                                .angle("motor", "O")
-                                .drive("motor", theta, theta + span, steps)
-                                .build();
+        const Mechanism m = mech::fourBarThrough("four-bar", P, Q).drive("motor", theta, theta + span, steps).build();
         const Plan plan = handPlan(m, {"motor"}, {{"crank", "coupler", "rocker"}});
         const SweepResult fine = sweep(m, plan);
         SweepOptions coarse;

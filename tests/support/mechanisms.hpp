@@ -57,6 +57,19 @@ inline MechanismBuilder grashofCrankRocker()
     return b;
 }
 
+/// A massless four-bar O (0, 0), P, Q, R (1, 0): links crank {O, P}, coupler {P, Q},
+/// rocker {R, Q}; revolutes O, P, Q, R; ground {O, R}; actuator motor (angle at O), no motion.
+inline MechanismBuilder fourBarThrough(const std::string& name, const Vec2& P, const Vec2& Q)
+{
+    MechanismBuilder b(name);
+    b.point("O", 0, 0).point("P", P.x(), P.y()).point("Q", Q.x(), Q.y()).point("R", 1, 0).ground({"O", "R"});
+    b.link("crank", {"O", "P"}).link("coupler", {"P", "Q"}).link("rocker", {"R", "Q"});
+    b.revolute("O", "ground", "crank").revolute("P", "crank", "coupler");
+    b.revolute("Q", "coupler", "rocker").revolute("R", "ground", "rocker");
+    b.angle("motor", "O");
+    return b;
+}
+
 /// The paper's non-Grashof four-bar (fourBar()'s joints and masses without its extra
 /// points and actuators): O, P (0.2, 0.3), Q (0.9, 0.55), R (1, 0); actuator motor, no motion.
 /// The crank stops at ±nonGrashofToggle() from the x axis.
