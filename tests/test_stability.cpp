@@ -4,8 +4,13 @@
 // flagged with an expected status; the RRR elbow (sign of a cross product) never changes
 // at an ok step (no silent branch jump). Each case prints a one-line outcome
 // (ok / flagged steps by status / wrong steps) for the table in docs/benchmarks.md.
+// The cannot-assemble case checks every step's status against the closed form's existence
+// and every ok step's positions, velocities and accelerations; the folding-shelf case
+// checks the force plan's reactions and effort against a closed-form equilibrium.
 #include <doctest/doctest.h>
 
+#include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -157,7 +162,7 @@ struct FourBarGeometry {
 };
 
 /// A four-bar crank {O, P}, coupler {P, Q}, rocker {R, Q}, motor at O, with a motion.
-Mechanism fourBar(const FourBarGeometry& g, double from, double to, int steps)
+Mechanism fourBar(const FourBarGeometry& g, double from, double to, int steps, double acceleration = 0.0)
 {
     test::MechanismBuilder b("four-bar");
     b.point("O", g.O.x(), g.O.y()).point("P", g.P.x(), g.P.y()).point("Q", g.Q.x(), g.Q.y());
@@ -167,7 +172,7 @@ Mechanism fourBar(const FourBarGeometry& g, double from, double to, int steps)
     b.revolute("O", "ground", "crank").revolute("P", "crank", "coupler");
     b.revolute("Q", "coupler", "rocker").revolute("R", "ground", "rocker");
     b.angle("motor", "O");
-    b.drive("motor", from, to, steps, 1.0);
+    b.drive("motor", from, to, steps, 1.0, acceleration);
     return b.build();
 }
 
@@ -231,10 +236,16 @@ TEST_CASE("change-point four-bar (parallelogram) through its change point")
         print("change-point four-bar (sweep)", method, s);
         // Past the change point the drawn elbow is the anti-parallelogram: a solver that
         // stays on the parallelogram has jumped branch (counted as WRONG and ELBOW FLIPS).
-        CHECK(s.finite);
-        for (const auto& [status, count] : s.flagged) CHECK((status != StepStatus::ok));
+        // Every method, at every ok step: the drawn elbow sign and the closed form on it.
+        expectStable(s, {StepStatus::singular, StepStatus::cannotAssemble, StepStatus::branchJump});
+        CHECK(s.ok >= 12);  // at least the steps up to the change point
+        // Direct solves (no continuation): printed for the table; only the plan must keep
+        // its elbow (the numeric solvers converge from the previous state, whichever branch).
+        const Summary d = byDirectSolves(m, method, fourBarReference(m, g), fourBarElbow(m));
+        print("change-point four-bar (direct)", method, d);
+        CHECK(d.finite);
         if (method == Method::plan)
-            expectStable(s, {StepStatus::singular, StepStatus::cannotAssemble, StepStatus::branchJump});
+            expectStable(d, {StepStatus::singular, StepStatus::cannotAssemble, StepStatus::branchJump});
     }
 }
 
@@ -322,6 +333,58 @@ TEST_CASE("large sweep steps: Grashof four-bar in 90° steps")
     }
 }
 
+namespace {
+
+/// Closed-form equilibrium of the folding shelf under the hand's force plan, written here
+/// independently of the library. OQ and OR are massless two-force members: the reactions
+/// on the shelf at Q and R lie along O→Q and O'→R. The alias linkage is massless and has no
+/// actuator in this force plan, so it carries nothing through the guide (all its reactions
+/// and the guide's are zero). The shelf's equilibrium — forces, and moments about Q — under
+/// gravity, d'Alembert inertia (−m·a_G, −I·α) and the hand's force F·e at P (e = Q→P turned
+/// +90°, design.md §3) gives the three unknowns λQ, λR and F.
+struct ShelfEquilibrium {
+    Vec2 atQ, atR;  ///< by OQ / OR on the shelf (= by ground on OQ / OR)
+    double hand = 0.0;
+};
+
+ShelfEquilibrium shelfEquilibrium(const Mechanism& m, std::span<const BodyState> bodies)
+{
+    const LinkId shelf = m.linkId("shelf");
+    const BodyState& body = bodies[shelf.index()];
+    const MassProperties& mass = *m.link(shelf).mass;
+    const Vec2 O = pointOn(m, bodies, "OQ", "O"), O2 = pointOn(m, bodies, "OR", "O'");
+    const Vec2 Q = pointOn(m, bodies, "shelf", "Q"), R = pointOn(m, bodies, "shelf", "R");
+    const Vec2 P = pointOn(m, bodies, "shelf", "P");
+    const Vec2 localG = mass.com - m.link(shelf).origin;
+    const Vec2 load = mass.mass * (m.gravity() - body.acceleration(localG));
+    const double loadMoment = cross(body.position(localG) - Q, load) - mass.inertia * body.alpha;  // about Q
+    const Vec2 uQ = (Q - O).normalized(), uR = (R - O2).normalized(), e = perp((P - Q).normalized());
+    Eigen::Matrix3d A;
+    A << uQ.x(), uR.x(), e.x(), uQ.y(), uR.y(), e.y(), 0.0, cross(R - Q, uR), cross(P - Q, e);
+    const Eigen::Vector3d lambda = A.fullPivLu().solve(Eigen::Vector3d(-load.x(), -load.y(), -loadMoment));
+    return {lambda[0] * uQ, lambda[1] * uR, lambda[2]};
+}
+
+/// Largest difference between the force plan's reactions and effort and the closed form,
+/// relative to the largest force of the closed form (at least the shelf's weight).
+double shelfReactionError(const Mechanism& m, std::span<const BodyState> bodies, const ForceData& force)
+{
+    const ShelfEquilibrium ref = shelfEquilibrium(m, bodies);
+    const double weight = m.link(m.linkId("shelf")).mass->mass * m.gravity().norm();
+    const double scale = std::max({weight, std::abs(ref.hand), ref.atQ.norm(), ref.atR.norm()});
+    const auto reaction = [&](const char* joint) { return force.reactions[m.jointId(joint).index()]; };
+    double error = std::abs(force.efforts[0] - ref.hand);
+    error = std::max(error, (reaction("Q").force - ref.atQ).norm());
+    error = std::max(error, (reaction("O").force - ref.atQ).norm());
+    error = std::max(error, (reaction("R").force - ref.atR).norm());
+    error = std::max(error, (reaction("O'").force - ref.atR).norm());
+    for (const char* alias : {"Oa", "O'a", "Qa", "Ra", "guideP"})
+        error = std::max({error, reaction(alias).force.norm(), std::abs(reaction(alias).normal)});
+    return error / scale;
+}
+
+}  // namespace
+
 TEST_CASE("folding shelf: the hand's dead point is flagged by its force plan")
 {
     // aliasMotor from the drawn angle up by 0.45 rad: the hand's force (normal to QP at P,
@@ -354,6 +417,9 @@ TEST_CASE("folding shelf: the hand's dead point is flagged by its force plan")
             if (o.ok()) {
                 ++s.ok;
                 maxEffort = std::max(maxEffort, std::abs(force.efforts[0]));
+                const double error = shelfReactionError(m, step.bodies, force);
+                s.maxError = std::max(s.maxError, error);
+                if (error > 1e-7) ++s.wrong;
             }
             else
                 ++s.flagged[o.status];
@@ -362,7 +428,300 @@ TEST_CASE("folding shelf: the hand's dead point is flagged by its force plan")
         std::printf("stability | folding shelf: largest |hand effort| at an ok step %.1f N\n", maxEffort);
         CHECK(s.flagged.size() > 0);
         CHECK(s.finite);
+        CHECK(s.ok >= 11);
+        CHECK(s.wrong == 0);  // reactions and effort at every ok step against shelfEquilibrium()
         for (const auto& [status, count] : s.flagged)
             CHECK((status == StepStatus::deadPoint || status == StepStatus::singular));
+    }
+}
+
+namespace {
+
+// --- a range where the mechanism cannot assemble -------------------------------------
+
+/// One step of a motion, however it was solved.
+struct StepRecord {
+    double x = 0.0, xd = 0.0, xdd = 0.0;  ///< the (single) driver's coordinate and rates
+    StepStatus status = StepStatus::ok;
+    std::vector<BodyState> bodies;
+};
+
+std::vector<StepRecord> sweepRecords(const Mechanism& m, Method method)
+{
+    const ActuatorId driver = m.motion().drivers[0].actuator;
+    const Plan plan = decompose(m, std::span<const ActuatorId>(&driver, 1), method);
+    std::vector<StepRecord> records;
+    for (const SweepStep& step : sweep(m, plan).steps)
+        records.push_back(StepRecord{step.x[0], step.xd[0], step.xdd[0], step.outcome.status, step.bodies});
+    return records;
+}
+
+/// solveKinematics step after step from the previous state (no continuation).
+std::vector<StepRecord> directRecords(const Mechanism& m, Method method)
+{
+    const Driver& driver = m.motion().drivers[0];
+    const Plan plan = decompose(m, std::span<const ActuatorId>(&driver.actuator, 1), method);
+    Data data(m, plan);
+    std::vector<StepRecord> records;
+    for (int k = 0; k < m.motion().steps; ++k) {
+        const double x = m.motion().coordinate(0, k);
+        const Outcome o =
+            solveKinematics(m, plan, data, std::span<const double>(&x, 1), std::span<const double>(&driver.speed, 1),
+                            std::span<const double>(&driver.acceleration, 1));
+        records.push_back(StepRecord{x, driver.speed, driver.acceleration, o.status, data.bodies});
+    }
+    return records;
+}
+
+/// Closed-form position, velocity and acceleration of one point.
+struct PointMotion {
+    Vec2 r, v, a;
+};
+
+/// The closed form of a point `point` on link `link` (by name) to compare the state with.
+struct PointCheck {
+    const char* link;
+    const char* point;
+    PointMotion motion;
+};
+
+struct KinematicErrors {
+    double position = 0.0;      ///< largest |Δr| / L
+    double velocity = 0.0;      ///< largest |Δv| / max(1, |v|)
+    double acceleration = 0.0;  ///< largest |Δa| / max(1, |a|)
+};
+
+KinematicErrors compare(const Mechanism& m, std::span<const BodyState> bodies, std::span<const PointCheck> points)
+{
+    KinematicErrors e;
+    for (const PointCheck& p : points) {
+        const LinkId l = m.linkId(p.link);
+        const Vec2 local = m.local(l, m.pointId(p.point));
+        const BodyState& b = bodies[l.index()];
+        e.position = std::max(e.position, (b.position(local) - p.motion.r).norm() / m.lengthScale());
+        e.velocity = std::max(e.velocity, (b.velocity(local) - p.motion.v).norm() / std::max(1.0, p.motion.v.norm()));
+        e.acceleration =
+            std::max(e.acceleration, (b.acceleration(local) - p.motion.a).norm() / std::max(1.0, p.motion.a.norm()));
+    }
+    return e;
+}
+
+/// Solves [u; w]·z = (p, q) for z (rows u, w): the rate equations of a dyad's point.
+Vec2 solveRows(const Vec2& u, const Vec2& w, double p, double q)
+{
+    const double det = cross(u, w);
+    return Vec2(p * w.y() - q * u.y(), q * u.x() - p * w.x()) / det;
+}
+
+/// A crank of length `a` on O at angle x with rates xd, xdd: its end point.
+PointMotion crankEnd(const Vec2& O, double a, double x, double xd, double xdd)
+{
+    const Vec2 u(std::cos(x), std::sin(x));
+    return {O + a * u, a * xd * perp(u), a * xdd * perp(u) - a * xd * xd * u};
+}
+
+/// The mechanism of a "cannot assemble" range with its closed form (written here,
+/// independently of the library): the points to compare at x (nullopt: no assembly), the
+/// coordinates where the assembly ends (|x − boundary| is measured modulo 2π) and the
+/// branch (elbow sign) of a state.
+struct RangeCase {
+    const char* name;
+    Mechanism mechanism;
+    /// sigma = +1: the drawn branch, −1: the other one.
+    std::function<std::optional<std::vector<PointCheck>>(double x, double xd, double xdd, int sigma)> reference;
+    std::vector<double> boundaries;
+    std::function<double(const Mechanism&, std::span<const BodyState>)> branch;
+};
+
+/// Four-bar O (0, 0), R (1, 0), crank a = 0.5, coupler b = 0.8, rocker c = 0.6, drawn at
+/// 60° with Q above P→R: |PR| exceeds b + c (the coupler and rocker cannot reach) for
+/// cos(x) < (a² + d² − (b + c)²)/(2ad) = −0.71, x in (134.8°, 225.2°). A full turn from 60°
+/// in 5° steps: steps 140°…220° (17) have no assembly; the nearest steps are 0.23° from a
+/// boundary. Motor speed 1 rad/s, acceleration 0.5 rad/s².
+RangeCase longCrankFourBar()
+{
+    const double a = 0.5, b = 0.8, c = 0.6, t0 = std::numbers::pi / 3;
+    const Vec2 O(0, 0), R(1, 0), P = a * Vec2(std::cos(t0), std::sin(t0));
+    const FourBarGeometry g{O, P, *circleCircle(P, b, R, c, 1), R};
+    const double boundary = std::acos((a * a + 1.0 - (b + c) * (b + c)) / (2 * a));
+    RangeCase kase{"long-crank four-bar", fourBar(g, t0, t0 + mech::kTurn, 73, 0.5), {}, {boundary, -boundary}, {}};
+    kase.reference = [=](double x, double xd, double xdd, int sigma) -> std::optional<std::vector<PointCheck>> {
+        const PointMotion p = crankEnd(O, a, x, xd, xdd);
+        const auto q = circleCircle(p.r, b, R, c, sigma);
+        if (!q) return std::nullopt;
+        // (Q − P)·(Q̇ − Ṗ) = 0, (Q − R)·Q̇ = 0, and their time derivatives.
+        const Vec2 u = *q - p.r, w = *q - R;
+        const Vec2 qd = solveRows(u, w, u.dot(p.v), 0.0);
+        const Vec2 qdd = solveRows(u, w, u.dot(p.a) - (qd - p.v).squaredNorm(), -qd.squaredNorm());
+        const PointMotion Q{*q, qd, qdd}, fixedO{O, Vec2::Zero(), Vec2::Zero()}, fixedR{R, Vec2::Zero(), Vec2::Zero()};
+        return std::vector<PointCheck>{{"crank", "O", fixedO}, {"crank", "P", p},  {"coupler", "P", p},
+                                       {"coupler", "Q", Q},    {"rocker", "Q", Q}, {"rocker", "R", fixedR}};
+    };
+    kase.branch = [](const Mechanism& m, std::span<const BodyState> bodies) {
+        return cross(pointOn(m, bodies, "rocker", "R") - pointOn(m, bodies, "crank", "P"),
+                     pointOn(m, bodies, "coupler", "Q") - pointOn(m, bodies, "crank", "P"));
+    };
+    return kase;
+}
+
+/// Offset slider-crank: crank r = 0.3 on O (0, 0), rod l = 0.6, slider B on the guide
+/// y = e = 0.5 (along x), drawn at 60° with B to the right of A. The rod cannot reach the
+/// guide when e − r·sin(x) > l, x in (π + asin(1/3), 2π − asin(1/3)) = (199.5°, 340.5°).
+/// The grid is chosen to land on both boundaries exactly (up to round-off): 28 steps up to
+/// the entry, 28 across the range, 12 after the exit. Speed 1 rad/s, acceleration 0.5 rad/s².
+RangeCase offsetSliderCrank()
+{
+    const double r = 0.3, l = 0.6, e = 0.5, t0 = std::numbers::pi / 3;
+    const Vec2 O(0, 0), A = r * Vec2(std::cos(t0), std::sin(t0));
+    const Vec2 B(A.x() + std::sqrt(l * l - (e - A.y()) * (e - A.y())), e);
+    const double entry = std::numbers::pi + std::asin(1.0 / 3.0), exit = 2 * std::numbers::pi - std::asin(1.0 / 3.0);
+    const double step = (exit - entry) / 28;
+    test::MechanismBuilder builder("offset slider-crank");
+    builder.point("O", O.x(), O.y()).point("A", A.x(), A.y()).point("B", B.x(), B.y()).ground({"O"});
+    builder.link("crank", {"O", "A"}, 0.5).link("rod", {"A", "B"}, 1.0).link("slider", {"B"}, 2.0);
+    builder.revolute("O", "ground", "crank").revolute("A", "crank", "rod").revolute("B", "rod", "slider");
+    builder.prismatic("guide", "ground", "slider", "B", 1, 0);
+    builder.angle("motor", "O").drive("motor", entry - 28 * step, exit + 12 * step, 69, 1.0, 0.5);
+    RangeCase kase{"offset slider-crank", builder.build(), {}, {entry, exit}, {}};
+    kase.reference = [=](double x, double xd, double xdd, int sigma) -> std::optional<std::vector<PointCheck>> {
+        const PointMotion a = crankEnd(O, r, x, xd, xdd);
+        const double h2 = l * l - (e - a.r.y()) * (e - a.r.y());
+        if (h2 < 0.0) return std::nullopt;
+        // B = (A.x + √h², e); (B − A)·(Ḃ − Ȧ) = 0 with Ḃ along x, and its time derivative.
+        const Vec2 b(a.r.x() + sigma * std::sqrt(h2), e), d = b - a.r;
+        const Vec2 bd(d.dot(a.v) / d.x(), 0.0);
+        const Vec2 bdd((d.dot(a.a) - (bd - a.v).squaredNorm()) / d.x(), 0.0);
+        const PointMotion Bm{b, bd, bdd}, fixedO{O, Vec2::Zero(), Vec2::Zero()};
+        return std::vector<PointCheck>{
+            {"crank", "O", fixedO}, {"crank", "A", a}, {"rod", "A", a}, {"rod", "B", Bm}, {"slider", "B", Bm}};
+    };
+    kase.branch = [](const Mechanism& m, std::span<const BodyState> bodies) {
+        return pointOn(m, bodies, "slider", "B").x() - pointOn(m, bodies, "crank", "A").x();
+    };
+    return kase;
+}
+
+/// Steps this close to a boundary of the range (in the driver coordinate) are tolerance
+/// cases: the exact configuration is a limit position (double root), which round-off puts
+/// on either side; any of ok (positions within 1e-6·L, ≈ √eps), singular, cannot-assemble
+/// or no-convergence is accepted, and velocities are not compared (they are unbounded).
+constexpr double kBoundaryWidth = 1e-6;
+
+struct RangeSummary {
+    Summary summary;
+    int misflagged = 0;     ///< steps flagged although assembled, or ok/other status where no assembly exists
+    int boundarySteps = 0;  ///< tolerance cases
+    std::string boundaryOutcomes;
+    int expectedCannotAssemble = 0;
+    std::optional<bool> reentryOnDrawnBranch;  ///< first ok step after the range
+    KinematicErrors largest;
+};
+
+RangeSummary checkRange(const RangeCase& kase, std::span<const StepRecord> records)
+{
+    const Mechanism& m = kase.mechanism;
+    const double drawnBranch =
+        kase.branch(m, Data(m, decompose(m, std::vector{m.motion().drivers[0].actuator})).bodies);
+    RangeSummary out;
+    Summary& s = out.summary;
+    bool inRange = false, afterRange = false;
+    for (const StepRecord& step : records) {
+        if (!finiteBodies(step.bodies)) s.finite = false;
+        double distance = 1e300;
+        for (double boundary : kase.boundaries)
+            distance = std::min(distance, std::abs(std::remainder(step.x - boundary, mech::kTurn)));
+        const auto points = kase.reference(step.x, step.xd, step.xdd, 1);
+        if (step.status == StepStatus::ok)
+            ++s.ok;
+        else
+            ++s.flagged[step.status];
+        if (distance < kBoundaryWidth) {
+            ++out.boundarySteps;
+            out.boundaryOutcomes += (out.boundaryOutcomes.empty() ? "" : "/") + std::string(toString(step.status));
+            if (step.status == StepStatus::ok && (!points || compare(m, step.bodies, *points).position > 1e-6))
+                ++s.wrong;
+            if (step.status == StepStatus::branchJump) ++out.misflagged;
+            inRange = true;
+            continue;
+        }
+        if (!points) {
+            ++out.expectedCannotAssemble;
+            if (step.status != StepStatus::cannotAssemble) ++out.misflagged;
+            if (step.status == StepStatus::ok) ++s.wrong;
+            inRange = true;
+            continue;
+        }
+        if (inRange) afterRange = true;
+        if (step.status != StepStatus::ok) {
+            ++out.misflagged;
+            continue;
+        }
+        const bool onDrawnBranch = kase.branch(m, step.bodies) * drawnBranch > 0.0;
+        if (afterRange && !out.reentryOnDrawnBranch) out.reentryOnDrawnBranch = onDrawnBranch;
+        if (!onDrawnBranch) ++s.elbowFlips;
+        // An ok step is compared with the closed form on its own branch: a step on the other
+        // branch is a branch jump (counted above), and wrong only if it is not that assembly.
+        const KinematicErrors e =
+            compare(m, step.bodies, onDrawnBranch ? *points : *kase.reference(step.x, step.xd, step.xdd, -1));
+        out.largest.position = std::max(out.largest.position, e.position);
+        out.largest.velocity = std::max(out.largest.velocity, e.velocity);
+        out.largest.acceleration = std::max(out.largest.acceleration, e.acceleration);
+        s.maxError = out.largest.position * m.lengthScale();
+        if (e.position > 1e-7 || e.velocity > 1e-6 || e.acceleration > 1e-5) ++s.wrong;
+    }
+    return out;
+}
+
+void printRange(const char* kase, const char* how, Method method, const RangeSummary& r)
+{
+    std::printf(
+        "stability | %-22s %-7s | %-7s | %s; %d misflagged; %d of %d no-assembly steps flagged; boundary "
+        "steps: %s; re-entry on the %s branch (max errors r %.1e, v %.1e, a %.1e)\n",
+        kase, how, std::string(toString(method)).c_str(), r.summary.text().c_str(), r.misflagged,
+        r.summary.flagged.count(StepStatus::cannotAssemble) ? r.summary.flagged.at(StepStatus::cannotAssemble) : 0,
+        r.expectedCannotAssemble, r.boundaryOutcomes.empty() ? "none" : r.boundaryOutcomes.c_str(),
+        !r.reentryOnDrawnBranch   ? "(no re-entry)"
+        : *r.reentryOnDrawnBranch ? "drawn"
+                                  : "OTHER",
+        r.largest.position, r.largest.velocity, r.largest.acceleration);
+}
+
+}  // namespace
+
+TEST_CASE("a range where the mechanism cannot assemble: exactly those steps flagged, back on the drawn branch")
+{
+    const RangeCase cases[] = {longCrankFourBar(), offsetSliderCrank()};
+    for (const RangeCase& kase : cases) {
+        const std::string name = kase.name;
+        CAPTURE(name);
+        for (Method method : kMethods) {
+            CAPTURE(toString(method));
+            const RangeSummary s = checkRange(kase, sweepRecords(kase.mechanism, method));
+            printRange(kase.name, "sweep", method, s);
+            CHECK(s.summary.finite);
+            CHECK(s.summary.wrong == 0);
+            CHECK(s.misflagged == 0);
+            CHECK(s.summary.elbowFlips == 0);
+            CHECK(s.expectedCannotAssemble > 10);
+            REQUIRE(s.reentryOnDrawnBranch.has_value());
+            CHECK(*s.reentryOnDrawnBranch);
+            const RangeSummary d = checkRange(kase, directRecords(kase.mechanism, method));
+            printRange(kase.name, "direct", method, d);
+            CHECK(d.summary.finite);
+            CHECK(d.summary.wrong == 0);
+            CHECK(d.misflagged == 0);
+            REQUIRE(d.reentryOnDrawnBranch.has_value());
+            if (method == Method::plan) {
+                CHECK(d.summary.elbowFlips == 0);
+                CHECK(*d.reentryOnDrawnBranch);
+            }
+            else {
+                // Direct solves have no branch tracking: after a cannot-assemble step the
+                // numeric solvers start from the failed iterate, and on the slider-crank they
+                // come back on the other branch with status ok (reported, not required:
+                // docs/benchmarks.md, /work/notes/stability-table.md).
+                WARN(d.summary.elbowFlips == 0);
+            }
+        }
     }
 }

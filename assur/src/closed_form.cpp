@@ -389,6 +389,11 @@ void fillGeometry(const Mechanism& mechanism, const Plan& plan, ClosedFormLayout
         const Joint& joint = mechanism.joint(layout.joints[k]);
         layout.geometry[k] = ClosedFormJoint{joint.links, mechanism.point(joint.at).position, joint.axis, joint.type};
     }
+    if (layout.pattern == ClosedFormPattern::RRR)
+        layout.lengths = {(layout.geometry[1].point - layout.geometry[0].point).norm(),
+                          (layout.geometry[1].point - layout.geometry[2].point).norm()};
+    if (layout.pattern == ClosedFormPattern::RRP)
+        layout.lengths = {(layout.geometry[1].point - layout.geometry[0].point).norm(), 0.0};
     if (!layout.hasDriver) return;
     const Row& row = plan.rows[layout.driverRow];
     layout.driverKind = row.kind;
@@ -474,7 +479,7 @@ int closedFormBranch(const Mechanism& mechanism, const Plan& plan, const Group& 
 
 namespace {
 
-enum class Stage { position, velocity, acceleration };
+using Stage = KinematicStage;
 
 const char* stageName(Stage stage)
 {
@@ -628,8 +633,8 @@ Outcome positionsRRR(const Solver& s)
     const RRRParts p = rrrParts(s);
     const Vec2 A = s.material(p.a, p.A0);
     const Vec2 C = s.material(p.c, p.C0);
-    const double L1 = (p.B0 - p.A0).norm();
-    const double L2 = (p.B0 - p.C0).norm();
+    const double L1 = s.layout.lengths[0];  // |B0 − A0|, |B0 − C0| (fillGeometry)
+    const double L2 = s.layout.lengths[1];
     const CircleCircle cc = rrrPosition(A, L1, C, L2, s.sigma);
     const double relative = cc.discriminant / (L1 * L1);
     const auto status = s.discriminantStatus(relative);
@@ -660,7 +665,7 @@ Outcome velocitiesRRR(const Solver& s)
 {
     const RRRParts p = rrrParts(s);
     const RRRVelocityTerms t = rrrTerms(s, p);
-    const double sine = ratioOrZero(t.det, t.r1.norm() * t.r2.norm());
+    const double sine = ratioOrZero(t.det, s.layout.lengths[0] * s.layout.lengths[1]);  // |r1|·|r2|
     if (Solver::singularSine(sine)) return s.singular(sine);
     const Vec2 vA = pointVelocity(s.body(p.a), t.A);
     const Vec2 vC = pointVelocity(s.body(p.c), t.C);
@@ -675,7 +680,7 @@ Outcome accelerationsRRR(const Solver& s)
 {
     const RRRParts p = rrrParts(s);
     const RRRVelocityTerms t = rrrTerms(s, p);
-    const double sine = ratioOrZero(t.det, t.r1.norm() * t.r2.norm());
+    const double sine = ratioOrZero(t.det, s.layout.lengths[0] * s.layout.lengths[1]);  // |r1|·|r2|
     if (Solver::singularSine(sine)) return s.singular(sine);
     const double wi = s.body(p.i).omega;
     const double wj = s.body(p.j).omega;
@@ -707,7 +712,7 @@ Outcome positionsRRP(const Solver& s)
 {
     const RRPParts p = rrpParts(s);
     const Vec2 A = s.material(p.m, p.A0);
-    const double L1 = (p.B0 - p.A0).norm();
+    const double L1 = s.layout.lengths[0];  // |B0 − A0| (fillGeometry)
     const Vec2 u = s.body(p.g).turn(p.axis);
     const CircleLine cl = rrpPosition(A, L1, s.material(p.g, p.B0), u, s.sigma);
     const double relative = cl.discriminant / (L1 * L1);
@@ -729,7 +734,7 @@ Outcome velocitiesRRP(const Solver& s)
     const Vec2 n = perp(u);
     const Vec2 r1 = B - A;
     const double den = r1.dot(u);
-    const double sine = ratioOrZero(den, r1.norm());
+    const double sine = ratioOrZero(den, s.layout.lengths[0]);  // |r1| = |B0 − A0|
     if (Solver::singularSine(sine)) return s.singular(sine);
     const Vec2 vA = pointVelocity(s.body(p.m), A);
     // ω_k r1⊥ − ṡ u = v^g_B − v_A
@@ -751,7 +756,7 @@ Outcome accelerationsRRP(const Solver& s)
     const Vec2 n = perp(u);
     const Vec2 r1 = B - A;
     const double den = r1.dot(u);
-    const double sine = ratioOrZero(den, r1.norm());
+    const double sine = ratioOrZero(den, s.layout.lengths[0]);  // |r1| = |B0 − A0|
     if (Solver::singularSine(sine)) return s.singular(sine);
     const double omega = s.body(p.k).omega;
     const double slide = s.relativeVelocity(p.slider, p.g).dot(u);
@@ -1354,6 +1359,52 @@ Outcome noClosedForm(const Mechanism& mechanism, const Group& group, Stage stage
     return Outcome{StepStatus::noConvergence, group.label(mechanism), stageName(stage), "no closed form", 0.0};
 }
 
+/// The closed form of the solver's pattern at the solver's stage (`value`: the driver's
+/// coordinate, rate or acceleration; `driver`: its row, or nullptr).
+Outcome dispatch(const Solver& s, const Row* driver, double value)
+{
+    switch (s.layout.pattern) {
+    case ClosedFormPattern::crank:
+        if (s.stage == Stage::position) return positionsCrank(s, *driver, value);
+        if (s.stage == Stage::velocity) return velocitiesCrank(s, *driver, value);
+        return accelerationsCrank(s, *driver, value);
+    case ClosedFormPattern::slider:
+        if (s.stage == Stage::position) return positionsSlider(s, value);
+        if (s.stage == Stage::velocity) return velocitiesSlider(s, value);
+        return accelerationsSlider(s, value);
+    case ClosedFormPattern::revoluteDistance:
+        if (s.stage == Stage::position) return positionsRevoluteDistance(s, *driver, value);
+        return ratesRevoluteDistance(s, *driver, value, s.stage == Stage::acceleration);
+    case ClosedFormPattern::revoluteSlot:
+        if (s.stage == Stage::position) return positionsRevoluteSlot(s);
+        return ratesRevoluteSlot(s, s.stage == Stage::acceleration);
+    case ClosedFormPattern::prismaticSlot:
+        if (s.stage == Stage::position) return positionsPrismaticSlot(s);
+        return ratesPrismaticSlot(s, s.stage == Stage::acceleration);
+    case ClosedFormPattern::RRR:
+        if (s.stage == Stage::position) return positionsRRR(s);
+        if (s.stage == Stage::velocity) return velocitiesRRR(s);
+        return accelerationsRRR(s);
+    case ClosedFormPattern::RRP:
+        if (s.stage == Stage::position) return positionsRRP(s);
+        if (s.stage == Stage::velocity) return velocitiesRRP(s);
+        return accelerationsRRP(s);
+    case ClosedFormPattern::RPR:
+        if (s.stage == Stage::position) return positionsRPR(s);
+        if (s.stage == Stage::velocity) return velocitiesRPR(s);
+        return accelerationsRPR(s);
+    case ClosedFormPattern::PRP:
+        if (s.stage == Stage::position) return positionsPRP(s);
+        if (s.stage == Stage::velocity) return velocitiesPRP(s);
+        return accelerationsPRP(s);
+    case ClosedFormPattern::RPP:
+        if (s.stage == Stage::position) return positionsRPP(s);
+        if (s.stage == Stage::velocity) return velocitiesRPP(s);
+        return accelerationsRPP(s);
+    }
+    return noClosedForm(s.mechanism, s.group, s.stage);
+}
+
 Outcome solveWithLayout(const Mechanism& mechanism, const Plan& plan, const Group& group,
                         const ClosedFormLayout& layout, std::span<BodyState> bodies,
                         std::span<const double> coordinates, Stage stage, const char* function)
@@ -1361,48 +1412,7 @@ Outcome solveWithLayout(const Mechanism& mechanism, const Plan& plan, const Grou
     checkSpans(mechanism, layout, bodies, coordinates, function);
     const Solver s{mechanism, group, layout, bodies, group.branch < 0 ? -1 : 1, stage};
     const double value = layout.hasDriver ? coordinates[layout.driverIndex] : 0.0;
-    const Row* driver = layout.hasDriver ? &plan.rows[layout.driverRow] : nullptr;
-
-    switch (layout.pattern) {
-    case ClosedFormPattern::crank:
-        if (stage == Stage::position) return positionsCrank(s, *driver, value);
-        if (stage == Stage::velocity) return velocitiesCrank(s, *driver, value);
-        return accelerationsCrank(s, *driver, value);
-    case ClosedFormPattern::slider:
-        if (stage == Stage::position) return positionsSlider(s, value);
-        if (stage == Stage::velocity) return velocitiesSlider(s, value);
-        return accelerationsSlider(s, value);
-    case ClosedFormPattern::revoluteDistance:
-        if (stage == Stage::position) return positionsRevoluteDistance(s, *driver, value);
-        return ratesRevoluteDistance(s, *driver, value, stage == Stage::acceleration);
-    case ClosedFormPattern::revoluteSlot:
-        if (stage == Stage::position) return positionsRevoluteSlot(s);
-        return ratesRevoluteSlot(s, stage == Stage::acceleration);
-    case ClosedFormPattern::prismaticSlot:
-        if (stage == Stage::position) return positionsPrismaticSlot(s);
-        return ratesPrismaticSlot(s, stage == Stage::acceleration);
-    case ClosedFormPattern::RRR:
-        if (stage == Stage::position) return positionsRRR(s);
-        if (stage == Stage::velocity) return velocitiesRRR(s);
-        return accelerationsRRR(s);
-    case ClosedFormPattern::RRP:
-        if (stage == Stage::position) return positionsRRP(s);
-        if (stage == Stage::velocity) return velocitiesRRP(s);
-        return accelerationsRRP(s);
-    case ClosedFormPattern::RPR:
-        if (stage == Stage::position) return positionsRPR(s);
-        if (stage == Stage::velocity) return velocitiesRPR(s);
-        return accelerationsRPR(s);
-    case ClosedFormPattern::PRP:
-        if (stage == Stage::position) return positionsPRP(s);
-        if (stage == Stage::velocity) return velocitiesPRP(s);
-        return accelerationsPRP(s);
-    case ClosedFormPattern::RPP:
-        if (stage == Stage::position) return positionsRPP(s);
-        if (stage == Stage::velocity) return velocitiesRPP(s);
-        return accelerationsRPP(s);
-    }
-    return noClosedForm(mechanism, group, stage);
+    return dispatch(s, layout.hasDriver ? &plan.rows[layout.driverRow] : nullptr, value);
 }
 
 /// A plan without cached layouts: derive the layout for this call (kept off the hot path,
@@ -1425,6 +1435,27 @@ Outcome solve(const Mechanism& mechanism, const Plan& plan, const Group& group, 
 }
 
 }  // namespace
+
+Outcome solveClosedFormStages(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                              const ClosedFormLayout& layout, std::span<BodyState> bodies,
+                              const std::array<std::span<const double>, 3>& values, KinematicStage first,
+                              KinematicStage last, KinematicStage& failedStage)
+{
+    static constexpr const char* kFunction = "solveClosedFormStages";
+    Solver s{mechanism, group, layout, bodies, group.branch < 0 ? -1 : 1, first};
+    const Row* driver = layout.hasDriver ? &plan.rows[layout.driverRow] : nullptr;
+    for (int k = static_cast<int>(first); k <= static_cast<int>(last); ++k) {
+        const std::span<const double> coordinates = values[static_cast<std::size_t>(k)];
+        checkSpans(mechanism, layout, bodies, coordinates, kFunction);
+        s.stage = static_cast<Stage>(k);
+        Outcome outcome = dispatch(s, driver, layout.hasDriver ? coordinates[layout.driverIndex] : 0.0);
+        if (!outcome.ok()) {
+            failedStage = s.stage;
+            return outcome;
+        }
+    }
+    return Outcome::success();
+}
 
 Outcome solveClosedFormPositions(const Mechanism& mechanism, const Plan& plan, const Group& group,
                                  const ClosedFormLayout& layout, std::span<BodyState> bodies, std::span<const double> x)

@@ -260,63 +260,118 @@ Outcome solveNumericRates(const Mechanism& mechanism, const Plan& plan, std::siz
     return Outcome::success();
 }
 
-enum class Stage { position, velocity, acceleration };
+using Stage = KinematicStage;
+
+constexpr std::size_t index(Stage stage) { return static_cast<std::size_t>(stage); }
+
+/// The numeric solve of one stage of group g.
+Outcome solveNumericStage(const Mechanism& mechanism, const Plan& plan, std::size_t g, Data& data,
+                          std::span<const double> values, Stage stage, double& scale, const SolveOptions& options)
+{
+    switch (stage) {
+    case Stage::position:
+        if (scale < 0.0) scale = positionScale(mechanism);  // computed once per call (it loops over every point)
+        return solveNumericPositions(mechanism, plan, g, data, values, scale, options);
+    case Stage::velocity: return solveNumericRates(mechanism, plan, g, data, values, 1);
+    case Stage::acceleration: return solveNumericRates(mechanism, plan, g, data, values, 2);
+    }
+    return Outcome::success();
+}
+
+/// A closed-form group of a plan without cached layouts (built by hand): each stage derives
+/// the layout again. Kept out of line, off the hot path.
+[[gnu::noinline]] Outcome solveUncachedStages(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                              std::span<BodyState> bodies,
+                                              const std::array<std::span<const double>, 3>& values, Stage first,
+                                              Stage last, Stage& failedStage)
+{
+    for (std::size_t k = index(first); k <= index(last); ++k) {
+        failedStage = static_cast<Stage>(k);
+        const std::span<const double> v = values[k];
+        Outcome outcome = failedStage == Stage::position ? solveClosedFormPositions(mechanism, plan, group, bodies, v)
+                          : failedStage == Stage::velocity
+                              ? solveClosedFormVelocities(mechanism, plan, group, bodies, v)
+                              : solveClosedFormAccelerations(mechanism, plan, group, bodies, v);
+        if (!outcome.ok()) return outcome;
+    }
+    return Outcome::success();
+}
+
+/// Stages `first` … `last` of group g, in order; stops at the first failure and sets
+/// `failedStage`.
+Outcome solveGroupStages(const Mechanism& mechanism, const Plan& plan, std::size_t g, Data& data,
+                         const std::array<std::span<const double>, 3>& values, Stage first, Stage last, double& scale,
+                         const SolveOptions& options, Stage& failedStage)
+{
+    const Group& group = plan.groups[g];
+    checkGroup(mechanism, group);
+    Stage numericFrom = first;
+    if (group.solver == SolverKind::closedForm) {
+        // The cached layout is passed straight on (no lookup per group and stage).
+        const bool cached = plan.closedForms.size() == plan.groups.size() && plan.closedForms[g];
+        Outcome outcome =
+            cached ? solveClosedFormStages(mechanism, plan, group, *plan.closedForms[g], data.bodies, values, first,
+                                           last, failedStage)
+                   : solveUncachedStages(mechanism, plan, group, data.bodies, values, first, last, failedStage);
+        if (outcome.ok()) return outcome;
+        if (outcome.status != StepStatus::noConvergence) return outcome;
+        // A closed form that does not handle this group: solve it numerically instead.
+        logger()->debug("closed form of {} unavailable ({}), solving it numerically", group.label(mechanism),
+                        describe(outcome));
+        numericFrom = failedStage;
+        if (numericFrom != Stage::position) {
+            // The numeric rates need the LU at the current positions.
+            const std::span<const double> x = first == Stage::position ? values[0] : std::span<const double>(data.x);
+            assembleGroup(mechanism, plan, group, data.bodies, x, data.groups[g], true);
+            data.groups[g].lu.compute(data.groups[g].jacobian);
+        }
+    }
+    for (std::size_t k = index(numericFrom); k <= index(last); ++k) {
+        failedStage = static_cast<Stage>(k);
+        Outcome outcome = solveNumericStage(mechanism, plan, g, data, values[k], failedStage, scale, options);
+        if (!outcome.ok()) return outcome;
+    }
+    return Outcome::success();
+}
+
+/// Stages `first` … `last` of every group, group by group (a fused pass: each group's
+/// later stages need only its own positions and the earlier groups' states). On a failure
+/// the result equals that of solving the stages one after the other over all groups: the
+/// first stage to fail is reported (a position failure before any rate failure), every
+/// earlier stage is completed for all groups, and the driver values are stored only for
+/// the stages that succeeded everywhere.
+Outcome solveStages(const Mechanism& mechanism, const Plan& plan, Data& data,
+                    const std::array<std::span<const double>, 3>& values, Stage first, Stage last,
+                    const SolveOptions& options = {})
+{
+    static constexpr const char* kNames[] = {"solvePositions", "solveVelocities", "solveAccelerations"};
+    for (std::size_t k = index(first); k <= index(last); ++k) checkDrivers(plan, values[k], kNames[k]);
+    if (data.groups.size() != plan.groups.size() || data.bodies.size() != mechanism.links().size())
+        throw std::invalid_argument(fmt::format("{}: the Data was not built for this plan", kNames[index(first)]));
+    double scale = -1.0;
+    Outcome failure;
+    std::size_t failedAt = index(last) + 1;  // the first stage that failed in some group
+    for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+        if (failedAt <= index(first)) break;  // nothing left to solve in the later groups
+        const Stage upTo = static_cast<Stage>(failedAt - 1);
+        Stage failedStage = first;
+        Outcome outcome = solveGroupStages(mechanism, plan, g, data, values, first, upTo, scale, options, failedStage);
+        if (!outcome.ok()) {
+            failedAt = index(failedStage);
+            failure = std::move(outcome);
+        }
+    }
+    std::vector<double>* stored[] = {&data.x, &data.xd, &data.xdd};
+    for (std::size_t k = index(first); k < failedAt; ++k) stored[k]->assign(values[k].begin(), values[k].end());
+    return failure;
+}
 
 Outcome solveStage(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> values,
                    Stage stage, const SolveOptions& options = {})
 {
-    static constexpr const char* kNames[] = {"solvePositions", "solveVelocities", "solveAccelerations"};
-    checkDrivers(plan, values, kNames[static_cast<int>(stage)]);
-    if (data.groups.size() != plan.groups.size() || data.bodies.size() != mechanism.links().size())
-        throw std::invalid_argument(
-            fmt::format("{}: the Data was not built for this plan", kNames[static_cast<int>(stage)]));
-    double scale = -1.0;  // positionScale, computed once per call (it loops over every point)
-    const bool cached = plan.closedForms.size() == plan.groups.size();  // Plan::closedForms filled
-    for (std::size_t g = 0; g < plan.groups.size(); ++g) {
-        const Group& group = plan.groups[g];
-        checkGroup(mechanism, group);
-        if (group.solver == SolverKind::closedForm) {
-            // Built in place (no Outcome moved or assigned on the hot path); the cached
-            // layout is passed straight on (no lookup per group and stage).
-            const ClosedFormLayout* layout = cached && plan.closedForms[g] ? &*plan.closedForms[g] : nullptr;
-            const Outcome outcome =
-                layout                     ? (stage == Stage::position
-                                                  ? solveClosedFormPositions(mechanism, plan, group, *layout, data.bodies, values)
-                                              : stage == Stage::velocity
-                                                  ? solveClosedFormVelocities(mechanism, plan, group, *layout, data.bodies, values)
-                                                  : solveClosedFormAccelerations(mechanism, plan, group, *layout, data.bodies, values))
-                : stage == Stage::position ? solveClosedFormPositions(mechanism, plan, group, data.bodies, values)
-                : stage == Stage::velocity ? solveClosedFormVelocities(mechanism, plan, group, data.bodies, values)
-                                           : solveClosedFormAccelerations(mechanism, plan, group, data.bodies, values);
-            if (outcome.ok()) continue;
-            if (outcome.status != StepStatus::noConvergence) return outcome;
-            // A closed form that does not handle this group: solve it numerically instead.
-            logger()->debug("closed form of {} unavailable ({}), solving it numerically", group.label(mechanism),
-                            describe(outcome));
-            if (stage != Stage::position) {
-                // The numeric rates need the LU at the current positions.
-                assembleGroup(mechanism, plan, group, data.bodies, data.x, data.groups[g], true);
-                data.groups[g].lu.compute(data.groups[g].jacobian);
-            }
-        }
-        Outcome outcome;
-        switch (stage) {
-        case Stage::position:
-            if (scale < 0.0) scale = positionScale(mechanism);
-            outcome = solveNumericPositions(mechanism, plan, g, data, values, scale, options);
-            break;
-        case Stage::velocity: outcome = solveNumericRates(mechanism, plan, g, data, values, 1); break;
-        case Stage::acceleration: outcome = solveNumericRates(mechanism, plan, g, data, values, 2); break;
-        }
-        if (!outcome.ok()) return outcome;
-    }
-    const auto store = [&](std::vector<double>& target) { target.assign(values.begin(), values.end()); };
-    switch (stage) {
-    case Stage::position: store(data.x); break;
-    case Stage::velocity: store(data.xd); break;
-    case Stage::acceleration: store(data.xdd); break;
-    }
-    return Outcome::success();
+    std::array<std::span<const double>, 3> all{};
+    all[index(stage)] = values;
+    return solveStages(mechanism, plan, data, all, stage, stage, options);
 }
 
 }  // namespace
@@ -440,24 +495,23 @@ Outcome solveAccelerations(const Mechanism& mechanism, const Plan& plan, Data& d
     return solveStage(mechanism, plan, data, xdd, Stage::acceleration);
 }
 
+Outcome solveRates(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> xd,
+                   std::span<const double> xdd)
+{
+    return solveStages(mechanism, plan, data, {std::span<const double>{}, xd, xdd}, Stage::velocity,
+                       Stage::acceleration);
+}
+
 Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
                         std::span<const double> xd, std::span<const double> xdd)
 {
-    Outcome outcome = solvePositions(mechanism, plan, data, x);
-    if (!outcome.ok()) return outcome;
-    outcome = solveVelocities(mechanism, plan, data, xd);
-    if (!outcome.ok()) return outcome;
-    return solveAccelerations(mechanism, plan, data, xdd);
+    return solveStages(mechanism, plan, data, {x, xd, xdd}, Stage::position, Stage::acceleration);
 }
 
 Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
                         std::span<const double> xd, std::span<const double> xdd, const SolveOptions& options)
 {
-    Outcome outcome = solvePositions(mechanism, plan, data, x, options);
-    if (!outcome.ok()) return outcome;
-    outcome = solveVelocities(mechanism, plan, data, xd);
-    if (!outcome.ok()) return outcome;
-    return solveAccelerations(mechanism, plan, data, xdd);
+    return solveStages(mechanism, plan, data, {x, xd, xdd}, Stage::position, Stage::acceleration, options);
 }
 
 }  // namespace dyad

@@ -570,8 +570,7 @@ SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptio
         step.reached = continuation.coordinates();
         for (std::size_t d = 0; d < drivers; ++d) step.reached[d] -= turns[d];
 
-        Outcome rates = solveVelocities(mechanism, plan, data, step.xd);
-        if (rates.ok()) rates = solveAccelerations(mechanism, plan, data, step.xdd);
+        Outcome rates = solveRates(mechanism, plan, data, step.xd, step.xdd);
         if (!rates.ok()) zeroRates(data.bodies);
         if (positioned && !rates.ok()) step.outcome = rates;
         data.x = step.reached;

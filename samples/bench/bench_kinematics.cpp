@@ -13,6 +13,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -213,6 +214,158 @@ struct HandFourBar {
     }
 };
 
+/// The same four-bar written by hand with the plan's outputs and checks (the "equal
+/// outputs" row of docs/benchmarks.md): every body frame's full state (r, unwrapped φ by
+/// one atan2 per turned body as the plan does, c, s, v, ω, a, α), the body wrenches at the
+/// frame origins, the 9 row multipliers (4 pins × 2 + the motor), the 4 joint reactions and
+/// the effort; the discriminant tested for cannot-assemble and the transmission sine for
+/// singular. Frames as in the library: each link's origin is its first point (crank O,
+/// coupler P, rocker R), φ = 0 as drawn.
+struct HandFourBarFull {
+    HandFourBar base;
+    double theta0 = 0.0;     // the crank's drawn angle
+    Vec2 coupler0, rocker0;  // drawn Q − P and Q − R
+    struct Out {
+        std::array<BodyState, 4> bodies{};  // ground, crank, coupler, rocker
+        std::array<Wrench, 4> wrenches{};
+        std::array<double, 9> multipliers{};
+        std::array<JointReaction, 4> reactions{};  // O, P, Q, R
+        double effort = 0.0;
+        int status = 0;  // 0 ok, 1 cannot assemble, 2 singular
+    };
+    HandFourBarFull()
+    {
+        theta0 = std::atan2(base.P0.y() - base.O.y(), base.P0.x() - base.O.x());
+        coupler0 = base.Q0 - base.P0;
+        rocker0 = base.Q0 - base.R;
+    }
+    static void turnTo(BodyState& b, const Vec2& from, const Vec2& to)
+    {
+        double c = from.dot(to), s = cross(from, to);
+        const double n = std::sqrt(c * c + s * s);
+        c /= n;
+        s /= n;
+        b.phi += std::atan2(s * b.c - c * b.s, c * b.c + s * b.s);
+        b.c = c;
+        b.s = s;
+    }
+    void solve(double theta, double omega, double alpha, Out& o) const
+    {
+        const HandFourBar& h = base;
+        const Vec2 u(std::cos(theta), std::sin(theta));
+        const Vec2 P = h.O + h.a * u;
+        const Vec2 d = h.R - P;
+        const double dd = d.norm();
+        const double p = (h.b * h.b - h.c * h.c + dd * dd) / (2 * dd);
+        const double h2 = h.b * h.b - p * p;
+        if (h2 < -1e-10 * h.b * h.b) {
+            o.status = 1;
+            return;
+        }
+        const Vec2 Q = P + (p / dd) * d + (h.sigma * std::sqrt(std::max(h2, 0.0)) / dd) * perp(d);
+        const Vec2 PQ = Q - P, RQ = Q - h.R, OP = P - h.O;
+        BodyState& crank = o.bodies[1];
+        BodyState& coupler = o.bodies[2];
+        BodyState& rocker = o.bodies[3];
+        crank.phi = theta - theta0;
+        crank.c = std::cos(crank.phi);
+        crank.s = std::sin(crank.phi);
+        crank.r = h.O;
+        turnTo(coupler, coupler0, PQ);
+        coupler.r = P;
+        turnTo(rocker, rocker0, RQ);
+        rocker.r = h.R;
+        // velocities
+        const Vec2 vP = omega * perp(OP);
+        const Vec2 e1 = perp(PQ), e2 = -perp(RQ);
+        const double det = cross(e1, e2);
+        if (!(std::abs(det / (h.b * h.c)) > 1e-8)) {
+            o.status = 2;
+            return;
+        }
+        const double w2 = cross(-vP, e2) / det, w3 = cross(e1, -vP) / det;
+        crank.omega = omega;
+        crank.v = Vec2(0, 0);
+        coupler.omega = w2;
+        coupler.v = vP;
+        rocker.omega = w3;
+        rocker.v = Vec2(0, 0);
+        // accelerations
+        const Vec2 aP = alpha * perp(OP) - omega * omega * OP;
+        const Vec2 rhs = -aP + w2 * w2 * PQ - w3 * w3 * RQ;
+        const double al2 = cross(rhs, e2) / det, al3 = cross(e1, rhs) / det;
+        crank.alpha = alpha;
+        crank.a = Vec2(0, 0);
+        coupler.alpha = al2;
+        coupler.a = aP;
+        rocker.alpha = al3;
+        rocker.a = Vec2(0, 0);
+        // wrenches at the frame origins (gravity + d'Alembert inertia, centres of mass midway)
+        const Vec2 G1 = 0.5 * OP, G2 = 0.5 * PQ, G3 = 0.5 * RQ;  // arms from the origins
+        const Vec2 aG1 = alpha * perp(G1) - omega * omega * G1;
+        const Vec2 aG2 = aP + al2 * perp(G2) - w2 * w2 * G2;
+        const Vec2 aG3 = al3 * perp(G3) - w3 * w3 * G3;
+        const Vec2 W1 = h.m1 * (h.g - aG1), W2 = h.m2 * (h.g - aG2), W3 = h.m3 * (h.g - aG3);
+        const double M1 = -h.I1 * alpha, M2 = -h.I2 * al2, M3 = -h.I3 * al3;
+        o.wrenches[1] = {W1, M1 + cross(G1, W1)};
+        o.wrenches[2] = {W2, M2 + cross(G2, W2)};
+        o.wrenches[3] = {W3, M3 + cross(G3, W3)};
+        // reactions: the force F of the coupler on the rocker at Q from the two moment balances
+        const double k3 = -(cross(G3, W3) + M3), k2 = cross(G2, W2) + M2;
+        const double A11 = -RQ.y(), A12 = RQ.x(), A21 = -PQ.y(), A22 = PQ.x();
+        const double D = A11 * A22 - A12 * A21;
+        const Vec2 F((k3 * A22 - A12 * k2) / D, (A11 * k2 - A21 * k3) / D);
+        const Vec2 FP = F - W2, FR = -F - W3, FO = FP - W1;  // on the coupler, rocker, crank
+        o.reactions[0].force = FO;
+        o.reactions[1].force = FP;
+        o.reactions[2].force = F;
+        o.reactions[3].force = FR;
+        o.effort = cross(OP, FP) - cross(G1, W1) - M1;
+        // multipliers: a pin row's λ is the force of its links[0] on links[1] along its axis
+        for (int j = 0; j < 4; ++j) {
+            o.multipliers[2 * j] = o.reactions[j].force.x();
+            o.multipliers[2 * j + 1] = o.reactions[j].force.y();
+        }
+        o.multipliers[8] = -o.effort;
+        o.status = 0;
+    }
+};
+
+void runHandFull(benchmark::State& state)
+{
+    Subject& s = subjects()[0];
+    const HandFourBarFull hand;
+    HandFourBarFull::Out out{};
+    Errors e;
+    const Mechanism& m = *s.mechanism;
+    const JointId O = m.jointId("O"), P = m.jointId("P"), Q = m.jointId("Q"), R = m.jointId("R");
+    for (std::size_t k = 0; k < s.pass.size(); ++k) {
+        hand.solve(s.pass.x[k][0], s.pass.xd[k][0], s.pass.xdd[k][0], out);
+        for (std::uint32_t l = 1; l < 4; ++l) {
+            const BodyState& ref = s.bodies[k][l];
+            const BodyState& b = out.bodies[l];
+            e.position = std::max({e.position, (b.r - ref.r).norm() / m.lengthScale(), std::abs(b.phi - ref.phi),
+                                   (b.v - ref.v).norm() / (1.0 + ref.v.norm()),
+                                   std::abs(b.omega - ref.omega) / (1.0 + std::abs(ref.omega)),
+                                   (b.a - ref.a).norm() / (1.0 + ref.a.norm()),
+                                   std::abs(b.alpha - ref.alpha) / (1.0 + std::abs(ref.alpha))});
+        }
+        const auto& r = s.reactions[k];
+        int j = 0;
+        for (JointId joint : {O, P, Q, R})
+            e.reaction =
+                std::max(e.reaction, (out.reactions[j++].force - r[joint.index()].force).norm() / s.reactionScale);
+    }
+    for (auto _ : state) {
+        for (std::size_t k = 0; k < s.pass.size(); ++k) {
+            hand.solve(s.pass.x[k][0], s.pass.xd[k][0], s.pass.xdd[k][0], out);
+            benchmark::DoNotOptimize(out);
+        }
+        benchmark::ClobberMemory();
+    }
+    report(state, s, e, 0.0);
+}
+
 void runHand(benchmark::State& state)
 {
     Subject& s = subjects()[0];
@@ -275,6 +428,7 @@ int main(int argc, char** argv)
                 benchmark::RegisterBenchmark((base + name).c_str(), runMethod, i, method, t);
             }
         if (i == 0) benchmark::RegisterBenchmark("kinematics/fourbar/hand", runHand);
+        if (i == 0) benchmark::RegisterBenchmark("kinematics/fourbar/hand-full", runHandFull);
         names.push_back(subjects()[i].name);
     }
     RatioReporter reporter;
@@ -316,6 +470,10 @@ int main(int argc, char** argv)
         std::printf("\nfour-bar: hand-written closed form %s ns, plan %s ns: plan/hand = %s; global(1e-12)/plan = %s\n",
                     cell(hand, 1e9, "%.0f").c_str(), cell(plan, 1e9, "%.0f").c_str(),
                     cell(ratio(plan, hand), 1.0, "%.2f").c_str(), cell(ratio(global12, plan), 1.0, "%.2f").c_str());
+    const auto handFull = get("kinematics/fourbar/hand-full");
+    if (handFull && plan)
+        std::printf("four-bar: hand-written with the plan's outputs and checks %s ns: plan/hand-full = %s\n",
+                    cell(handFull, 1e9, "%.0f").c_str(), cell(ratio(plan, handFull), 1.0, "%.2f").c_str());
     benchmark::Shutdown();
     return 0;
 }

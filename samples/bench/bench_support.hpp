@@ -69,10 +69,9 @@ struct Runner {
     /// Full kinematics + kinetostatics of one configuration.
     Outcome step(std::span<const double> x, std::span<const double> xd, std::span<const double> xdd)
     {
-        // Each Outcome is built in place and returned as is (no Outcome assigned).
-        if (Outcome o = solvePositions(mechanism, plan, data, x, options); !o.ok()) return o;
-        if (Outcome o = solveVelocities(mechanism, plan, data, xd); !o.ok()) return o;
-        if (Outcome o = solveAccelerations(mechanism, plan, data, xdd); !o.ok()) return o;
+        // One fused pass over the groups (positions, velocities, accelerations of each
+        // group before the next), then the reactions in reverse order.
+        if (Outcome o = solveKinematics(mechanism, plan, data, x, xd, xdd, options); !o.ok()) return o;
         return solveReactions(mechanism, plan, data.bodies, mechanism.analysis(), force);
     }
 };

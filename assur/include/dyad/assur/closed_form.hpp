@@ -62,6 +62,18 @@ Outcome solveClosedFormAccelerations(const Mechanism& mechanism, const Plan& pla
                                      const ClosedFormLayout& layout, std::span<BodyState> bodies,
                                      std::span<const double> xdd);
 
+/// The stages of a kinematic solve, in the order they are solved.
+enum class KinematicStage { position, velocity, acceleration };
+
+/// The stages `first` … `last` of one group in one call (a fused pass: the group's
+/// positions, then its velocities, then its accelerations, before the next group), with
+/// `values[stage]` the driver coordinates, rates or accelerations of that stage. Stops at
+/// the first failure and sets `failedStage` to its stage (untouched on success).
+Outcome solveClosedFormStages(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                              const ClosedFormLayout& layout, std::span<BodyState> bodies,
+                              const std::array<std::span<const double>, 3>& values, KinematicStage first,
+                              KinematicStage last, KinematicStage& failedStage);
+
 // ---------------------------------------------------------------------------------------
 // Tolerances and pure primitives (usable by other solvers and tests).
 

@@ -43,7 +43,15 @@ Outcome solveVelocities(const Mechanism& mechanism, const Plan& plan, Data& data
 /// Accelerations for the driver accelerations `xdd` (velocities must be solved).
 Outcome solveAccelerations(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> xdd);
 
-/// The three in order; stops at the first failure.
+/// Velocities and accelerations in one pass over the groups (each group's velocities,
+/// then its accelerations): the same result as solveVelocities then solveAccelerations.
+Outcome solveRates(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> xd,
+                   std::span<const double> xdd);
+
+/// Positions, velocities and accelerations in one pass over the groups (each group's three
+/// stages before the next group): the same result as the three calls in order, which stop
+/// at the first failure — the first stage that fails is reported (positions before rates)
+/// and every earlier stage is complete for all groups.
 Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
                         std::span<const double> xd, std::span<const double> xdd);
 Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,

@@ -116,6 +116,9 @@ struct ClosedFormLayout {
     std::array<LinkId, 2> driverLinks{};        ///< the driver row's links
     double driverOffset = 0.0;                  ///< angle: drawnCoordinate; orientation: the link's theta0
     std::array<Vec2, 2> driverPoints{};         ///< distance driver: drawn positions of its two points
+    /// Link lengths between the layout's pins as drawn (constant: the links are rigid).
+    /// RRR: {|B−A|, |B−C|}; RRP: {|B−A|, 0}; other patterns {0, 0}.
+    std::array<double, 2> lengths{};
 };
 
 struct Plan {

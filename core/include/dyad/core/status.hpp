@@ -25,8 +25,8 @@ std::string_view toString(StepStatus status);
 struct Outcome {
     StepStatus status = StepStatus::ok;
     std::string group;
-    std::string stage;
-    std::string measureName;
+    std::string_view stage;        ///< always a string literal (static storage)
+    std::string_view measureName;  ///< always a string literal (static storage)
     double measure = 0.0;
 
     [[nodiscard]] bool ok() const { return status == StepStatus::ok; }
