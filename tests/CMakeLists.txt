@@ -35,6 +35,42 @@ if(TARGET dyad)
   target_link_libraries(test_honesty PRIVATE nlohmann_json::nlohmann_json)
 endif()
 
+# Independent reference (tests/reference/README.md): random models and the audit's cases
+# through `dyad analyze --json` / `report --json`, compared with a global body-coordinate
+# solve written in Python from the documented conventions (numpy, PyYAML: Debian
+# python3-numpy, python3-yaml). Debian's own interpreter is asked first.
+if(TARGET dyad)
+  find_program(DYAD_REFERENCE_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT DYAD_REFERENCE_PYTHON)
+    find_program(DYAD_REFERENCE_PYTHON NAMES python3)
+  endif()
+  set(reference_ok FALSE)
+  if(DYAD_REFERENCE_PYTHON)
+    execute_process(COMMAND ${DYAD_REFERENCE_PYTHON} -c "import numpy, yaml" RESULT_VARIABLE reference_import
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(reference_import EQUAL 0)
+      set(reference_ok TRUE)
+    endif()
+  endif()
+  if(reference_ok)
+    add_test(NAME "reference: random models"
+             COMMAND ${DYAD_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check.py --dyad $<TARGET_FILE:dyad>
+                     --seeds 30)
+    add_test(NAME "reference: random models, global method"
+             COMMAND ${DYAD_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check.py --dyad $<TARGET_FILE:dyad>
+                     --seeds 10 --first 1000 --method global)
+    add_test(NAME "reference: audit cases"
+             COMMAND ${DYAD_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check.py --dyad $<TARGET_FILE:dyad>
+                     --seeds 0 --cases ${CMAKE_CURRENT_SOURCE_DIR}/reference/cases)
+    set_tests_properties("reference: random models" "reference: random models, global method" "reference: audit cases"
+                         PROPERTIES LABELS reference)
+  else()
+    add_test(NAME "reference: random models"
+             COMMAND sh -c "echo 'reference: needs python3 with numpy and yaml (python3-numpy, python3-yaml)'; exit 77")
+    set_tests_properties("reference: random models" PROPERTIES SKIP_RETURN_CODE 77 LABELS reference)
+  endif()
+endif()
+
 # Fuzzing (tests/fuzz/): with clang, the libFuzzer harness and a 60 s run; otherwise the
 # test is skipped (run tests/fuzz/run.sh for an instrumented clang build).
 if(CMAKE_CXX_COMPILER_ID MATCHES Clang)

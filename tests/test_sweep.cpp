@@ -2,7 +2,10 @@
 // and unassemblable steps (never NaN), branch keeping with coarse steps, finite differences
 // along a sweep, the callback.
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 
+#include <algorithm>
+#include <string>
 #include <cmath>
 #include <random>
 #include <numbers>
@@ -10,6 +13,7 @@
 #include <tuple>
 
 #include "dyad/assur/equations.hpp"
+#include "dyad/core/load.hpp"
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/assur/sweep.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
@@ -312,6 +316,63 @@ TEST_CASE("slider-crank, slot and five-bar sweeps")
         for (const SweepStep& step : r.steps) CHECK(maxResidual(m, plan, step.bodies, step.x) <= 1e-12);
         CHECK_THROWS_AS(sweep(m, handPlan(m, {"m2", "m1"}, {{"left"}, {"right"}, {"upperLeft", "upperRight"}})),
                         std::invalid_argument);
+    }
+}
+
+TEST_CASE("near a dead centre the angles stay continuous: no whole-turn jumps")
+{
+    // A slider-crank drawn 0.01 rad past its inner dead centre, driven by the piston away
+    // from it (the audit's reproducer F1). Near the dead centre dφ/dx is unbounded, so a
+    // linear predictor would turn the crank by radians; the crank really turns 0.52 rad
+    // over the first step. Each step's crank angle is checked against the closed form
+    // (continuous from the drawing) and the rod's against its own.
+    const double r = 0.1, l = 0.35, delta = 0.01;
+    const std::string model = fmt::format(R"(
+points:
+  O: [0, 0]
+  P: [{}, {}]
+  B: [{}, 0]
+links:
+  ground: {{points: [O]}}
+  crank: {{points: [O, P], mass: 0.5}}
+  rod: {{points: [P, B], mass: 1.2}}
+  piston: {{points: [B], mass: 0.8}}
+joints:
+  O: {{type: revolute, links: [ground, crank]}}
+  P: {{type: revolute, links: [crank, rod]}}
+  B: {{type: revolute, links: [rod, piston]}}
+  guide: {{type: prismatic, links: [ground, piston], at: B, axis: [1, 0]}}
+actuators:
+  ram: {{type: slide, joint: guide}}
+motion: {{by: ram, from: 0, to: 0.02, steps: 3, speed: 0.1}}
+)",
+                                          -r * std::cos(delta), -r * std::sin(delta),
+                                          -r * std::cos(delta) + std::sqrt(l * l - std::pow(r * std::sin(delta), 2)));
+    const Mechanism m = loadMechanismFromString(model);
+    const double crank0 = std::atan2(-r * std::sin(delta), -r * std::cos(delta));  // drawn, just below −π
+    for (const Method method : {Method::plan, Method::numeric, Method::global}) {
+        CAPTURE(method);
+        std::vector<ActuatorId> drivers;
+        for (const Driver& d : m.motion().drivers) drivers.push_back(d.actuator);
+        const Plan plan = decompose(m, drivers, method);
+        const SweepResult result = sweep(m, plan);
+        REQUIRE(result.ok());
+        const double b0 = -r * std::cos(delta) + std::sqrt(l * l - std::pow(r * std::sin(delta), 2));
+        for (std::size_t k = 0; k < result.steps.size(); ++k) {
+            CAPTURE(k);
+            const double b = b0 + result.steps[k].x[0];
+            // The crank angle with |P − B| = l and P below the axis (the drawn side),
+            // taken continuous from the drawing: θ = −π + acos-branch, in (−π − 0.1, −π/2).
+            const double cosine = (r * r + b * b - l * l) / (2 * r * b);  // P·B̂ = r cos θ
+            const double theta = -std::acos(std::clamp(cosine, -1.0, 1.0));
+            const double expected = theta - crank0;  // phi of the crank: turn from the drawing
+            CHECK(result.steps[k].bodies[1].phi == doctest::Approx(expected).epsilon(1e-9));
+            // the rod's angle: from P to B, small, never a whole turn away
+            const Vec2 P(r * std::cos(theta), r * std::sin(theta));
+            const double rod =
+                std::atan2(-P.y(), b - P.x()) - std::atan2(r * std::sin(delta), b0 + r * std::cos(delta));
+            CHECK(result.steps[k].bodies[2].phi == doctest::Approx(rod).epsilon(1e-9));
+        }
     }
 }
 

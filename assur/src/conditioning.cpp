@@ -4,10 +4,14 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <set>
 #include <stdexcept>
+
+#include "dyad/assur/equations.hpp"
+#include "dyad/core/log.hpp"
 
 namespace dyad {
 namespace {
@@ -73,6 +77,86 @@ std::set<JointId> jointsOf(const Plan& plan, const std::vector<bool>& chosen)
     return joints;
 }
 
+/// Largest Down(S) (in moving bodies) for which the removal test below is run; above it
+/// the DAG answer is kept (a superset of the exact one, never missing a conditioning joint).
+constexpr std::size_t kMaxRemovalBodies = 40;
+
+/// The paper's definition checked on the DAG rule's candidates (algorithms.md §4): a joint
+/// of Down(S) conditions the acted bodies only if removing its rows, with the plan's
+/// actuators still locked, frees a velocity of an acted body — the null space of the
+/// scaled Jacobian of Down(S)'s rows at the drawn configuration. For Assur groups the DAG
+/// rule is exact; it over-predicts when an acted body is fixed through angle-only rows
+/// (a body's rotation passed on by a chain of prismatic joints), where a joint of the
+/// group can go without moving the acted body. Candidates are only ever removed, and only
+/// when the acted bodies keep no velocity at all (≤ 1e-8 of a unit null vector).
+std::set<JointId> confirmByRemoval(const Mechanism& mechanism, const Plan& plan, const std::vector<bool>& chosen,
+                                   std::set<JointId> candidates, std::span<const LinkId> acted)
+{
+    std::vector<int> column(mechanism.links().size(), -1);
+    int columns = 0;
+    std::vector<std::uint32_t> rows;
+    for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+        if (!chosen[g]) continue;
+        for (LinkId l : plan.groups[g].links) column[l.index()] = 3 * columns++;
+        rows.insert(rows.end(), plan.groups[g].rows.begin(), plan.groups[g].rows.end());
+    }
+    if (static_cast<std::size_t>(columns) > kMaxRemovalBodies) {
+        logger()->debug("conditioning: Down(S) holds {} bodies (> {}): the DAG rule's joints are kept unchecked",
+                        columns, kMaxRemovalBodies);
+        return candidates;
+    }
+    for (LinkId l : acted)
+        if (column[l.index()] < 0) return candidates;  // an acted body outside Down(S): keep the DAG answer
+    std::vector<BodyState> bodies(mechanism.links().size());
+    for (std::size_t l = 0; l < bodies.size(); ++l) bodies[l].r = mechanism.links()[l].origin;
+    const double length = mechanism.lengthScale();
+    std::set<JointId> confirmed;
+    for (JointId joint : candidates) {
+        std::vector<std::uint32_t> kept;
+        for (std::uint32_t r : rows)
+            if (!plan.rows[r].joint || *plan.rows[r].joint != joint) kept.push_back(r);
+        Eigen::MatrixXd J = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(kept.size()), 3 * columns);
+        for (std::size_t i = 0; i < kept.size(); ++i) {
+            const Row& row = plan.rows[kept[i]];
+            const RowTerms terms = evaluateRow(mechanism, row, bodies, 0.0);
+            const double scale = row.angleType() ? length : 1.0;
+            for (int side = 0; side < 2; ++side) {
+                const LinkId link = row.links[side];
+                if (link == kGround || column[link.index()] < 0) continue;
+                const auto c = static_cast<Eigen::Index>(column[link.index()]);
+                const auto& d = side == 0 ? terms.d0 : terms.d1;
+                const auto r = static_cast<Eigen::Index>(i);
+                J(r, c) += scale * d[0];
+                J(r, c + 1) += scale * d[1];
+                J(r, c + 2) += scale * d[2] / length;
+            }
+        }
+        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
+        const auto& sv = svd.singularValues();
+        Eigen::Index rank = 0;
+        for (Eigen::Index k = 0; k < sv.size(); ++k)
+            if (sv(k) > 1e-9 * sv(0)) ++rank;
+        const Eigen::MatrixXd null = svd.matrixV().rightCols(J.cols() - rank);
+        double moved = 0.0;
+        for (LinkId l : acted) moved = std::max(moved, null.middleRows(column[l.index()], 3).norm());
+        if (moved > 1e-8)
+            confirmed.insert(joint);
+        else
+            logger()->debug("conditioning: removing joint '{}' leaves the acted bodies fixed: non-conditioning",
+                            mechanism.joint(joint).name);
+    }
+    return confirmed;
+}
+
+/// The conditioning joints of one plan for the acted bodies `acted` of `actuators`: the DAG
+/// rule's joints, confirmed by removal.
+std::set<JointId> conditioningJoints(const Mechanism& mechanism, const Plan& plan, std::span<const LinkId> acted,
+                                     std::span<const ActuatorId> actuators)
+{
+    const std::vector<bool> chosen = downClosure(plan, seedGroups(plan, acted, actuators));
+    return confirmByRemoval(mechanism, plan, chosen, jointsOf(plan, chosen), acted);
+}
+
 std::vector<LinkId> actedUnion(const Mechanism& mechanism, std::span<const ActuatorId> actuators)
 {
     std::set<LinkId> links;
@@ -110,7 +194,7 @@ ConditioningSet conditioning(const Mechanism& mechanism, const Plan& plan, std::
     ConditioningSet set;
     set.actuators.assign(acted.begin(), acted.end());
     set.actedLinks = actedUnion(mechanism, acted);
-    const std::set<JointId> joints = jointsOf(plan, downClosure(plan, seedGroups(plan, set.actedLinks, acted)));
+    const std::set<JointId> joints = conditioningJoints(mechanism, plan, set.actedLinks, acted);
     set.conditioning.assign(joints.begin(), joints.end());
     for (std::uint32_t j = 0; j < mechanism.joints().size(); ++j)
         if (!joints.count(JointId{j})) set.nonConditioning.push_back(JointId{j});
@@ -135,8 +219,8 @@ std::vector<JointId> pairConditioning(const Mechanism& mechanism, const Plan& pl
     for (ActuatorId id : setB)
         if (std::find(both.begin(), both.end(), id) == both.end()) both.push_back(id);
     const std::vector<LinkId> acted = actedUnion(mechanism, both);
-    std::set<JointId> joints = jointsOf(planA, downClosure(planA, seedGroups(planA, acted, both)));
-    const std::set<JointId> inB = jointsOf(planB, downClosure(planB, seedGroups(planB, acted, both)));
+    std::set<JointId> joints = conditioningJoints(mechanism, planA, acted, both);
+    const std::set<JointId> inB = conditioningJoints(mechanism, planB, acted, both);
     joints.insert(inB.begin(), inB.end());
     return {joints.begin(), joints.end()};
 }

@@ -347,10 +347,23 @@ private:
         std::vector<double> delta(x.size());
         for (std::size_t d = 0; d < x.size(); ++d) delta[d] = x[d] - x_[d];
         if (solveVelocities(mechanism_, plan_, data_, delta).ok()) {
+            // Every body's predicted turn must stay small: the solved angles are unwrapped
+            // against the predictor, so a prediction that turns a body by several radians
+            // (near a dead centre dφ/dx is unbounded) would land on a whole-turn
+            // equivalent. Such a sub-step is split; on the finest one the prediction is
+            // scaled down instead (the corrector is exact, only the unwrap needs it).
+            double turn = 0.0;
+            for (std::size_t l = 1; l < data_.bodies.size(); ++l)
+                turn = std::max(turn, std::abs(data_.bodies[l].omega));
+            if (turn > options_.maxPredictedTurn && !finest) {
+                data_.bodies = good_;
+                return Outcome{StepStatus::noConvergence, "sweep", "position", "predicted turn [rad]", turn};
+            }
+            const double scale = turn > options_.maxPredictedTurn ? options_.maxPredictedTurn / turn : 1.0;
             for (std::size_t l = 1; l < data_.bodies.size(); ++l) {
                 BodyState& b = data_.bodies[l];
-                b.r += b.v;
-                b.setAngle(b.phi + b.omega);
+                b.r += scale * b.v;
+                b.setAngle(b.phi + scale * b.omega);
             }
         }
         else {
@@ -535,8 +548,11 @@ SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptio
         matches = plan.actuators[d] == motion.drivers[d].actuator;
     if (!matches)
         throw std::invalid_argument("sweep: the plan's actuators must be the motion's drivers, in the motion's order");
-    if (!(options.maxAngleStep > 0.0) || !(options.maxLengthStep > 0.0) || options.maxHalvings < 0)
-        throw std::invalid_argument("sweep: maxAngleStep and maxLengthStep must be positive, maxHalvings >= 0");
+    if (!(options.maxAngleStep > 0.0) || !(options.maxLengthStep > 0.0) || options.maxHalvings < 0 ||
+        !(options.maxPredictedTurn > 0.0))
+        throw std::invalid_argument(
+            "sweep: maxAngleStep and maxLengthStep must be positive, maxHalvings >= 0, "
+            "0 < maxPredictedTurn < 3");
 
     Continuation continuation(mechanism, plan, options);
     Data& data = continuation.data();

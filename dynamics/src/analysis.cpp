@@ -182,12 +182,21 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
 
     const bool forces = mechanism.analysis() != AnalysisMode::kinematic;
     analysis.sets = actuatorSets(mechanism, motionActuators, options);
+    // Conditioning is a property of the mechanism and the actuators (paper §2.2), not of
+    // the solver: it is read off the Assur decomposition whatever the method. The global
+    // method's plan has a single group holding every body, which would make every joint
+    // conditioning, so its sets are decomposed once more into Assur groups for that.
+    std::vector<Plan> structuralPlans;
     for (const ActuatorSet& set : analysis.sets) {
         analysis.forcePlans.push_back(set.actuators == motionActuators
                                           ? analysis.motionPlan
                                           : decompose(mechanism, set.actuators, options.method));
-        analysis.conditioning.push_back(conditioning(mechanism, analysis.forcePlans.back(), set.actuators));
+        if (options.method == Method::global)
+            structuralPlans.push_back(decompose(mechanism, set.actuators, Method::plan));
+        const Plan& structure = options.method == Method::global ? structuralPlans.back() : analysis.forcePlans.back();
+        analysis.conditioning.push_back(conditioning(mechanism, structure, set.actuators));
     }
+    const std::vector<Plan>& groupPlans = options.method == Method::global ? structuralPlans : analysis.forcePlans;
 
     std::vector<ForceData> forceData;
     for (const Plan& plan : analysis.forcePlans) forceData.emplace_back(mechanism, plan);
@@ -302,7 +311,7 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
                 pair.second = b;
                 pair.scale = scale > 0.0 ? scale : 1.0;
                 // Pair rule (algorithms.md §4): every acted body of both sets, in both plans.
-                pair.predictedConditioning = pairConditioning(mechanism, analysis.forcePlans[a], analysis.forcePlans[b],
+                pair.predictedConditioning = pairConditioning(mechanism, groupPlans[a], groupPlans[b],
                                                               analysis.sets[a].actuators, analysis.sets[b].actuators);
                 pair.maxDifference.assign(mechanism.joints().size(), 0.0);
                 for (const AnalysisStep& step : analysis.steps) {

@@ -63,7 +63,11 @@ struct SweepOptions {
     double maxAngleStep = 5.0 * std::numbers::pi / 180.0;  ///< largest sub-step of an angle coordinate [rad]
     double maxLengthStep = 0.05;  ///< largest sub-step of a length coordinate, as a fraction of lengthScale()
     int maxHalvings = 8;          ///< sub-step halvings before a step is given up
-    bool storeBodies = true;      ///< keep every step's BodyStates in SweepResult
+    /// Largest turn of any body the predictor may take in one sub-step [rad]; a larger one
+    /// splits the sub-step (angles are unwrapped against the prediction, so a wild one,
+    /// near a dead centre, would put a body on a whole-turn equivalent).
+    double maxPredictedTurn = 0.5;
+    bool storeBodies = true;  ///< keep every step's BodyStates in SweepResult
     /// Called after every step with the state reached (see SweepStep::bodies) and its outcome.
     std::function<void(int step, const Data& data, const Outcome& outcome)> onStep;
 };
