@@ -12,6 +12,8 @@
 #include "dyad/assur/conditioning.hpp"
 #include "dyad/assur/data.hpp"
 #include "dyad/assur/equations.hpp"
+#include "dyad/core/load.hpp"
+#include "dyad/dynamics/analysis.hpp"
 #include "support/mechanisms.hpp"
 
 using namespace dyad;
@@ -275,6 +277,52 @@ TEST_CASE("the pair rule equals removal in both plans, for every pair of single 
             }
     }
     CHECK(pairs >= 40);
+}
+
+TEST_CASE("a rotation passed on through prismatic joints: the DAG rule's joints are confirmed by removal")
+{
+    // Audit reproducers (tests/reference/cases): an acted body whose rotation is tied to
+    // ground by a chain of prismatic joints sits in one generic group with bodies it does
+    // not need; the DAG rule alone calls every joint of that group conditioning.
+    for (const char* file :
+         {"conditioning-prismatic-rotation-chain.yaml", "conditioning-orientation-torque-rotation-chain.yaml",
+          "pair-rule-prismatic-rotation-chain.yaml"}) {
+        CAPTURE(file);
+        const Mechanism m = loadMechanism(std::string(DYAD_TESTS_DIR) + "/reference/cases/" + file);
+        for (std::uint32_t a = 0; a < m.actuators().size(); ++a) {
+            const ActuatorId id{a};
+            CAPTURE(m.actuator(id).name);
+            const Plan plan = decompose(m, std::vector<ActuatorId>{id});
+            const ConditioningSet set = conditioning(m, plan, std::vector<ActuatorId>{id});
+            CHECK(asSet(names(m, set.conditioning)) == conditioningByRemoval(m, plan, set.actedLinks));
+        }
+    }
+    // The first file, by hand (its header): cyl acts on arm23 only.
+    const Mechanism m =
+        loadMechanism(std::string(DYAD_TESTS_DIR) + "/reference/cases/" + "conditioning-prismatic-rotation-chain.yaml");
+    const ActuatorId cyl = m.actuatorId("cyl");
+    const ConditioningSet set =
+        conditioning(m, decompose(m, std::vector<ActuatorId>{cyl}), std::vector<ActuatorId>{cyl});
+    CHECK(asSet(names(m, set.conditioning)) == std::set<std::string>{"A20", "S17", "S26", "S27", "S9"});
+}
+
+TEST_CASE("the conditioning does not depend on the solving method")
+{
+    // The global method solves one group holding every body; the conditioning is still read
+    // off the Assur decomposition (the paper §2.2: a property of mechanism and actuator).
+    const Mechanism m = loadMechanism(std::string(DYAD_SAMPLES_DIR) + "/fourbar.yaml");
+    std::map<Method, std::vector<std::vector<std::string>>> found;
+    for (const Method method : {Method::plan, Method::numeric, Method::global}) {
+        AnalysisOptions options;
+        options.method = method;
+        const Analysis analysis = analyze(m, options);
+        for (const ConditioningSet& set : analysis.conditioning) found[method].push_back(names(m, set.conditioning));
+        for (const PairComparison& pair : analysis.pairs) found[method].push_back(names(m, pair.predictedConditioning));
+    }
+    CHECK(found[Method::plan] == found[Method::numeric]);
+    CHECK(found[Method::plan] == found[Method::global]);
+    REQUIRE(!found[Method::plan].empty());
+    CHECK(found[Method::plan][0] == std::vector<std::string>{"O"});  // the motor: the paper's Fig. 2
 }
 
 TEST_CASE("API misuse: a plan of another mechanism")

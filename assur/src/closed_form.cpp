@@ -506,7 +506,12 @@ void setRotation(BodyState& body, double c, double s)
     const double norm = std::sqrt(c * c + s * s);  // c, s are products of lengths: no overflow
     c /= norm;
     s /= norm;
-    body.phi += std::atan2(s * body.c - c * body.s, c * body.c + s * body.s);
+    // The turn δ from the previous state: atan2(sin δ, cos δ). A step turns a body by far
+    // less than π/2, and there atan(sin δ / cos δ) is the same angle at a fraction of the
+    // cost of glibc's atan2 (within an ulp of δ: one more rounding, of the quotient).
+    const double sine = s * body.c - c * body.s;
+    const double cosine = c * body.c + s * body.s;
+    body.phi += cosine > 0.0 ? std::atan(sine / cosine) : std::atan2(sine, cosine);
     body.c = c;
     body.s = s;
 }

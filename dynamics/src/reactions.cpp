@@ -54,10 +54,16 @@ void ForceData::precompute(const Mechanism& mechanism, const Plan& plan)
         const Row& row = plan.rows[r];
         if ((row.kind != RowKind::pinX && row.kind != RowKind::pinY) || !row.joint) continue;
         const PointId at = mechanism.joint(*row.joint).at;
-        rowGeometry[r] = {true, row.kind == RowKind::pinX ? 0 : 1, mechanism.local(row.links[0], at),
-                          mechanism.local(row.links[1], at)};
+        rowGeometry[r].pin = true;
+        rowGeometry[r].axis = row.kind == RowKind::pinX ? 0 : 1;
+        rowGeometry[r].local0 = mechanism.local(row.links[0], at);
+        rowGeometry[r].local1 = mechanism.local(row.links[1], at);
+        rowGeometry[r].joint = row.joint->index();
     }
-    for (const Group& group : plan.groups)
+    for (std::size_t r = 0; r < plan.rows.size(); ++r) rowGeometry[r].effort = driverIndex(plan, plan.rows[r]);
+    earlierRows.clear();
+    earlierBegin.assign(1, 0);
+    for (const Group& group : plan.groups) {
         for (std::uint32_t r : group.rows) {
             if (r >= plan.rows.size()) continue;
             const Row& row = plan.rows[r];
@@ -67,7 +73,10 @@ void ForceData::precompute(const Mechanism& mechanism, const Plan& plan)
                 for (LinkId l : group.links) inside = inside || l == link;
                 rowGeometry[r].earlier[side] = link != kGround && !inside;
             }
+            if (rowGeometry[r].earlier[0] || rowGeometry[r].earlier[1]) earlierRows.push_back(r);
         }
+        earlierBegin.push_back(static_cast<std::uint32_t>(earlierRows.size()));
+    }
     builtForMechanism = &mechanism;
     builtForPlan = &plan;
 }
@@ -179,7 +188,8 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
     if (bodies.size() != mechanism.links().size())
         throw std::invalid_argument(
             fmt::format("solveReactions: {} body states for {} links", bodies.size(), mechanism.links().size()));
-    if (out.builtForMechanism != &mechanism || out.builtForPlan != &plan || out.rowGeometry.size() != plan.rows.size())
+    if (out.builtForMechanism != &mechanism || out.builtForPlan != &plan ||
+        out.rowGeometry.size() != plan.rows.size() || out.earlierBegin.size() != plan.groups.size() + 1)
         out.precompute(mechanism, plan);
     clear(out);
     bodyWrenches(mechanism, bodies, mode, out.massTerms, out.wrenches);
@@ -216,26 +226,27 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
             }
         }
         for (std::uint32_t r : group.rows) {
-            const double lambda = out.multipliers[r];
-            if (!std::isfinite(lambda)) {
+            if (!std::isfinite(out.multipliers[r])) {
                 clear(out);
                 return Outcome{StepStatus::singular, group.label(mechanism), "reactions", "multiplier", 0.0};
             }
-            // The row's reaction on the earlier bodies it touches.
+        }
+        // The rows' reactions on the earlier bodies they touch (precompute(): which rows, which sides).
+        for (std::uint32_t i = out.earlierBegin[g]; i < out.earlierBegin[g + 1]; ++i) {
+            const std::uint32_t r = out.earlierRows[i];
+            const double lambda = out.multipliers[r];
             const Row& row = plan.rows[r];
-            const std::array<bool, 2> earlier = out.rowGeometry[r].earlier;  // precompute(): outside the group
-            if (!earlier[0] && !earlier[1]) continue;
+            const ForceData::RowGeometry& geometry = out.rowGeometry[r];
             RowTerms& terms = out.rowTerms[r];
-            if (out.rowGeometry[r].pin)
-                pinPartials(out.rowGeometry[r], row, bodies, terms);
+            if (geometry.pin)
+                pinPartials(geometry, row, bodies, terms);
             else
                 terms = evaluateRow(mechanism, row, bodies, 0.0);
             out.rowEvaluated[r] = 1;
             for (int side = 0; side < 2; ++side) {
-                if (!earlier[side]) continue;
-                const LinkId link = row.links[side];
+                if (!geometry.earlier[side]) continue;
                 const auto& d = side == 0 ? terms.d0 : terms.d1;
-                Wrench& w = effective[link.index()];
+                Wrench& w = effective[row.links[side].index()];
                 w.force -= lambda * Vec2(d[0], d[1]);
                 w.moment -= lambda * d[2];
             }
@@ -244,20 +255,20 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
 
     // Joint reactions (exerted by links[0] on links[1]) and actuator efforts (−λ).
     for (std::size_t r = 0; r < plan.rows.size(); ++r) {
-        const Row& row = plan.rows[r];
         const double lambda = out.multipliers[static_cast<Eigen::Index>(r)];
+        const ForceData::RowGeometry& geometry = out.rowGeometry[r];
+        if (geometry.pin) {
+            // Pin rows: λ is the force exerted by links[0] on links[1] along the row's axis.
+            out.reactions[geometry.joint].force[geometry.axis] += lambda;
+            continue;
+        }
+        const Row& row = plan.rows[r];
         if (row.actuator) {
-            const int k = driverIndex(plan, row);
-            if (k >= 0) out.efforts[static_cast<std::size_t>(k)] = -lambda;
+            if (geometry.effort >= 0) out.efforts[static_cast<std::size_t>(geometry.effort)] = -lambda;
             continue;
         }
         if (!row.joint) continue;
         JointReaction& reaction = out.reactions[row.joint->index()];
-        if (out.rowGeometry[r].pin) {
-            // Pin rows: λ is the force exerted by links[0] on links[1] along the row's axis.
-            reaction.force[out.rowGeometry[r].axis] += lambda;
-            continue;
-        }
         const Joint& joint = mechanism.joint(*row.joint);
         if (!out.rowEvaluated[r]) out.rowTerms[r] = evaluateRow(mechanism, row, bodies, 0.0);
         const RowTerms& terms = out.rowTerms[r];

@@ -20,6 +20,7 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "bench_support.hpp"
@@ -394,6 +395,9 @@ void runHand(benchmark::State& state)
 }
 
 /// Collects every run's time per configuration for the ratio table.
+/// With --benchmark_repetitions the median of the repetitions is used (with
+/// --benchmark_enable_random_interleaving=true the repetitions of all benchmarks are
+/// interleaved, so slow phases of a shared machine spread over every method alike).
 class RatioReporter : public benchmark::ConsoleReporter {
 public:
     std::map<std::string, double> perConfig;
@@ -401,11 +405,20 @@ public:
     {
         for (const Run& run : runs) {
             const auto it = run.counters.find("s_per_config");
-            if (it != run.counters.end() && run.run_type == Run::RT_Iteration)
-                perConfig[run.benchmark_name()] = it->second.value;
+            if (it == run.counters.end()) continue;
+            const std::string name = run.run_name.function_name;  // without the aggregate suffix
+            if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median") {
+                perConfig[name] = it->second.value;
+                medians.insert(name);
+            }
+            else if (run.run_type == Run::RT_Iteration && !medians.count(name))
+                perConfig[name] = it->second.value;
         }
         ConsoleReporter::ReportRuns(runs);
     }
+
+private:
+    std::set<std::string> medians;
 };
 
 }  // namespace

@@ -27,8 +27,13 @@ output = sys.argv[2] if len(sys.argv) > 2 else here
 
 
 def load(name):
+    """The runs of a benchmark JSON: the medians when it was run with
+    --benchmark_repetitions (named like the runs), else every iteration run."""
     with open(os.path.join(results, name)) as f:
-        return [b for b in json.load(f)["benchmarks"] if b.get("run_type") == "iteration"]
+        benchmarks = json.load(f)["benchmarks"]
+    medians = [dict(b, name=b["run_name"]) for b in benchmarks
+               if b.get("run_type") == "aggregate" and b.get("aggregate_name") == "median"]
+    return medians if medians else [b for b in benchmarks if b.get("run_type") == "iteration"]
 
 
 def fit(xs, ys):
@@ -64,11 +69,12 @@ def speed_accuracy():
             for b in runs:
                 n = b["name"].split("/")
                 if len(n) == 3 and n[0] == "kinematics" and n[1] == mech:
-                    marker = {"plan": "*", "numeric": "o", "global": "s", "hand": "P"}[n[2]]
-                    size = 14 if n[2] in ("plan", "hand") else 8
+                    marker = {"plan": "*", "numeric": "o", "global": "s", "hand": "P", "hand-full": "X"}[n[2]]
+                    size = 14 if n[2] in ("plan", "hand", "hand-full") else 8
+                    label = {"hand": "hand-written closed form",
+                             "hand-full": "hand-written, the plan's outputs"}.get(n[2], f"{n[2]} (library default)")
                     ax.plot(b["s_per_config"] * 1e6, max(b[key], floor), marker, markersize=size,
-                            markerfacecolor="none" if n[2] in ("numeric", "global") else None,
-                            label=f"{n[2]} (library default)" if n[2] != "hand" else "hand-written closed form")
+                            markerfacecolor="none" if n[2] in ("numeric", "global") else None, label=label)
             ax.set_xscale("log")
             ax.set_yscale("log")
             ax.xaxis.set_minor_formatter(NullFormatter())

@@ -65,9 +65,15 @@ public:
         Vec2 local0{0.0, 0.0}, local1{0.0, 0.0};
         /// By side: the row touches an earlier body there (not ground, not in the row's group).
         std::array<bool, 2> earlier{false, false};
+        int effort = -1;          ///< an actuator's row: its index in Plan::actuators (−λ is its effort)
+        std::uint32_t joint = 0;  ///< pin rows: the joint's index
     };
-    std::vector<MassTerm> massTerms;               ///< every link with a mass
-    std::vector<RowGeometry> rowGeometry;          ///< by plan row
+    std::vector<MassTerm> massTerms;       ///< every link with a mass
+    std::vector<RowGeometry> rowGeometry;  ///< by plan row
+    /// The rows of group g that touch an earlier body are earlierRows[earlierBegin[g] ..
+    /// earlierBegin[g + 1]) (the back substitution's only work besides the group solve).
+    std::vector<std::uint32_t> earlierRows;
+    std::vector<std::uint32_t> earlierBegin;
     const Mechanism* builtForMechanism = nullptr;  ///< what the precomputed terms describe
     const Plan* builtForPlan = nullptr;            ///< (compared by address, never dereferenced)
 
