@@ -61,6 +61,9 @@ void ForceData::precompute(const Mechanism& mechanism, const Plan& plan)
         rowGeometry[r].joint = row.joint->index();
     }
     for (std::size_t r = 0; r < plan.rows.size(); ++r) rowGeometry[r].effort = driverIndex(plan, plan.rows[r]);
+    nonRevoluteJoints.clear();
+    for (std::uint32_t j = 0; j < mechanism.joints().size(); ++j)
+        if (mechanism.joints()[j].type != JointType::revolute) nonRevoluteJoints.push_back(j);
     earlierRows.clear();
     earlierBegin.assign(1, 0);
     for (const Group& group : plan.groups) {
@@ -169,6 +172,47 @@ Outcome solveNumericMultipliers(const Mechanism& mechanism, const Plan& plan, co
     return Outcome::success();
 }
 
+/// Adds row r's share to its joint's reaction (exerted by links[0] on links[1]) or sets its
+/// actuator's effort (−λ). Called for a group's rows as soon as their multipliers are known
+/// (a joint's rows all belong to one group), so the rows are walked once.
+void addRowReaction(const Mechanism& mechanism, const Plan& plan, std::span<const BodyState> bodies, ForceData& out,
+                    std::uint32_t r)
+{
+    const double lambda = out.multipliers[static_cast<Eigen::Index>(r)];
+    const ForceData::RowGeometry& geometry = out.rowGeometry[r];
+    if (geometry.pin) {
+        // Pin rows: λ is the force exerted by links[0] on links[1] along the row's axis.
+        out.reactions[geometry.joint].force[geometry.axis] += lambda;
+        return;
+    }
+    const Row& row = plan.rows[r];
+    if (row.actuator) {
+        if (geometry.effort >= 0) out.efforts[static_cast<std::size_t>(geometry.effort)] = -lambda;
+        return;
+    }
+    if (!row.joint) return;
+    JointReaction& reaction = out.reactions[row.joint->index()];
+    const Joint& joint = mechanism.joint(*row.joint);
+    if (!out.rowEvaluated[r]) out.rowTerms[r] = evaluateRow(mechanism, row, bodies, 0.0);
+    const RowTerms& terms = out.rowTerms[r];
+    const Vec2 at = bodies[joint.links[1].index()].position(mechanism.local(joint.links[1], joint.at));
+    Vec2 force;
+    double momentAtPoint;
+    if (joint.links[1] != kGround) {
+        const BodyState& b = bodies[joint.links[1].index()];
+        force = -lambda * Vec2(terms.d1[0], terms.d1[1]);
+        momentAtPoint = -lambda * terms.d1[2] - cross(at - b.r, force);
+    }
+    else {  // on ground: the opposite of the reaction on links[0]
+        const BodyState& b = bodies[joint.links[0].index()];
+        const Vec2 onFirst = -lambda * Vec2(terms.d0[0], terms.d0[1]);
+        force = -onFirst;
+        momentAtPoint = -(-lambda * terms.d0[2] - cross(at - b.r, onFirst));
+    }
+    reaction.force += force;
+    if (joint.type == JointType::prismatic) reaction.moment += momentAtPoint;
+}
+
 void clear(ForceData& out)
 {
     out.multipliers.setZero();
@@ -251,47 +295,12 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
                 w.moment -= lambda * d[2];
             }
         }
+        for (std::uint32_t r : group.rows) addRowReaction(mechanism, plan, bodies, out, r);
     }
 
-    // Joint reactions (exerted by links[0] on links[1]) and actuator efforts (−λ).
-    for (std::size_t r = 0; r < plan.rows.size(); ++r) {
-        const double lambda = out.multipliers[static_cast<Eigen::Index>(r)];
-        const ForceData::RowGeometry& geometry = out.rowGeometry[r];
-        if (geometry.pin) {
-            // Pin rows: λ is the force exerted by links[0] on links[1] along the row's axis.
-            out.reactions[geometry.joint].force[geometry.axis] += lambda;
-            continue;
-        }
-        const Row& row = plan.rows[r];
-        if (row.actuator) {
-            if (geometry.effort >= 0) out.efforts[static_cast<std::size_t>(geometry.effort)] = -lambda;
-            continue;
-        }
-        if (!row.joint) continue;
-        JointReaction& reaction = out.reactions[row.joint->index()];
-        const Joint& joint = mechanism.joint(*row.joint);
-        if (!out.rowEvaluated[r]) out.rowTerms[r] = evaluateRow(mechanism, row, bodies, 0.0);
-        const RowTerms& terms = out.rowTerms[r];
-        const Vec2 at = bodies[joint.links[1].index()].position(mechanism.local(joint.links[1], joint.at));
-        Vec2 force;
-        double momentAtPoint;
-        if (joint.links[1] != kGround) {
-            const BodyState& b = bodies[joint.links[1].index()];
-            force = -lambda * Vec2(terms.d1[0], terms.d1[1]);
-            momentAtPoint = -lambda * terms.d1[2] - cross(at - b.r, force);
-        }
-        else {  // on ground: the opposite of the reaction on links[0]
-            const BodyState& b = bodies[joint.links[0].index()];
-            const Vec2 onFirst = -lambda * Vec2(terms.d0[0], terms.d0[1]);
-            force = -onFirst;
-            momentAtPoint = -(-lambda * terms.d0[2] - cross(at - b.r, onFirst));
-        }
-        reaction.force += force;
-        if (joint.type == JointType::prismatic) reaction.moment += momentAtPoint;
-    }
-    for (std::size_t j = 0; j < mechanism.joints().size(); ++j) {
+    // Normal forces of the prismatic and slot joints, from their final reactions.
+    for (const std::uint32_t j : out.nonRevoluteJoints) {
         const Joint& joint = mechanism.joints()[j];
-        if (joint.type == JointType::revolute) continue;
         const Vec2 normal = bodies[joint.links[0].index()].turn(perp(joint.axis));
         out.reactions[j].normal = out.reactions[j].force.dot(normal);
     }

@@ -332,6 +332,19 @@ struct HandFourBarFull {
     }
 };
 
+/// The timed loop of a hand-written four-bar over the subject's pass.
+template <typename Hand, typename Out>
+void timeHand(benchmark::State& state, const Subject& s, const Hand& hand, Out& out)
+{
+    for (auto _ : state) {
+        for (std::size_t k = 0; k < s.pass.size(); ++k) {
+            hand.solve(s.pass.x[k][0], s.pass.xd[k][0], s.pass.xdd[k][0], out);
+            benchmark::DoNotOptimize(out);
+        }
+        benchmark::ClobberMemory();
+    }
+}
+
 void runHandFull(benchmark::State& state)
 {
     Subject& s = subjects()[0];
@@ -357,13 +370,7 @@ void runHandFull(benchmark::State& state)
             e.reaction =
                 std::max(e.reaction, (out.reactions[j++].force - r[joint.index()].force).norm() / s.reactionScale);
     }
-    for (auto _ : state) {
-        for (std::size_t k = 0; k < s.pass.size(); ++k) {
-            hand.solve(s.pass.x[k][0], s.pass.xd[k][0], s.pass.xdd[k][0], out);
-            benchmark::DoNotOptimize(out);
-        }
-        benchmark::ClobberMemory();
-    }
+    timeHand(state, s, hand, out);
     report(state, s, e, 0.0);
 }
 
@@ -384,13 +391,7 @@ void runHand(benchmark::State& state)
         for (auto [joint, force] : {std::pair{O, out.FO}, {P, out.FP}, {Q, out.FQ}, {R, out.FR}})
             e.reaction = std::max(e.reaction, (force - r[joint.index()].force).norm() / s.reactionScale);
     }
-    for (auto _ : state) {
-        for (std::size_t k = 0; k < s.pass.size(); ++k) {
-            hand.solve(s.pass.x[k][0], s.pass.xd[k][0], s.pass.xdd[k][0], out);
-            benchmark::DoNotOptimize(out);
-        }
-        benchmark::ClobberMemory();
-    }
+    timeHand(state, s, hand, out);
     report(state, s, e, 0.0);
 }
 

@@ -74,6 +74,7 @@ public:
     /// earlierBegin[g + 1]) (the back substitution's only work besides the group solve).
     std::vector<std::uint32_t> earlierRows;
     std::vector<std::uint32_t> earlierBegin;
+    std::vector<std::uint32_t> nonRevoluteJoints;  ///< joints with a normal force to report
     const Mechanism* builtForMechanism = nullptr;  ///< what the precomputed terms describe
     const Plan* builtForPlan = nullptr;            ///< (compared by address, never dereferenced)
 
