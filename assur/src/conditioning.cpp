@@ -4,7 +4,8 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/SVD>
+#include <Eigen/LU>
+#include <Eigen/QR>
 #include <algorithm>
 #include <array>
 #include <set>
@@ -79,16 +80,22 @@ std::set<JointId> jointsOf(const Plan& plan, const std::vector<bool>& chosen)
 
 /// Largest Down(S) (in moving bodies) for which the removal test below is run; above it
 /// the DAG answer is kept (a superset of the exact one, never missing a conditioning joint).
-constexpr std::size_t kMaxRemovalBodies = 40;
+constexpr std::size_t kMaxRemovalBodies = 200;
 
 /// The paper's definition checked on the DAG rule's candidates (algorithms.md §4): a joint
 /// of Down(S) conditions the acted bodies only if removing its rows, with the plan's
-/// actuators still locked, frees a velocity of an acted body — the null space of the
-/// scaled Jacobian of Down(S)'s rows at the drawn configuration. For Assur groups the DAG
+/// actuators still locked, frees a velocity of an acted body. For Assur groups the DAG
 /// rule is exact; it over-predicts when an acted body is fixed through angle-only rows
 /// (a body's rotation passed on by a chain of prismatic joints), where a joint of the
-/// group can go without moving the acted body. Candidates are only ever removed, and only
-/// when the acted bodies keep no velocity at all (≤ 1e-8 of a unit null vector).
+/// group can go without moving the acted body.
+///
+/// Down(S) is a union of whole groups, so its scaled Jacobian J (rows of Down(S), columns
+/// of its bodies, at the drawn configuration) is square and regular (decompose() checked
+/// every group there). Without joint j's rows r the remaining rows are independent and
+/// their null space is spanned by the columns J⁻¹e_r (J·J⁻¹e_r vanishes on every other
+/// row): one LU of J, then two solves per joint. The joint is conditioning when the
+/// orthonormalised null space has a component above 1e-8 on an acted body's coordinates.
+/// Candidates are only ever removed; a singular J keeps them all.
 std::set<JointId> confirmByRemoval(const Mechanism& mechanism, const Plan& plan, const std::vector<bool>& chosen,
                                    std::set<JointId> candidates, std::span<const LinkId> acted)
 {
@@ -100,9 +107,9 @@ std::set<JointId> confirmByRemoval(const Mechanism& mechanism, const Plan& plan,
         for (LinkId l : plan.groups[g].links) column[l.index()] = 3 * columns++;
         rows.insert(rows.end(), plan.groups[g].rows.begin(), plan.groups[g].rows.end());
     }
-    if (static_cast<std::size_t>(columns) > kMaxRemovalBodies) {
-        logger()->debug("conditioning: Down(S) holds {} bodies (> {}): the DAG rule's joints are kept unchecked",
-                        columns, kMaxRemovalBodies);
+    if (static_cast<std::size_t>(columns) > kMaxRemovalBodies || rows.size() != 3 * static_cast<std::size_t>(columns)) {
+        logger()->debug("conditioning: Down(S) holds {} bodies and {} rows: the DAG rule's joints are kept unchecked",
+                        columns, rows.size());
         return candidates;
     }
     for (LinkId l : acted)
@@ -110,35 +117,45 @@ std::set<JointId> confirmByRemoval(const Mechanism& mechanism, const Plan& plan,
     std::vector<BodyState> bodies(mechanism.links().size());
     for (std::size_t l = 0; l < bodies.size(); ++l) bodies[l].r = mechanism.links()[l].origin;
     const double length = mechanism.lengthScale();
+    const auto n = static_cast<Eigen::Index>(rows.size());
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        const Row& row = plan.rows[rows[static_cast<std::size_t>(i)]];
+        const RowTerms terms = evaluateRow(mechanism, row, bodies, 0.0);
+        const double scale = row.angleType() ? length : 1.0;
+        for (int side = 0; side < 2; ++side) {
+            const LinkId link = row.links[side];
+            if (link == kGround || column[link.index()] < 0) continue;
+            const auto c = static_cast<Eigen::Index>(column[link.index()]);
+            const auto& d = side == 0 ? terms.d0 : terms.d1;
+            J(i, c) += scale * d[0];
+            J(i, c + 1) += scale * d[1];
+            J(i, c + 2) += scale * d[2] / length;
+        }
+    }
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
+    if (!(lu.rcond() >= 1e-12)) {
+        logger()->debug(
+            "conditioning: Down(S)'s Jacobian is singular at the drawing (rcond {:.3g}): the DAG rule's "
+            "joints are kept unchecked",
+            lu.rcond());
+        return candidates;
+    }
     std::set<JointId> confirmed;
     for (JointId joint : candidates) {
-        std::vector<std::uint32_t> kept;
-        for (std::uint32_t r : rows)
-            if (!plan.rows[r].joint || *plan.rows[r].joint != joint) kept.push_back(r);
-        Eigen::MatrixXd J = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(kept.size()), 3 * columns);
-        for (std::size_t i = 0; i < kept.size(); ++i) {
-            const Row& row = plan.rows[kept[i]];
-            const RowTerms terms = evaluateRow(mechanism, row, bodies, 0.0);
-            const double scale = row.angleType() ? length : 1.0;
-            for (int side = 0; side < 2; ++side) {
-                const LinkId link = row.links[side];
-                if (link == kGround || column[link.index()] < 0) continue;
-                const auto c = static_cast<Eigen::Index>(column[link.index()]);
-                const auto& d = side == 0 ? terms.d0 : terms.d1;
-                const auto r = static_cast<Eigen::Index>(i);
-                J(r, c) += scale * d[0];
-                J(r, c + 1) += scale * d[1];
-                J(r, c + 2) += scale * d[2] / length;
-            }
+        std::vector<Eigen::Index> removed;
+        for (Eigen::Index i = 0; i < n; ++i) {
+            const Row& row = plan.rows[rows[static_cast<std::size_t>(i)]];
+            if (row.joint && *row.joint == joint) removed.push_back(i);
         }
-        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
-        const auto& sv = svd.singularValues();
-        Eigen::Index rank = 0;
-        for (Eigen::Index k = 0; k < sv.size(); ++k)
-            if (sv(k) > 1e-9 * sv(0)) ++rank;
-        const Eigen::MatrixXd null = svd.matrixV().rightCols(J.cols() - rank);
+        if (removed.empty()) continue;  // no row in Down(S): nothing to free
+        Eigen::MatrixXd unit = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(removed.size()));
+        for (std::size_t k = 0; k < removed.size(); ++k) unit(removed[k], static_cast<Eigen::Index>(k)) = 1.0;
+        const Eigen::MatrixXd freed = lu.solve(unit);  // a basis of the null space without the joint
+        const Eigen::HouseholderQR<Eigen::MatrixXd> qr(freed);
+        const Eigen::MatrixXd basis = qr.householderQ() * Eigen::MatrixXd::Identity(n, freed.cols());
         double moved = 0.0;
-        for (LinkId l : acted) moved = std::max(moved, null.middleRows(column[l.index()], 3).norm());
+        for (LinkId l : acted) moved = std::max(moved, basis.middleRows(column[l.index()], 3).norm());
         if (moved > 1e-8)
             confirmed.insert(joint);
         else
