@@ -4,9 +4,11 @@
 // toggles and unassemblable inputs (never NaN).
 #include <doctest/doctest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 #include "dyad/assur/closed_form.hpp"
 #include "dyad/assur/equations.hpp"
@@ -364,4 +366,78 @@ TEST_CASE("API misuse is reported with std::invalid_argument")
                                 .build();
     Data d2(other, handPlan(other, {"t"}, {{"bar"}}));
     CHECK_THROWS_AS(actuatorCoordinate(other, other.actuatorId("t"), d2), std::invalid_argument);
+}
+
+TEST_CASE("the fused pass equals the stages in order: solveKinematics and solveRates, ok and failing steps")
+{
+    // Every mechanism of the shared cases driven by angle/orientation actuators, plus the
+    // non-Grashof four-bar, through a full turn of their inputs in 0.35 rad steps (toggles,
+    // ranges that cannot assemble): three Data, one per way of calling.
+    struct Subject {
+        std::string name;
+        Mechanism mechanism;
+        std::vector<std::string> actuators;
+    };
+    std::vector<Subject> subjects;
+    subjects.push_back({"non-Grashof", mech::nonGrashofFourBar().build(), {"motor"}});
+    for (const auto& c : mech::cases()) {
+        Mechanism m = c.make().build();
+        bool angles = true;
+        for (const auto& a : c.actuators) {
+            const ActuatorType type = m.actuator(m.actuatorId(a)).type;
+            angles = angles && (type == ActuatorType::angle || type == ActuatorType::orientation);
+        }
+        if (angles) subjects.push_back({c.name, std::move(m), c.actuators});
+    }
+    REQUIRE(subjects.size() >= 8);
+    int failures = 0, steps = 0;
+    for (const Subject& subject : subjects) {
+        const Mechanism& m = subject.mechanism;
+        std::vector<ActuatorId> ids;
+        for (const auto& a : subject.actuators) ids.push_back(m.actuatorId(a));
+        for (const Method method : {Method::plan, Method::numeric}) {
+            CAPTURE(subject.name);
+            CAPTURE(method);
+            const Plan plan = decompose(m, ids, method);
+            Data fused(m, plan), staged(m, plan), rates(m, plan);
+            std::vector<double> x(ids.size()), xd(ids.size(), 1.0), xdd(ids.size(), 0.5);
+            for (int k = 0; k < 18; ++k) {
+                CAPTURE(k);
+                for (std::size_t d = 0; d < ids.size(); ++d) x[d] = drawnCoordinate(m, ids[d]) + 0.35 * k;
+                const Outcome a = solveKinematics(m, plan, fused, x, xd, xdd);
+                Outcome b = solvePositions(m, plan, staged, x);
+                if (b.ok()) b = solveVelocities(m, plan, staged, xd);
+                if (b.ok()) b = solveAccelerations(m, plan, staged, xdd);
+                Outcome c = solvePositions(m, plan, rates, x);
+                if (c.ok()) c = solveRates(m, plan, rates, xd, xdd);
+                ++steps;
+                failures += !b.ok();
+                for (const Outcome* o : std::array<const Outcome*, 2>{&a, &c}) {
+                    CHECK(toString(o->status) == toString(b.status));
+                    CHECK(o->group == b.group);
+                    CHECK(std::string(o->stage) == std::string(b.stage));
+                }
+                // Positions are complete (up to a position failure) in every way of calling;
+                // rates are compared where the staged solve reached them.
+                for (std::size_t l = 1; l < m.links().size(); ++l) {
+                    for (const Data* d : std::array<const Data*, 2>{&fused, &rates}) {
+                        CHECK(d->bodies[l].r == staged.bodies[l].r);
+                        CHECK(d->bodies[l].phi == staged.bodies[l].phi);
+                        if (!b.ok()) continue;
+                        CHECK(d->bodies[l].v == staged.bodies[l].v);
+                        CHECK(d->bodies[l].omega == staged.bodies[l].omega);
+                        CHECK(d->bodies[l].a == staged.bodies[l].a);
+                        CHECK(d->bodies[l].alpha == staged.bodies[l].alpha);
+                    }
+                }
+                if (b.ok()) {
+                    CHECK(fused.x == staged.x);
+                    CHECK(fused.xd == staged.xd);
+                    CHECK(fused.xdd == staged.xdd);
+                }
+            }
+        }
+    }
+    CHECK(failures > 0);  // the comparison covered failing steps, not only ok ones
+    CHECK(steps > 200);
 }

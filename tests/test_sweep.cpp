@@ -383,6 +383,12 @@ TEST_CASE("the plan's actuators must be the motion's drivers")
     SweepOptions bad;
     bad.maxAngleStep = 0.0;
     CHECK_THROWS_AS(sweep(m, handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}}), bad), std::invalid_argument);
+    SweepOptions noTurn;
+    noTurn.maxPredictedTurn = 0.0;
+    CHECK_THROWS_WITH_AS(
+        sweep(m, handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}}), noTurn),
+        "sweep: maxAngleStep and maxLengthStep must be positive, maxHalvings >= 0, maxPredictedTurn > 0",
+        std::invalid_argument);
 }
 
 TEST_CASE("steps of 90 degrees without sub-steps: the branch checks keep the assembly mode")

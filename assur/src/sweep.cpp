@@ -552,7 +552,7 @@ SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptio
         !(options.maxPredictedTurn > 0.0))
         throw std::invalid_argument(
             "sweep: maxAngleStep and maxLengthStep must be positive, maxHalvings >= 0, "
-            "0 < maxPredictedTurn < 3");
+            "maxPredictedTurn > 0");
 
     Continuation continuation(mechanism, plan, options);
     Data& data = continuation.data();
