@@ -387,7 +387,7 @@ void fillGeometry(const Mechanism& mechanism, const Plan& plan, ClosedFormLayout
                                                                                                                   : 3;
     for (int k = 0; k < jointCount; ++k) {
         const Joint& joint = mechanism.joint(layout.joints[k]);
-        layout.geometry[k] = ClosedFormJoint{joint.links, mechanism.point(joint.at).position, joint.axis, joint.type};
+        layout.geometry[k] = ClosedFormJoint{mechanism.point(joint.at).position, joint.axis, joint.links, joint.type};
     }
     if (layout.pattern == ClosedFormPattern::RRR)
         layout.lengths = {(layout.geometry[1].point - layout.geometry[0].point).norm(),

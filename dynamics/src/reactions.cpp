@@ -44,10 +44,17 @@ ForceData::ForceData(const Mechanism& mechanism, const Plan& plan)
 
 void ForceData::precompute(const Mechanism& mechanism, const Plan& plan)
 {
+    // Mass terms in group order, so that the reverse pass reads them in sequence.
     massTerms.clear();
-    for (std::uint32_t l = 1; l < mechanism.links().size(); ++l) {
-        const Link& link = mechanism.links()[l];
-        if (link.mass) massTerms.push_back({l, link.mass->mass, link.mass->com - link.origin, link.mass->inertia});
+    massBegin.assign(1, 0);
+    for (const Group& group : plan.groups) {
+        for (const LinkId id : group.links) {
+            if (id == kGround || id.index() >= mechanism.links().size()) continue;
+            const Link& link = mechanism.links()[id.index()];
+            if (link.mass)
+                massTerms.push_back({id.index(), link.mass->mass, link.mass->com - link.origin, link.mass->inertia});
+        }
+        massBegin.push_back(static_cast<std::uint32_t>(massTerms.size()));
     }
     rowGeometry.assign(plan.rows.size(), RowGeometry{});
     for (std::size_t r = 0; r < plan.rows.size(); ++r) {
@@ -61,6 +68,10 @@ void ForceData::precompute(const Mechanism& mechanism, const Plan& plan)
         rowGeometry[r].joint = row.joint->index();
     }
     for (std::size_t r = 0; r < plan.rows.size(); ++r) rowGeometry[r].effort = driverIndex(plan, plan.rows[r]);
+    pinComponent.assign(plan.rows.size(), -1);
+    for (std::size_t r = 0; r < plan.rows.size(); ++r)
+        if (rowGeometry[r].pin)
+            pinComponent[r] = static_cast<std::int32_t>(2 * rowGeometry[r].joint) + rowGeometry[r].axis;
     nonRevoluteJoints.clear();
     for (std::uint32_t j = 0; j < mechanism.joints().size(); ++j)
         if (mechanism.joints()[j].type != JointType::revolute) nonRevoluteJoints.push_back(j);
@@ -179,12 +190,12 @@ void addRowReaction(const Mechanism& mechanism, const Plan& plan, std::span<cons
                     std::uint32_t r)
 {
     const double lambda = out.multipliers[static_cast<Eigen::Index>(r)];
-    const ForceData::RowGeometry& geometry = out.rowGeometry[r];
-    if (geometry.pin) {
+    if (const std::int32_t component = out.pinComponent[r]; component >= 0) {
         // Pin rows: λ is the force exerted by links[0] on links[1] along the row's axis.
-        out.reactions[geometry.joint].force[geometry.axis] += lambda;
+        out.reactions[static_cast<std::size_t>(component >> 1)].force[component & 1] += lambda;
         return;
     }
+    const ForceData::RowGeometry& geometry = out.rowGeometry[r];
     const Row& row = plan.rows[r];
     if (row.actuator) {
         if (geometry.effort >= 0) out.efforts[static_cast<std::size_t>(geometry.effort)] = -lambda;
@@ -233,16 +244,22 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
         throw std::invalid_argument(
             fmt::format("solveReactions: {} body states for {} links", bodies.size(), mechanism.links().size()));
     if (out.builtForMechanism != &mechanism || out.builtForPlan != &plan ||
-        out.rowGeometry.size() != plan.rows.size() || out.earlierBegin.size() != plan.groups.size() + 1)
+        out.rowGeometry.size() != plan.rows.size() || out.earlierBegin.size() != plan.groups.size() + 1 ||
+        out.massBegin.size() != plan.groups.size() + 1 || out.pinComponent.size() != plan.rows.size())
         out.precompute(mechanism, plan);
     clear(out);
-    bodyWrenches(mechanism, bodies, mode, out.massTerms, out.wrenches);
+    // The loads now; each group's gravity and inertia when the reverse pass reaches it (one
+    // pass over the body states instead of two).
+    bodyWrenches(mechanism, bodies, mode, {}, out.wrenches);
     if (out.effective.size() != out.wrenches.size() || out.rowTerms.size() != plan.rows.size() ||
         out.rowEvaluated.size() != plan.rows.size())
         throw std::invalid_argument("solveReactions: the ForceData was not built for this plan");
     std::vector<Wrench>& effective = out.effective;
-    effective.assign(out.wrenches.begin(), out.wrenches.end());
+    std::fill(effective.begin(), effective.end(), Wrench{});
     std::fill(out.rowEvaluated.begin(), out.rowEvaluated.end(), 0);
+    const Vec2 gravity = mechanism.gravity();
+    const bool weighed = mode != AnalysisMode::kinematic;
+    const bool inertial = mode == AnalysisMode::kinetostatic;
 
     const bool cached = plan.closedForms.size() == plan.groups.size();  // Plan::closedForms filled
     for (std::size_t g = plan.groups.size(); g-- > 0;) {
@@ -250,6 +267,20 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
         if (group.rows.size() != 3 * group.links.size())
             throw std::invalid_argument(fmt::format("group {} has {} rows for {} unknowns", group.label(mechanism),
                                                     group.rows.size(), 3 * group.links.size()));
+        // W_b = the body's own wrench + what the later groups' rows exert on it (already in
+        // `effective`).
+        if (weighed) {
+            for (std::uint32_t i = out.massBegin[g]; i < out.massBegin[g + 1]; ++i) {
+                const ForceData::MassTerm& term = out.massTerms[i];
+                addMassWrench(term, bodies[term.link], gravity, inertial, out.wrenches[term.link]);
+            }
+        }
+        for (const LinkId link : group.links) {
+            const Wrench& own = out.wrenches[link.index()];
+            Wrench& w = effective[link.index()];
+            w.force += own.force;
+            w.moment += own.moment;
+        }
         bool solved = false;
         if (group.solver == SolverKind::closedForm) {
             const ClosedFormLayout* layout = cached && plan.closedForms[g] ? &*plan.closedForms[g] : nullptr;
@@ -269,24 +300,23 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
                 return outcome;
             }
         }
-        for (std::uint32_t r : group.rows) {
-            if (!std::isfinite(out.multipliers[r])) {
-                clear(out);
-                return Outcome{StepStatus::singular, group.label(mechanism), "reactions", "multiplier", 0.0};
-            }
-        }
         // The rows' reactions on the earlier bodies they touch (precompute(): which rows, which sides).
         for (std::uint32_t i = out.earlierBegin[g]; i < out.earlierBegin[g + 1]; ++i) {
             const std::uint32_t r = out.earlierRows[i];
             const double lambda = out.multipliers[r];
             const Row& row = plan.rows[r];
             const ForceData::RowGeometry& geometry = out.rowGeometry[r];
-            RowTerms& terms = out.rowTerms[r];
-            if (geometry.pin)
-                pinPartials(geometry, row, bodies, terms);
-            else
-                terms = evaluateRow(mechanism, row, bodies, 0.0);
-            out.rowEvaluated[r] = 1;
+            RowTerms pinTerms;
+            const RowTerms* termsOf = &pinTerms;
+            if (geometry.pin) {
+                pinPartials(geometry, row, bodies, pinTerms);  // not kept: addRowReaction does not need it
+            }
+            else {
+                out.rowTerms[r] = evaluateRow(mechanism, row, bodies, 0.0);
+                out.rowEvaluated[r] = 1;
+                termsOf = &out.rowTerms[r];
+            }
+            const RowTerms& terms = *termsOf;
             for (int side = 0; side < 2; ++side) {
                 if (!geometry.earlier[side]) continue;
                 const auto& d = side == 0 ? terms.d0 : terms.d1;
@@ -295,7 +325,15 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
                 w.moment -= lambda * d[2];
             }
         }
-        for (std::uint32_t r : group.rows) addRowReaction(mechanism, plan, bodies, out, r);
+        // Each row's joint reaction or actuator effort (a non-finite λ: the group is singular;
+        // what was added above is cleared).
+        for (std::uint32_t r : group.rows) {
+            if (!std::isfinite(out.multipliers[r])) {
+                clear(out);
+                return Outcome{StepStatus::singular, group.label(mechanism), "reactions", "multiplier", 0.0};
+            }
+            addRowReaction(mechanism, plan, bodies, out, r);  // its joint's reaction or its actuator's effort
+        }
     }
 
     // Normal forces of the prismatic and slot joints, from their final reactions.

@@ -20,21 +20,6 @@ void addForce(std::vector<Wrench>& out, LinkId link, const BodyState& body, cons
 
 namespace {
 
-/// Gravity and (kinetostatic) inertia of one body: force m(g − a_G) at G, couple −I·α.
-void addMass(Wrench& w, const BodyState& body, double mass, const Vec2& comLocal, double inertia, const Vec2& gravity,
-             bool inertial)
-{
-    const Vec2 arm = body.turn(comLocal);  // G − r
-    Vec2 force = mass * gravity;
-    double moment = 0.0;
-    if (inertial) {
-        force -= mass * (body.a + body.alpha * perp(arm) - body.omega * body.omega * arm);
-        moment -= inertia * body.alpha;
-    }
-    w.force += force;
-    w.moment += moment + cross(arm, force);
-}
-
 void addLoads(const Mechanism& mechanism, std::span<const BodyState> bodies, std::vector<Wrench>& out);
 
 }  // namespace
@@ -49,8 +34,8 @@ void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies,
     for (std::uint32_t l = 1; l < mechanism.links().size(); ++l) {
         const Link& link = mechanism.links()[l];
         if (!link.mass) continue;
-        addMass(out[l], bodies[l], link.mass->mass, link.mass->com - link.origin, link.mass->inertia,
-                mechanism.gravity(), mode == AnalysisMode::kinetostatic);
+        addMassWrench({l, link.mass->mass, link.mass->com - link.origin, link.mass->inertia}, bodies[l],
+                      mechanism.gravity(), mode == AnalysisMode::kinetostatic, out[l]);
     }
     addLoads(mechanism, bodies, out);
 }
@@ -63,8 +48,7 @@ void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies,
     if (mode == AnalysisMode::kinematic) return;
     const Vec2 gravity = mechanism.gravity();
     const bool inertial = mode == AnalysisMode::kinetostatic;
-    for (const ForceData::MassTerm& m : masses)
-        addMass(out[m.link], bodies[m.link], m.mass, m.comLocal, m.inertia, gravity, inertial);
+    for (const ForceData::MassTerm& m : masses) addMassWrench(m, bodies[m.link], gravity, inertial, out[m.link]);
     addLoads(mechanism, bodies, out);
 }
 

@@ -13,13 +13,15 @@ namespace dyad {
 
 /// The state of one body frame (see mechanism.hpp "Frames").
 struct BodyState {
+    // The three (16-byte aligned) vectors first, then the scalars: 96 bytes without padding
+    // (interleaved, the alignment made it 112).
     Vec2 r{0.0, 0.0};  ///< origin position
+    Vec2 v{0.0, 0.0};  ///< origin velocity
+    Vec2 a{0.0, 0.0};  ///< origin acceleration
     double phi = 0.0;  ///< rotation from the drawn configuration (unwrapped)
     double c = 1.0;    ///< cos(phi)
     double s = 0.0;    ///< sin(phi)
-    Vec2 v{0.0, 0.0};  ///< origin velocity
     double omega = 0.0;
-    Vec2 a{0.0, 0.0};  ///< origin acceleration
     double alpha = 0.0;
 
     void setAngle(double angle);
@@ -36,7 +38,7 @@ struct BodyState {
 
 /// Workspace of one group's numeric solve.
 struct GroupWorkspace {
-    Eigen::MatrixXd jacobian;              ///< rows × 3·bodies
+    Eigen::MatrixXd jacobian;  ///< rows × 3·bodies
     Eigen::VectorXd residual, step, rhs;
     Eigen::PartialPivLU<Eigen::MatrixXd> lu;
 };
@@ -46,9 +48,9 @@ public:
     /// Buffers for evaluating `plan`; bodies start at the drawn configuration.
     Data(const Mechanism& mechanism, const Plan& plan);
 
-    std::vector<BodyState> bodies;      ///< by LinkId index; bodies[0] is ground (fixed)
-    std::vector<double> x, xd, xdd;     ///< the plan's driver coordinates and their rates
-    std::vector<GroupWorkspace> groups; ///< by group index
+    std::vector<BodyState> bodies;       ///< by LinkId index; bodies[0] is ground (fixed)
+    std::vector<double> x, xd, xdd;      ///< the plan's driver coordinates and their rates
+    std::vector<GroupWorkspace> groups;  ///< by group index
 
     [[nodiscard]] const BodyState& body(LinkId id) const { return bodies[id.index()]; }
     [[nodiscard]] BodyState& body(LinkId id) { return bodies[id.index()]; }

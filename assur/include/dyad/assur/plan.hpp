@@ -47,15 +47,16 @@ std::string_view toString(SolverKind kind);
 ///   internalJoints = {ternary–b1, ternary–b2, ternary–b3}, externalJoints = {on b1, b2, b3}.
 struct Group {
     GroupKind kind = GroupKind::generic;
-    int assurClass = 0;                    ///< 1 driver unit, 2 dyad, 3 triad, 0 other
+    int assurClass = 0;  ///< 1 driver unit, 2 dyad, 3 triad, 0 other
+    SolverKind solver = SolverKind::numeric;
+    int branch = 1;  ///< assembly mode σ of a closed-form dyad, read off the drawing
+    // (what a solve reads of every group first: kind, solver, branch, links, rows in 64 bytes)
     std::vector<LinkId> links;             ///< the group's bodies
     std::vector<std::uint32_t> rows;       ///< indices into Plan::rows owned by this group (3 per body)
     std::vector<JointId> internalJoints;   ///< both links in the group
     std::vector<JointId> externalJoints;   ///< one link in the group, the other known before
     std::vector<ActuatorId> drivers;       ///< actuators whose locked coordinate is in this group
     std::vector<std::uint32_t> dependsOn;  ///< groups (indices into Plan::groups) this one uses directly
-    SolverKind solver = SolverKind::numeric;
-    int branch = 1;  ///< assembly mode σ of a closed-form dyad, read off the drawing
 
     /// e.g. "RRR{coupler, rocker}"
     [[nodiscard]] std::string label(const Mechanism& mechanism) const;
@@ -85,10 +86,10 @@ enum class ClosedFormPattern {
 /// The drawn geometry of one joint of a closed-form layout (copied from the Mechanism so
 /// that a solve needs no lookups): its links, its `at` point as drawn and its axis.
 struct ClosedFormJoint {
-    std::array<LinkId, 2> links{};
     Vec2 point{0.0, 0.0};  ///< drawn position of the joint's `at` point
     Vec2 axis{1.0, 0.0};   ///< prismatic/slot axis (local to links[0] = global as drawn)
-    JointType type = JointType::revolute;
+    std::array<LinkId, 2> links{};
+    JointType type = JointType::revolute;  // (the vectors first: 48 bytes, not 64)
 };
 
 /// Roles by pattern (a "known" body is one outside the group):

@@ -68,8 +68,14 @@ public:
         int effort = -1;          ///< an actuator's row: its index in Plan::actuators (−λ is its effort)
         std::uint32_t joint = 0;  ///< pin rows: the joint's index
     };
-    std::vector<MassTerm> massTerms;       ///< every link with a mass
+    /// Every link with a mass, ordered by group: group g's are massTerms[massBegin[g] ..
+    /// massBegin[g + 1]) (solveReactions adds them when it reaches the group).
+    std::vector<MassTerm> massTerms;
+    std::vector<std::uint32_t> massBegin;
     std::vector<RowGeometry> rowGeometry;  ///< by plan row
+    /// By plan row: a pin row's reaction component, 2·joint + axis (its λ is that component
+    /// of the joint's reaction); −1 for every other row. Compact, for the per-row pass.
+    std::vector<std::int32_t> pinComponent;
     /// The rows of group g that touch an earlier body are earlierRows[earlierBegin[g] ..
     /// earlierBegin[g + 1]) (the back substitution's only work besides the group solve).
     std::vector<std::uint32_t> earlierRows;
@@ -88,6 +94,22 @@ public:
 /// of the mechanism's links: the same result, without lookups.
 void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies, AnalysisMode mode,
                   std::span<const ForceData::MassTerm> masses, std::vector<Wrench>& out);
+
+/// Gravity and (when `inertial`) the d'Alembert inertia of one body, added to `out`:
+/// force m(g − a_G) at the centre of mass, couple −I·α, reduced to the frame origin.
+inline void addMassWrench(const ForceData::MassTerm& term, const BodyState& body, const Vec2& gravity, bool inertial,
+                          Wrench& out)
+{
+    const Vec2 arm = body.turn(term.comLocal);  // G − r
+    Vec2 force = term.mass * gravity;
+    double moment = 0.0;
+    if (inertial) {
+        force -= term.mass * (body.a + body.alpha * perp(arm) - body.omega * body.omega * arm);
+        moment -= term.inertia * body.alpha;
+    }
+    out.force += force;
+    out.moment += moment + cross(arm, force);
+}
 
 /// Reverse-order equilibrium of `plan`'s groups in the kinematic state `bodies` (which
 /// may come from another plan's Data: the motion is the same). Fills reactions and
