@@ -62,8 +62,11 @@ if(TARGET dyad)
     add_test(NAME "reference: audit cases"
              COMMAND ${DYAD_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check.py --dyad $<TARGET_FILE:dyad>
                      --seeds 0 --cases ${CMAKE_CURRENT_SOURCE_DIR}/reference/cases)
+    add_test(NAME "reference: second audit kinds"
+             COMMAND ${DYAD_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check.py --dyad $<TARGET_FILE:dyad>
+                     --kinds long,bigchain,compound,inner,loads --seeds 2)
     set_tests_properties("reference: random models" "reference: random models, global method" "reference: audit cases"
-                         PROPERTIES LABELS reference)
+                         "reference: second audit kinds" PROPERTIES LABELS reference)
   else()
     add_test(NAME "reference: random models"
              COMMAND sh -c "echo 'reference: needs python3 with numpy and yaml (python3-numpy, python3-yaml)'; exit 77")

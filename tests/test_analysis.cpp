@@ -513,3 +513,21 @@ TEST_CASE("n DOF dead point: a singular rate matrix gives the dead-point value, 
     }
     CHECK(deadSteps == 1);
 }
+
+TEST_CASE("a step that cannot assemble reports its prescribed coordinate, not where the sweep stopped")
+{
+    // The non-Grashof four-bar over a full turn: the crank cannot pass its toggles.
+    const Mechanism m = mech::nonGrashofFourBar().drive("motor", 56.31 * kDeg, 416.31 * kDeg, 25, 2.0).build();
+    const Analysis a = analyze(m);
+    REQUIRE(a.steps.size() == 25);
+    int failed = 0;
+    for (int k = 0; k < 25; ++k) {
+        const AnalysisStep& s = a.steps[static_cast<std::size_t>(k)];
+        INFO("step ", k, ": ", describe(s.kinematics));
+        REQUIRE(s.coordinates.size() == 1);
+        CHECK(s.coordinates[0] == doctest::Approx(m.motion().coordinate(0, k)).epsilon(1e-15));
+        CHECK(s.coordinates[0] == doctest::Approx((56.31 + 15.0 * k) * kDeg).epsilon(1e-12));
+        if (!s.kinematics.ok()) ++failed;
+    }
+    CHECK(failed > 3);
+}

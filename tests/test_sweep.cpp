@@ -416,6 +416,43 @@ TEST_CASE("steps of 90 degrees without sub-steps: the branch checks keep the ass
     }
 }
 
+TEST_CASE("a gap narrower than one step: the steps on both sides are solved on the drawn branch")
+{
+    // Crank 0.3, coupler 0.65, rocker 0.649 (b + c = 1.299 < 1 + a = 1.3): no assembly for
+    // the crank within acos(0.99567) ≈ 5.3° of 180° (|PR| > b + c there). Steps of 15° from
+    // 7.5° put no step in the gap: 172.5° and 187.5° are 7.5° from 180°. The path between
+    // them crosses the gap; both configurations exist and are solved on the drawn elbow.
+    const double a = 0.3, b = 0.65, c = 0.649;
+    const double halfGap = kPi - std::acos((1.0 + a * a - (b + c) * (b + c)) / (2 * a));  // |PR|² = 1 + a² − 2a·cos θ
+    REQUIRE(halfGap > deg(5.0));
+    REQUIRE(halfGap < deg(6.0));
+    const double start = deg(7.5);
+    const Vec2 P0 = a * Vec2(std::cos(start), std::sin(start));
+    const Vec2 Q0 = circles(P0, b, Vec2(1, 0), c, 1);
+    for (const Method method : {Method::plan, Method::numeric, Method::global}) {
+        INFO(toString(method));
+        const Mechanism m =
+            mech::fourBarThrough("narrow gap", P0, Q0).drive("motor", start, start + deg(345), 24, 1.0).build();
+        const Plan plan = decompose(m, std::vector<ActuatorId>{m.actuatorId("motor")}, method);
+        const SweepResult result = sweep(m, plan);
+        CHECK(result.ok());
+        for (const SweepStep& step : result.steps) {
+            INFO("crank at ", step.x[0] * 180 / kPi, "°: ", describe(step.outcome));
+            REQUIRE(step.outcome.ok());
+            // The drawn elbow: Q on the same side of P→R as drawn (circles(…, +1)).
+            const Vec2 P = a * Vec2(std::cos(step.x[0]), std::sin(step.x[0]));
+            const Vec2 Q = circles(P, b, Vec2(1, 0), c, 1);
+            const BodyState& rocker = step.bodies[m.linkId("rocker").index()];
+            CHECK((rocker.position(m.local(m.linkId("rocker"), m.pointId("Q"))) - Q).norm() <= 1e-9);
+        }
+        // The configuration in the gap itself does not exist.
+        const Mechanism inGap =
+            mech::fourBarThrough("narrow gap", P0, Q0).drive("motor", start, kPi, 2, 1.0).build();
+        const Plan gapPlan = decompose(inGap, std::vector<ActuatorId>{inGap.actuatorId("motor")}, method);
+        CHECK(status(sweep(inGap, gapPlan).steps.back().outcome) == "cannot-assemble");
+    }
+}
+
 namespace {
 
 /// Allocations made by `f`.

@@ -120,6 +120,21 @@ public:
         if (!skipPath) {
             outcome = continueTo(target, substeps);
             if (outcome.ok() || !gap_) {
+                // A path from a good state that finds no assembly may only cross a gap
+                // narrower than the step: the target itself is then solved directly on the
+                // branch (as the step after a wider gap would be).
+                if (!outcome.ok() && outcome.status == StepStatus::cannotAssemble) {
+                    const Outcome beyond = restart(target, substeps);
+                    if (beyond.ok()) {
+                        logger()->warn(
+                            "sweep: the path to this step crosses configurations without an assembly ({}); "
+                            "the step itself is solved on the same branch",
+                            describe(outcome));
+                        gap_ = false;
+                        lastFailure_ = StepStatus::ok;
+                        return beyond;
+                    }
+                }
                 gap_ = !outcome.ok();
                 lastFailure_ = outcome.status;
                 return outcome;

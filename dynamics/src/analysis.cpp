@@ -218,9 +218,12 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
 
     SweepOptions sweepOptions;
     sweepOptions.storeBodies = false;
-    sweepOptions.onStep = [&](int, const Data& data, const Outcome& outcome) {
+    sweepOptions.onStep = [&](int k, const Data& data, const Outcome& outcome) {
         AnalysisStep step;
-        step.coordinates = data.x;
+        // The prescribed coordinates, also at a failed step (data.x is where the state stayed).
+        step.coordinates.resize(mechanism.motion().drivers.size());
+        for (std::size_t d = 0; d < step.coordinates.size(); ++d)
+            step.coordinates[d] = mechanism.motion().coordinate(d, k);
         step.kinematics = outcome;
         step.bodies = data.bodies;
         if (forces && outcome.ok()) {

@@ -42,6 +42,8 @@ class Checker:
         self.rtol = rtol
         self.problems = []
         self.compared = 0
+        self.statuses = {}  # engine statuses at steps the reference cannot assemble
+        self.blocked_coordinates = True  # compare the coordinates of such steps too
 
     def fail(self, what):
         self.problems.append(what)
@@ -74,7 +76,26 @@ def compare_analyze(model, ref, out, ck):
     mu = unit_of(model, drivers[0]["act"]) if len(drivers) == 1 else 1.0
     for k, (r, s) in enumerate(zip(ref, steps)):
         tag = f"step {k}"
-        if s.get("status") != "ok":
+        if r.get("blocked"):
+            # no assembly with the drawn branch's signature: any status but ok
+            ck.statuses[s.get("status")] = ck.statuses.get(s.get("status"), 0) + 1
+            if ck.blocked_coordinates:
+                for i, c in enumerate(r["coordinates"]):
+                    got = (s.get("coordinates") or [None] * 9)[i]
+                    ck.num(f"{tag} coordinate[{i}] (step without assembly: the prescribed one)", got, c,
+                           L if drivers[i]["act"]["type"] in ("distance", "slide") else 1.0)
+            if s.get("status") == "ok":
+                ck.fail(f"{tag}: status ok, but the reference finds no assembly on the drawn branch "
+                        f"(coordinate {r['coordinates']})")
+            continue
+        if s.get("status") != "ok" and r.get("how", "continued") != "continued":
+            ck.fail(f"{tag}: status {s.get('status')} ({s.get('problem', '')}); the reference assembles it on the drawn "
+                    f"branch's signature after steps without assembly ({r['how']}, rcond {r['rcond']:.2g})")
+            continue
+        if s.get("status") == "dead-point" and len(drivers) == 1 and model.analysis != "kinematic" and any(
+                abs(ra["rate_ratio"]) * mu / unit_of(model, model.act_by_name[n]) < DEAD_HI for n, ra in r["actuators"].items()):
+            pass  # an actuator at its dead point (documented step status); every value is still compared
+        elif s.get("status") != "ok":
             ck.fail(f"{tag}: status {s.get('status')} ({s.get('problem', '')}); the reference solves it (rcond {r['rcond']:.2g})")
             continue
         for i, c in enumerate(r["coordinates"]):
@@ -83,7 +104,8 @@ def compare_analyze(model, ref, out, ck):
         vs = [abs(v[q]) for v in r["links"].values() for q in ("vx", "vy")] + [L * abs(v["omega"]) for v in r["links"].values()]
         as_ = [abs(v[q]) for v in r["links"].values() for q in ("ax", "ay")] + [L * abs(v["alpha"]) for v in r["links"].values()]
         vscale = max(vs + [1e-12])
-        ascale = max(as_ + [1e-12])
+        # floor v^2/L: a motion that is a pure translation at this step has zero accelerations
+        ascale = max(as_ + [1e-12, vscale * vscale / L])
         scale = {"x": L, "y": L, "theta": 1.0, "vx": vscale, "vy": vscale, "omega": vscale / L,
                  "ax": ascale, "ay": ascale, "alpha": ascale / L}
         for ln, v in r["links"].items():
@@ -94,6 +116,8 @@ def compare_analyze(model, ref, out, ck):
             for q in LINK_KEYS:
                 exp = v[q]
                 g = got.get(q)
+                if q == "theta" and r.get("after_gap") and isinstance(g, (int, float)):
+                    exp += 2 * math.pi * round((g - exp) / (2 * math.pi))  # turns across a gap: free
                 ck.num(f"{tag} {ln}.{q}", g, exp, scale[q])
         pscale = {"p": L, "v": vscale, "a": ascale}
         for p, v in r["points"].items():
@@ -286,6 +310,7 @@ def pair_reference(model, Jfull, rows, g, a, b):
 
 
 def compare_report_sets(model, ref, rep, ck):
+    ref = [s for s in ref if not s.get("blocked")]
     mech, Jfull, rows, g, single = conditioning_reference(model)
     condo = rep.get("conditioning", {})
     sets = {"+".join(a["name"] for a in acts): acts for acts in model.sets}
@@ -343,6 +368,7 @@ def compare_report_sets(model, ref, rep, ck):
 
 
 def compare_report(model, ref, rep, ck):
+    ref = [s for s in ref if not s.get("blocked")]
     if len(model.drivers) != 1:
         compare_report_sets(model, ref, rep, ck)
         return
@@ -420,14 +446,18 @@ def compare_report(model, ref, rep, ck):
             ck.num(f"report comparison {jn} {key}", gm, best, 1e-3 * fscale_all)
 
 
-def check_model(doc, dyad, rtol, label, keep=None, whole_turns=False, method=None):
+def check_model(doc, dyad, rtol, label, keep=None, whole_turns=False, method=None, tracked=False,
+                blocked_coordinates=True):
+    """tracked: the reference is R.sweep_tracked (steps without an assembly allowed, the
+    engine's own states tried first when re-entering the drawn branch); else R.sweep."""
     t0 = time.time()
     ck = Checker(rtol)
+    ck.blocked_coordinates = blocked_coordinates
     model = R.Model(doc)
     model.whole_turns = whole_turns
-    ref = R.sweep(model)
+    ref = None if tracked else R.sweep(model)
     with tempfile.TemporaryDirectory() as tmp:
-        as_json = label.startswith("seed") and int(label[4:]) % 7 == 3
+        as_json = label.startswith("seed") and label[4:].isdigit() and int(label[4:]) % 7 == 3
         path = os.path.join(tmp, "model.json" if as_json else "model.yaml")
         with open(path, "w") as f:
             f.write(json.dumps(random_models.plain(doc), indent=1) if as_json else random_models.dump(doc))
@@ -437,16 +467,22 @@ def check_model(doc, dyad, rtol, label, keep=None, whole_turns=False, method=Non
             ck.fail(f"analyze exit {code}: {err.strip()[:300]}")
         else:
             data = json.loads(out)
+            if tracked:
+                ref = R.sweep_tracked(model, data.get("steps"))
             compare_analyze(model, ref, data, ck)
+            okref = [s for s in ref if not s.get("blocked")]
             if model.analysis == "kinematic":
                 dead = False
             elif len(model.drivers) == 1:
                 dead = any(abs(s["actuators"][a["name"]]["rate_ratio"]) * unit_of(model, model.drivers[0]["act"]) / unit_of(model, a) < 1e-6
-                           for s in ref for a in model.actuators)
+                           for s in okref for a in model.actuators)
             else:
-                dead = any(v["rate_conditioning"] < 1e-6 for s in ref for v in s["sets"].values())
+                dead = any(v["rate_conditioning"] < 1e-6 for s in okref for v in s["sets"].values())
+            dead = dead or len(okref) < len(ref)
             if code != (1 if dead else 0):
                 ck.fail(f"analyze exit {code}, expected {1 if dead else 0}: {err.strip()[:200]}")
+        if ref is None:
+            ref = R.sweep_tracked(model)
         code, out, err = run([dyad, "report", path, "--json"] + extra)
         if code not in (0, 1) or not out.strip():
             ck.fail(f"report exit {code}: {err.strip()[:300]}")
@@ -458,7 +494,7 @@ def check_model(doc, dyad, rtol, label, keep=None, whole_turns=False, method=Non
             os.makedirs(keep, exist_ok=True)
             with open(os.path.join(keep, f"{label}.yaml"), "w") as f:
                 f.write(random_models.dump(doc))
-    return ck, len(ref), time.time() - t0
+    return ck, len(ref or []), time.time() - t0
 
 
 def main():
@@ -472,6 +508,14 @@ def main():
     ap.add_argument("--cases", help="also check every .yaml file of this folder (e.g. tests/reference/cases)")
     ap.add_argument("--method", choices=["plan", "numeric", "global"], help="passed to dyad (default: dyad's own)")
     ap.add_argument("--max-lines", type=int, default=4, help="mismatch lines printed per model")
+    ap.add_argument("--kinds", help="comma list of the second audit's kinds (random_models.NEW_KINDS: "
+                    + ",".join(random_models.NEW_KINDS) + "); each seed is run once per kind, "
+                    "with the tracked reference (steps without an assembly compared in status)")
+    ap.add_argument("--tracked", action="store_true", help="use the tracked reference for the seeds of the original kinds too "
+                    "(files and --kinds always use it)")
+    ap.add_argument("--skip-blocked-coordinates", action="store_true",
+                    help="do not compare dyad's coordinates at steps without an assembly (they are the last good "
+                         "state's, not the prescribed ones: see cases/blocked-step-coordinate.yaml)")
     args = ap.parse_args()
     if not os.access(args.dyad, os.X_OK):
         print(f"check.py: cannot run {args.dyad}", file=sys.stderr)
@@ -480,10 +524,27 @@ def main():
     total_q = total_steps = 0
     if args.cases:
         args.model += sorted(os.path.join(args.cases, f) for f in os.listdir(args.cases) if f.endswith(".yaml"))
-    jobs = [(f"seed{s}", s) for s in range(args.first, args.first + args.seeds)] + [(os.path.basename(p), p) for p in args.model]
+    if args.kinds:
+        kinds = [k for k in args.kinds.split(",") if k]
+        for k in kinds:
+            if k not in random_models.NEW_KINDS:
+                print(f"check.py: unknown kind {k!r} (expected {', '.join(random_models.NEW_KINDS)})", file=sys.stderr)
+                return 2
+        jobs = [(f"{k}{s}", (k, s)) for s in range(args.first, args.first + args.seeds) for k in kinds]
+    else:
+        jobs = [(f"seed{s}", s) for s in range(args.first, args.first + args.seeds)]
+    jobs += [(os.path.basename(p), p) for p in args.model]
+    blocked_total, statuses = 0, {}
     for label, src in jobs:
         whole = False
-        if isinstance(src, int):
+        tracked = args.tracked
+        if isinstance(src, tuple):
+            doc, info = random_models.generate2(src[1], src[0])
+            desc = f"{info['kind']:<20} by {info['by']}({info['type']})"
+            if info.get("blocked"):
+                desc += f" [{info['blocked']} blocked]"
+            tracked = True
+        elif isinstance(src, int):
             doc, info = random_models.generate(src)
             desc = f"{info['kind']:<11} by {info['by']}({info['type']})"
             if info.get("mutations"):
@@ -494,14 +555,19 @@ def main():
             with open(src) as f:
                 doc = yaml.safe_load(f)
             desc = "file"
+            tracked = True
         try:
-            ck, nsteps, dt = check_model(doc, args.dyad, args.rtol, label, args.keep, whole, args.method)
+            ck, nsteps, dt = check_model(doc, args.dyad, args.rtol, label, args.keep, whole, args.method, tracked,
+                                         not args.skip_blocked_coordinates)
         except (R.Singular, np.linalg.LinAlgError) as e:
             print(f"{label:<8} {desc:<32} reference failed: {e}")
             bad += 1
             continue
         total_q += ck.compared
         total_steps += nsteps
+        for k_, v_ in ck.statuses.items():
+            statuses[k_] = statuses.get(k_, 0) + v_
+            blocked_total += v_
         status = "ok" if not ck.problems else f"MISMATCH ({len(ck.problems)})"
         print(f"{label:<8} {desc:<32} {doc['analysis']:<12} {nsteps:2d} steps {ck.compared:6d} values  {dt:5.2f}s  {status}")
         for p in ck.problems[:args.max_lines]:
@@ -509,6 +575,8 @@ def main():
         if ck.problems:
             bad += 1
     print(f"{len(jobs)} models, {total_steps} steps, {total_q} values compared, {bad} with mismatches")
+    if blocked_total:
+        print(f"{blocked_total} steps without an assembly on the drawn branch; dyad's statuses there: {statuses}")
     return 1 if bad else 0
 
 

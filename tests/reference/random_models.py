@@ -678,6 +678,284 @@ def generate(seed, kind=None):
     raise RuntimeError(f"seed {seed}: no valid model found")
 
 
+# ----------------------------------------------------------------------------- second audit
+# New kinds, only reached through generate(seed, kind) with one of these names (check.py
+# --kinds): the seeds of KINDS and NDOF_KINDS above are unchanged.
+#   long       full or near-full crank turns (four-bars, slider-cranks, chains), 36-90 steps,
+#              or wide ranges of another driver: toggles and dead centres give steps that
+#              cannot assemble (compared in status; the branch after them by signature)
+#   bigchain   4-6 groups (triads among them), bases among all earlier links: multi-loop
+#              six- and eight-bars (Watt, Stephenson shapes)
+#   compound   three links at one pin (two revolute joints at one point), slots and
+#              prismatic joints between two moving links
+#   inner      the motion prescribed inside the chain: distance between two moving links,
+#              angle at a joint of two moving links, orientation of a coupler
+#   loads      link-frame forces, springs (with damping) between moving links at nonzero
+#              speed, gravity in odd directions; static and kinetostatic
+NEW_KINDS = ["long", "bigchain", "compound", "inner", "loads"]
+DYADS = ["RRR", "RRP", "RPR", "PRP", "RPP"]
+
+
+class Builder2(Builder):
+    """Builder with compound hinges: an "A" attachment may reuse a revolute joint's point."""
+
+    def __init__(self, rng, compound=0.0):
+        super().__init__(rng)
+        self.compound = compound
+
+    def attach(self, link, xy=None, prefix="P"):
+        if prefix == "A" and self.compound > 0 and self.rng.random() < self.compound:
+            sites = [s.get("at", j) for j, s in self.joints.items()
+                     if s["type"] == "revolute" and link in s["links"]]
+            sites = [p for p in dict.fromkeys(sites) if p in self.links[link]["points"]]
+            if sites:
+                return sites[int(self.rng.integers(len(sites)))]
+        return super().attach(link, xy, prefix)
+
+    def bases_uniform(self, k):
+        cands = ["ground"] + self.moving()
+        out = [cands[int(self.rng.integers(len(cands)))] for _ in range(k)]
+        if k >= 2 and all(x == out[0] for x in out):
+            others = [c for c in cands if c != out[0]]
+            out[-1] = others[int(self.rng.integers(len(others)))]
+        return out
+
+    def slot_moving(self, E1, E2):
+        """One-body group: a link pinned on E1 whose slot guides a pin of E2 (E2 may move)."""
+        A = self.attach(E1, prefix="A")
+        pin = self.attach(E2, self.xy(A) + self.rand_dir() * self.rng.uniform(0.3, 0.6), "Q")
+        u = self.xy(pin) - self.xy(A)
+        tip = self.pt(self.xy(A) + u * self.rng.uniform(1.3, 1.8), "C")
+        cl = self.link([A, tip], "slotted")
+        self.rev(E1, cl, A)
+        if self.rng.random() < 0.3:
+            u = self.dir_away(np.array([-u[1], u[0]]), 40)
+        self.pri(cl, E2, pin, u, kind="slot")
+        return [cl]
+
+    def group(self, kind, uniform=True):
+        pick = self.bases_uniform if uniform else self.bases
+        if kind == "triad":
+            return self.triad(*pick(3))
+        if kind == "slot":
+            return self.slot_moving(*pick(2))
+        return getattr(self, kind)(*pick(2))
+
+
+def grashof(b, drv, l1):
+    """Four-bar crank drv + RRR [l1, l2]: (is crank-rocker, lengths)."""
+    pts = lambda l: [b.xy(p) for p in b.links[l]["points"]]
+    s = np.linalg.norm(pts(drv)[1] - pts(drv)[0])
+    return s
+
+
+def build2(seed, kind, rng):
+    comp = 0.6 if kind == "compound" else (0.25 if kind in ("inner", "loads") else 0.0)
+    b = Builder2(rng, comp)
+    sub = kind
+    if kind == "long":
+        sub = ["fourbar", "fourbar", "slidercrank", "chain", "chain", "bigchain"][int(rng.integers(6))]
+    elif kind in ("inner", "loads"):
+        sub = ["bigchain", "compound", "chain"][int(rng.integers(3))]
+    if sub == "slidercrank" or (sub in ("chain", "bigchain", "compound") and rng.random() < 0.2):
+        drv, djoint = b.slider()
+        natural = ("slide", djoint)
+    else:
+        drv, djoint = b.crank()
+        natural = ("angle", djoint)
+    if sub == "fourbar":
+        b.RRR(drv, "ground")
+    elif sub == "slidercrank":
+        if natural[0] == "slide":
+            O = b.attach("ground", b.xy(b.links[drv]["points"][0]) + b.rand_dir() * 0.5, "O")
+            Bp = b.links[drv]["points"][0]
+            P = b.pt(b.mid_offset(b.xy(O), b.xy(Bp), 0.1, 0.4), "P")
+            crank = b.link([O, P], "crank")
+            rod = b.link([P, Bp], "rod")
+            b.rev("ground", crank, O)
+            b.rev(crank, rod, P)
+            b.rev(rod, drv, Bp)
+            djoint = [j for j, s in b.joints.items() if s["links"] == ["ground", crank] or s["links"] == [crank, "ground"]][0]
+            natural, drv = ("angle", djoint), crank
+        else:
+            b.RRP(drv, "ground")
+    elif sub == "chain":
+        # long turns: no PRP, whose two guides turn parallel (pin at infinity) on a full turn
+        # and come back on the only assembly with det(Phi_q) of the other sign, which the
+        # tracked reference's signature cannot follow
+        dy = ["RRR", "RRP", "RPR", "RPP", "triad"] if kind == "long" else DYADS
+        for _ in range(int(rng.integers(1, 4))):
+            b.group(dy[int(rng.integers(len(dy)))], uniform=False)
+    elif sub == "bigchain":
+        n = int(rng.integers(4, 7))
+        dy = ["RRR", "RRP", "RPR", "RPP"] if kind == "long" else DYADS
+        kinds = [dy[int(rng.integers(len(dy)))] if rng.random() < 0.75 else "triad" for _ in range(n)]
+        for k in kinds:
+            b.group(k)
+    elif sub == "compound":
+        n = int(rng.integers(2, 5))
+        for _ in range(n):
+            r = rng.random()
+            k = "slot" if r < 0.25 else ("triad" if r < 0.35 else ["RRR", "RRR", "RPR", "RPP", "RRP"][int(rng.integers(5))])
+            b.group(k)
+    return b, drv, djoint, natural, sub
+
+
+def add_loads2(b, rng):
+    """Several loads of the kinds the second audit targets."""
+    moving = b.moving()
+    for _ in range(int(rng.integers(2, 6))):
+        L = moving[int(rng.integers(len(moving)))]
+        pts = b.links[L]["points"]
+        t = rng.random()
+        if t < 0.35:
+            b.loads.append({"type": "force", "link": L, "at": pts[int(rng.integers(len(pts)))],
+                            "value": [round(float(v), 6) for v in rng.uniform(-50, 50, 2)], "frame": "link"})
+        elif t < 0.45:
+            b.loads.append({"type": "torque", "link": L, "value": round(float(rng.uniform(-10, 10)), 6)})
+        else:
+            others = [l for l in moving if l != L]
+            A = others[int(rng.integers(len(others)))] if others else "ground"
+            X = b.links[A]["points"][int(rng.integers(len(b.links[A]["points"])))] if A != "ground" else b.attach("ground", prefix="K")
+            Y = pts[int(rng.integers(len(pts)))]
+            if np.linalg.norm(b.xy(X) - b.xy(Y)) < 0.05:
+                continue
+            b.loads.append({"type": "spring", "links": [A, L], "points": [X, Y],
+                            "stiffness": round(float(rng.uniform(10, 2000)), 6),
+                            "rest_length": round(float(rng.uniform(0.0, 0.8)), 6),
+                            "damping": round(float(rng.uniform(0.5, 30)), 6)})
+
+
+def tracked_ok(doc, min_ok=0.5, need_margin=1e-5):
+    """Long paths: the tracked reference (blocked steps allowed) must give at least min_ok
+    of the steps, each well away from singular points. Returns (ok, number blocked)."""
+    try:
+        m = R.Model(doc)
+        steps = R.sweep_tracked(m, force_analysis=False, random_tries=2)
+    except (R.Singular, np.linalg.LinAlgError, ValueError, ZeroDivisionError):
+        return False, 0
+    good = [s for s in steps if not s.get("blocked")]
+    if len(good) < min_ok * len(steps):
+        return False, 0
+    if any(s["rcond"] < need_margin for s in good):
+        return False, 0
+    return True, len(steps) - len(good)
+
+
+def generate2(seed, kind):
+    for attempt in range(60):
+        s = 7_000_000 + seed * 1000 + attempt
+        rng = np.random.default_rng(s)
+        b, drv, djoint, natural, sub = build2(s, kind, rng)
+        acts = add_actuators(b, drv, djoint, natural, rng)
+        mass_props(b, rng)
+        if kind == "loads":
+            add_loads2(b, rng)
+        else:
+            add_loads(b, rng)
+        odd = kind == "loads" or rng.random() < 0.3
+        gravity = [round(float(v), 6) for v in rng.uniform(-10, 10, 2)] if odd else [0, -9.81]
+        if kind == "loads":
+            analysis = ["kinetostatic", "kinetostatic", "static"][int(rng.integers(3))]
+        else:
+            analysis = (["kinetostatic"] * 6 + ["static"] * 2 + ["kinematic"])[int(rng.integers(9))]
+        if rng.random() < 0.2:
+            structural_mutations(b, acts, rng)
+        probe = document(b, acts, {"by": list(acts)[0], "from": 0.0}, "kinematic", gravity, seed, kind)
+        try:
+            pm = R.Model(probe)
+            pmech = R.Mech(pm)
+            qd = R.velocity(pmech, R.drawn_q(pm), pm.drivers, np.array([1.0]))
+        except (np.linalg.LinAlgError, KeyError, ValueError):
+            continue
+        st = R.State(pm, R.drawn_q(pm), qd)
+        unit0 = pm.L if pm.actuators[0]["type"] in ("distance", "slide") else 1.0
+        for a in pm.actuators[1:]:
+            _, g, _ = pmech.coordinate(st, a)
+            rr = float(g[3:] @ qd)
+            unit = pm.L if a["type"] in ("distance", "slide", "force") else 1.0
+            if abs(rr) * unit0 / unit < 1e-2:
+                del acts[a["name"]]
+        names = [n for n, a in acts.items() if a["type"] in ("angle", "orientation", "distance", "slide")]
+        by = names[0]
+        if kind == "inner":
+            # a driver inside the chain: both links of it moving
+            def inner(n):
+                a = acts[n]
+                if a["type"] == "angle":
+                    return "ground" not in b.joints[a["joint"]]["links"]
+                if a["type"] == "orientation":
+                    return a["link"] != drv
+                if a["type"] == "distance":
+                    return "links" in a and "ground" not in a["links"]
+                return a["type"] == "slide" and "ground" not in b.joints[a["joint"]]["links"]
+            cands = [n for n in names if inner(n)]
+            if not cands:
+                # add an angle actuator at a joint between two moving links
+                revs = [j for j, s_ in b.joints.items() if s_["type"] == "revolute" and "ground" not in s_["links"]
+                        and all(len(b.links[l]["points"]) >= 2 or "line" in b.links[l] for l in s_["links"])]
+                if not revs:
+                    continue
+                acts["inner"] = {"type": "angle", "joint": revs[int(rng.integers(len(revs)))]}
+                cands = ["inner"]
+            by = cands[int(rng.integers(len(cands)))]
+        elif rng.random() < (0.3 if kind == "long" else 0.35):
+            by = names[int(rng.integers(len(names)))]
+        doc = document(b, acts, {"by": by, "from": 0.0}, analysis, gravity, seed, kind)
+        try:
+            m = R.Model(doc)
+            mech = R.Mech(m)
+            c0 = R.drawn_coordinates(mech, m.drivers)[0]
+            st = R.State(m, R.drawn_q(m))
+            _, J, _ = mech.system(st, m.drivers)
+            if R.scaled_rcond(mech, J) < 1e-3:
+                continue
+        except (np.linalg.LinAlgError, KeyError, ValueError, ZeroDivisionError):
+            continue
+        t = acts[by]["type"]
+        q = coordinate_quantity(t)
+        need_speed = kind == "loads"
+        speed = float(rng.uniform(1, 5) * rng.choice([-1, 1])) if need_speed or rng.random() < 0.8 else 0.0
+        acc = 0.0 if rng.random() < 0.3 else float(rng.uniform(-20, 20))
+        if q == "length":
+            speed *= 0.3
+            acc *= 0.3
+        if kind == "long":
+            steps = int(rng.integers(36, 91))
+            if t == "angle" and by == list(acts)[0] and natural[0] == "angle":
+                span = 2 * math.pi + rng.uniform(-0.6, 0.3)   # full or near-full turn of the crank
+            else:
+                span = rng.uniform(1.5, 3.0) if q == "angle" else rng.uniform(0.3, 0.9) * m.L
+            start = rng.uniform(-0.5, 0.5) * (1.0 if q == "angle" else 0.2 * m.L)
+        else:
+            steps = int(rng.integers(3, 21))
+            span = rng.uniform(0.1, 1.2) if q == "angle" else rng.uniform(0.03, 0.2) * m.L
+            start = rng.uniform(-0.5, 0.5) * span
+        sgn = rng.choice([-1, 1])
+        for shrink in range(4):
+            f, to = c0 + start, c0 + start + span * sgn
+            if q == "angle":
+                motion = {"by": by, "from": to_deg(f), "to": to_deg(to), "steps": steps,
+                          "speed": f"{speed:.12g} rad/s", "acceleration": round(acc, 9)}
+            else:
+                motion = {"by": by, "from": round(f, 12), "to": round(to, 12), "steps": steps,
+                          "speed": round(speed, 9), "acceleration": round(acc, 9)}
+            doc["motion"] = motion
+            if kind == "long":
+                ok, nblocked = tracked_ok(doc)
+            else:
+                ok, nblocked = path_ok(doc), 0
+            if ok:
+                info = {"kind": f"{kind}/{sub}", "attempt": attempt, "by": by, "type": t, "blocked": nblocked}
+                return doc, info
+            if kind == "long" and shrink == 0:
+                start = 0.0
+                continue
+            span *= 0.6
+            start *= 0.5
+    raise RuntimeError(f"seed {seed}: no valid {kind} model found")
+
+
 def plain(x):
     if isinstance(x, dict):
         return {str(k): plain(v) for k, v in x.items()}

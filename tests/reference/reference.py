@@ -826,3 +826,200 @@ def load(path):
     import yaml
     with open(path) as f:
         return Model(yaml.safe_load(f))
+
+
+# ----------------------------------------------------------------------------- long paths
+# (second audit) A sweep that survives steps without an assembly on the drawn branch.
+def det_sign_of(mech, q, drivers):
+    st = State(mech.m, q)
+    _, J, _ = mech.system(st, drivers)
+    return float(np.sign(np.linalg.det(J)))
+
+
+def block_structure(mech, drivers, rng=None):
+    """The fine block-triangular structure of Phi_q (with the driver rows): a perfect matching
+    of rows to columns (augmenting paths) on the sparsity pattern (the union over random
+    states), then the strongly connected components of the column graph (Tarjan).  Found
+    from the equations alone, not from dyad's decomposition; for a chain of groups each block
+    is a group (or part of one).  Returns a list of (rows, cols)."""
+    rng = rng or np.random.default_rng(99)
+    m = mech.m
+    pattern = None
+    for k in range(3):
+        q = drawn_q(m)
+        if k:
+            q = q + rng.uniform(-0.3, 0.3, q.size)
+        _, J, _ = mech.system(State(m, q), drivers)
+        nz = np.abs(J) > 1e-12
+        pattern = nz if pattern is None else (pattern | nz)
+    n = pattern.shape[0]
+    col_of_row = [-1] * n
+    row_of_col = [-1] * n
+
+    def augment(r, seen):
+        for c in np.nonzero(pattern[r])[0]:
+            if seen[c]:
+                continue
+            seen[c] = True
+            if row_of_col[c] < 0 or augment(row_of_col[c], seen):
+                row_of_col[c] = r
+                col_of_row[r] = c
+                return True
+        return False
+
+    for r in range(n):
+        if not augment(r, [False] * n):
+            raise Singular("structurally singular system")
+    # column c -> column c' when the row matched to c uses c'
+    succ = [[int(c2) for c2 in np.nonzero(pattern[row_of_col[c]])[0] if c2 != c] for c in range(n)]
+    index, low, onstack, stack, comps = {}, {}, set(), [], []
+    counter = [0]
+
+    def strong(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        onstack.add(v)
+        for w in succ[v]:
+            if w not in index:
+                strong(w)
+                low[v] = min(low[v], low[w])
+            elif w in onstack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                onstack.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            comps.append(sorted(comp))
+
+    for v in range(n):
+        if v not in index:
+            strong(v)
+    return [([row_of_col[c] for c in cols], cols) for cols in comps]
+
+
+def branch_signature(mech, q, drivers, blocks):
+    """Sign of det of every diagonal block: the branch of every group at once."""
+    _, J, _ = mech.system(State(mech.m, q), drivers)
+    return tuple(float(np.sign(np.linalg.det(J[np.ix_(r, c)]))) for r, c in blocks)
+
+
+def q_from_engine(model, step):
+    """Body coordinates from a dyad JSON step (links x, y, theta), or None."""
+    if not step or step.get("status") != "ok":
+        return None
+    q = np.zeros(model.n)
+    try:
+        for name in model.link_names[1:]:
+            b = model.body(name)
+            v = step["links"][name]
+            q[3 * b - 3:3 * b] = [v["x"], v["y"], v["theta"] - model.line0[name]]
+    except (KeyError, TypeError):
+        return None
+    return q
+
+
+def signature(mech, q, drivers, blocks):
+    return branch_signature(mech, q, drivers, blocks) if blocks is not None else det_sign_of(mech, q, drivers)
+
+
+def reenter(mech, candidates, drivers, xs, sign, tries=6, rng=None, blocks=None):
+    """An assembly at xs with the given branch signature (branch_signature over blocks;
+    without blocks the sign of det(Phi_q)):
+    Newton from each candidate, then from random starts.  Returns (q, source) or (None, None)."""
+    m = mech.m
+    # a block turning more than two bodies (a triad, a generic group) may have several
+    # assemblies of one block sign: past a lock-up its drawn assembly is not defined (README),
+    # so only the engine's own state is checked there; random starts and the last good state
+    # could land on another assembly
+    multi = blocks is not None and max(sum(1 for i in c if i % 3 == 2) for _, c in blocks) > 2
+    for src, q0 in candidates:
+        if q0 is None or (multi and src != "engine state"):
+            continue
+        try:
+            q = newton(mech, q0.copy(), drivers, xs)
+        except (Singular, np.linalg.LinAlgError):
+            continue
+        if signature(mech, q, drivers, blocks) == sign:
+            return q, src
+    if multi:
+        return None, None
+    rng = rng or np.random.default_rng(12345)
+    base = drawn_q(m)
+    for _ in range(tries):
+        q0 = base.copy()
+        q0[0::3] += rng.uniform(-0.3, 0.3, m.nb) * m.L
+        q0[1::3] += rng.uniform(-0.3, 0.3, m.nb) * m.L
+        q0[2::3] = rng.uniform(-math.pi, math.pi, m.nb)
+        try:
+            q = newton(mech, q0, drivers, xs, maxit=60)
+        except (Singular, np.linalg.LinAlgError, FloatingPointError):
+            continue
+        if np.all(np.isfinite(q)) and signature(mech, q, drivers, blocks) == sign:
+            return q, "random start"
+    return None, None
+
+
+def sweep_tracked(model, engine_steps=None, force_analysis=True, random_tries=6):
+    """Like sweep(), but a step the continuation cannot reach is not an error: it is
+    re-entered by Newton with the drawn branch's signature (the sign of det of every diagonal
+    block of Phi_q's block-triangular form, block_structure), from the engine's own state (a check of
+    it), from the last good state, then from random starts; a step with none is
+    {"blocked": True}.  Each step dict gets "how": "continued", "re-entered (...)" or
+    "blocked".  Without blocked steps the result equals sweep()'s."""
+    mech = Mech(model)
+    drivers = model.drivers
+    c0 = drawn_coordinates(mech, drivers)
+    blocks = block_structure(mech, drivers)
+    sign = branch_signature(mech, drawn_q(model), drivers, blocks)
+    starts = []
+    for k, d in enumerate(drivers):
+        f = d["from"]
+        if d["act"]["type"] in ("angle", "orientation"):
+            f = f - 2 * math.pi * round((f - c0[k]) / (2 * math.pi))
+        starts.append(f)
+    shift = [d["from"] - s for d, s in zip(drivers, starts)]
+    q = drawn_q(model)
+    gap = False
+    try:
+        q = continue_to(mech, q, drivers, c0, starts)
+    except Singular:
+        gap = True
+    out = []
+    S = model.steps
+    xprev = np.array(starts)
+    rng = np.random.default_rng(7)
+    after_gap = False
+    for k in range(S):
+        x = np.array([d["from"] + (d["to"] - d["from"]) * (k / (S - 1) if S > 1 else 0.0) for d in drivers])
+        xs = x - np.array(shift)
+        how = "continued"
+        if not gap:
+            try:
+                q = continue_to(mech, q, drivers, xprev, xs)
+            except Singular:
+                gap = True
+        if gap:
+            eng = None
+            if engine_steps is not None and k < len(engine_steps):
+                eng = q_from_engine(model, engine_steps[k])
+            qn, src = reenter(mech, [("engine state", eng), ("last good state", q)], drivers, xs, sign,
+                              random_tries, rng, blocks)
+            if qn is None:
+                out.append({"blocked": True, "how": "blocked", "coordinates": [float(v) for v in x]})
+                continue
+            # angles unwrapped to the nearest turn of the last good state (a random start, or a
+            # whole-turn jump of the engine's state, would otherwise show as 2 pi)
+            qn[2::3] += 2 * math.pi * np.round((q[2::3] - qn[2::3]) / (2 * math.pi))
+            q, gap, how = qn, False, f"re-entered ({src})"
+            after_gap = True
+        xprev = xs
+        s = evaluate(model, mech, q, drivers, x, force_analysis)
+        s["how"] = how
+        s["after_gap"] = after_gap  # whole turns of the angles are not defined across a gap
+        out.append(s)
+    return out

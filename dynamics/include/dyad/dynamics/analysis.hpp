@@ -50,7 +50,7 @@ struct ForceStep {
 };
 
 struct AnalysisStep {
-    std::vector<double> coordinates;  ///< the motion drivers' values
+    std::vector<double> coordinates;  ///< the motion drivers' prescribed values (also at a failed step)
     Outcome kinematics;
     std::vector<BodyState> bodies;  ///< by LinkId (valid when kinematics is ok)
     std::vector<ForceStep> forces;  ///< by actuator set (empty in kinematic mode)
