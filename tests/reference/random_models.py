@@ -266,6 +266,20 @@ def to_deg(x):
     return f"{math.degrees(x):.12f} deg"
 
 
+def crank_and_rod(b, slider, lo, hi):
+    """A crank on a ground pivot near the slider's pin and a rod from the crank to that pin
+    (the crank's length a fraction lo..hi of the pivot–pin distance); returns (crank, rod)."""
+    O = b.attach("ground", b.xy(b.links[slider]["points"][0]) + b.rand_dir() * 0.5, "O")
+    Bp = b.links[slider]["points"][0]
+    P = b.pt(b.mid_offset(b.xy(O), b.xy(Bp), lo, hi), "P")
+    crank = b.link([O, P], "crank")
+    rod = b.link([P, Bp], "rod")
+    b.rev("ground", crank, O)
+    b.rev(crank, rod, P)
+    b.rev(rod, slider, Bp)
+    return crank, rod
+
+
 def build(seed, kind=None):
     rng = np.random.default_rng(seed)
     b = Builder(rng)
@@ -282,14 +296,7 @@ def build(seed, kind=None):
         groups.append(("RRR", b.RRR(drv, "ground")))
     elif kind == "slidercrank":
         # the slider is driven; a crank is the output
-        O = b.attach("ground", b.xy(b.links[drv]["points"][0]) + b.rand_dir() * 0.5, "O")
-        Bp = b.links[drv]["points"][0]
-        P = b.pt(b.mid_offset(b.xy(O), b.xy(Bp), 0.2, 0.6), "P")
-        crank = b.link([O, P], "crank")
-        rod = b.link([P, Bp], "rod")
-        b.rev("ground", crank, O)
-        b.rev(crank, rod, P)
-        b.rev(rod, drv, Bp)
+        crank, rod = crank_and_rod(b, drv, 0.2, 0.6)
         groups.append(("RRR", [crank, rod]))
     elif kind in ("RRR", "RRP", "RPR", "PRP", "RPP"):
         E1, E2 = drv, "ground"
@@ -767,14 +774,7 @@ def build2(seed, kind, rng):
         b.RRR(drv, "ground")
     elif sub == "slidercrank":
         if natural[0] == "slide":
-            O = b.attach("ground", b.xy(b.links[drv]["points"][0]) + b.rand_dir() * 0.5, "O")
-            Bp = b.links[drv]["points"][0]
-            P = b.pt(b.mid_offset(b.xy(O), b.xy(Bp), 0.1, 0.4), "P")
-            crank = b.link([O, P], "crank")
-            rod = b.link([P, Bp], "rod")
-            b.rev("ground", crank, O)
-            b.rev(crank, rod, P)
-            b.rev(rod, drv, Bp)
+            crank, _ = crank_and_rod(b, drv, 0.1, 0.4)
             djoint = [j for j, s in b.joints.items() if s["links"] == ["ground", crank] or s["links"] == [crank, "ground"]][0]
             natural, drv = ("angle", djoint), crank
         else:

@@ -679,17 +679,23 @@ def drawn_coordinates(mech, drivers):
     return [mech.coordinate(st, d["act"])[0] for d in drivers]
 
 
-def sweep(model, force_analysis=True):
-    """Returns a list of per-step dicts in dyad's JSON layout (1 DOF and n DOF drivers)."""
-    mech = Mech(model)
-    drivers = model.drivers
-    c0 = drawn_coordinates(mech, drivers)
+def start_coordinates(drivers, c0):
+    """Each driver's `from`, angles moved by whole turns to the nearest of the drawn value c0."""
     starts = []
     for k, d in enumerate(drivers):
         f = d["from"]
         if d["act"]["type"] in ("angle", "orientation"):
             f = f - 2 * math.pi * round((f - c0[k]) / (2 * math.pi))
         starts.append(f)
+    return starts
+
+
+def sweep(model, force_analysis=True):
+    """Returns a list of per-step dicts in dyad's JSON layout (1 DOF and n DOF drivers)."""
+    mech = Mech(model)
+    drivers = model.drivers
+    c0 = drawn_coordinates(mech, drivers)
+    starts = start_coordinates(drivers, c0)
     q = drawn_q(model)
     q = continue_to(mech, q, drivers, c0, starts)
     # reported coordinate offset (whole turns)
@@ -976,12 +982,7 @@ def sweep_tracked(model, engine_steps=None, force_analysis=True, random_tries=6)
     c0 = drawn_coordinates(mech, drivers)
     blocks = block_structure(mech, drivers)
     sign = branch_signature(mech, drawn_q(model), drivers, blocks)
-    starts = []
-    for k, d in enumerate(drivers):
-        f = d["from"]
-        if d["act"]["type"] in ("angle", "orientation"):
-            f = f - 2 * math.pi * round((f - c0[k]) / (2 * math.pi))
-        starts.append(f)
+    starts = start_coordinates(drivers, c0)
     shift = [d["from"] - s for d, s in zip(drivers, starts)]
     q = drawn_q(model)
     gap = False
