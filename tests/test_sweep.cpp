@@ -446,10 +446,63 @@ TEST_CASE("a gap narrower than one step: the steps on both sides are solved on t
             CHECK((rocker.position(m.local(m.linkId("rocker"), m.pointId("Q"))) - Q).norm() <= 1e-9);
         }
         // The configuration in the gap itself does not exist.
-        const Mechanism inGap =
-            mech::fourBarThrough("narrow gap", P0, Q0).drive("motor", start, kPi, 2, 1.0).build();
+        const Mechanism inGap = mech::fourBarThrough("narrow gap", P0, Q0).drive("motor", start, kPi, 2, 1.0).build();
         const Plan gapPlan = decompose(inGap, std::vector<ActuatorId>{inGap.actuatorId("motor")}, method);
         CHECK(status(sweep(inGap, gapPlan).steps.back().outcome) == "cannot-assemble");
+    }
+}
+
+TEST_CASE("after a gap every method re-enters at the first step that assembles")
+{
+    // From the second reference audit (a non-Grashof four-bar, crank steps of 6.6°, a gap of
+    // six steps): the numeric method's Newton solves from the last good state (46° away) and
+    // from the drawing stall at the first four steps after the gap; a stalled Newton proves
+    // nothing, so the sweep continues from the drawing there (as for any failure that is not
+    // a closed form's negative discriminant) and finds them on the drawn branch.
+    const Mechanism m = loadMechanismFromString(R"(
+points:
+  O1: [-0.2623852344961508, 0.2610181554762427]
+  A2: [0.016700543084762043, 0.11322831071078365]
+  A5: [-0.2834190651277798, 0.43878603469575284]
+  C6: [-0.2461129550849963, 0.11345526402058032]
+  B7: [-0.5293755693034679, 0.3078219223142021]
+links:
+  ground: {points: [O1, C6]}
+  crank: {points: [O1, A2, A5]}  # the motor's angle is measured along O1 → A2
+  coupler: {points: [A5, B7]}
+  rocker: {points: [B7, C6]}
+joints:
+  O1: {type: revolute, links: [ground, crank]}
+  A5: {type: revolute, links: [crank, coupler]}
+  B7: {type: revolute, links: [coupler, rocker]}
+  C6: {type: revolute, links: [rocker, ground]}
+actuators:
+  motor: {type: angle, joint: O1}
+motion: {by: motor, from: -53.922584771944 deg, to: 309.715230203212 deg, steps: 56, speed: 1}
+analysis: kinematic
+)");
+    const std::vector<ActuatorId> motor{m.actuatorId("motor")};
+    const SweepResult exact = sweep(m, decompose(m, motor, Method::plan));
+    REQUIRE(exact.steps.size() == 56);
+    CHECK(exact.failures == 6);  // steps 29 … 34: |A5 C6| < |coupler − rocker| there
+    const auto elbow = [&](const std::vector<BodyState>& bodies) {
+        const auto at = [&](const char* link, const char* point) {
+            return bodies[m.linkId(link).index()].position(m.local(m.linkId(link), m.pointId(point)));
+        };
+        const Vec2 a = at("coupler", "A5"), b = at("coupler", "B7"), c = at("rocker", "C6");
+        return cross(b - a, c - b);
+    };
+    const double drawnElbow = elbow(std::vector<BodyState>(m.links().size()));
+    for (const Method method : {Method::numeric, Method::global}) {
+        INFO(toString(method));
+        const SweepResult result = sweep(m, decompose(m, motor, method));
+        for (std::size_t k = 0; k < 56; ++k) {
+            INFO("step ", k, ": ", describe(result.steps[k].outcome));
+            CHECK(status(result.steps[k].outcome) == status(exact.steps[k].outcome));
+            if (!exact.steps[k].outcome.ok() || !result.steps[k].outcome.ok()) continue;
+            CHECK(positionDifference(result.steps[k].bodies, exact.steps[k].bodies) <= 1e-9);
+            CHECK(elbow(result.steps[k].bodies) * drawnElbow > 0.0);
+        }
     }
 }
 

@@ -283,9 +283,13 @@ private:
         const Outcome fromDrawn = restartAt(target);
         if (fromDrawn.ok()) return fromDrawn;
         backToSaved();
-        // Both found no solution at all: the target is most likely unassemblable.
-        if (fromGood.status == StepStatus::cannotAssemble && fromDrawn.status == StepStatus::cannotAssemble)
-            return fromGood;
+        // Both proved that the target has no solution (a closed form's negative discriminant;
+        // a Newton solve that stalls, measure "residual", proves nothing far from its start):
+        // the target cannot be assembled.
+        const auto proven = [](const Outcome& o) {
+            return o.status == StepStatus::cannotAssemble && o.measureName != "residual";
+        };
+        if (proven(fromGood) && proven(fromDrawn)) return fromGood;
         const Outcome outcome = fromGood;
         std::vector<double> firstWay;
         for (int way = 0; way < 2; ++way) {
