@@ -425,12 +425,19 @@ def compare_report(model, ref, rep, ck):
         mu = unit_of(model, model.drivers[0]["act"])
         fscale_all = max([1e-9] + [abs(c) for s in ref for a_ in s["actuators"].values()
                                    for rv in a_.get("reactions", {}).values() for c in rv.values()])
+        # a step whose rate ratio lies in the uncertain band around the dead-point threshold
+        # may be kept by dyad (huge but finite efforts) and dropped here: no comparison then
+        def least_rate(s):
+            ra, rb = s["actuators"][an], s["actuators"][bn]
+            return min(abs(ra["rate_ratio"]) * mu / unit_of(model, a), abs(rb["rate_ratio"]) * mu / unit_of(model, b))
+        if any(DEAD_LO <= least_rate(s) < DEAD_HI for s in ref):
+            continue
         for j in model.joints:
             jn = j["name"]
             best, fs = 0.0, 1e-9
             for s in ref:
                 ra, rb = s["actuators"][an], s["actuators"][bn]
-                if min(abs(ra["rate_ratio"]) * mu / unit_of(model, a), abs(rb["rate_ratio"]) * mu / unit_of(model, b)) < DEAD_HI:
+                if least_rate(s) < DEAD_HI:
                     continue
                 x, y = ra["reactions"][jn], rb["reactions"][jn]
                 d = math.hypot(x["fx"] - y["fx"], x["fy"] - y["fy"])

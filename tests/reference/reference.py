@@ -452,7 +452,14 @@ class Mech:
                 quads.append(qd)
         for k, d in enumerate(drivers):
             c, g, qd = self.coordinate(st, d["act"])
-            vals.append(c - (xs[k] if xs is not None else 0.0))
+            if xs is None:
+                vals.append(c)
+            elif d["act"]["type"] in ("angle", "orientation"):
+                # an angle equation holds up to whole turns (as dyad's: angle residuals are
+                # wrapped), so that Newton from a state a turn away does not wander off
+                vals.append(math.remainder(c - xs[k], 2 * math.pi))
+            else:
+                vals.append(c - xs[k])
             jacs.append(g)
             quads.append(qd)
         return np.array(vals), np.array(jacs)[:, 3:], np.array(quads)
