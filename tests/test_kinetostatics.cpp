@@ -251,8 +251,12 @@ TEST_CASE("power balance: Σ effort·rate + Σ wrench·twist = 0")
             CHECK(std::abs(power) <= 1e-9 * magnitude);
             CHECK(magnitude > 1.0);
             // ForceData::wrenches are the applied + inertia wrenches.
-            for (std::size_t l = 1; l < wrenches.size(); ++l)
+            // (solveReactions adds each group's mass terms in its reverse pass; bodyWrenches
+            // walks the links.)
+            for (std::size_t l = 1; l < wrenches.size(); ++l) {
                 CHECK((forces.wrenches[l].force - wrenches[l].force).norm() <= 1e-12);
+                CHECK(std::abs(forces.wrenches[l].moment - wrenches[l].moment) <= 1e-12);
+            }
         }
     }
 }

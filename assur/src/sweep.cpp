@@ -119,22 +119,9 @@ public:
         Outcome outcome;
         if (!skipPath) {
             outcome = continueTo(target, substeps);
-            if (outcome.ok() || !gap_) {
-                // A path from a good state that finds no assembly may only cross a gap
-                // narrower than the step: the target itself is then solved directly on the
-                // branch (as the step after a wider gap would be).
-                if (!outcome.ok() && outcome.status == StepStatus::cannotAssemble) {
-                    const Outcome beyond = restart(target, substeps);
-                    if (beyond.ok()) {
-                        logger()->warn(
-                            "sweep: the path to this step crosses configurations without an assembly ({}); "
-                            "the step itself is solved on the same branch",
-                            describe(outcome));
-                        gap_ = false;
-                        lastFailure_ = StepStatus::ok;
-                        return beyond;
-                    }
-                }
+            // From a good step only a path without assemblies is worth a restart: it may
+            // cross a gap narrower than the step, and the target is solved directly.
+            if (outcome.ok() || (!gap_ && outcome.status != StepStatus::cannotAssemble)) {
                 gap_ = !outcome.ok();
                 lastFailure_ = outcome.status;
                 return outcome;
@@ -142,10 +129,16 @@ public:
         }
         const Outcome restarted = restart(target, substeps);
         if (restarted.ok()) {
+            if (!gap_)
+                logger()->warn(
+                    "sweep: the path to this step crosses configurations without an assembly ({}); "
+                    "the step itself is solved on the same branch",
+                    describe(outcome));
             gap_ = false;
             return restarted;
         }
         if (skipPath) outcome = restarted;
+        gap_ = true;
         lastFailure_ = outcome.status;
         return outcome;
     }

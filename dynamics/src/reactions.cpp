@@ -306,17 +306,15 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
             const double lambda = out.multipliers[r];
             const Row& row = plan.rows[r];
             const ForceData::RowGeometry& geometry = out.rowGeometry[r];
-            RowTerms pinTerms;
-            const RowTerms* termsOf = &pinTerms;
+            RowTerms terms;
             if (geometry.pin) {
-                pinPartials(geometry, row, bodies, pinTerms);  // not kept: addRowReaction does not need it
+                pinPartials(geometry, row, bodies, terms);  // not kept: addRowReaction does not need it
             }
             else {
-                out.rowTerms[r] = evaluateRow(mechanism, row, bodies, 0.0);
+                terms = evaluateRow(mechanism, row, bodies, 0.0);
+                out.rowTerms[r] = terms;  // for addRowReaction
                 out.rowEvaluated[r] = 1;
-                termsOf = &out.rowTerms[r];
             }
-            const RowTerms& terms = *termsOf;
             for (int side = 0; side < 2; ++side) {
                 if (!geometry.earlier[side]) continue;
                 const auto& d = side == 0 ? terms.d0 : terms.d1;
