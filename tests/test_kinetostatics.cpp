@@ -472,6 +472,27 @@ TEST_CASE("dead points of a force plan are reported, never NaN")
     CHECK(finite(scForces));
 }
 
+TEST_CASE("ForceData::wrenches hold every body's, also of links a hand-built plan leaves out")
+{
+    const Mechanism m = loadedFourBar();
+    const Plan full = handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}});
+    Data data(m, full);
+    REQUIRE(solveAt(m, full, data, deg(75), -7.0, 40.0).ok());
+    Plan crankOnly = full;
+    crankOnly.groups.pop_back();  // coupler and rocker in no group: their reactions are not solved
+    ForceData forces(m, crankOnly);
+    REQUIRE(solveReactions(m, crankOnly, data.bodies, m.analysis(), forces).ok());
+    std::vector<Wrench> wrenches;
+    bodyWrenches(m, data.bodies, m.analysis(), wrenches);
+    for (const char* name : {"crank", "coupler", "rocker"}) {
+        INFO(name);
+        const std::size_t l = m.linkId(name).index();
+        CHECK(wrenches[l].force.norm() > 1.0);
+        CHECK((forces.wrenches[l].force - wrenches[l].force).norm() <= 1e-12);
+        CHECK(std::abs(forces.wrenches[l].moment - wrenches[l].moment) <= 1e-12);
+    }
+}
+
 TEST_CASE("misuse: ForceData of another plan")
 {
     const Mechanism m = loadedFourBar();

@@ -12,6 +12,9 @@
 #include <stdexcept>
 #include <tuple>
 
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
+
 #include "dyad/assur/equations.hpp"
 #include "dyad/core/load.hpp"
 #include "dyad/assur/kinematics.hpp"
@@ -449,6 +452,23 @@ TEST_CASE("a gap narrower than one step: the steps on both sides are solved on t
         const Mechanism inGap = mech::fourBarThrough("narrow gap", P0, Q0).drive("motor", start, kPi, 2, 1.0).build();
         const Plan gapPlan = decompose(inGap, std::vector<ActuatorId>{inGap.actuatorId("motor")}, method);
         CHECK(status(sweep(inGap, gapPlan).steps.back().outcome) == "cannot-assemble");
+    }
+    SUBCASE("the crossing is logged once, as a warning of the library's logger")
+    {
+        // An application sees the library's messages by registering a logger named "dyad".
+        const auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(16);
+        spdlog::register_logger(std::make_shared<spdlog::logger>("dyad", sink));
+        const Mechanism m =
+            mech::fourBarThrough("narrow gap", P0, Q0).drive("motor", start, start + deg(345), 24, 1.0).build();
+        const SweepResult result = sweep(m, decompose(m, std::vector<ActuatorId>{m.actuatorId("motor")}));
+        spdlog::drop("dyad");
+        CHECK(result.ok());
+        int crossings = 0;
+        for (const std::string& line : sink->last_formatted())
+            if (line.find("[warning] sweep: the path to this step crosses configurations without an assembly") !=
+                std::string::npos)
+                ++crossings;
+        CHECK(crossings == 1);
     }
 }
 

@@ -598,9 +598,9 @@ struct Solver {
         return body(l).v - pointVelocity(body(frame), body(l).r);
     }
 
-    [[nodiscard]] Outcome fail(StepStatus status, const char* measureName, double measure) const
+    [[nodiscard]] static Finding fail(StepStatus status, std::string_view measureName, double measure)
     {
-        return Outcome{status, group.label(mechanism), stageName(stage), measureName, measure};
+        return Finding{status, measureName, measure};
     }
     /// Classifies a discriminant h² against ε·L²: ok (nullopt), cannot assemble or toggle.
     [[nodiscard]] std::optional<StepStatus> discriminantStatus(double relative) const
@@ -609,11 +609,11 @@ struct Solver {
         if (relative <= kClosedFormEpsilon) return StepStatus::singular;
         return std::nullopt;
     }
-    [[nodiscard]] Outcome cannotAssemble(double relative) const
+    [[nodiscard]] static Finding cannotAssemble(double relative)
     {
         return fail(StepStatus::cannotAssemble, "discriminant h²/L²", relative);
     }
-    [[nodiscard]] Outcome singular(double sine) const { return fail(StepStatus::singular, "transmission sine", sine); }
+    [[nodiscard]] static Finding singular(double sine) { return fail(StepStatus::singular, "transmission sine", sine); }
     [[nodiscard]] static bool singularSine(double sine) { return !(std::abs(sine) > kClosedFormSingularSine); }
 };
 
@@ -633,7 +633,7 @@ RRRParts rrrParts(const Solver& s)
     return {i, j, otherLink(s.joint(0).links, i), otherLink(s.joint(2).links, j), s.pin(0), s.pin(1), s.pin(2)};
 }
 
-Outcome positionsRRR(const Solver& s)
+Finding positionsRRR(const Solver& s)
 {
     const RRRParts p = rrrParts(s);
     const Vec2 A = s.material(p.a, p.A0);
@@ -650,7 +650,7 @@ Outcome positionsRRR(const Solver& s)
     setRotationBetween(s.body(p.j), p.B0 - p.C0, cc.point - C);
     s.placeAt(p.j, p.C0, C);
     if (status) return s.singular(cross(cc.point - A, cc.point - C) / (L1 * L2));
-    return Outcome::success();
+    return {};
 }
 
 struct RRRVelocityTerms {
@@ -666,7 +666,7 @@ RRRVelocityTerms rrrTerms(const Solver& s, const RRRParts& p)
     return {A, C, B - A, B - C, cross(B - A, B - C)};
 }
 
-Outcome velocitiesRRR(const Solver& s)
+Finding velocitiesRRR(const Solver& s)
 {
     const RRRParts p = rrrParts(s);
     const RRRVelocityTerms t = rrrTerms(s, p);
@@ -678,10 +678,10 @@ Outcome velocitiesRRR(const Solver& s)
     const Vec2 b = vC - vA;
     s.moveAbout(p.i, t.A, vA, b.dot(t.r2) / t.det);
     s.moveAbout(p.j, t.C, vC, b.dot(t.r1) / t.det);
-    return Outcome::success();
+    return {};
 }
 
-Outcome accelerationsRRR(const Solver& s)
+Finding accelerationsRRR(const Solver& s)
 {
     const RRRParts p = rrrParts(s);
     const RRRVelocityTerms t = rrrTerms(s, p);
@@ -694,7 +694,7 @@ Outcome accelerationsRRR(const Solver& s)
     const Vec2 e = (aC - wj * wj * t.r2) - (aA - wi * wi * t.r1);
     s.accelerateAbout(p.i, t.A, aA, e.dot(t.r2) / t.det);
     s.accelerateAbout(p.j, t.C, aC, e.dot(t.r1) / t.det);
-    return Outcome::success();
+    return {};
 }
 
 // ----- RRP: crank k (A to m), B, slider s on g ------------------------------------------
@@ -713,7 +713,7 @@ RRPParts rrpParts(const Solver& s)
             s.pin(1), s.joint(2).axis};
 }
 
-Outcome positionsRRP(const Solver& s)
+Finding positionsRRP(const Solver& s)
 {
     const RRPParts p = rrpParts(s);
     const Vec2 A = s.material(p.m, p.A0);
@@ -727,10 +727,10 @@ Outcome positionsRRP(const Solver& s)
     setRotationBetween(s.body(p.k), p.B0 - p.A0, cl.point - A);
     s.placeAt(p.k, p.A0, A);
     if (status) return s.singular((cl.point - A).dot(u) / L1);
-    return Outcome::success();
+    return {};
 }
 
-Outcome velocitiesRRP(const Solver& s)
+Finding velocitiesRRP(const Solver& s)
 {
     const RRPParts p = rrpParts(s);
     const Vec2 A = s.material(p.m, p.A0);
@@ -748,10 +748,10 @@ Outcome velocitiesRRP(const Solver& s)
     const double slide = omega * cross(r1, u) - b.dot(u);
     s.moveAbout(p.k, A, vA, omega);
     s.moveShifted(p.slider, p.g, slide * u);
-    return Outcome::success();
+    return {};
 }
 
-Outcome accelerationsRRP(const Solver& s)
+Finding accelerationsRRP(const Solver& s)
 {
     const RRPParts p = rrpParts(s);
     const Vec2 A = s.material(p.m, p.A0);
@@ -772,7 +772,7 @@ Outcome accelerationsRRP(const Solver& s)
     const double slideAcceleration = alpha * cross(r1, u) - b.dot(u);
     s.accelerateAbout(p.k, A, aA, alpha);
     s.accelerateShifted(p.slider, p.g, slide * u, slideAcceleration * u);
-    return Outcome::success();
+    return {};
 }
 
 // ----- RPR: i (A to a), P between i and j, j (C to c) -----------------------------------
@@ -823,7 +823,7 @@ LeverSolution solveLever(const Vec2& O0, const Vec2& P0, const Vec2& axis, const
     return out;
 }
 
-Outcome positionsRPR(const Solver& s)
+Finding positionsRPR(const Solver& s)
 {
     const RPRParts p = rprParts(s);
     const Vec2 A = s.material(p.a, p.A0);
@@ -836,7 +836,7 @@ Outcome positionsRPR(const Solver& s)
     copyRotation(s.body(p.j), s.body(p.i));
     s.placeAt(p.j, p.C0, C);
     if (lever.status) return s.singular(lever.sine);
-    return Outcome::success();
+    return {};
 }
 
 /// Velocity / acceleration of a lever turning about O with the point P (known motion)
@@ -881,7 +881,7 @@ LeverRates leverAlpha(const Vec2& O, const Vec2& vO, const Vec2& aO, const Vec2&
     return out;
 }
 
-Outcome velocitiesRPR(const Solver& s)
+Finding velocitiesRPR(const Solver& s)
 {
     const RPRParts p = rprParts(s);
     const Vec2 A = s.material(p.a, p.A0);
@@ -892,10 +892,10 @@ Outcome velocitiesRPR(const Solver& s)
     if (rates.singular) return s.singular(rates.sine);
     s.moveAbout(p.i, A, vA, rates.omega);
     s.moveAbout(p.j, C, vC, rates.omega);
-    return Outcome::success();
+    return {};
 }
 
-Outcome accelerationsRPR(const Solver& s)
+Finding accelerationsRPR(const Solver& s)
 {
     const RPRParts p = rprParts(s);
     const Vec2 A = s.material(p.a, p.A0);
@@ -909,7 +909,7 @@ Outcome accelerationsRPR(const Solver& s)
     if (rates.singular) return s.singular(rates.sine);
     s.accelerateAbout(p.i, A, aA, rates.alpha);
     s.accelerateAbout(p.j, C, aC, rates.alpha);
-    return Outcome::success();
+    return {};
 }
 
 // ----- PRP: i slides on a, B, j slides on c ---------------------------------------------
@@ -932,7 +932,7 @@ PRPParts prpParts(const Solver& s)
             s.joint(2).axis};
 }
 
-Outcome positionsPRP(const Solver& s)
+Finding positionsPRP(const Solver& s)
 {
     const PRPParts p = prpParts(s);
     const Vec2 u1 = s.body(p.a).turn(p.axis1);
@@ -942,10 +942,10 @@ Outcome positionsPRP(const Solver& s)
     if (Solver::singularSine(slides.sine)) return s.singular(slides.sine);
     s.placeShifted(p.i, p.a, slides.s1 * u1);
     s.placeShifted(p.j, p.c, -slides.s2 * u2);
-    return Outcome::success();
+    return {};
 }
 
-Outcome velocitiesPRP(const Solver& s)
+Finding velocitiesPRP(const Solver& s)
 {
     const PRPParts p = prpParts(s);
     const Vec2 u1 = s.body(p.a).turn(p.axis1);
@@ -956,10 +956,10 @@ Outcome velocitiesPRP(const Solver& s)
     if (Solver::singularSine(rates.sine)) return s.singular(rates.sine);
     s.moveShifted(p.i, p.a, rates.s1 * u1);
     s.moveShifted(p.j, p.c, -rates.s2 * u2);
-    return Outcome::success();
+    return {};
 }
 
-Outcome accelerationsPRP(const Solver& s)
+Finding accelerationsPRP(const Solver& s)
 {
     const PRPParts p = prpParts(s);
     const BodyState& a = s.body(p.a);
@@ -975,7 +975,7 @@ Outcome accelerationsPRP(const Solver& s)
     if (Solver::singularSine(acc.sine)) return s.singular(acc.sine);
     s.accelerateShifted(p.i, p.a, rate1 * u1, acc.s1 * u1);
     s.accelerateShifted(p.j, p.c, rate2 * u2, -acc.s2 * u2);
-    return Outcome::success();
+    return {};
 }
 
 // ----- RPP: X (R at Z to m) slides on Y, Y slides on K ----------------------------------
@@ -998,7 +998,7 @@ RPPParts rppParts(const Solver& s)
             s.joint(2).axis};
 }
 
-Outcome positionsRPP(const Solver& s)
+Finding positionsRPP(const Solver& s)
 {
     const RPPParts p = rppParts(s);
     const BodyState& K = s.body(p.K);
@@ -1009,10 +1009,10 @@ Outcome positionsRPP(const Solver& s)
     if (Solver::singularSine(slides.sine)) return s.singular(slides.sine);
     s.placeShifted(p.Y, p.K, slides.s2 * uK);
     s.placeShifted(p.X, p.K, slides.s2 * uK + slides.s1 * uXY);
-    return Outcome::success();
+    return {};
 }
 
-Outcome velocitiesRPP(const Solver& s)
+Finding velocitiesRPP(const Solver& s)
 {
     const RPPParts p = rppParts(s);
     const BodyState& K = s.body(p.K);
@@ -1023,10 +1023,10 @@ Outcome velocitiesRPP(const Solver& s)
     if (Solver::singularSine(rates.sine)) return s.singular(rates.sine);
     s.moveShifted(p.Y, p.K, rates.s2 * uK);
     s.moveShifted(p.X, p.K, rates.s2 * uK + rates.s1 * uXY);
-    return Outcome::success();
+    return {};
 }
 
-Outcome accelerationsRPP(const Solver& s)
+Finding accelerationsRPP(const Solver& s)
 {
     const RPPParts p = rppParts(s);
     const BodyState& K = s.body(p.K);
@@ -1042,7 +1042,7 @@ Outcome accelerationsRPP(const Solver& s)
     if (Solver::singularSine(acc.sine)) return s.singular(acc.sine);
     s.accelerateShifted(p.Y, p.K, rateY * uK, acc.s2 * uK);
     s.accelerateShifted(p.X, p.K, relative, acc.s2 * uK + acc.s1 * uXY);
-    return Outcome::success();
+    return {};
 }
 
 // ----- Units ----------------------------------------------------------------------------
@@ -1072,58 +1072,58 @@ CrankAngle crankAngle(const Solver& s, const Row& row)
     return {otherLink(row.links, b), row.links[1] == b ? 1.0 : -1.0, s.layout.driverOffset};
 }
 
-Outcome positionsCrank(const Solver& s, const Row& row, double x)
+Finding positionsCrank(const Solver& s, const Row& row, double x)
 {
     const UnitParts p = unitParts(s);
     const CrankAngle angle = crankAngle(s, row);
     s.body(p.b).setAngle(s.body(angle.reference).phi + angle.sign * (x - angle.offset));
     s.placeAt(p.b, p.O0, s.material(p.k, p.O0));
-    return Outcome::success();
+    return {};
 }
 
-Outcome velocitiesCrank(const Solver& s, const Row& row, double xd)
+Finding velocitiesCrank(const Solver& s, const Row& row, double xd)
 {
     const UnitParts p = unitParts(s);
     const CrankAngle angle = crankAngle(s, row);
     const Vec2 O = s.material(p.k, p.O0);
     s.moveAbout(p.b, O, pointVelocity(s.body(p.k), O), s.body(angle.reference).omega + angle.sign * xd);
-    return Outcome::success();
+    return {};
 }
 
-Outcome accelerationsCrank(const Solver& s, const Row& row, double xdd)
+Finding accelerationsCrank(const Solver& s, const Row& row, double xdd)
 {
     const UnitParts p = unitParts(s);
     const CrankAngle angle = crankAngle(s, row);
     const Vec2 O = s.material(p.k, p.O0);
     s.accelerateAbout(p.b, O, pointAcceleration(s.body(p.k), O), s.body(angle.reference).alpha + angle.sign * xdd);
-    return Outcome::success();
+    return {};
 }
 
 /// Slider: the driver is the relative translation along the joint's axis.
 double sliderSign(const Solver& s) { return s.joint(0).links[1] == s.layout.bodies[0] ? 1.0 : -1.0; }
 
-Outcome positionsSlider(const Solver& s, double x)
+Finding positionsSlider(const Solver& s, double x)
 {
     const UnitParts p = unitParts(s);
     const Vec2 u = s.body(p.k).turn(s.joint(0).axis);
     s.placeShifted(p.b, p.k, sliderSign(s) * x * u);
-    return Outcome::success();
+    return {};
 }
 
-Outcome velocitiesSlider(const Solver& s, double xd)
+Finding velocitiesSlider(const Solver& s, double xd)
 {
     const UnitParts p = unitParts(s);
     const Vec2 u = s.body(p.k).turn(s.joint(0).axis);
     s.moveShifted(p.b, p.k, sliderSign(s) * xd * u);
-    return Outcome::success();
+    return {};
 }
 
-Outcome accelerationsSlider(const Solver& s, double xdd)
+Finding accelerationsSlider(const Solver& s, double xdd)
 {
     const UnitParts p = unitParts(s);
     const Vec2 u = s.body(p.k).turn(s.joint(0).axis);
     s.accelerateShifted(p.b, p.k, s.relativeVelocity(p.b, p.k), sliderSign(s) * xdd * u);
-    return Outcome::success();
+    return {};
 }
 
 /// Revolute + distance driver: the driven point E of b on circle(O) ∩ circle(F, x).
@@ -1138,7 +1138,7 @@ DistanceParts distanceParts(const Solver& s, const Row& row)
     return {s.layout.driverPoints[side], s.layout.driverPoints[1 - side], row.links[1 - side]};
 }
 
-Outcome positionsRevoluteDistance(const Solver& s, const Row& row, double x)
+Finding positionsRevoluteDistance(const Solver& s, const Row& row, double x)
 {
     const UnitParts p = unitParts(s);
     const DistanceParts d = distanceParts(s, row);
@@ -1154,12 +1154,12 @@ Outcome positionsRevoluteDistance(const Solver& s, const Row& row, double x)
     setRotationBetween(s.body(p.b), d.E0 - p.O0, cc.point - O);
     s.placeAt(p.b, p.O0, O);
     if (status) return s.singular(ratioOrZero(cross(cc.point - O, cc.point - F), L1 * x));
-    return Outcome::success();
+    return {};
 }
 
 /// d/dt |E − F| = ẋ with E turning about O: ω·(E−O)×e = ẋ − e·(v_O − v_F); `rate` is ẋ
 /// (velocity stage) or ẍ (acceleration stage, ω known).
-Outcome ratesRevoluteDistance(const Solver& s, const Row& row, double rate, bool acceleration)
+Finding ratesRevoluteDistance(const Solver& s, const Row& row, double rate, bool acceleration)
 {
     const UnitParts p = unitParts(s);
     const DistanceParts d = distanceParts(s, row);
@@ -1179,7 +1179,7 @@ Outcome ratesRevoluteDistance(const Solver& s, const Row& row, double rate, bool
     const Vec2 vF = pointVelocity(far, F);
     if (!acceleration) {
         s.moveAbout(p.b, O, vO, (rate - e.dot(vO - vF)) / den);
-        return Outcome::success();
+        return {};
     }
     const double omega = s.body(p.b).omega;
     const Vec2 deltaRate = vO + omega * perp(arm) - vF;
@@ -1189,7 +1189,7 @@ Outcome ratesRevoluteDistance(const Solver& s, const Row& row, double rate, bool
     // ẍ = e·δ̈ + (|δ̇|² − (e·δ̇)²)/|δ|,  δ̈ = a_O + α(E−O)⊥ − ω²(E−O) − a_F
     const double rhs = rate - (deltaRate.squaredNorm() - along * along) / length - e.dot(aO - omega * omega * arm - aF);
     s.accelerateAbout(p.b, O, aO, rhs / den);
-    return Outcome::success();
+    return {};
 }
 
 /// Revolute + slot. Pin on b (b = slot.links[1]): circle–line (RRP-like); slot in b:
@@ -1208,7 +1208,7 @@ SlotParts slotParts(const Solver& s)
     return {pinOnBody ? slot.links[0] : slot.links[1], pinOnBody, slot.point, slot.axis};
 }
 
-Outcome positionsRevoluteSlot(const Solver& s)
+Finding positionsRevoluteSlot(const Solver& s)
 {
     const UnitParts p = unitParts(s);
     const SlotParts q = slotParts(s);
@@ -1223,7 +1223,7 @@ Outcome positionsRevoluteSlot(const Solver& s)
         setRotationBetween(s.body(p.b), q.P0 - p.O0, cl.point - O);
         s.placeAt(p.b, p.O0, O);
         if (status) return s.singular((cl.point - O).dot(u) / L1);
-        return Outcome::success();
+        return {};
     }
     const Vec2 P = s.material(q.m, q.P0);
     const LeverSolution lever = solveLever(p.O0, q.P0, q.axis, O, P, s.sigma);
@@ -1232,10 +1232,10 @@ Outcome positionsRevoluteSlot(const Solver& s)
     setRotation(s.body(p.b), q.axis.dot(lever.axis), cross(q.axis, lever.axis));
     s.placeAt(p.b, p.O0, O);
     if (lever.status) return s.singular(lever.sine);
-    return Outcome::success();
+    return {};
 }
 
-Outcome ratesRevoluteSlot(const Solver& s, bool acceleration)
+Finding ratesRevoluteSlot(const Solver& s, bool acceleration)
 {
     const UnitParts p = unitParts(s);
     const SlotParts q = slotParts(s);
@@ -1254,13 +1254,13 @@ Outcome ratesRevoluteSlot(const Solver& s, bool acceleration)
         if (Solver::singularSine(sine)) return s.singular(sine);
         if (!acceleration) {
             s.moveAbout(p.b, O, vO, (pointVelocity(m, P) - vO).dot(n) / den);
-            return Outcome::success();
+            return {};
         }
         const double omega = s.body(p.b).omega;
         const double slide = (vO + omega * perp(r1) - pointVelocity(m, P)).dot(u);  // pin along the slot
         const Vec2 b = pointAcceleration(m, P) + 2.0 * m.omega * slide * n - aO + omega * omega * r1;
         s.accelerateAbout(p.b, O, aO, b.dot(n) / den);
-        return Outcome::success();
+        return {};
     }
     const Vec2 P = s.material(q.m, q.P0);
     const Vec2 u = s.body(p.b).turn(q.axis);
@@ -1268,18 +1268,18 @@ Outcome ratesRevoluteSlot(const Solver& s, bool acceleration)
         const LeverRates rates = leverOmega(O, vO, P, pointVelocity(m, P), u);
         if (rates.singular) return s.singular(rates.sine);
         s.moveAbout(p.b, O, vO, rates.omega);
-        return Outcome::success();
+        return {};
     }
     const LeverRates rates =
         leverAlpha(O, vO, aO, P, pointVelocity(m, P), pointAcceleration(m, P), u, s.body(p.b).omega);
     if (rates.singular) return s.singular(rates.sine);
     s.accelerateAbout(p.b, O, aO, rates.alpha);
-    return Outcome::success();
+    return {};
 }
 
 /// Prismatic (to k, along uJ) + slot (with m). Pin on b: the pin's line meets the slot;
 /// slot in b: two slides (b along uJ, the pin along the slot uS).
-Outcome positionsPrismaticSlot(const Solver& s)
+Finding positionsPrismaticSlot(const Solver& s)
 {
     const UnitParts p = unitParts(s);
     const SlotParts q = slotParts(s);
@@ -1299,10 +1299,10 @@ Outcome positionsPrismaticSlot(const Solver& s)
         slide = slides.s1;
     }
     s.placeShifted(p.b, p.k, slide * uJ);
-    return Outcome::success();
+    return {};
 }
 
-Outcome ratesPrismaticSlot(const Solver& s, bool acceleration)
+Finding ratesPrismaticSlot(const Solver& s, bool acceleration)
 {
     const UnitParts p = unitParts(s);
     const SlotParts q = slotParts(s);
@@ -1318,7 +1318,7 @@ Outcome ratesPrismaticSlot(const Solver& s, bool acceleration)
         if (!acceleration) {
             // nS·(v_P(b) − v^m_P) = 0 with v_P(b) = v^k_P + ṡ uJ
             s.moveShifted(p.b, p.k, (nS.dot(pointVelocity(m, P) - pointVelocity(k, P)) / den) * uJ);
-            return Outcome::success();
+            return {};
         }
         const double slide = s.relativeVelocity(p.b, p.k).dot(uJ);
         const double along = (pointVelocity(s.body(p.b), P) - pointVelocity(m, P)).dot(uS);  // pin in the slot
@@ -1328,14 +1328,14 @@ Outcome ratesPrismaticSlot(const Solver& s, bool acceleration)
              nS.dot(pointAcceleration(k, P) + 2.0 * k.omega * slide * perp(uJ) - pointAcceleration(m, P))) /
             den;
         s.accelerateShifted(p.b, p.k, slide * uJ, slideAcceleration * uJ);
-        return Outcome::success();
+        return {};
     }
     const Vec2 uS = k.turn(q.axis);
     if (!acceleration) {
         const TwoSlides rates = twoSlides(pointVelocity(m, P) - pointVelocity(k, P), uJ, uS);
         if (Solver::singularSine(rates.sine)) return s.singular(rates.sine);
         s.moveShifted(p.b, p.k, rates.s1 * uJ);
-        return Outcome::success();
+        return {};
     }
     const double slide = s.relativeVelocity(p.b, p.k).dot(uJ);
     const double along = (pointVelocity(m, P) - pointVelocity(s.body(p.b), P)).dot(uS);  // pin along b's slot
@@ -1343,7 +1343,7 @@ Outcome ratesPrismaticSlot(const Solver& s, bool acceleration)
     const TwoSlides acc = twoSlides(b, uJ, uS);
     if (Solver::singularSine(acc.sine)) return s.singular(acc.sine);
     s.accelerateShifted(p.b, p.k, slide * uJ, acc.s1 * uJ);
-    return Outcome::success();
+    return {};
 }
 
 // ----- Dispatch -------------------------------------------------------------------------
@@ -1359,14 +1359,11 @@ void checkSpans(const Mechanism& mechanism, const ClosedFormLayout& layout, std:
                                                 function, coordinates.size(), layout.driverIndex));
 }
 
-Outcome noClosedForm(const Mechanism& mechanism, const Group& group, Stage stage)
-{
-    return Outcome{StepStatus::noConvergence, group.label(mechanism), stageName(stage), "no closed form", 0.0};
-}
+constexpr Finding kNoClosedForm{StepStatus::noConvergence, "no closed form", 0.0};
 
 /// The closed form of the solver's pattern at the solver's stage (`value`: the driver's
 /// coordinate, rate or acceleration; `driver`: its row, or nullptr).
-Outcome dispatch(const Solver& s, const Row* driver, double value)
+Finding dispatch(const Solver& s, const Row* driver, double value)
 {
     switch (s.layout.pattern) {
     case ClosedFormPattern::crank:
@@ -1407,7 +1404,7 @@ Outcome dispatch(const Solver& s, const Row* driver, double value)
         if (s.stage == Stage::velocity) return velocitiesRPP(s);
         return accelerationsRPP(s);
     }
-    return noClosedForm(s.mechanism, s.group, s.stage);
+    return kNoClosedForm;
 }
 
 Outcome solveWithLayout(const Mechanism& mechanism, const Plan& plan, const Group& group,
@@ -1417,7 +1414,9 @@ Outcome solveWithLayout(const Mechanism& mechanism, const Plan& plan, const Grou
     checkSpans(mechanism, layout, bodies, coordinates, function);
     const Solver s{mechanism, group, layout, bodies, group.branch < 0 ? -1 : 1, stage};
     const double value = layout.hasDriver ? coordinates[layout.driverIndex] : 0.0;
-    return dispatch(s, layout.hasDriver ? &plan.rows[layout.driverRow] : nullptr, value);
+    const Finding finding = dispatch(s, layout.hasDriver ? &plan.rows[layout.driverRow] : nullptr, value);
+    if (finding.ok()) return Outcome::success();
+    return named(finding, group.label(mechanism), stageName(stage));
 }
 
 /// A plan without cached layouts: derive the layout for this call (kept off the hot path,
@@ -1427,7 +1426,7 @@ Outcome solveWithLayout(const Mechanism& mechanism, const Plan& plan, const Grou
                                        const char* function)
 {
     const std::optional<ClosedFormLayout> derived = closedFormLayout(mechanism, plan, group);
-    if (!derived) return noClosedForm(mechanism, group, stage);
+    if (!derived) return named(kNoClosedForm, group.label(mechanism), stageName(stage));
     return solveWithLayout(mechanism, plan, group, *derived, bodies, coordinates, stage, function);
 }
 
@@ -1453,10 +1452,10 @@ Outcome solveClosedFormStages(const Mechanism& mechanism, const Plan& plan, cons
         const std::span<const double> coordinates = values[static_cast<std::size_t>(k)];
         checkSpans(mechanism, layout, bodies, coordinates, kFunction);
         s.stage = static_cast<Stage>(k);
-        Outcome outcome = dispatch(s, driver, layout.hasDriver ? coordinates[layout.driverIndex] : 0.0);
-        if (!outcome.ok()) {
+        const Finding finding = dispatch(s, driver, layout.hasDriver ? coordinates[layout.driverIndex] : 0.0);
+        if (!finding.ok()) {
             failedStage = s.stage;
-            return outcome;
+            return named(finding, group.label(mechanism), stageName(s.stage));
         }
     }
     return Outcome::success();

@@ -41,7 +41,7 @@ double positionScale(const Mechanism& mechanism)
 bool allFinite(const Eigen::VectorXd& v) { return v.allFinite(); }
 
 Outcome failure(StepStatus status, const Mechanism& mechanism, const Group& group, const char* stage,
-                const char* measureName, double measure)
+                std::string_view measureName, double measure)
 {
     return Outcome{status, group.label(mechanism), stage, measureName, measure};
 }
@@ -128,7 +128,7 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
     std::array<double, 4> recent{};  // minResidual of the last four iterations (stall test)
     for (int iteration = 0;; ++iteration) {
         if (!std::isfinite(residualNorm))
-            return failure(StepStatus::noConvergence, mechanism, group, "position", "residual", minResidual);
+            return failure(StepStatus::noConvergence, mechanism, group, "position", kNewtonResidual, minResidual);
         w.lu.compute(w.jacobian);
         solveWith(w.lu, w.residual, w.step);  // sweep.hpp: no allocation (lu.solve in place allocates)
         w.step = -w.step;
@@ -143,12 +143,12 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
             // Stalled well above zero: the equations have no real solution nearby.
             const bool stalled = minResidual >= 0.5 * residualFiveAgo;
             return failure(stalled ? StepStatus::cannotAssemble : StepStatus::noConvergence, mechanism, group,
-                           "position", "residual", minResidual);
+                           "position", kNewtonResidual, minResidual);
         }
         if (iteration == kMaxIterations - 5) residualFiveAgo = minResidual;
         // Stalled far from zero for four iterations (less than halving): no solution nearby.
         if (iteration >= 8 && minResidual > 1e3 * tolerance && minResidual > 0.5 * recent[iteration % 4])
-            return failure(StepStatus::cannotAssemble, mechanism, group, "position", "residual", minResidual);
+            return failure(StepStatus::cannotAssemble, mechanism, group, "position", kNewtonResidual, minResidual);
         recent[static_cast<std::size_t>(iteration % 4)] = minResidual;
         previousStep = size;
 
@@ -193,7 +193,7 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
                     w.lu.compute(w.jacobian);
                     break;
                 }
-                return failure(StepStatus::cannotAssemble, mechanism, group, "position", "residual",
+                return failure(StepStatus::cannotAssemble, mechanism, group, "position", kNewtonResidual,
                                std::min(minResidual, residualNorm));
             }
         }

@@ -277,10 +277,10 @@ private:
         if (fromDrawn.ok()) return fromDrawn;
         backToSaved();
         // Both proved that the target has no solution (a closed form's negative discriminant;
-        // a Newton solve that stalls, measure "residual", proves nothing far from its start):
-        // the target cannot be assembled.
+        // a Newton solve that stalls, measure kNewtonResidual, proves nothing far from its
+        // start): the target cannot be assembled.
         const auto proven = [](const Outcome& o) {
-            return o.status == StepStatus::cannotAssemble && o.measureName != "residual";
+            return o.status == StepStatus::cannotAssemble && o.measureName != kNewtonResidual;
         };
         if (proven(fromGood) && proven(fromDrawn)) return fromGood;
         const Outcome outcome = fromGood;

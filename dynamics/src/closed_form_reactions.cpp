@@ -90,27 +90,26 @@ struct Statics {
     /// Slot k exerts on b the force ν·n at its pin.
     void setSlot(int k, LinkId b, double nu) const { lambda[layout.jointRows[k][0]] = side(joint(k).links, b) * nu; }
 
-    [[nodiscard]] Outcome singular(double sine) const
+    [[nodiscard]] Finding singular(double sine) const
     {
         // A singular equilibrium of the group holding a driver is that actuator's dead point.
-        return Outcome{layout.hasDriver ? StepStatus::deadPoint : StepStatus::singular, group.label(mechanism),
-                       "reactions", "transmission sine", sine};
+        return Finding{layout.hasDriver ? StepStatus::deadPoint : StepStatus::singular, "transmission sine", sine};
     }
 };
 
 // ----- units ----------------------------------------------------------------------------
 
-Outcome crankMultipliers(const Statics& s, const Row& driver)
+Finding crankMultipliers(const Statics& s, const Row& driver)
 {
     const LinkId b = s.layout.bodies[0];
     const Vec2 O = s.material(b, s.pin(0));
     s.setRevolute(0, b, -s.force(b));
     const double torque = -s.moment(b, O);  // the driver's couple on b
     s.lambda[s.layout.driverRow] = Statics::side(driver.links, b) * torque;
-    return Outcome::success();
+    return {};
 }
 
-Outcome sliderMultipliers(const Statics& s, const Row& driver)
+Finding sliderMultipliers(const Statics& s, const Row& driver)
 {
     const LinkId b = s.layout.bodies[0];
     const Vec2 P = s.linePoint(0);
@@ -118,10 +117,10 @@ Outcome sliderMultipliers(const Statics& s, const Row& driver)
     // F + ν n + κ u = 0 (force κ·u of the driver at P), couple μ about P
     s.setPrismatic(0, b, -F.dot(s.normal(0)), -s.moment(b, P), P);
     s.lambda[s.layout.driverRow] = Statics::side(driver.links, b) * -F.dot(s.axis(0));
-    return Outcome::success();
+    return {};
 }
 
-Outcome revoluteDistanceMultipliers(const Statics& s, const Row& driver)
+Finding revoluteDistanceMultipliers(const Statics& s, const Row& driver)
 {
     const LinkId b = s.layout.bodies[0];
     const Vec2 P0 = s.material(driver.links[0], s.layout.driverPoints[0]);
@@ -138,10 +137,10 @@ Outcome revoluteDistanceMultipliers(const Statics& s, const Row& driver)
     const double kappa = -s.moment(b, O) / arm;
     s.setRevolute(0, b, -s.force(b) - kappa * e);
     s.lambda[s.layout.driverRow] = Statics::side(driver.links, b) * kappa;
-    return Outcome::success();
+    return {};
 }
 
-Outcome revoluteSlotMultipliers(const Statics& s)
+Finding revoluteSlotMultipliers(const Statics& s)
 {
     const LinkId b = s.layout.bodies[0];
     const Vec2 O = s.material(b, s.pin(0));
@@ -153,10 +152,10 @@ Outcome revoluteSlotMultipliers(const Statics& s)
     const double nu = -s.moment(b, O) / arm;
     s.setSlot(1, b, nu);
     s.setRevolute(0, b, -s.force(b) - nu * n);
-    return Outcome::success();
+    return {};
 }
 
-Outcome prismaticSlotMultipliers(const Statics& s)
+Finding prismaticSlotMultipliers(const Statics& s)
 {
     const LinkId b = s.layout.bodies[0];
     const Vec2 P = s.linePoint(1);
@@ -165,13 +164,13 @@ Outcome prismaticSlotMultipliers(const Statics& s)
     if (singularSine(normals.sine)) return s.singular(normals.sine);
     s.setPrismatic(0, b, normals.s1, -s.moment(b, P), P);
     s.setSlot(1, b, normals.s2);
-    return Outcome::success();
+    return {};
 }
 
 // ----- dyads ----------------------------------------------------------------------------
 
 /// RRR (§3): moments of i and j about B give the external forces; B from i's balance.
-Outcome rrrMultipliers(const Statics& s)
+Finding rrrMultipliers(const Statics& s)
 {
     const LinkId i = s.layout.bodies[0];
     const LinkId j = s.layout.bodies[1];
@@ -190,11 +189,11 @@ Outcome rrrMultipliers(const Statics& s)
     s.setRevolute(0, i, fA);
     s.setRevolute(1, i, -s.force(i) - fA);  // on i from j
     s.setRevolute(2, j, -F - fA);           // on j from c
-    return Outcome::success();
+    return {};
 }
 
 /// RRP (§3): crank k, slider s. Along the guide and about B for k give the force at A.
-Outcome rrpMultipliers(const Statics& s)
+Finding rrpMultipliers(const Statics& s)
 {
     const LinkId k = s.layout.bodies[0];
     const LinkId slider = s.layout.bodies[1];
@@ -211,11 +210,11 @@ Outcome rrpMultipliers(const Statics& s)
     s.setRevolute(0, k, fA);
     s.setRevolute(1, k, -s.force(k) - fA);
     s.setPrismatic(2, slider, -(F + fA).dot(n), -s.moment(slider, B), B);
-    return Outcome::success();
+    return {};
 }
 
 /// RPR (§3, with offset): the prismatic's couple about C from j; along u and about C for i.
-Outcome rprMultipliers(const Statics& s)
+Finding rprMultipliers(const Statics& s)
 {
     const LinkId i = s.layout.bodies[0];
     const LinkId j = s.layout.bodies[1];
@@ -233,11 +232,11 @@ Outcome rprMultipliers(const Statics& s)
     s.setRevolute(0, i, fA);
     s.setPrismatic(1, j, (Fi + fA).dot(n), mu, C);
     s.setRevolute(2, j, -Fi - s.force(j) - fA);
-    return Outcome::success();
+    return {};
 }
 
 /// PRP: the couples about B from each body, the normal forces from the total force.
-Outcome prpMultipliers(const Statics& s)
+Finding prpMultipliers(const Statics& s)
 {
     const LinkId i = s.layout.bodies[0];
     const LinkId j = s.layout.bodies[1];
@@ -249,11 +248,11 @@ Outcome prpMultipliers(const Statics& s)
     s.setPrismatic(0, i, normals.s1, -s.moment(i, B), B);
     s.setPrismatic(2, j, normals.s2, -s.moment(j, B), B);
     s.setRevolute(1, j, -s.force(j) - normals.s2 * n3);  // on j from i
-    return Outcome::success();
+    return {};
 }
 
 /// RPP (and PPR): X pinned at Z, slides on Y, Y slides on K. Y's forces give both normals.
-Outcome rppMultipliers(const Statics& s)
+Finding rppMultipliers(const Statics& s)
 {
     const LinkId X = s.layout.bodies[0];
     const LinkId Y = s.layout.bodies[1];
@@ -268,10 +267,10 @@ Outcome rppMultipliers(const Statics& s)
     s.setRevolute(0, X, -s.force(X) - nuX * nXY);
     s.setPrismatic(1, X, nuX, muX, Z);
     s.setPrismatic(2, Y, normals.s2, muX - s.moment(Y, Z), Z);
-    return Outcome::success();
+    return {};
 }
 
-Outcome dispatchMultipliers(const Statics& s, const ClosedFormLayout& layout, const Row* driver)
+Finding dispatchMultipliers(const Statics& s, const ClosedFormLayout& layout, const Row* driver)
 {
     switch (layout.pattern) {
     case ClosedFormPattern::crank: return crankMultipliers(s, *driver);
@@ -285,7 +284,7 @@ Outcome dispatchMultipliers(const Statics& s, const ClosedFormLayout& layout, co
     case ClosedFormPattern::PRP: return prpMultipliers(s);
     case ClosedFormPattern::RPP: return rppMultipliers(s);
     }
-    return Outcome::success();
+    return {};
 }
 
 Outcome multipliersWithLayout(const Mechanism& mechanism, const Plan& plan, const Group& group,
@@ -299,10 +298,10 @@ Outcome multipliersWithLayout(const Mechanism& mechanism, const Plan& plan, cons
 
     const Statics s{mechanism, group, layout, bodies, effective, multipliers};
     const Row* driver = layout.hasDriver ? &plan.rows[layout.driverRow] : nullptr;
-    Outcome outcome = dispatchMultipliers(s, layout, driver);  // built in place (no Outcome assigned)
-    if (!outcome.ok())
-        for (std::uint32_t r : group.rows) multipliers[r] = 0.0;  // no stale or unbounded values
-    return outcome;
+    const Finding finding = dispatchMultipliers(s, layout, driver);
+    if (finding.ok()) return Outcome::success();
+    for (std::uint32_t r : group.rows) multipliers[r] = 0.0;  // no stale or unbounded values
+    return named(finding, group.label(mechanism), "reactions");
 }
 
 /// A plan without cached layouts: derive the layout for this call (off the hot path).

@@ -74,7 +74,7 @@ void applyStep(std::span<BodyState> bodies, const std::vector<BodyState>& base, 
     }
 }
 
-Outcome fail(StepStatus status, const char* stage, const char* name, double measure)
+Outcome fail(StepStatus status, const char* stage, std::string_view name, double measure)
 {
     return Outcome{status, "global", stage, name, measure};
 }
@@ -122,13 +122,13 @@ Outcome globalPositions(const Mechanism& mechanism, std::span<const ActuatorId> 
             std::copy(base.begin(), base.end(), bodies.begin());
             evaluateAll(mechanism, system, bodies, x, &residual, nullptr, nullptr);
             if (norm(residual) <= 1e-10 * scale) return Outcome::success();
-            return fail(StepStatus::cannotAssemble, "position", "residual", best);
+            return fail(StepStatus::cannotAssemble, "position", kNewtonResidual, best);
         }
         best = std::min(best, f);
         evaluateAll(mechanism, system, bodies, x, &residual, &jacobian, nullptr);
     }
     if (f <= 1e-10 * scale) return Outcome::success();
-    return fail(StepStatus::noConvergence, "position", "residual", best);
+    return fail(StepStatus::noConvergence, "position", kNewtonResidual, best);
 }
 
 Outcome globalKinematics(const Mechanism& mechanism, std::span<const ActuatorId> actuators, std::span<BodyState> bodies,

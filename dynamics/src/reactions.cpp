@@ -45,17 +45,24 @@ ForceData::ForceData(const Mechanism& mechanism, const Plan& plan)
 void ForceData::precompute(const Mechanism& mechanism, const Plan& plan)
 {
     // Mass terms in group order, so that the reverse pass reads them in sequence.
+    const auto massTerm = [&](std::uint32_t l) {
+        const Link& link = mechanism.links()[l];
+        return MassTerm{l, link.mass->mass, link.mass->com - link.origin, link.mass->inertia};
+    };
+    std::vector<char> inGroup(mechanism.links().size(), 0);
     massTerms.clear();
     massBegin.assign(1, 0);
     for (const Group& group : plan.groups) {
         for (const LinkId id : group.links) {
-            if (id == kGround || id.index() >= mechanism.links().size()) continue;
-            const Link& link = mechanism.links()[id.index()];
-            if (link.mass)
-                massTerms.push_back({id.index(), link.mass->mass, link.mass->com - link.origin, link.mass->inertia});
+            if (id == kGround || id.index() >= mechanism.links().size() || inGroup[id.index()]) continue;
+            inGroup[id.index()] = 1;
+            if (mechanism.links()[id.index()].mass) massTerms.push_back(massTerm(id.index()));
         }
         massBegin.push_back(static_cast<std::uint32_t>(massTerms.size()));
     }
+    outsideMassTerms.clear();
+    for (std::uint32_t l = 1; l < mechanism.links().size(); ++l)
+        if (!inGroup[l] && mechanism.links()[l].mass) outsideMassTerms.push_back(massTerm(l));
     rowGeometry.assign(plan.rows.size(), RowGeometry{});
     for (std::size_t r = 0; r < plan.rows.size(); ++r) {
         const Row& row = plan.rows[r];
@@ -248,9 +255,9 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
         out.massBegin.size() != plan.groups.size() + 1 || out.pinComponent.size() != plan.rows.size())
         out.precompute(mechanism, plan);
     clear(out);
-    // The loads now; each group's gravity and inertia when the reverse pass reaches it (one
-    // pass over the body states instead of two).
-    bodyWrenches(mechanism, bodies, mode, {}, out.wrenches);
+    // The loads now (and the masses of links in no group); each group's gravity and inertia
+    // when the reverse pass reaches it (one pass over the body states instead of two).
+    bodyWrenches(mechanism, bodies, mode, out.outsideMassTerms, out.wrenches);
     if (out.effective.size() != out.wrenches.size() || out.rowTerms.size() != plan.rows.size() ||
         out.rowEvaluated.size() != plan.rows.size())
         throw std::invalid_argument("solveReactions: the ForceData was not built for this plan");

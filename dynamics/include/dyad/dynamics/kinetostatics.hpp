@@ -72,6 +72,9 @@ public:
     /// massBegin[g + 1]) (solveReactions adds them when it reaches the group).
     std::vector<MassTerm> massTerms;
     std::vector<std::uint32_t> massBegin;
+    /// The moving links with a mass in no group of the plan (a plan built by hand may leave
+    /// some out): their wrenches are added with the loads, so `wrenches` holds every body's.
+    std::vector<MassTerm> outsideMassTerms;
     std::vector<RowGeometry> rowGeometry;  ///< by plan row
     /// By plan row: a pin row's reaction component, 2·joint + axis (its λ is that component
     /// of the joint's reaction); −1 for every other row. Compact, for the per-row pass.
