@@ -21,61 +21,8 @@
 #include "dyad/assur/sweep.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
 #include "support/builder.hpp"
+#include "support/allocation_counter.hpp"
 #include "support/mechanisms.hpp"
-
-// ---------------------------------------------------------------------------------------
-// Allocation counting for "no allocation inside a sweep step" (issue 4). Without
-// AddressSanitizer this executable interposes malloc/calloc/realloc (glibc's __libc_*
-// do the work), which sees operator new and Eigen's heap buffers alike; under ASan, whose
-// runtime owns malloc, it replaces the global operator new instead (Eigen's own
-// aligned_malloc is then not seen).
-namespace {
-bool countAllocations = false;
-long allocationCount = 0;
-}  // namespace
-
-#if defined(__SANITIZE_ADDRESS__)
-#include <cstdlib>
-#include <new>
-// The replacement operator new takes its memory from malloc, so the replacement delete's
-// free() matches it; GCC 12 cannot see that through the replacement (-Wmismatched-new-delete).
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-void* operator new(std::size_t size)
-{
-    if (countAllocations) ++allocationCount;
-    if (void* p = std::malloc(size ? size : 1)) return p;
-    throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#else
-#include <cstddef>
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-void* malloc(std::size_t size) noexcept
-{
-    if (countAllocations) ++allocationCount;
-    return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) noexcept
-{
-    if (countAllocations) ++allocationCount;
-    return __libc_calloc(count, size);
-}
-void* realloc(void* p, std::size_t size) noexcept
-{
-    if (countAllocations) ++allocationCount;
-    return __libc_realloc(p, size);
-}
-}
-#endif
 
 using namespace dyad;
 
@@ -526,21 +473,6 @@ analysis: kinematic
     }
 }
 
-namespace {
-
-/// Allocations made by `f`.
-template <class F>
-long allocationsIn(F&& f)
-{
-    allocationCount = 0;
-    countAllocations = true;
-    f();
-    countAllocations = false;
-    return allocationCount;
-}
-
-}  // namespace
-
 TEST_CASE("no allocation inside a sweep step: kinematics and reactions, every method")
 {
     // The counter works: a vector allocates.
@@ -594,40 +526,6 @@ TEST_CASE("no allocation inside a sweep step: kinematics and reactions, every me
                 ++steps;
             }
             CHECK(steps >= m.motion().steps / 2);
-        }
-    }
-}
-
-TEST_CASE("reciprocalCondition and solveWith: Eigen's rcond and solves, without allocating")
-{
-    std::mt19937 random(3);
-    std::uniform_real_distribution<double> entry(-1.0, 1.0);
-    for (int n : {1, 2, 3, 6, 9, 12}) {
-        for (int trial = 0; trial < 20; ++trial) {
-            CAPTURE(n);
-            CAPTURE(trial);
-            Eigen::MatrixXd a(n, n);
-            for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = entry(random);
-            if (trial % 4 == 1 && n > 1) a.col(0) = a.col(n - 1) + 1e-6 * a.col(0);  // nearly singular
-            if (trial % 4 == 2) a.row(0) *= 1e-6;                                    // badly scaled
-            Eigen::VectorXd b(n), x(n), y(n);
-            for (Eigen::Index i = 0; i < n; ++i) b[i] = entry(random);
-            const Eigen::PartialPivLU<Eigen::MatrixXd> lu(a);
-            const double reference = lu.rcond();
-            (void)reciprocalCondition(lu, a);  // warm-up of the scratch vectors
-            solveWith(lu, b, x, true);
-            double ours = 0.0;
-            const long allocations = allocationsIn([&] {
-                ours = reciprocalCondition(lu, a);
-                solveWith(lu, b, x);
-                solveWith(lu, b, y, true);
-            });
-            CHECK(allocations == 0);
-            CHECK(ours == doctest::Approx(reference).epsilon(1e-10));
-            const Eigen::VectorXd ex = lu.solve(b), ey = lu.transpose().solve(b);
-            CHECK((x - ex).norm() <= 1e-9 * (1.0 + ex.norm()));
-            CHECK((y - ey).norm() <= 1e-9 * (1.0 + ey.norm()));
-            CHECK((a * x - b).norm() <= 1e-12 * (1.0 + a.norm() * x.norm()));
         }
     }
 }

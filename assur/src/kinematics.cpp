@@ -19,6 +19,7 @@
 
 #include "dyad/assur/closed_form.hpp"
 #include "dyad/assur/equations.hpp"
+#include "dyad/assur/linear_algebra.hpp"
 #include "dyad/assur/sweep.hpp"
 #include "dyad/core/log.hpp"
 
@@ -130,7 +131,7 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
         if (!std::isfinite(residualNorm))
             return failure(StepStatus::noConvergence, mechanism, group, "position", kNewtonResidual, minResidual);
         w.lu.compute(w.jacobian);
-        solveWith(w.lu, w.residual, w.step);  // sweep.hpp: no allocation (lu.solve in place allocates)
+        solveWith(w.lu, w.residual, w.step);  // linear_algebra.hpp: no allocation (lu.solve in place allocates)
         w.step = -w.step;
         const bool finiteStep = allFinite(w.step);
         if (finiteStep) unscaleColumns(w.step, length);
@@ -201,7 +202,7 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
         assembleGroup(mechanism, plan, group, data.bodies, x, w, true);
     }
 
-    const double rcond = reciprocalCondition(w.lu, w.jacobian);  // sweep.hpp: lu.rcond() without allocating
+    const double rcond = reciprocalCondition(w.lu, w.jacobian);  // linear_algebra.hpp: lu.rcond() without allocating
     if (!(rcond >= kSingularRcond)) return failure(StepStatus::singular, mechanism, group, "position", "rcond", rcond);
     return Outcome::success();
 }
@@ -239,7 +240,7 @@ Outcome solveNumericRates(const Mechanism& mechanism, const Plan& plan, std::siz
     const Group& group = plan.groups[g];
     GroupWorkspace& w = data.groups[g];
     const char* stage = order == 1 ? "velocity" : "acceleration";
-    const double rcond = reciprocalCondition(w.lu, w.jacobian);  // sweep.hpp: lu.rcond() without allocating
+    const double rcond = reciprocalCondition(w.lu, w.jacobian);  // linear_algebra.hpp: lu.rcond() without allocating
     if (!(rcond >= kSingularRcond)) return failure(StepStatus::singular, mechanism, group, stage, "rcond", rcond);
     kinematicRhs(mechanism, plan, group, data.bodies, rates, order, w);
     w.step = w.lu.solve(w.rhs);

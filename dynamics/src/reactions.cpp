@@ -12,6 +12,7 @@
 
 #include "dyad/assur/closed_form.hpp"
 #include "dyad/assur/equations.hpp"
+#include "dyad/assur/linear_algebra.hpp"
 #include "dyad/assur/sweep.hpp"
 #include "dyad/core/log.hpp"
 #include "dyad/dynamics/closed_form_reactions.hpp"
@@ -170,7 +171,7 @@ Outcome solveNumericMultipliers(const Mechanism& mechanism, const Plan& plan, co
     const double length = mechanism.lengthScale();
     assembleGroup(mechanism, plan, group, bodies, {}, w, true);
     w.lu.compute(w.jacobian);
-    const double rcond = reciprocalCondition(w.lu, w.jacobian);  // sweep.hpp: lu.rcond() without allocating
+    const double rcond = reciprocalCondition(w.lu, w.jacobian);  // linear_algebra.hpp: lu.rcond() without allocating
     if (!(rcond >= kSingularRcond))
         return Outcome{classifySingular(mechanism, plan, group, bodies), group.label(mechanism), "reactions", "rcond",
                        rcond};

@@ -493,9 +493,9 @@ def check_model(doc, dyad, rtol, label, keep=None, whole_turns=False, method=Non
         code, out, err = run([dyad, "report", path, "--json"] + extra)
         if code not in (0, 1) or not out.strip():
             ck.fail(f"report exit {code}: {err.strip()[:300]}")
-        elif method == "global":
-            pass  # one group holds everything: every joint "conditioning" (audit finding F4)
         else:
+            # Every method, global included: the conditioning is read off the Assur
+            # decomposition whatever the method (audit finding F4, fixed).
             compare_report(model, ref, json.loads(out), ck)
         if ck.problems and keep:
             os.makedirs(keep, exist_ok=True)

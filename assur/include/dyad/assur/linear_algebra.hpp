@@ -1,0 +1,23 @@
+// Dense linear algebra of the numeric group solves without allocation: Eigen's LU solves
+// and condition estimate allocate their work vectors on each call (issue 4: no allocation
+// inside a sweep step).
+#pragma once
+
+#include <Eigen/Dense>
+
+namespace dyad {
+
+/// The reciprocal condition number of `lu`, the factorisation of `matrix`, by the same
+/// estimate as Eigen's PartialPivLU::rcond() (Hager/Higham 1-norm estimator,
+/// Core/ConditionEstimator.h) but without allocating after the first call for a given
+/// size: Eigen's rcond() allocates its work vectors on every call. The scratch vectors
+/// are thread_local. Equal to lu.rcond() up to round-off (tests/test_sweep.cpp).
+double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXd& matrix);
+
+/// x = A⁻¹ b (`transposed`: A⁻ᵀ b) with the factorisation `lu` of A, without allocating:
+/// x must not alias b, and both must have A's size. Eigen's lu.solve(b) allocates when
+/// x aliases b, and lu.transpose().solve(b) allocates always (the inverse permutation).
+void solveWith(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+               bool transposed = false);
+
+}  // namespace dyad
