@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include "dyad/assur/closed_form.hpp"
@@ -491,6 +492,37 @@ TEST_CASE("ForceData::wrenches hold every body's, also of links a hand-built pla
         CHECK((forces.wrenches[l].force - wrenches[l].force).norm() <= 1e-12);
         CHECK(std::abs(forces.wrenches[l].moment - wrenches[l].moment) <= 1e-12);
     }
+}
+
+TEST_CASE("ForceData tells apart two plans that lived at one address")
+{
+    // A ForceData keeps terms precomputed for its plan; a second plan built where the first
+    // was destroyed, with as many groups and rows, must not get the first one's terms.
+    const Mechanism m = loadedFourBar();
+    const std::vector<ActuatorId> motor{m.actuatorId("motor")}, shaft{m.actuatorId("shaft")};
+    std::optional<Plan> plan(decompose(m, motor));
+    Data data(m, *plan);
+    REQUIRE(solveAt(m, *plan, data, deg(75), -7.0, 40.0).ok());
+    ForceData forces(m, *plan);
+    REQUIRE(solveReactions(m, *plan, data.bodies, m.analysis(), forces).ok());
+    const Plan* first = &*plan;
+    const std::size_t groups = plan->groups.size(), rows = plan->rows.size();
+    plan.reset();
+    plan.emplace(decompose(m, shaft));
+    REQUIRE(&*plan == first);
+    REQUIRE(plan->groups.size() == groups);
+    REQUIRE(plan->rows.size() == rows);
+    ForceData fresh(m, *plan);
+    REQUIRE(solveReactions(m, *plan, data.bodies, m.analysis(), fresh).ok());
+    REQUIRE(solveReactions(m, *plan, data.bodies, m.analysis(), forces).ok());
+    double scale = 0.0;
+    for (const JointReaction& r : fresh.reactions) scale = std::max(scale, r.force.norm());
+    REQUIRE(scale > 1.0);
+    for (std::size_t j = 0; j < fresh.reactions.size(); ++j) {
+        INFO(m.joints()[j].name);
+        CHECK((forces.reactions[j].force - fresh.reactions[j].force).norm() <= 1e-12 * scale);
+    }
+    CHECK(forces.efforts[0] == doctest::Approx(fresh.efforts[0]).epsilon(1e-12));
 }
 
 TEST_CASE("misuse: ForceData of another plan")

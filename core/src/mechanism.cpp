@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <set>
@@ -129,7 +130,13 @@ std::optional<std::pair<std::size_t, std::size_t>> firstCoincidentPair(const std
 
 }  // namespace
 
-Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
+std::uint64_t newSerial()
+{
+    static std::atomic<std::uint64_t> counter{0};
+    return ++counter;
+}
+
+Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec)), serial_(newSerial())
 {
     const SourceLocation file{spec_.sourceFile, 0, 0};
     if (spec_.links.empty() || spec_.links[0].name != "ground")

@@ -101,6 +101,8 @@ void ForceData::precompute(const Mechanism& mechanism, const Plan& plan)
     }
     builtForMechanism = &mechanism;
     builtForPlan = &plan;
+    builtForMechanismSerial = mechanism.serial();
+    builtForPlanSerial = plan.serial;
 }
 
 namespace {
@@ -252,6 +254,7 @@ Outcome solveReactions(const Mechanism& mechanism, const Plan& plan, std::span<c
         throw std::invalid_argument(
             fmt::format("solveReactions: {} body states for {} links", bodies.size(), mechanism.links().size()));
     if (out.builtForMechanism != &mechanism || out.builtForPlan != &plan ||
+        out.builtForMechanismSerial != mechanism.serial() || out.builtForPlanSerial != plan.serial ||
         out.rowGeometry.size() != plan.rows.size() || out.earlierBegin.size() != plan.groups.size() + 1 ||
         out.massBegin.size() != plan.groups.size() + 1 || out.pinComponent.size() != plan.rows.size())
         out.precompute(mechanism, plan);

@@ -9,6 +9,8 @@
 // line (design.md §3).
 #pragma once
 
+#include <cstdint>
+
 #include <array>
 #include <optional>
 #include <span>
@@ -25,7 +27,7 @@ namespace dyad {
 
 struct Point {
     std::string name;
-    Vec2 position;  ///< global, in the drawn configuration [m]
+    Vec2 position;           ///< global, in the drawn configuration [m]
     SourceLocation where{};  ///< where the point is defined in the model file (if loaded)
 };
 
@@ -37,11 +39,11 @@ struct MassProperties {
 
 struct Link {
     std::string name;
-    std::vector<PointId> points;          ///< body-fixed points, in file order
-    std::optional<MassProperties> mass;   ///< nullopt: massless (carries no inertia, no weight)
+    std::vector<PointId> points;                 ///< body-fixed points, in file order
+    std::optional<MassProperties> mass;          ///< nullopt: massless (carries no inertia, no weight)
     std::optional<std::array<PointId, 2>> line;  ///< explicit `line:`; else first two points
-    Vec2 origin{0.0, 0.0};  ///< drawn position of the frame origin (first point; ground: 0,0)
-    double theta0 = 0.0;    ///< drawn direction of the link's line (0 if it has none)
+    Vec2 origin{0.0, 0.0};                       ///< drawn position of the frame origin (first point; ground: 0,0)
+    double theta0 = 0.0;                         ///< drawn direction of the link's line (0 if it has none)
     SourceLocation where;
 
     [[nodiscard]] bool hasPoint(PointId p) const;
@@ -68,13 +70,13 @@ enum class DirectionMode { fixed, along, normalTo };
 struct Actuator {
     std::string name;
     ActuatorType type = ActuatorType::angle;
-    JointId joint;                   ///< angle (revolute), slide (prismatic)
-    LinkId link;                     ///< orientation, force, torque
-    std::array<PointId, 2> points{}; ///< distance: the two end points; force along/normal_to: X, Y
-    std::array<LinkId, 2> links{};   ///< distance: the link each end point is taken on
-    PointId at;                      ///< force: point of application (on `link`)
+    JointId joint;                    ///< angle (revolute), slide (prismatic)
+    LinkId link;                      ///< orientation, force, torque
+    std::array<PointId, 2> points{};  ///< distance: the two end points; force along/normal_to: X, Y
+    std::array<LinkId, 2> links{};    ///< distance: the link each end point is taken on
+    PointId at;                       ///< force: point of application (on `link`)
     DirectionMode directionMode = DirectionMode::fixed;
-    Vec2 direction{1.0, 0.0};        ///< force with DirectionMode::fixed: unit, global
+    Vec2 direction{1.0, 0.0};  ///< force with DirectionMode::fixed: unit, global
     SourceLocation where;
 
     /// True for the actuators that have a coordinate and can prescribe a motion.
@@ -179,6 +181,10 @@ public:
     /// Grübler–Kutzbach mobility M = 3(n−1) − 2 j1 − j2 (algorithms.md §1.1).
     [[nodiscard]] int mobility() const;
 
+    /// A number no other Mechanism constructed in this process has (a copy shares it: it
+    /// is equal). Lets a cache tell apart two mechanisms that lived at one address.
+    [[nodiscard]] std::uint64_t serial() const { return serial_; }
+
 private:
     MechanismSpec spec_;
     std::unordered_map<std::string, PointId> pointIndex_;
@@ -186,6 +192,11 @@ private:
     std::unordered_map<std::string, JointId> jointIndex_;
     std::unordered_map<std::string, ActuatorId> actuatorIndex_;
     double lengthScale_ = 1.0;
+    std::uint64_t serial_ = 0;
 };
+
+/// The next number of a process-wide counter (thread-safe, starting at 1): the serial
+/// numbers of Mechanism and Plan.
+std::uint64_t newSerial();
 
 }  // namespace dyad

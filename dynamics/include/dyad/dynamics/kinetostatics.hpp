@@ -85,7 +85,9 @@ public:
     std::vector<std::uint32_t> earlierBegin;
     std::vector<std::uint32_t> nonRevoluteJoints;  ///< joints with a normal force to report
     const Mechanism* builtForMechanism = nullptr;  ///< what the precomputed terms describe
-    const Plan* builtForPlan = nullptr;            ///< (compared by address, never dereferenced)
+    const Plan* builtForPlan = nullptr;            ///< (compared by address, never dereferenced,
+    std::uint64_t builtForMechanismSerial = 0;     ///<  and by serial number: another object
+    std::uint64_t builtForPlanSerial = 0;          ///<  may live at a destroyed one's address)
 
     /// (Re)computes massTerms and rowGeometry (pin geometry, and which sides of each row touch
     /// earlier groups); solveReactions calls it when it is given
