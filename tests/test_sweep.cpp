@@ -384,8 +384,22 @@ TEST_CASE("a gap narrower than one step: the steps on both sides are solved on t
         const Mechanism m =
             mech::fourBarThrough("narrow gap", P0, Q0).drive("motor", start, start + deg(345), 24, 1.0).build();
         const Plan plan = decompose(m, std::vector<ActuatorId>{m.actuatorId("motor")}, method);
-        const SweepResult result = sweep(m, plan);
+        // An application sees the library's messages by registering a logger named "dyad".
+        const auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(16);
+        const SweepResult result = [&] {
+            spdlog::register_logger(std::make_shared<spdlog::logger>("dyad", sink));
+            const SweepResult swept = sweep(m, plan);
+            spdlog::drop("dyad");
+            return swept;
+        }();
         CHECK(result.ok());
+        // The crossing is logged once, as a warning of the library's logger.
+        int crossings = 0;
+        for (const std::string& line : sink->last_formatted())
+            if (line.find("[warning] sweep: the path to this step crosses configurations without an assembly") !=
+                std::string::npos)
+                ++crossings;
+        CHECK(crossings == 1);
         for (const SweepStep& step : result.steps) {
             INFO("crank at ", step.x[0] * 180 / kPi, "°: ", describe(step.outcome));
             REQUIRE(step.outcome.ok());
@@ -399,23 +413,6 @@ TEST_CASE("a gap narrower than one step: the steps on both sides are solved on t
         const Mechanism inGap = mech::fourBarThrough("narrow gap", P0, Q0).drive("motor", start, kPi, 2, 1.0).build();
         const Plan gapPlan = decompose(inGap, std::vector<ActuatorId>{inGap.actuatorId("motor")}, method);
         CHECK(status(sweep(inGap, gapPlan).steps.back().outcome) == "cannot-assemble");
-    }
-    SUBCASE("the crossing is logged once, as a warning of the library's logger")
-    {
-        // An application sees the library's messages by registering a logger named "dyad".
-        const auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(16);
-        spdlog::register_logger(std::make_shared<spdlog::logger>("dyad", sink));
-        const Mechanism m =
-            mech::fourBarThrough("narrow gap", P0, Q0).drive("motor", start, start + deg(345), 24, 1.0).build();
-        const SweepResult result = sweep(m, decompose(m, std::vector<ActuatorId>{m.actuatorId("motor")}));
-        spdlog::drop("dyad");
-        CHECK(result.ok());
-        int crossings = 0;
-        for (const std::string& line : sink->last_formatted())
-            if (line.find("[warning] sweep: the path to this step crosses configurations without an assembly") !=
-                std::string::npos)
-                ++crossings;
-        CHECK(crossings == 1);
     }
 }
 

@@ -531,7 +531,6 @@ void copyRotation(BodyState& body, const BodyState& like)
 
 struct Solver {
     const Mechanism& mechanism;
-    const Group& group;
     const ClosedFormLayout& layout;
     std::span<BodyState> bodies;
     int sigma;
@@ -1412,7 +1411,7 @@ Outcome solveWithLayout(const Mechanism& mechanism, const Plan& plan, const Grou
                         std::span<const double> coordinates, Stage stage, const char* function)
 {
     checkSpans(mechanism, layout, bodies, coordinates, function);
-    const Solver s{mechanism, group, layout, bodies, group.branch < 0 ? -1 : 1, stage};
+    const Solver s{mechanism, layout, bodies, group.branch < 0 ? -1 : 1, stage};
     const double value = layout.hasDriver ? coordinates[layout.driverIndex] : 0.0;
     const Finding finding = dispatch(s, layout.hasDriver ? &plan.rows[layout.driverRow] : nullptr, value);
     if (finding.ok()) return Outcome::success();
@@ -1446,7 +1445,7 @@ Outcome solveClosedFormStages(const Mechanism& mechanism, const Plan& plan, cons
                               KinematicStage last, KinematicStage& failedStage)
 {
     static constexpr const char* kFunction = "solveClosedFormStages";
-    Solver s{mechanism, group, layout, bodies, group.branch < 0 ? -1 : 1, first};
+    Solver s{mechanism, layout, bodies, group.branch < 0 ? -1 : 1, first};
     const Row* driver = layout.hasDriver ? &plan.rows[layout.driverRow] : nullptr;
     for (int k = static_cast<int>(first); k <= static_cast<int>(last); ++k) {
         const std::span<const double> coordinates = values[static_cast<std::size_t>(k)];

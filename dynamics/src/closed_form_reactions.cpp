@@ -39,7 +39,6 @@ Vec2 solveTwo(const Vec2& a1, const Vec2& a2, double b1, double b2)
 
 struct Statics {
     const Mechanism& mechanism;
-    const Group& group;
     const ClosedFormLayout& layout;
     std::span<const BodyState> bodies;
     std::span<const Wrench> effective;
@@ -296,7 +295,7 @@ Outcome multipliersWithLayout(const Mechanism& mechanism, const Plan& plan, cons
     if (multipliers.size() != static_cast<Eigen::Index>(plan.rows.size()))
         throw std::invalid_argument("solveClosedFormMultipliers: multipliers need one entry per plan row");
 
-    const Statics s{mechanism, group, layout, bodies, effective, multipliers};
+    const Statics s{mechanism, layout, bodies, effective, multipliers};
     const Row* driver = layout.hasDriver ? &plan.rows[layout.driverRow] : nullptr;
     const Finding finding = dispatchMultipliers(s, layout, driver);
     if (finding.ok()) return Outcome::success();

@@ -11,7 +11,7 @@ namespace dyad {
 /// estimate as Eigen's PartialPivLU::rcond() (Hager/Higham 1-norm estimator,
 /// Core/ConditionEstimator.h) but without allocating after the first call for a given
 /// size: Eigen's rcond() allocates its work vectors on every call. The scratch vectors
-/// are thread_local. Equal to lu.rcond() up to round-off (tests/test_sweep.cpp).
+/// are thread_local. Equal to lu.rcond() up to round-off (tests/test_linear_algebra.cpp).
 double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXd& matrix);
 
 /// x = A⁻¹ b (`transposed`: A⁻ᵀ b) with the factorisation `lu` of A, without allocating:

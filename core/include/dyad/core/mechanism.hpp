@@ -9,9 +9,8 @@
 // line (design.md §3).
 #pragma once
 
-#include <cstdint>
-
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
