@@ -19,7 +19,7 @@ endif()
 # Every teaching sample: `dyad report` must succeed (exit 0), except those whose sweep
 # crosses a dead point on purpose (exit 1 exactly): the folding shelf (the hand's force)
 # and the slider-crank (the piston force at the crank's dead centres, steps 18 and 54).
-set(DYAD_SAMPLES fourbar fourbar-coupler stephenson3 stephenson3-aux pingpong shelf-alias
+set(DYAD_SAMPLES fourbar offset-slider fourbar-coupler stephenson3 stephenson3-aux pingpong shelf-alias
                  quick-return watt2 triad five-bar)
 foreach(sample IN LISTS DYAD_SAMPLES)
   add_test(NAME sample-${sample} COMMAND dyad report ${CMAKE_CURRENT_SOURCE_DIR}/${sample}.yaml)

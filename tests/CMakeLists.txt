@@ -17,6 +17,12 @@ add_test(NAME install-consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+# The README's library program, extracted from README.md, built against the installed
+# library the same way and run: it must print what the README shows.
+add_test(NAME readme-library
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}" -DREADME=${PROJECT_SOURCE_DIR}/README.md
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme-library -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 
 # Bad-input corpus (tests/bad/README.md): every file through check, report, analyze and
 # draw of the dyad tool; exit code 2 and one line "dyad: error: FILE:LINE:COL: ..." each.
@@ -71,6 +77,17 @@ if(TARGET dyad)
     add_test(NAME "reference: random models"
              COMMAND sh -c "echo 'reference: needs python3 with numpy and yaml (python3-numpy, python3-yaml)'; exit 77")
     set_tests_properties("reference: random models" PROPERTIES SKIP_RETURN_CODE 77 LABELS reference)
+  endif()
+endif()
+
+# The README's tutorial (tests/docs/check_readme.py): its model is samples/offset-slider.yaml
+# and every terminal session in it prints what the README shows.
+if(TARGET dyad)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME readme-tutorial
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_readme.py --dyad $<TARGET_FILE:dyad>
+                     --readme ${PROJECT_SOURCE_DIR}/README.md)
   endif()
 endif()
 

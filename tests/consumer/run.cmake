@@ -1,6 +1,30 @@
 # Installs the build tree into a scratch prefix, then configures, builds and runs the
 # consumer project against it. Called by CTest with -DBUILD_DIR, -DSOURCE_DIR, -DWORK_DIR.
+# With -DREADME=README.md the program built is the README's library example: the ```cpp
+# block after "<!-- library-snippet -->", run from the repository root; what it prints
+# must be the block after "<!-- library-snippet-output -->".
 file(REMOVE_RECURSE ${WORK_DIR})
+set(consumer_args "")
+if(README)
+  file(READ ${README} readme)
+  string(FIND "${readme}" "<!-- library-snippet -->\n```cpp\n" start)
+  string(FIND "${readme}" "<!-- library-snippet-output -->\n```\n" output_start)
+  if(start EQUAL -1 OR output_start EQUAL -1)
+    message(FATAL_ERROR "${README}: no '<!-- library-snippet -->' ```cpp block or no '<!-- library-snippet-output -->' block")
+  endif()
+  foreach(part snippet expected)
+    if(part STREQUAL "snippet")
+      math(EXPR from "${start} + 32")
+    else()
+      math(EXPR from "${output_start} + 36")
+    endif()
+    string(SUBSTRING "${readme}" ${from} -1 rest)
+    string(FIND "${rest}" "```" end)
+    string(SUBSTRING "${rest}" 0 ${end} ${part})
+  endforeach()
+  file(WRITE ${WORK_DIR}/readme/main.cpp "${snippet}")
+  set(consumer_args -DDYAD_CONSUMER_SOURCE=${WORK_DIR}/readme/main.cpp)
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix
                 RESULT_VARIABLE result OUTPUT_QUIET)
 if(result)
@@ -8,7 +32,7 @@ if(result)
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer -B ${WORK_DIR}/build
                         -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
-                        "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${LINK_FLAGS}"
+                        "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${LINK_FLAGS}" ${consumer_args}
                 RESULT_VARIABLE result)
 if(result)
   message(FATAL_ERROR "configuring the consumer failed: ${result}")
@@ -17,7 +41,19 @@ execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIAB
 if(result)
   message(FATAL_ERROR "building the consumer failed: ${result}")
 endif()
-execute_process(COMMAND ${WORK_DIR}/build/consumer ${SOURCE_DIR}/samples/fourbar.yaml RESULT_VARIABLE result)
-if(result)
-  message(FATAL_ERROR "the consumer failed: ${result}")
+if(README)
+  execute_process(COMMAND ${WORK_DIR}/build/consumer WORKING_DIRECTORY ${SOURCE_DIR} RESULT_VARIABLE result
+                  OUTPUT_VARIABLE output ERROR_VARIABLE errors)
+  if(result)
+    message(FATAL_ERROR "the README's library program failed (exit ${result}): ${errors}")
+  endif()
+  if(NOT output STREQUAL expected)
+    message(FATAL_ERROR "the README's library program prints\n${output}instead of what the README shows:\n${expected}")
+  endif()
+  message(STATUS "the README's library program builds and prints what the README shows")
+else()
+  execute_process(COMMAND ${WORK_DIR}/build/consumer ${SOURCE_DIR}/samples/fourbar.yaml RESULT_VARIABLE result)
+  if(result)
+    message(FATAL_ERROR "the consumer failed: ${result}")
+  endif()
 endif()
