@@ -229,6 +229,42 @@ TEST_CASE("quick-return: the slot conditions the pair motor ~ leverMotor")
     for (const char* joint : {"C", "D", "guide"}) CHECK(p.maxDifference[m.jointId(joint).index()] <= 1e-9 * p.scale);
 }
 
+TEST_CASE(
+    "offset-slider: P is conditioned by neither actuator, yet the pair rule predicts and the numbers show that it "
+    "differs")
+{
+    const Mechanism m = loadMechanism(samplePath("offset-slider"));
+    CHECK(m.mobility() == 1);
+    const Analysis a = analyze(m);
+    requireAllOk(a);
+    const std::size_t motor = setIndex(a, "motor"), piston = setIndex(a, "piston");
+    CHECK((a.forcePlans[motor].groups.at(1).kind == GroupKind::RRP));
+    CHECK((a.forcePlans[piston].groups.at(1).kind == GroupKind::RRR));
+    CHECK(a.conditioning[motor].conditioning == std::vector<JointId>{m.jointId("O")});
+    CHECK(a.conditioning[piston].conditioning == std::vector<JointId>{m.jointId("guide")});
+    const PairComparison& pair = pairOf(a, motor, piston);
+    CHECK(pair.predictedConditioning.size() == 4);  // every joint: the pair acts on crank and piston
+    // docs/theory.md quotes these maxima; the 400 N gas load reaches the crank through P
+    // only when the motor drives.
+    CHECK(pair.maxDifference[m.jointId("P").index()] == doctest::Approx(448.2).epsilon(2e-4));
+    CHECK(pair.maxDifference[m.jointId("guide").index()] == doctest::Approx(164.7).epsilon(5e-4));
+
+    // Closed-form slider-crank (crank r, rod l, guide e below O): x_B = r cos θ + √(l² − (r sin θ + e)²),
+    // so the piston force's rate per unit crank rate is −dx_B/dθ (it pushes along −x), and
+    // virtual power T·ω = F·v holds at every step.
+    const double r = 0.1, l = 0.39, e = 0.05, omega = 10.0;
+    const std::size_t motorIndex = 0;
+    for (const AnalysisStep& s : a.steps) {
+        const double theta = s.coordinates[0];
+        const double h = r * std::sin(theta) + e;
+        const double dxB = -r * std::sin(theta) - h * r * std::cos(theta) / std::sqrt(l * l - h * h);
+        REQUIRE(s.forces[piston].rateRatios.size() == 1);
+        CHECK(s.forces[piston].rateRatios[0] == doctest::Approx(-dxB).epsilon(1e-9));
+        const double torque = *s.forces[motor].efforts[motorIndex], force = *s.forces[piston].efforts[0];
+        CHECK(torque * omega == doctest::Approx(force * (-dxB * omega)).epsilon(1e-9));
+    }
+}
+
 TEST_CASE("watt2: two RRR dyads, in opposite orders for the two motors")
 {
     const Mechanism m = loadMechanism(samplePath("watt2"));
