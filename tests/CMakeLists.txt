@@ -41,7 +41,7 @@ if(TARGET dyad)
   target_link_libraries(test_honesty PRIVATE nlohmann_json::nlohmann_json)
 endif()
 
-# Independent reference (tests/reference/README.md): random models and the audit's cases
+# Independent reference (tests/reference/README.md): random models and the cases of reference/cases
 # through `dyad analyze --json` / `report --json`, compared with a global body-coordinate
 # solve written in Python from the documented conventions (numpy, PyYAML: Debian
 # python3-numpy, python3-yaml). Debian's own interpreter is asked first.
@@ -65,14 +65,14 @@ if(TARGET dyad)
     add_test(NAME "reference: random models, global method"
              COMMAND ${DYAD_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check.py --dyad $<TARGET_FILE:dyad>
                      --seeds 10 --first 1000 --method global)
-    add_test(NAME "reference: audit cases"
+    add_test(NAME "reference: cases"
              COMMAND ${DYAD_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check.py --dyad $<TARGET_FILE:dyad>
                      --seeds 0 --cases ${CMAKE_CURRENT_SOURCE_DIR}/reference/cases)
-    add_test(NAME "reference: second audit kinds"
+    add_test(NAME "reference: harder kinds"
              COMMAND ${DYAD_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check.py --dyad $<TARGET_FILE:dyad>
                      --kinds long,bigchain,compound,inner,loads --seeds 2)
-    set_tests_properties("reference: random models" "reference: random models, global method" "reference: audit cases"
-                         "reference: second audit kinds" PROPERTIES LABELS reference)
+    set_tests_properties("reference: random models" "reference: random models, global method" "reference: cases"
+                         "reference: harder kinds" PROPERTIES LABELS reference)
   else()
     add_test(NAME "reference: random models"
              COMMAND sh -c "echo 'reference: needs python3 with numpy and yaml (python3-numpy, python3-yaml)'; exit 77")

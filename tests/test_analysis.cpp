@@ -238,7 +238,7 @@ TEST_CASE("a two-DOF five-bar is analysed with both motors together")
 
 // ---------------------------------------------------------------------------------------
 // n DOF: actuator sets, the virtual-power conversion τ2 = (∂x2/∂x1)^{−T}·τ1 and the pair
-// rule for sets (algorithms.md §4).
+// rule for sets (docs/theory.md).
 
 namespace {
 

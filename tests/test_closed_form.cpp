@@ -1,4 +1,4 @@
-// Closed-form kinematics of the driver units and class-II dyads (algorithms.md §2) against
+// Closed-form kinematics of the driver units and class-II dyads (docs/numerics.md) against
 // the row equations of dyad/assur/equations.hpp: for every kind, random geometries (pin
 // offsets, guide offsets, either link carrying a prismatic axis, known bodies that move),
 // checked by the rows' residuals, a Newton solve of the group's rows, J q̇ = ẋ, J q̈ + c = ẍ

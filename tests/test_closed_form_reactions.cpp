@@ -1,4 +1,4 @@
-// Closed-form equilibrium of the driver units and class-II dyads (algorithms.md §3): the
+// Closed-form equilibrium of the driver units and class-II dyads (docs/numerics.md): the
 // multipliers must satisfy J_kkᵀ λ = W with J_kk built from evaluateRow (the definitive
 // check), agree with an LU solve, match hand calculations, give the global multipliers
 // when chained through a four-bar, and report toggles and dead points.
@@ -187,7 +187,7 @@ TEST_CASE("closed-form multipliers by hand: crank torque, slider force, RRR trus
 
 TEST_CASE("closed-form multipliers chained through a four-bar equal the global multipliers")
 {
-    // Group recursion (algorithms.md §3): J_kkᵀλ_k = W_k − Σ_{l>k} J_lkᵀλ_l, here RRR then crank.
+    // Group recursion (docs/numerics.md): J_kkᵀλ_k = W_k − Σ_{l>k} J_lkᵀλ_l, here RRR then crank.
     const Mechanism m = MechanismBuilder("four-bar")
                             .point("O", 0, 0)
                             .point("P", 0.2, 0.3)

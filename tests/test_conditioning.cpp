@@ -1,4 +1,4 @@
-// Conditioning and non-conditioning joints (the paper §2.2, algorithms.md §4): the worked
+// Conditioning and non-conditioning joints (the paper §2.2, docs/theory.md): the worked
 // examples, the pair rule, and a check of the DAG rule against the paper's definition
 // ("constraints which may be removed without affecting the kinematics of the links
 // directly acted by the actuators") evaluated on the Jacobian at the drawn configuration.
@@ -211,7 +211,7 @@ TEST_CASE("Watt II, crank tree, triad, five-bar")
     CHECK(sets(five, {"m1", "m4"}, {"m1", "m4"}) == std::pair<Names, Names>{{"O1", "O5"}, {"A", "B", "C"}});
 }
 
-TEST_CASE("quick-return: the slot conditions the pair, not each actuator alone (algorithms.md §4)")
+TEST_CASE("quick-return: the slot conditions the pair, not each actuator alone (docs/theory.md)")
 {
     const Mechanism m = mech::quickReturn().build();
     CHECK(sets(m, "motor") == std::pair<Names, Names>{{"O2"}, {"O4", "slot", "C", "D", "guide"}});
@@ -281,7 +281,7 @@ TEST_CASE("the pair rule equals removal in both plans, for every pair of single 
 
 TEST_CASE("a rotation passed on through prismatic joints: the DAG rule's joints are confirmed by removal")
 {
-    // Audit reproducers (tests/reference/cases): an acted body whose rotation is tied to
+    // The models of tests/reference/cases: an acted body whose rotation is tied to
     // ground by a chain of prismatic joints sits in one generic group with bodies it does
     // not need; the DAG rule alone calls every joint of that group conditioning.
     for (const char* file :

@@ -1,4 +1,4 @@
-// Decomposition into Assur groups (algorithms.md §1): groups, order, classification,
+// Decomposition into Assur groups (docs/theory.md): groups, order, classification,
 // joints, error messages, a brute-force cross-check and joint-order independence.
 #include <doctest/doctest.h>
 
@@ -177,7 +177,7 @@ void checkInvariants(const Mechanism& m, const Plan& plan)
 
 }  // namespace
 
-TEST_CASE("four-bar: the worked examples of algorithms.md §1.6")
+TEST_CASE("four-bar: groups for a crank motor, a cylinder ram and a passive cylinder")
 {
     const Mechanism m = mech::fourBar().build();
     SUBCASE("motor at O: crank then RRR")
@@ -229,7 +229,7 @@ TEST_CASE("four-bar with a two-body cylinder: the driven cylinder joins the cran
     const Mechanism m = mech::fourBarTwoBodyCylinder().build();
     CHECK(labels(m, planFor(m, {"ram"})) ==
           std::vector<std::string>{"generic{crank, barrel, rod}", "RRR{coupler, rocker}"});
-    // A passive cylinder is an RPR dyad (algorithms.md §1.5).
+    // A passive cylinder (barrel and rod, not driven) is an RPR dyad.
     const Plan motor = planFor(m, {"motor"});
     CHECK(labels(m, motor) == std::vector<std::string>{"crank{crank}", "RRR{coupler, rocker}", "RPR{barrel, rod}"});
     CHECK(jointNames(m, motor.groups[2].externalJoints) == std::vector<std::string>{"A", "K"});

@@ -226,7 +226,7 @@ TEST_CASE("every row's quadratic term is d/dt(J)·q̇, and Φ̈ = J q̈ + c")
     }
 }
 
-TEST_CASE("drawn coordinates follow design.md §3 and zero every row as drawn")
+TEST_CASE("drawn coordinates follow the README's Conventions and zero every row as drawn")
 {
     const Mechanism m = allRowKinds();
     const auto id = [&](const char* name) { return m.actuatorId(name); };

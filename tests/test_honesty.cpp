@@ -1,4 +1,4 @@
-// Numerical honesty (issue 8): no output of any sample or loadable corpus file contains NaN
+// Numerical honesty: no output of any sample or loadable corpus file contains NaN
 // or inf. The library part walks every number the Analysis marks as valid; the tool part
 // (when DYAD_TOOL is defined) runs check, report (text and JSON), analyze (CSV and JSON)
 // and draw (SVG) and scans their output for the words nan and inf.

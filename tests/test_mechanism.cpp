@@ -217,7 +217,7 @@ motion: {by: motor, from: 0, to: 360 deg, steps: 37}
     }
     SUBCASE("four-bar with a two-body hydraulic cylinder: n = 6, j1 = 7 → M = 15 − 14 = 1")
     {
-        // algorithms.md §1.1: barrel pinned to ground at A, rod pinned to the crank at P,
+        // Barrel pinned to ground at A, rod pinned to the crank at P,
         // barrel and rod joined by a prismatic joint along A→P.
         const Mechanism m = yaml(R"(points:
   O: [0, 0]

@@ -1,4 +1,4 @@
-// Stability suite (issue 7 item 6): sweeps that make methods fail, for each of the plan,
+// Stability suite (docs/benchmarks.md): sweeps that make methods fail, for each of the plan,
 // numeric and global methods. For every case and method: the states are never NaN; every
 // step is either correct (checked against a closed-form reference written here) or
 // flagged with an expected status; the RRR elbow (sign of a cross product) never changes
@@ -341,7 +341,7 @@ namespace {
 /// actuator in this force plan, so it carries nothing through the guide (all its reactions
 /// and the guide's are zero). The shelf's equilibrium — forces, and moments about Q — under
 /// gravity, d'Alembert inertia (−m·a_G, −I·α) and the hand's force F·e at P (e = Q→P turned
-/// +90°, design.md §3) gives the three unknowns λQ, λR and F.
+/// +90°, the README's Conventions) gives the three unknowns λQ, λR and F.
 struct ShelfEquilibrium {
     Vec2 atQ, atR;  ///< by OQ / OR on the shelf (= by ground on OQ / OR)
     double hand = 0.0;
@@ -719,7 +719,7 @@ TEST_CASE("a range where the mechanism cannot assemble: exactly those steps flag
                 // Direct solves have no branch tracking: after a cannot-assemble step the
                 // numeric solvers start from the failed iterate, and on the slider-crank they
                 // come back on the other branch with status ok (reported, not required:
-                // docs/benchmarks.md, /work/notes/stability-table.md).
+                // docs/benchmarks.md, "Stability suite").
                 WARN(d.summary.elbowFlips == 0);
             }
         }

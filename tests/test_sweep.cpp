@@ -272,7 +272,7 @@ TEST_CASE("slider-crank, slot and five-bar sweeps")
 TEST_CASE("near a dead centre the angles stay continuous: no whole-turn jumps")
 {
     // A slider-crank drawn 0.01 rad past its inner dead centre, driven by the piston away
-    // from it (the audit's reproducer F1). Near the dead centre dφ/dx is unbounded, so a
+    // from it. Near the dead centre dφ/dx is unbounded, so a
     // linear predictor would turn the crank by radians; the crank really turns 0.52 rad
     // over the first step. Each step's crank angle is checked against the closed form
     // (continuous from the drawing) and the rod's against its own.
@@ -418,7 +418,7 @@ TEST_CASE("a gap narrower than one step: the steps on both sides are solved on t
 
 TEST_CASE("after a gap every method re-enters at the first step that assembles")
 {
-    // From the second reference audit (a non-Grashof four-bar, crank steps of 6.6°, a gap of
+    // A non-Grashof four-bar (crank steps of 6.6°, a gap of
     // six steps): the numeric method's Newton solves from the last good state (46° away) and
     // from the drawing stall at the first four steps after the gap; a stalled Newton proves
     // nothing, so the sweep continues from the drawing there (as for any failure that is not

@@ -1,4 +1,4 @@
-// All assemblies of a triad (algorithms.md §2 "Triads (class III) and above").
+// All assemblies of a triad (docs/numerics.md).
 //
 // Ternary T with points t1, t2, t3 (local), binaries b_k of length L_k from the known
 // points A_k to the ternary's B_k. With θ1 the direction of B1 − A1:
@@ -376,7 +376,7 @@ Assemblies triadAssemblies(const Mechanism& mechanism, const Plan& plan, const G
 
     std::vector<Root> roots;
     double minAbs = std::numeric_limits<double>::infinity();
-    const double doubleTolerance = 1e-10 * length * length;  // algorithms.md §5: ε ≈ 1e-10·L²
+    const double doubleTolerance = 1e-10 * length * length;  // docs/numerics.md: ε ≈ 1e-10·L²
     for (const Loop& loop : loops) {
         const int samples = loop.edged ? std::max(16, static_cast<int>(std::ceil(n * (loop.b - loop.a) / kTwoPi))) : n;
         scanLoop(t, loop, loop.edged ? 2 * samples : samples, doubleTolerance, roots, minAbs);

@@ -1,5 +1,5 @@
 // Closed-form positions, velocities and accelerations of the driver units and class-II
-// dyads (algorithms.md §2). Every prismatic joint is handled through the relative
+// dyads (docs/numerics.md). Every prismatic joint is handled through the relative
 // translation it allows: its two bodies turn together, so the body without the known
 // rotation is the other one's rigid copy shifted by s·u, with u = R·axis (whichever body
 // carries the axis) and s measured from the drawn configuration. Pin offsets and guide
@@ -839,7 +839,7 @@ Finding positionsRPR(const Solver& s)
 }
 
 /// Velocity / acceleration of a lever turning about O with the point P (known motion)
-/// sliding along its line u (current): d = P−O = ρu + e·u⊥ (algorithms.md §2 RPR).
+/// sliding along its line u (current): d = P−O = ρu + e·u⊥ (docs/numerics.md).
 struct LeverRates {
     double omega = 0.0;
     double alpha = 0.0;

@@ -1,4 +1,4 @@
-// Conditioning and non-conditioning joints in the DAG form of algorithms.md §4 (the
+// Conditioning and non-conditioning joints in the DAG form of docs/theory.md (the
 // seed paper §2.2): the groups holding the acted bodies, closed under "uses".
 #include "dyad/assur/conditioning.hpp"
 
@@ -82,7 +82,7 @@ std::set<JointId> jointsOf(const Plan& plan, const std::vector<bool>& chosen)
 /// the DAG answer is kept (a superset of the exact one, never missing a conditioning joint).
 constexpr std::size_t kMaxRemovalBodies = 200;
 
-/// The paper's definition checked on the DAG rule's candidates (algorithms.md §4): a joint
+/// The paper's definition checked on the DAG rule's candidates (docs/theory.md): a joint
 /// of Down(S) conditions the acted bodies only if removing its rows, with the plan's
 /// actuators still locked, frees a velocity of an acted body. For Assur groups the DAG
 /// rule is exact; it over-predicts when an acted body is fixed through angle-only rows
@@ -231,7 +231,7 @@ std::vector<JointId> pairConditioning(const Mechanism& mechanism, const Plan& pl
     checkPlan(mechanism, planA);
     checkPlan(mechanism, planB);
     // Every actuator of either set: its acted bodies must stay still in the virtual motion
-    // that removing an invariant joint frees (algorithms.md §4 "Pairs").
+    // that removing an invariant joint frees (docs/theory.md).
     std::vector<ActuatorId> both(setA.begin(), setA.end());
     for (ActuatorId id : setB)
         if (std::find(both.begin(), both.end(), id) == both.end()) both.push_back(id);

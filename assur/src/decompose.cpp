@@ -1,6 +1,6 @@
 // Structural analysis: the body–bar graph of the constraint rows, the (3,3) pebble game,
 // strongly connected components as Assur groups, their solve order, classification and
-// the numeric rank check at the drawn configuration (algorithms.md §1.2–1.5).
+// the numeric rank check at the drawn configuration (docs/theory.md).
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
@@ -247,7 +247,7 @@ void checkDeterminate(const Mechanism& m, PebbleGame& game, std::span<const Actu
 }
 
 /// Rank of the group's square Jacobian at the drawn configuration, angle columns scaled by
-/// the length scale and angle rows multiplied by it (algorithms.md §5 "Indicators"): an SVD
+/// the length scale and angle rows multiplied by it (docs/numerics.md): an SVD
 /// for small groups, a sparse rank-revealing QR for large ones (rows have ≤ 6 entries).
 int groupRank(const Mechanism& m, const std::vector<Row>& rows, const Group& g, std::span<const BodyState> bodies,
               const std::vector<double>& rowCoordinate, std::vector<int>& column)

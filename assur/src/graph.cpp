@@ -1,4 +1,4 @@
-// The (3,3) pebble game (Jacobs–Hendrickson; Lee–Streinu (k,l) games), algorithms.md §1.3.
+// The (3,3) pebble game (Jacobs–Hendrickson; Lee–Streinu (k,l) games), docs/theory.md.
 #include "dyad/assur/graph.hpp"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Forward execution of a plan (algorithms.md §3 "Global cross-check", §5): the Jacobian
+// Forward execution of a plan (docs/numerics.md): the Jacobian
 // ordered by group is block lower-triangular, so each group solves its own square block
 // J_kk with the earlier groups' bodies known. Numeric groups: damped Newton on the
 // group's rows; velocities J_kk q̇_k = ẋ − Σ_known J q̇ and accelerations

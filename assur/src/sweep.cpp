@@ -1,4 +1,4 @@
-// Continuation along the prescribed motion (algorithms.md §5 "Sweeps and branch tracking").
+// Continuation along the prescribed motion (docs/numerics.md).
 #include "dyad/assur/sweep.hpp"
 
 #include <fmt/format.h>
@@ -27,8 +27,8 @@ bool isAngleCoordinate(const Actuator& actuator)
 }
 
 /// An elbow of a numeric group: the internal revolute joint B between links i and j,
-/// with a point A of i and C of j; its orientation is sign((B−A)×(C−B)) (algorithms.md
-/// §5.1, "orientation signatures").
+/// with a point A of i and C of j; its orientation is sign((B−A)×(C−B)): its
+/// orientation signature, which must not change along a sweep (docs/numerics.md).
 struct Elbow {
     LinkId i, j;
     Vec2 a, b0, b1, c;  ///< local coordinates: A and B on i, B and C on j
@@ -144,7 +144,7 @@ public:
         return outcome;
     }
 
-    /// The first step of a sweep on a plan with triad groups (algorithms.md §2 "Triads"):
+    /// The first step of a sweep on a plan with triad groups (docs/numerics.md):
     /// the state must be the triad's drawn assembly at `target`. The drawn assembly at x is
     /// the end of the continuation of the drawn configuration to x (`reached` ok), checked
     /// against the list of all assemblies at x: the state must be one of them (within

@@ -273,7 +273,7 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec)), serial_(newSe
                     fmt::format("'{}' is a {} joint; {} {} actuator needs a {} joint", j.name, toString(j.type),
                                 a.type == ActuatorType::angle ? "an" : "a", toString(a.type), toString(wanted)));
             // An angle is measured between the two links' lines through the joint's point
-            // (design.md §3): a moving link needs a point other than the pin, or `line:`.
+            // (the README's Conventions): a moving link needs a point other than the pin, or `line:`.
             if (a.type == ActuatorType::angle)
                 for (LinkId l : j.links) {
                     const Link& body = link(l);

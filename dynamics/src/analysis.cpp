@@ -313,7 +313,7 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
                 pair.first = a;
                 pair.second = b;
                 pair.scale = scale > 0.0 ? scale : 1.0;
-                // Pair rule (algorithms.md §4): every acted body of both sets, in both plans.
+                // Pair rule (docs/theory.md): every acted body of both sets, in both plans.
                 pair.predictedConditioning = pairConditioning(mechanism, groupPlans[a], groupPlans[b],
                                                               analysis.sets[a].actuators, analysis.sets[b].actuators);
                 pair.maxDifference.assign(mechanism.joints().size(), 0.0);

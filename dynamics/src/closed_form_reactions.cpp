@@ -1,4 +1,4 @@
-// Closed-form equilibrium of the driver units and class-II dyads (algorithms.md §3,
+// Closed-form equilibrium of the driver units and class-II dyads (docs/numerics.md,
 // generalised to every closed-form layout of dyad/assur/closed_form.hpp).
 //
 // Each group is solved with the physical joint reactions as unknowns — a revolute's force

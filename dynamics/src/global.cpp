@@ -1,4 +1,4 @@
-// The global reference solver (algorithms.md §3 "Global cross-check"). Independent of the
+// The global reference solver (docs/numerics.md). Independent of the
 // plan machinery on purpose: its own unknown ordering (body l ↦ columns 3(l−1)…), its own
 // loads in centre-of-mass coordinates, full-pivoting LU.
 #include "dyad/dynamics/global.hpp"

@@ -1,8 +1,8 @@
-// Reverse-order equilibrium of a plan's groups (algorithms.md §3 "Procedure" and "Global
-// cross-check"): with the rows ordered by group, Φ_qᵀ is block upper-triangular, so the
-// multipliers follow by back substitution, J_kkᵀ λ_k = W_k with
-// W_b = Q*_b − Σ_{rows r of later groups touching b} J_{r,b}ᵀ λ_r. The generalized
-// constraint force of row r on body b is −J_{r,b}ᵀ λ_r (dyad/assur/equations.hpp).
+// Reverse-order equilibrium of a plan's groups (docs/numerics.md): with the rows ordered
+// by group, Φ_qᵀ is block upper-triangular, so the multipliers follow by back
+// substitution, J_kkᵀ λ_k = W_k with W_b = Q*_b − Σ_{rows r of later groups touching b}
+// J_{r,b}ᵀ λ_r. The generalized constraint force of row r on body b is −J_{r,b}ᵀ λ_r
+// (dyad/assur/equations.hpp).
 #include <fmt/format.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Body wrenches of everything but the constraints (algorithms.md §3 "Loads"): gravity at
+// Body wrenches of everything but the constraints (docs/numerics.md): gravity at
 // the centre of mass, point forces, torques, springs/dampers and the d'Alembert inertia
 // −m·a_G, −I·α; all reduced to each body's frame origin.
 #include <cmath>

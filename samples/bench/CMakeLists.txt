@@ -1,4 +1,4 @@
-# Google Benchmark programs (design.md §6): speed against accuracy, scaling, decomposition.
+# Google Benchmark programs (docs/benchmarks.md): speed against accuracy, scaling, decomposition.
 # Build in Release; results go to samples/bench/results/*.json, charts by chart.py.
 dyad_require(benchmark libbenchmark-dev)
 

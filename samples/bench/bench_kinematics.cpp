@@ -1,4 +1,4 @@
-// Speed against accuracy (issue 7, design.md §6): time per configuration of full
+// Speed against accuracy (docs/benchmarks.md): time per configuration of full
 // kinematics + kinetostatics (positions, velocities, accelerations, reactions of the
 // motion plan) for five mechanisms and the methods plan / numeric / global, the Newton
 // methods at Newton tolerances 1e-4 … 1e-14 (SolveOptions::tolerance), and a
@@ -450,8 +450,7 @@ int main(int argc, char** argv)
 
     // The ratios of this run, side by side. Only benchmarks that ran in this invocation
     // have a time: a mechanism filtered out (--benchmark_filter) is left out of the table
-    // and a missing entry prints as "-" (it used to print nan: the lookup of a benchmark
-    // that did not run returned NaN and NaN/x was printed as a ratio).
+    // and a missing entry prints as "-" (never a NaN ratio).
     const auto& t = reporter.perConfig;
     const auto get = [&](const std::string& n) -> std::optional<double> {
         const auto it = t.find(n);

@@ -1,4 +1,4 @@
-// Scaling (issue 7 item 3, issue 3's decomposition benchmark): a chain of N four-bars,
+// Scaling and the cost of decomposition (docs/benchmarks.md): a chain of N four-bars,
 // each RRR dyad driven by the previous stage's rocker, 2N+1 moving links.
 //   chain/<method>/<N>   time per configuration (full kinematics + kinetostatics),
 //                        counter s_per_group = s_per_config / N

@@ -302,7 +302,7 @@ public:
         return rotate(joint.axis, angleOf(s, joint.links[0]));
     }
 
-    /// A force actuator's unit direction at a step (design.md §3: along X→Y, normal_to = that turned +90°).
+    /// A force actuator's unit direction at a step (the README's Conventions: along X→Y, normal_to = that turned +90°).
     [[nodiscard]] Vec2 forceDirection(const AnalysisStep& s, const Actuator& act) const
     {
         if (act.directionMode == DirectionMode::fixed) return act.direction.normalized();

@@ -3,8 +3,8 @@
 #   cmake -DDYAD=path/to/dyad -DINPUT=tests/bad/NAME -P tests/bad/run.cmake
 # - bad input (every file but exit1-*): each of check, report, analyze, draw exits 2 and
 #   prints exactly one line on stderr, "dyad: error: .../bad/NAME:LINE:COLUMN: ...";
-# - exit1-* (valid input whose analysis fails): check exits 0, report and analyze exit 1,
-#   draw exits 1 or 2 (never a crash; 2 is findings F4 in /work/notes/h7-findings.md).
+# - exit1-* (valid input whose analysis fails): check exits 0, report, analyze and draw
+#   exit 1.
 # A command that takes more than 60 s counts as a hang.
 cmake_minimum_required(VERSION 3.22)
 if(NOT DYAD OR NOT INPUT)
@@ -91,11 +91,10 @@ endmacro()
 if(name MATCHES "^exit1-")
   set(zero 0)
   set(one 1)
-  set(one_or_two 1 2)
   expect(check zero FALSE)
   expect(report one FALSE)
   expect(analyze one FALSE)
-  expect(draw one_or_two FALSE --svg /dev/null)
+  expect(draw one FALSE --svg /dev/null)
 else()
   set(two 2)
   expect(check two TRUE)

@@ -1,6 +1,6 @@
 // libFuzzer harness: model text → loadMechanismFromString → decompose with the motion's
 // actuators → one evaluation (analyze() on a copy of the model cut to two steps).
-// The contract under test (issue 8): bad input is a ModelError; nothing else may escape,
+// The contract under test (docs/testing.md): bad input is a ModelError; nothing else may escape,
 // and nothing may crash, hang, leak or hit undefined behaviour (ASan + UBSan).
 // Build and run: tests/fuzz/run.sh [SECONDS]; in a clang build of the tree: target fuzz_model.
 #include <cstddef>

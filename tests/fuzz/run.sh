@@ -3,7 +3,8 @@
 # separate clang build whose libraries are instrumented too.
 #   tests/fuzz/run.sh [SECONDS=60] [BUILD_DIR=build/fuzz]
 # Seeds: samples/*.yaml and tests/bad/*. New interesting inputs go to BUILD_DIR/fuzz/corpus,
-# crashes to BUILD_DIR/fuzz/artifacts (add each, minimised, to tests/bad/fuzz-*.yaml).
+# failing inputs to BUILD_DIR/fuzz/artifacts, their paths printed (add each, minimised, to
+# tests/bad/fuzz-*.yaml: docs/testing.md).
 # Exit: 0 no crash, 1 a crash was found, 77 clang is not installed (skip).
 set -euo pipefail
 seconds=${1:-60}
@@ -22,6 +23,7 @@ cmake --build "$build" -j2 --target fuzz_model
 
 work=$build/fuzz
 mkdir -p "$work/corpus" "$work/artifacts"
+touch "$work/started"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 set +e
@@ -31,8 +33,9 @@ set +e
 status=$?
 set -e
 if [ $status -ne 0 ]; then
-  echo "fuzz: crash found (exit $status); inputs in $work/artifacts:"
-  ls -1 "$work/artifacts"
+  echo "fuzz: failure found (libFuzzer exit $status); the failing input(s):"
+  find "$work/artifacts" -type f -newer "$work/started" -printf '  %p\n'
+  echo "fuzz: reproduce with $build/tests/fuzz/fuzz_model FILE; minimise and add to tests/bad as docs/testing.md says"
   exit 1
 fi
 echo "fuzz: no crash in $seconds s"

@@ -179,7 +179,7 @@ def compare_sets(model, r, s, tag, ck):
     sets = r["sets"]
     got_sets = s.get("actuators") or {}
     if model.analysis == "kinematic" and not got_sets:
-        return  # n DOF, kinematic: dyad writes no actuator sets (not even their rates); noted in the audit
+        return  # n DOF, kinematic: dyad writes no actuator sets (not even their rates)
     if sorted(got_sets) != sorted(sets):
         ck.fail(f"{tag}: actuator sets {sorted(got_sets)}, expected {sorted(sets)}")
     for name, ra in sets.items():
@@ -495,7 +495,7 @@ def check_model(doc, dyad, rtol, label, keep=None, whole_turns=False, method=Non
             ck.fail(f"report exit {code}: {err.strip()[:300]}")
         else:
             # Every method, global included: the conditioning is read off the Assur
-            # decomposition whatever the method (audit finding F4, fixed).
+            # decomposition whatever the method.
             compare_report(model, ref, json.loads(out), ck)
         if ck.problems and keep:
             os.makedirs(keep, exist_ok=True)
@@ -515,7 +515,7 @@ def main():
     ap.add_argument("--cases", help="also check every .yaml file of this folder (e.g. tests/reference/cases)")
     ap.add_argument("--method", choices=["plan", "numeric", "global"], help="passed to dyad (default: dyad's own)")
     ap.add_argument("--max-lines", type=int, default=4, help="mismatch lines printed per model")
-    ap.add_argument("--kinds", help="comma list of the second audit's kinds (random_models.NEW_KINDS: "
+    ap.add_argument("--kinds", help="comma list of the harder kinds (random_models.NEW_KINDS: "
                     + ",".join(random_models.NEW_KINDS) + "); each seed is run once per kind, "
                     "with the tracked reference (steps without an assembly compared in status)")
     ap.add_argument("--tracked", action="store_true", help="use the tracked reference for the seeds of the original kinds too "

@@ -685,7 +685,7 @@ def generate(seed, kind=None):
     raise RuntimeError(f"seed {seed}: no valid model found")
 
 
-# ----------------------------------------------------------------------------- second audit
+# ----------------------------------------------------------------------------- harder kinds
 # New kinds, only reached through generate(seed, kind) with one of these names (check.py
 # --kinds): the seeds of KINDS and NDOF_KINDS above are unchanged.
 #   long       full or near-full crank turns (four-bars, slider-cranks, chains), 36-90 steps,
@@ -802,7 +802,7 @@ def build2(seed, kind, rng):
 
 
 def add_loads2(b, rng):
-    """Several loads of the kinds the second audit targets."""
+    """Several loads of the kinds the harder models need."""
     moving = b.moving()
     for _ in range(int(rng.integers(2, 6))):
         L = moving[int(rng.integers(len(moving)))]

@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Independent global planar multibody reference for dyad models.
 
-Written from the documented conventions only (README "Conventions", "Model files",
-/work/shared/design.md), without reading dyad's C++ sources.
+Written from the documented conventions only (README "Conventions", docs/model-format.md),
+without reading dyad's C++ sources.
 
 Coordinates: every moving link l has q_l = (x, y, phi): its frame origin (its first point)
 and its rotation from the drawing.  Ground is body 0 with q = 0 for ever.  A point P of
@@ -170,9 +170,8 @@ class Model:
         self.L = self.length_scale()
 
     def length_scale(self):
-        """The largest side of the drawing's bounding box.  Not documented in the README; it
-        is what dyad's |dF| + |dM|/L comparison measure turns out to use (see
-        /work/notes/audit/README.md).  Used here for tolerances and the dead-point band."""
+        """The largest side of the drawing's bounding box: dyad's length scale L (README,
+        "Conventions").  Used here for tolerances and the dead-point band."""
         pts = np.array(list(self.points.values()))
         ext = pts.max(axis=0) - pts.min(axis=0)
         return max(float(np.max(ext)), 1e-9)
@@ -842,7 +841,7 @@ def load(path):
 
 
 # ----------------------------------------------------------------------------- long paths
-# (second audit) A sweep that survives steps without an assembly on the drawn branch.
+# A sweep that survives steps without an assembly on the drawn branch.
 def det_sign_of(mech, q, drivers):
     st = State(mech.m, q)
     _, J, _ = mech.system(st, drivers)

@@ -1,6 +1,6 @@
 #pragma once
 
-// Allocation counting for the "no allocation" tests (issue 4). Include this header in
+// Allocation counting for the "no allocation in a step" tests. Include this header in
 // exactly one file of a test executable: it replaces the allocation functions. Without
 // AddressSanitizer the executable interposes malloc/calloc/realloc (glibc's __libc_*
 // do the work), which sees operator new and Eigen's heap buffers alike; under ASan, whose

@@ -154,7 +154,7 @@ inline MechanismBuilder fourBar()
     return b;
 }
 
-/// The four-bar with a two-body hydraulic cylinder on the crank (algorithms.md §1.5).
+/// The four-bar with a two-body hydraulic cylinder on the crank.
 /// Links: crank {O, P, K}, coupler {P, Q, E}, rocker {R, Q}, barrel {A}, rod {K, M}.
 /// Joints: O, P, Q, R, A (ground–barrel), K (crank–rod) revolute; cyl prismatic barrel–rod
 /// at M along A→K. Actuators:
@@ -300,7 +300,7 @@ inline MechanismBuilder crankTree()
 /// guide prismatic ground–ram along x. Actuators:
 ///   motor      angle at O2 → crank{crank}; unit{lever}; RRP{rod, ram}
 ///   leverMotor angle at O4 → crank{lever}; unit{crank}; RRP{rod, ram}
-/// Conditioning: motor {O2}, leverMotor {O4}; the pair {O2, O4, slot} (algorithms.md §4).
+/// Conditioning: motor {O2}, leverMotor {O4}; the pair {O2, O4, slot} (docs/theory.md).
 inline MechanismBuilder quickReturn()
 {
     MechanismBuilder b("quick-return");

@@ -1,6 +1,6 @@
-# Second audit, engine (dyad output): at a step that cannot be assembled, `analyze --json`
-# (and the CSV's coordinate column) gives the coordinate of the last good state, not the
-# step's prescribed one. Non-Grashof four-bar (crank 0.5, coupler 0.602, rocker 0.461,
+# Regression case (dyad output): at a step that cannot be assembled, `analyze --json`
+# (and the CSV's coordinate column) must give the step's prescribed coordinate, not the
+# last good state's. Non-Grashof four-bar (crank 0.5, coupler 0.602, rocker 0.461,
 # ground 1.0): the crank's toggle is at cos(phi) = (0.25 + 1 - (l1+l2)^2)/1 -> phi = 83.1 deg
 # = 1.4504 rad; beyond it up to 276.9 deg nothing assembles. Steps 3-6 (90, 120, 150,
 # 180 deg) are cannot-assemble in dyad and in the reference (right), but their

@@ -1,4 +1,4 @@
-# Audit reproducer (tests/reference/check.py, random seed 737, trimmed to three actuators).
+# Regression case (tests/reference/check.py, random seed 737, trimmed to three actuators).
 # tilt (orientation of arm22) and shaft (torque on arm22). With arm22's rotation locked, the
 # parallel rows of S26, S27 lock arm14's rotation, S17, S18 that of crank3, so crank3 (pinned
 # at O1) is fixed, then L6 and sl8 (RRP), and arm22 is pinned to sl8 at A19 (J25).

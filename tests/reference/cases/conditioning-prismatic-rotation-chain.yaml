@@ -1,4 +1,4 @@
-# Audit reproducer (tests/reference/check.py, random seed 177, trimmed to three actuators).
+# Regression case (tests/reference/check.py, random seed 177, trimmed to three actuators).
 # cyl and cyl3 act on arm23 only. arm23 never rotates: its rotation is tied to ground by the
 # parallel rows of S26 (arm23-sl25), S27 (sl25-sl6) and S9 (sl6-ground); its position is the
 # pin A20 on sl14, which slides on ground (S17), and the cylinder's length. So with cyl (or

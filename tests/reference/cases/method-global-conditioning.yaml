@@ -1,4 +1,4 @@
-# Audit reproducer: run with --method global. The paper's Fig. 2 four-bar (samples/fourbar.yaml).
+# Regression case: run with --method global. The paper's Fig. 2 four-bar (samples/fourbar.yaml).
 #   dyad report method-global-conditioning.yaml                 -> motor: conditioning O; P, Q, R non-conditioning
 #   dyad report method-global-conditioning.yaml --method global -> motor: conditioning O, P, Q, R
 # Conditioning is a property of the mechanism and the actuator (paper 2.2), not of the solver;

@@ -1,4 +1,4 @@
-# Second audit, engine (doubtful status, narrow gap): a barely non-Grashof four-bar whose
+# Regression case (doubtful status, narrow gap): a barely non-Grashof four-bar whose
 # crank tip passes 0.0052 from the rocker pivot C5, while the dyad needs |A4 C5| >=
 # |l1 - l2| = 0.00963: no assembly for motor in about (-5.8958, -5.935) rad, a gap narrower
 # than one step. Step 1 (motor = -5.9703 rad) IS assemblable on the drawn branch (hand

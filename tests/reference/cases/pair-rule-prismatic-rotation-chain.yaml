@@ -1,4 +1,4 @@
-# Audit reproducer (tests/reference/check.py, random seed 67, trimmed to two actuators).
+# Regression case (tests/reference/check.py, random seed 67, trimmed to two actuators).
 # motor (crank3 at O1) and ang (arm14 at J17): the rotations of crank3, sl6, sl16 and arm14
 # are tied by the parallel rows of S9, S19 and S18. Remove B4 (or S10) and lock either
 # actuator: crank3 and arm14 still cannot move (each is pinned to ground and its rotation

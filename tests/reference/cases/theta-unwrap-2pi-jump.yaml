@@ -1,4 +1,4 @@
-# Audit reproducer (tests/reference/check.py, random seed 194, kinematic only).
+# Regression case (tests/reference/check.py, random seed 194, kinematic only).
 # Between step 0 and step 1 the RRR{L15, L16} turns fast (omega of L15 = -617 rad/s at
 # step 0 for a coordinate rate of 0.73 m/s: d(theta)/dx = -850 rad/m) but continuously:
 # a continuation in 2000 sub-steps per step (at most 0.005 rad of L15 per sub-step) gives

@@ -1,4 +1,4 @@
-# Audit reproducer (tests/reference/check.py): unwrapped angles jump by whole turns.
+# Regression case (tests/reference/check.py): unwrapped angles jump by whole turns.
 # A plain slider-crank (crank 0.1 m, rod 0.35 m) drawn 0.01 rad past the inner dead
 # centre, driven by the piston (slide), which moves 1 cm per step away from the dead centre.
 # The crank turns continuously by +0.518 rad over step 0 -> 1 (P goes from

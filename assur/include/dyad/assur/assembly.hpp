@@ -1,4 +1,4 @@
-// Every assembly of a class-III triad for given inputs (algorithms.md §2 "Triads (class
+// Every assembly of a class-III triad for given inputs (docs/numerics.md "Triads (class
 // III) and above"): a scan of the angle θ1 of the first binary link, both circle branches
 // σ of the second, brackets of sign changes of the closure residual refined by Brent,
 // near-double roots detected as singular, each root polished by Newton on the full group.

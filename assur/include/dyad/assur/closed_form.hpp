@@ -1,4 +1,4 @@
-// Closed-form kinematics of the driver units and class-II dyads (algorithms.md §2).
+// Closed-form kinematics of the driver units and class-II dyads (docs/numerics.md).
 //
 // Group contract (set by decompose()): for a dyad, Group::links = {i, j} where i carries
 // the external joint named by the kind's first letter, the middle letter is the

@@ -1,4 +1,4 @@
-// Conditioning and non-conditioning joints (the paper §2.2; algorithms.md §4).
+// Conditioning and non-conditioning joints (the paper §2.2; docs/theory.md).
 #pragma once
 
 #include <span>
@@ -22,14 +22,14 @@ ConditioningSet conditioning(const Mechanism& mechanism, const Plan& plan, std::
 /// The bodies an actuator acts on (both ends; ground excluded).
 std::vector<LinkId> actedLinks(const Mechanism& mechanism, ActuatorId actuator);
 
-/// Pair rule (algorithms.md §4): a joint is predicted invariant between the plans of
+/// Pair rule (docs/theory.md): a joint is predicted invariant between the plans of
 /// actuators a and b only if it lies outside Down(S_ab) in both plans, where S_ab are
 /// the groups holding a body acted on by either actuator. Returns the joints predicted
 /// to differ (conditioning for the pair), sorted by id.
 std::vector<JointId> pairConditioning(const Mechanism& mechanism, const Plan& planA, const Plan& planB, ActuatorId a,
                                       ActuatorId b);
 
-/// Pair rule for actuator sets (n DOF, algorithms.md §4 "Pairs"): S12 = the groups of each
+/// Pair rule for actuator sets (n DOF, docs/theory.md): S12 = the groups of each
 /// plan that hold a body acted on by any actuator of either set (or a locked row of one);
 /// a joint is predicted invariant only if it lies outside Down(S12) in both plans. Returns
 /// the joints predicted to differ, sorted by id. With one actuator per set this is the

@@ -1,6 +1,6 @@
 // The scalar constraint rows of a mechanism under a set of actuators: every joint and
 // every actuator's locked coordinate, one row each scalar equation. These rows are the
-// edges of the body–bar constraint graph (algorithms.md §1.2) and the rows of the
+// edges of the body–bar constraint graph (docs/theory.md) and the rows of the
 // Jacobian of every numeric solve (group, global and Lagrange multipliers).
 #pragma once
 

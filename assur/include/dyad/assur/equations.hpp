@@ -2,7 +2,7 @@
 // to the (x, y, phi) of its two bodies, and the velocity-product term of its second time
 // derivative. These are the only place the constraint geometry is written down; every
 // numeric solve (group, global, Lagrange multipliers) and the decomposition's rank check
-// use them (algorithms.md §3 "Global cross-check").
+// use them (docs/numerics.md).
 #pragma once
 
 #include <array>
@@ -26,7 +26,7 @@ struct RowTerms {
 RowTerms evaluateRow(const Mechanism& mechanism, const Row& row, std::span<const BodyState> bodies, double x);
 
 /// The drawn-configuration value of an actuator's coordinate (angle: direction of B's
-/// line minus A's line at the joint, design.md §3; slide: 0).
+/// line minus A's line at the joint, as in the README's Conventions; slide: 0).
 double drawnCoordinate(const Mechanism& mechanism, ActuatorId actuator);
 
 }  // namespace dyad

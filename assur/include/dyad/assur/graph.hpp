@@ -1,4 +1,4 @@
-// The (3,3) pebble game on the body–bar multigraph (algorithms.md §1.2–1.3): vertices are
+// The (3,3) pebble game on the body–bar multigraph (docs/theory.md): vertices are
 // the links (ground is vertex 0 and an ordinary vertex), every scalar constraint row is
 // one edge. Generic planar body–bar rigidity is (3,3)-sparsity, so an edge the game
 // rejects is a redundant constraint, and the free pebbles left over count the degrees

@@ -8,7 +8,7 @@
 
 namespace dyad {
 
-/// The current value of an actuator's coordinate (design.md §3) in the state of `data`.
+/// The current value of an actuator's coordinate (the README's Conventions) in the state of `data`.
 /// Force actuators have no coordinate: std::invalid_argument.
 double actuatorCoordinate(const Mechanism& mechanism, ActuatorId actuator, const Data& data);
 

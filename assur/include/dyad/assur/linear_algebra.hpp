@@ -1,6 +1,6 @@
 // Dense linear algebra of the numeric group solves without allocation: Eigen's LU solves
-// and condition estimate allocate their work vectors on each call (issue 4: no allocation
-// inside a sweep step).
+// and condition estimate allocate their work vectors on each call, and a sweep step must
+// not allocate (docs/numerics.md, "No allocation in a step").
 #pragma once
 
 #include <Eigen/Dense>

@@ -1,5 +1,5 @@
 // The decomposition of a mechanism with its actuators into the driving sub-chain and
-// Assur groups in solving order (algorithms.md §1.3), computed once per actuator set.
+// Assur groups in solving order (docs/theory.md), computed once per actuator set.
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// The sweep of a prescribed motion (algorithms.md §5 "Sweeps and branch tracking"), and
+// The sweep of a prescribed motion (docs/numerics.md), and
 // the building blocks of the numeric group solve that the kinematics, the sweep and the
 // kinetostatics share.
 #pragma once

@@ -1,4 +1,4 @@
-// Planar vector helpers (notation of algorithms.md: a×b = a_x b_y − a_y b_x, a⊥ = (−a_y, a_x)).
+// Planar vector helpers (notation: a×b = a_x b_y − a_y b_x, a⊥ = (−a_y, a_x)).
 #pragma once
 
 #include <Eigen/Core>

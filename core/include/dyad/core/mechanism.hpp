@@ -6,7 +6,7 @@
 // configuration. A link's pose is therefore (x, y, phi) with phi = 0 as drawn, and a
 // body-fixed point's local coordinates are its drawn position minus the link's origin.
 // The angle reported to users (`theta`) is phi plus the drawn direction of the link's
-// line (design.md §3).
+// line (the README's Conventions).
 #pragma once
 
 #include <array>
@@ -63,7 +63,7 @@ struct Joint {
 enum class ActuatorType { angle, orientation, distance, slide, force, torque };
 std::string_view toString(ActuatorType type);
 
-/// How a force actuator's direction is given (design.md §3).
+/// How a force actuator's direction is given (the README's Conventions).
 enum class DirectionMode { fixed, along, normalTo };
 
 struct Actuator {
@@ -177,7 +177,7 @@ public:
     /// relative tolerances. Never zero.
     [[nodiscard]] double lengthScale() const { return lengthScale_; }
 
-    /// Grübler–Kutzbach mobility M = 3(n−1) − 2 j1 − j2 (algorithms.md §1.1).
+    /// Grübler–Kutzbach mobility M = 3(n−1) − 2 j1 − j2 (docs/theory.md).
     [[nodiscard]] int mobility() const;
 
     /// A number no other Mechanism constructed in this process has (a copy shares it: it

@@ -1,4 +1,4 @@
-// Closed-form equilibrium of the driver units and class-II dyads (algorithms.md §3).
+// Closed-form equilibrium of the driver units and class-II dyads (docs/numerics.md).
 //
 // Interface shared with the numeric path: a group's equilibrium is J_kkᵀ λ_k = W_k, where
 // W_k is, for each body b of the group, the wrench at b's origin of everything but the

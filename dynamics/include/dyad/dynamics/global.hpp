@@ -1,4 +1,4 @@
-// The global Lagrange-multiplier reference (algorithms.md §3 "Global cross-check"): every
+// The global Lagrange-multiplier reference (docs/numerics.md): every
 // row of the mechanism with the given actuators locked, in one system, solved without
 // plans, groups or closed forms. Kinematics: Newton on Φ(q) = 0, Φ_q q̇ = ẋ,
 // Φ_q q̈ = ẍ − c. Forces, in centre-of-mass coordinates with M = diag(m, m, I):

@@ -1,6 +1,6 @@
 // Kinetostatics: body wrenches (loads, gravity, d'Alembert inertia) and the reverse-order
 // equilibrium of a plan's groups, giving every joint reaction and the effort of each of
-// the plan's actuators (algorithms.md §3).
+// the plan's actuators (docs/numerics.md).
 #pragma once
 
 #include <Eigen/Dense>
@@ -27,7 +27,7 @@ struct Wrench {
 void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies, AnalysisMode mode,
                   std::vector<Wrench>& out);
 
-/// The reaction at one joint, exerted by links[0] on links[1] (design.md §3).
+/// The reaction at one joint, exerted by links[0] on links[1] (the README's Conventions).
 struct JointReaction {
     Vec2 force{0.0, 0.0};  ///< global axes [N]
     double normal = 0.0;   ///< prismatic/slot: force·(axis turned +90°) [N]; revolute: 0
