@@ -26,6 +26,7 @@ dyad_require(Boost libboost-graph-dev 1.74 CONFIG COMPONENTS graph)
 dyad_require(fmt libfmt-dev)
 dyad_require(spdlog libspdlog-dev)
 dyad_require(yaml-cpp libyaml-cpp-dev)
+dyad_require(nlohmann_json nlohmann-json3-dev)  # strict JSON model files (header-only, private to core)
 
 add_library(dyad_warnings INTERFACE)
 target_compile_options(dyad_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -47,7 +48,6 @@ endif()
 
 if(DYAD_BUILD_SAMPLES)
   dyad_require(CLI11 libcli11-dev)
-  dyad_require(nlohmann_json nlohmann-json3-dev)
   add_subdirectory(samples)
 endif()
 

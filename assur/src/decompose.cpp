@@ -135,11 +135,36 @@ std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& 
     for (std::uint32_t r = 0; r < first; ++r)
         if (edgeOfRow[r] != PebbleGame::kNone && inBlock(rows[r].links[0]) && inBlock(rows[r].links[1]))
             through.push_back(r);
+    std::vector<std::uint32_t> blockLinks;
+    for (std::uint32_t l : block)
+        if (l != kGround.index()) blockLinks.push_back(l);
+    const std::string excess =
+        fmt::format("the mechanism is over-constrained by {}", rejected.size());
+    const bool jointsOnly = std::all_of(through.begin(), through.end(), [&](std::uint32_t r) { return rows[r].joint; });
+    if (row.actuator && jointsOnly && !through.empty()) {
+        // The joints alone close a loop that is rigid by the count: the redundancy is in the
+        // loop, whose last joint in file order is the one that closed it; the actuator
+        // (played after every joint) only finds it.
+        const Row& closing = rows[through.back()];
+        throw ModelError(ownerWhere(m, closing), ownerElement(m, closing),
+                         fmt::format("redundant constraint: {} closes a loop of {} that holds links {} rigid by the "
+                                     "constraint count, so actuator '{}' has nothing to drive there ({}; if the "
+                                     "loop moves, its geometry is special, e.g. parallel bars: remove a joint of "
+                                     "the loop or make one a slot)",
+                                     ownerName(m, closing), ownerList(m, rows, through), linkList(m, blockLinks),
+                                     m.actuator(*row.actuator).name, excess));
+    }
+    if (row.joint)
+        throw ModelError(ownerWhere(m, row), ownerElement(m, row),
+                         fmt::format("redundant constraint: {} closes a loop through {}, which already holds links "
+                                     "'{}' and '{}' rigid relative to each other by the constraint count ({})",
+                                     ownerName(m, row), ownerList(m, rows, through), m.link(row.links[0]).name,
+                                     m.link(row.links[1]).name, excess));
     throw ModelError(ownerWhere(m, row), ownerElement(m, row),
                      fmt::format("redundant constraint: by the constraint count, links '{}' and '{}' are already "
-                                 "rigid relative to each other through {} (the mechanism is over-constrained by {})",
+                                 "rigid relative to each other through {} ({})",
                                  m.link(row.links[0]).name, m.link(row.links[1]).name, ownerList(m, rows, through),
-                                 rejected.size()));
+                                 excess));
 }
 
 /// §1.2: the angle-type rows must form a forest, else a rotation is fixed twice (PPP).

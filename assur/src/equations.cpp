@@ -45,21 +45,6 @@ BodyPoint bodyPoint(const BodyState& body, const Vec2& local)
     return {d, body.r + d, body.v + body.omega * perp(d)};
 }
 
-/// Direction of a link's line at joint point `at` for angle coordinates (design.md §3):
-/// from `at` to the link's first other point, or the link's `line:`; ground: the x axis.
-double jointLineDirection(const Mechanism& mechanism, LinkId linkId, PointId at)
-{
-    if (linkId == kGround) return 0.0;
-    const Link& link = mechanism.link(linkId);
-    if (link.line) {
-        return direction(mechanism.point((*link.line)[1]).position - mechanism.point((*link.line)[0]).position);
-    }
-    for (PointId p : link.points) {
-        if (p != at) return direction(mechanism.point(p).position - mechanism.point(at).position);
-    }
-    return link.theta0;
-}
-
 /// Rows of a line fixed in links[0] (through Q = the joint's `at` point as drawn) and
 /// the joint point P of links[1]: Φ = w·(P_B − Q_A), w = R_A w_local.
 RowTerms lineRow(const Mechanism& mechanism, const Row& row, std::span<const BodyState> bodies,
@@ -103,25 +88,6 @@ void forceDirection(const Mechanism& mechanism, const Actuator& actuator, const 
 }
 
 }  // namespace
-
-double drawnCoordinate(const Mechanism& mechanism, ActuatorId id)
-{
-    const Actuator& actuator = mechanism.actuator(id);
-    switch (actuator.type) {
-    case ActuatorType::angle: {
-        const Joint& joint = mechanism.joint(actuator.joint);
-        return jointLineDirection(mechanism, joint.links[1], joint.at) -
-               jointLineDirection(mechanism, joint.links[0], joint.at);
-    }
-    case ActuatorType::orientation: return mechanism.link(actuator.link).theta0;
-    case ActuatorType::distance:
-        return (mechanism.point(actuator.points[1]).position - mechanism.point(actuator.points[0]).position).norm();
-    case ActuatorType::slide:
-    case ActuatorType::force:
-    case ActuatorType::torque: return 0.0;
-    }
-    return 0.0;
-}
 
 RowTerms evaluateRow(const Mechanism& mechanism, const Row& row, std::span<const BodyState> bodies, double x)
 {

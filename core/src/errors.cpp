@@ -19,6 +19,23 @@ std::string toString(const SourceLocation& where)
     return text;
 }
 
+std::string echoed(std::string_view text)
+{
+    constexpr std::size_t kLongest = 80;  // characters, quotes and ellipsis included
+    std::size_t characters = 0;
+    std::size_t cut = 0;  // byte offset after the 77th character
+    for (std::size_t i = 0; i < text.size(); ++i)
+        if ((static_cast<unsigned char>(text[i]) & 0xc0) != 0x80) {
+            ++characters;
+            if (characters == kLongest - 2) cut = i;
+        }
+    if (characters + 2 <= kLongest) return fmt::format("'{}'", text);
+    // 77 characters, the ellipsis and the two quotes: 80.
+    std::string count = std::to_string(characters);
+    for (int i = static_cast<int>(count.size()) - 3; i > 0; i -= 3) count.insert(static_cast<std::size_t>(i), " ");
+    return fmt::format("'{}…' ({} characters)", text.substr(0, cut), count);
+}
+
 namespace {
 std::string composeMessage(const SourceLocation& where, const std::string& element, const std::string& problem)
 {
@@ -26,6 +43,8 @@ std::string composeMessage(const SourceLocation& where, const std::string& eleme
     return fmt::format("{}: {}: {}", toString(where), element, problem);
 }
 }  // namespace
+
+std::string toString(const Warning& warning) { return composeMessage(warning.where, warning.element, warning.message); }
 
 ModelError::ModelError(SourceLocation where, std::string element, std::string problem)
     : std::runtime_error(composeMessage(where, element, problem)),

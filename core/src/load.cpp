@@ -8,6 +8,7 @@
 #include "dyad/core/load.hpp"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
@@ -20,6 +21,7 @@
 #include <initializer_list>
 #include <iterator>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -135,13 +137,7 @@ std::string withArticle(std::string_view noun)
 std::string describe(const Node& node)
 {
     switch (node.Type()) {
-    case YAML::NodeType::Scalar: {
-        const std::string& text = node.Scalar();
-        if (text.size() <= 60) return fmt::format("'{}'", text);
-        std::size_t cut = 57;
-        while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xc0) == 0x80) --cut;  // keep UTF-8 whole
-        return fmt::format("'{}...'", text.substr(0, cut));
-    }
+    case YAML::NodeType::Scalar: return echoed(node.Scalar());
     case YAML::NodeType::Sequence: return "a list";
     case YAML::NodeType::Map: return "a map";
     default: return "nothing";
@@ -155,9 +151,17 @@ struct Item {
     SourceLocation where;
 };
 
+/// A name in an element path: whole, or cut to 77 characters and "…" (a path stays short).
+std::string pathName(std::string_view name)
+{
+    const std::string shown = echoed(name);
+    if (shown.size() == name.size() + 2) return std::string(name);
+    return shown.substr(1, shown.find("…'") + std::string_view("…").size() - 1);
+}
+
 std::string childPath(const std::string& path, std::string_view key)
 {
-    return path.empty() ? std::string(key) : fmt::format("{}.{}", path, key);
+    return path.empty() ? pathName(key) : fmt::format("{}.{}", path, pathName(key));
 }
 
 /// One entry of a map.
@@ -180,9 +184,9 @@ void requirePrintable(const std::string& text, const SourceLocation& where, cons
                 escaped += (u < 0x20 || u == 0x7f) ? fmt::format("\\u{:04X}", u) : std::string(1, d);
             }
             throw ModelError(where, path,
-                             fmt::format("the name \"{}\" contains a control character (U+{:04X}); names are "
+                             fmt::format("the name {} contains a control character (U+{:04X}); names are "
                                          "printable text",
-                                         escaped, code));
+                                         echoed(escaped), code));
         }
     }
 }
@@ -234,12 +238,15 @@ public:
         return items;
     }
 
-    static double quantity(const Item& item, Quantity expected)
+    static double quantity(const Item& item, Quantity expected) { return written(item, expected).value; }
+
+    /// A value and the unit it was written with.
+    static WrittenQuantity written(const Item& item, Quantity expected)
     {
         if (!item.node.IsScalar())
             fail(item, fmt::format("expected {}, got {}", describeExpected(expected), describe(item.node)));
         try {
-            return parseQuantity(std::string_view(item.node.Scalar()), expected);
+            return parseWrittenQuantity(std::string_view(item.node.Scalar()), expected);
         }
         catch (const std::invalid_argument& e) {
             fail(item, e.what());
@@ -273,7 +280,7 @@ public:
         for (std::size_t i = 0; i < options.size(); ++i)
             if (options[i] == word) return i;
         const std::string suggestion = didYouMean(word, options);
-        fail(item, fmt::format("unknown {} '{}' (expected {}{})", what, word, alternatives(options),
+        fail(item, fmt::format("unknown {} {} (expected {}{})", what, echoed(word), alternatives(options),
                                suggestion.empty() ? "" : fmt::format("; did you mean '{}'?", suggestion)));
     }
 
@@ -301,7 +308,7 @@ public:
             if (!fresh)
                 throw ModelError(
                     keyWhere, map.path,
-                    fmt::format("duplicate key '{}' (first given at line {}, column {})", text,
+                    fmt::format("duplicate key {} (first given at line {}, column {})", echoed(text),
                                 entries_[earlier->second].keyWhere.line, entries_[earlier->second].keyWhere.column));
             entries_.push_back(Entry{text, keyWhere,
                                      Item{it->second, childPath(map.path, text), reader.locate(it->second, keyWhere)}});
@@ -336,8 +343,8 @@ public:
             const std::string suggestion = didYouMean(entry.key, allowed);
             throw ModelError(entry.keyWhere, map_.path,
                              suggestion.empty()
-                                 ? fmt::format("unknown key '{}' (expected {})", entry.key, alternatives(allowed))
-                                 : fmt::format("unknown key '{}' (did you mean '{}'?)", entry.key, suggestion));
+                                 ? fmt::format("unknown key {} (expected {})", echoed(entry.key), alternatives(allowed))
+                                 : fmt::format("unknown key {} (did you mean '{}'?)", echoed(entry.key), suggestion));
         }
     }
 
@@ -386,14 +393,16 @@ public:
     [[nodiscard]] std::string unknown(const std::string& name) const
     {
         const std::string suggestion = didYouMean(name, names_);
-        if (!suggestion.empty()) return fmt::format("unknown {} '{}' (did you mean '{}'?)", kind_, name, suggestion);
-        if (names_.empty()) return fmt::format("unknown {} '{}' (there are no {}s)", kind_, name, kind_);
+        const std::string shown = echoed(name);
+        if (!suggestion.empty())
+            return fmt::format("unknown {} {} (did you mean {}?)", kind_, shown, echoed(suggestion));
+        if (names_.empty()) return fmt::format("unknown {} {} (there are no {}s)", kind_, shown, kind_);
         if (names_.size() <= 12) {
-            std::vector<std::string> quoted;
-            for (const std::string& n : names_) quoted.push_back(fmt::format("'{}'", n));
-            return fmt::format("unknown {} '{}' (expected {})", kind_, name, alternatives(quoted));
+            std::vector<std::string> names;
+            for (const std::string& n : names_) names.push_back(echoed(n));
+            return fmt::format("unknown {} {} (expected {})", kind_, shown, alternatives(names));
         }
-        return fmt::format("unknown {} '{}' (no {} has that name)", kind_, name, kind_);
+        return fmt::format("unknown {} {} (no {} has that name)", kind_, shown, kind_);
     }
     [[nodiscard]] std::string article() const { return withArticle(kind_); }
 
@@ -445,6 +454,15 @@ const std::vector<std::string> kLoadKeys =
     strings({"type", "link", "at", "value", "frame", "links", "points", "stiffness", "rest_length", "damping"});
 const std::vector<std::string> kDriverKeys = strings({"by", "from", "to", "speed", "acceleration"});
 const std::vector<std::string> kAnalysisModes = strings({"kinematic", "static", "kinetostatic"});
+const std::vector<std::string> kConstructionKeys = strings({"from", "distances", "side", "on", "distance", "angle"});
+constexpr double kTurn = 2.0 * std::numbers::pi;
+
+std::string_view trimmed(std::string_view text)
+{
+    while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+    while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
+    return text;
+}
 
 class ModelReader {
 public:
@@ -474,7 +492,7 @@ public:
             spec_.name = name->node.Scalar();
         }
         if (const Item* gravity = fields.get("gravity"))
-            spec_.gravity = reader_.pair(*gravity, Quantity::linearAcceleration, "[gx, gy]");
+            spec_.gravity = pairWithUnits(*gravity, Quantity::linearAcceleration, "[gx, gy]");
 
         readPoints(section("points", "the points of the drawn configuration: name: [x, y]"));
         readLinks(section("links", "the rigid bodies: name: {points: [...]}"));
@@ -503,15 +521,205 @@ private:
                                   childPath(section.path, key.IsScalar() ? key.Scalar() : std::string("?")));
     }
 
+    /// A warning at an item of the file.
+    void warn(const Item& item, std::string message)
+    {
+        spec_.warnings.push_back(Warning{item.where, item.path, std::move(message)});
+    }
+
+    /// An angle: a bare number is radians; beyond a turn that is most likely degrees
+    /// written without their unit, which gets a warning.
+    double angle(const Item& item, std::string* unit = nullptr)
+    {
+        const WrittenQuantity value = Reader::written(item, Quantity::angle);
+        if (value.unit.empty() && std::abs(value.value) > kTurn) {
+            const std::string text(trimmed(item.node.Scalar()));
+            warn(item, fmt::format("{} is a bare number, taken as radians: {:.6g}°, more than a turn (write {} for "
+                                   "degrees)",
+                                   echoed(text), value.value * 180.0 / std::numbers::pi, echoed(text + " deg")));
+        }
+        if (unit) *unit = value.unit;
+        return value.value;
+    }
+
+    /// [x, y] of a quantity with units: a unit on one value and a bare non-zero number
+    /// beside it is most likely a unit left out, which gets a warning.
+    Vec2 pairWithUnits(const Item& item, Quantity expected, std::string_view form)
+    {
+        const std::vector<Item> items = reader_.list(item, 2, form);
+        const WrittenQuantity x = Reader::written(items[0], expected);
+        const WrittenQuantity y = Reader::written(items[1], expected);
+        for (int k = 0; k < 2; ++k) {
+            const WrittenQuantity& bare = k == 0 ? x : y;
+            const WrittenQuantity& other = k == 0 ? y : x;
+            if (!bare.unit.empty() || other.unit.empty() || bare.value == 0.0) continue;
+            const std::string text(trimmed(items[k].node.Scalar()));
+            warn(items[k], fmt::format("{} has no unit beside {}: a bare number is SI, so this is {:g} {} (write "
+                                       "{} if that is meant)",
+                                       echoed(text), echoed(trimmed(items[1 - k].node.Scalar())), bare.value, siUnit(expected), echoed(fmt::format("{} {}", text, other.unit))));
+        }
+        return Vec2(x.value, y.value);
+    }
+
+    /// How a point is given: [x, y] or a construction from other points (docs/model-format.md,
+    /// "Points by construction").
+    struct Construction {
+        enum class Kind { given, circles, line, polar };
+        Kind kind = Kind::given;
+        Vec2 given{0.0, 0.0};
+        std::vector<std::pair<PointId, Item>> from;  ///< the points it is built from, with their items
+        std::array<double, 2> distances{};           ///< circles: the two radii; line, polar: [distance]
+        std::optional<Item> distancesItem;
+        double angle = 0.0;
+        bool left = true;
+    };
+
+    Construction readConstruction(const Item& item)
+    {
+        Construction c;
+        if (item.node.IsSequence()) {
+            c.given = pairWithUnits(item, Quantity::length, "[x, y]");
+            return c;
+        }
+        constexpr std::string_view kForms =
+            "[x, y], or a construction: {from: [A, B], distances: [dA, dB], side: left}, {on: [A, B], distance: d} "
+            "or {from: A, distance: d, angle: a}";
+        if (!item.node.IsMap()) Reader::fail(item, fmt::format("expected {}, got {}", kForms, describe(item.node)));
+        const Fields f(reader_, item, kForms);
+        f.allowOnly(kConstructionKeys);
+        const auto names = [&](const Item& list) {
+            for (const Item& end : reader_.list(list, 2, "two point names [A, B]"))
+                c.from.emplace_back(points_.resolve(end), end);
+        };
+        if (const Item* on = f.get("on")) {
+            f.allowOnlyFor(strings({"on", "distance"}), "a point on a line", "on: [A, B] and distance: d from A");
+            c.kind = Construction::Kind::line;
+            names(*on);
+            c.distancesItem = f.require("distance", "from the line's first point, towards its second");
+            c.distances[0] = Reader::quantity(*c.distancesItem, Quantity::length);
+            return c;
+        }
+        const Item* from = f.get("from");
+        if (from == nullptr)
+            throw ModelError(item.where, item.path, fmt::format("expected {}, got a map without 'from' or 'on'", kForms));
+        if (from->node.IsSequence()) {
+            f.allowOnlyFor(strings({"from", "distances", "side"}), "a point at distances from two points",
+                           "from: [A, B], distances: [dA, dB] and side: left or right");
+            c.kind = Construction::Kind::circles;
+            names(*from);
+            c.distancesItem = f.require("distances", "its distances from the two points: [dA, dB]");
+            const std::vector<Item> radii = reader_.list(*c.distancesItem, 2, "two lengths [dA, dB]");
+            for (int k = 0; k < 2; ++k) {
+                c.distances[k] = Reader::quantity(radii[k], Quantity::length);
+                if (!(c.distances[k] > 0.0))
+                    Reader::fail(radii[k], fmt::format("must be positive, got {}", echoed(radii[k].node.Scalar())));
+            }
+            const Item& side = f.require("side", "left or right of the line from the first point to the second");
+            c.left = Reader::choice(side, "side", strings({"left", "right"})) == 0;
+            return c;
+        }
+        f.allowOnlyFor(strings({"from", "distance", "angle"}), "a point at a distance and angle from a point",
+                       "from: A, distance: d and angle: a");
+        c.kind = Construction::Kind::polar;
+        c.from.emplace_back(points_.resolve(*from), *from);
+        c.distancesItem = f.require("distance", "from the point");
+        c.distances[0] = Reader::quantity(*c.distancesItem, Quantity::length);
+        c.angle = angle(f.require("angle", "the direction from the point, counter-clockwise from the x axis"));
+        return c;
+    }
+
+    /// The position of a construction whose points are placed.
+    Vec2 place(const Construction& c, const Item& item) const
+    {
+        const auto at = [&](std::size_t k) { return spec_.points[c.from[k].first.index()].position; };
+        const auto name = [&](std::size_t k) { return echoed(spec_.points[c.from[k].first.index()].name); };
+        switch (c.kind) {
+        case Construction::Kind::given: return c.given;
+        case Construction::Kind::polar: return at(0) + c.distances[0] * Vec2(std::cos(c.angle), std::sin(c.angle));
+        case Construction::Kind::line: {
+            const Vec2 along = at(1) - at(0);
+            if (!(along.norm() > 0.0))
+                Reader::fail(c.from[1].second, fmt::format("points {} and {} coincide: they give no line", name(0),
+                                                           name(1)));
+            return at(0) + c.distances[0] * along / along.norm();
+        }
+        case Construction::Kind::circles: {
+            // Two circles about A (radius rA) and B (rB), d = |AB|: the foot of the common chord
+            // lies a = (rA² − rB² + d²) / 2d from A along AB, the points h = √(rA² − a²) either side.
+            const Vec2 ab = at(1) - at(0);
+            const double d = ab.norm(), rA = c.distances[0], rB = c.distances[1];
+            if (!(d > 0.0))
+                Reader::fail(c.from[1].second,
+                             fmt::format("points {} and {} coincide: circles about one centre do not meet in a point",
+                                         name(0), name(1)));
+            const double a = (rA * rA - rB * rB + d * d) / (2.0 * d);
+            double h2 = rA * rA - a * a;
+            const double tolerance = 1e-12 * (rA + rB + d) * (rA + rB + d);  // tangent circles: one point
+            if (h2 < -tolerance) {
+                const bool apart = d > rA + rB;
+                Reader::fail(*c.distancesItem,
+                             fmt::format("the circles of radius {:.6g} m about {} and {:.6g} m about {} do not meet: "
+                                         "the points are {:.6g} m apart, {} than {} = {:.6g} m",
+                                         rA, name(0), rB, name(1), d, apart ? "more" : "less",
+                                         apart ? "dA + dB" : "|dA − dB|", apart ? rA + rB : std::abs(rA - rB)));
+            }
+            h2 = std::max(h2, 0.0);
+            const Vec2 e = ab / d;
+            return at(0) + a * e + (c.left ? 1.0 : -1.0) * std::sqrt(h2) * perp(e);
+        }
+        }
+        Reader::fail(item, "unknown construction");
+    }
+
     void readPoints(const Item& section)
     {
         limitEntries(section, "point");
         const Fields fields(reader_, section, "of point names to [x, y]");
         if (fields.entries().empty()) Reader::fail(section, "no points (expected name: [x, y] entries)");
         for (const Entry& entry : fields.entries()) {
-            const Vec2 position = reader_.pair(entry.value, Quantity::length, "[x, y]");
-            spec_.points.push_back(Point{entry.key, position, entry.keyWhere});
+            spec_.points.push_back(Point{entry.key, Vec2::Zero(), entry.keyWhere});
             points_.add(entry.key);
+        }
+        // Constructions may name points given later: placed depth first, with an explicit
+        // stack (a chain of 10⁵ constructions must not overflow the call stack).
+        enum class State : std::uint8_t { unread, reading, placed };
+        const std::size_t n = fields.entries().size();
+        std::vector<State> state(n, State::unread);
+        std::vector<Construction> constructions(n);
+        std::vector<std::uint32_t> stack;
+        for (std::uint32_t first = 0; first < n; ++first) {
+            if (state[first] != State::unread) continue;
+            constructions[first] = readConstruction(fields.entries()[first].value);
+            state[first] = State::reading;
+            stack.push_back(first);
+            while (!stack.empty()) {
+                const std::uint32_t top = stack.back();
+                const Construction& c = constructions[top];
+                bool waiting = false;
+                for (const auto& [id, reference] : c.from) {
+                    const std::uint32_t next = id.index();
+                    if (state[next] == State::placed) continue;
+                    if (state[next] == State::reading) {
+                        std::string loop;
+                        for (auto it = std::find(stack.begin(), stack.end(), next); it != stack.end(); ++it)
+                            loop += pathName(spec_.points[*it].name) + " → ";
+                        Reader::fail(reference, fmt::format("the constructions go round in a loop: {}{} (a point "
+                                                            "cannot be built from itself)",
+                                                            loop, pathName(spec_.points[next].name)));
+                    }
+                    constructions[next] = readConstruction(fields.entries()[next].value);
+                    state[next] = State::reading;
+                    stack.push_back(next);
+                    waiting = true;
+                    break;
+                }
+                if (waiting) continue;
+                Point& point = spec_.points[top];
+                point.position = place(c, fields.entries()[top].value);
+                point.constructed = c.kind != Construction::Kind::given;
+                state[top] = State::placed;
+                stack.pop_back();
+            }
         }
     }
 
@@ -571,13 +779,13 @@ private:
             return;
         }
         const double m = Reader::quantity(*mass, Quantity::mass);
-        if (!(m > 0.0)) Reader::fail(*mass, fmt::format("must be positive, got '{}'", mass->node.Scalar()));
+        if (!(m > 0.0)) Reader::fail(*mass, fmt::format("must be positive, got {}", echoed(mass->node.Scalar())));
         if (com) {
-            MassProperties properties{m, reader_.pair(*com, Quantity::length, "[x, y]"), 0.0};
+            MassProperties properties{m, pairWithUnits(*com, Quantity::length, "[x, y]"), 0.0};
             if (inertia) {
                 properties.inertia = Reader::quantity(*inertia, Quantity::inertia);
                 if (properties.inertia < 0.0)
-                    Reader::fail(*inertia, fmt::format("must be non-negative, got '{}'", inertia->node.Scalar()));
+                    Reader::fail(*inertia, fmt::format("must be non-negative, got {}", echoed(inertia->node.Scalar())));
             }
             link.mass = properties;
             return;
@@ -694,12 +902,12 @@ private:
     }
 
     /// A direction: [dx, dy] (plain numbers) or an angle ("30 deg"; bare: radians). Unit length.
-    Vec2 readDirection(const Item& item, std::string_view what) const
+    Vec2 readDirection(const Item& item, std::string_view what)
     {
         Vec2 v;
         if (item.node.IsScalar()) {
-            const double angle = Reader::quantity(item, Quantity::angle);
-            v = Vec2(std::cos(angle), std::sin(angle));
+            const double a = angle(item);
+            v = Vec2(std::cos(a), std::sin(a));
         }
         else {
             v = reader_.pair(item, Quantity::number, "[dx, dy] (or an angle)");
@@ -734,7 +942,7 @@ private:
                 a.joint = joints_.resolve(joint);
                 const Joint& j = spec_.joints[a.joint.index()];
                 if (j.type != wanted)  // the same words as the Mechanism constructor's check
-                    Reader::fail(joint, fmt::format("'{}' is a {} joint; {} {} actuator needs a {} joint", j.name,
+                    Reader::fail(joint, fmt::format("{} is a {} joint; {} {} actuator needs a {} joint", echoed(j.name),
                                                     toString(j.type), a.type == ActuatorType::angle ? "an" : "a",
                                                     toString(a.type), toString(wanted)));
                 break;
@@ -806,8 +1014,8 @@ private:
                     if (!firstLinkOfPoint_[q.index()]) firstLinkOfPoint_[q.index()] = LinkId{l};
         }
         if (const std::optional<LinkId> first = firstLinkOfPoint_.at(p.index())) return *first;
-        Reader::fail(where, fmt::format("point '{}' is on no link (list it in a link's points, or give 'links:')",
-                                        spec_.points[p.index()].name));
+        Reader::fail(where, fmt::format("point {} is on no link (list it in a link's points, or give 'links:')",
+                                        echoed(spec_.points[p.index()].name)));
     }
 
     void readLoads(const Item& section)
@@ -831,7 +1039,7 @@ private:
                 f.allowOnlyFor(strings({"type", "link", "at", "value", "frame"}), "a force load");
                 load.link = links_.resolve(f.require("link", "the link it acts on"));
                 load.at = points_.resolve(f.require("at", "the point where it acts"));
-                load.value = reader_.pair(f.require("value", "[fx, fy]"), Quantity::force, "[fx, fy]");
+                load.value = pairWithUnits(f.require("value", "[fx, fy]"), Quantity::force, "[fx, fy]");
                 if (const Item* frame = f.get("frame"))
                     load.followsLink = Reader::choice(*frame, "frame", strings({"ground", "link"})) == 1;
                 break;
@@ -863,7 +1071,7 @@ private:
     static double nonNegative(const Item& item, Quantity quantity)
     {
         const double value = Reader::quantity(item, quantity);
-        if (value < 0.0) Reader::fail(item, fmt::format("must be non-negative, got '{}'", item.node.Scalar()));
+        if (value < 0.0) Reader::fail(item, fmt::format("must be non-negative, got {}", echoed(item.node.Scalar())));
         return value;
     }
 
@@ -920,20 +1128,34 @@ private:
         driver.where = by.where;
         const Actuator& a = spec_.actuators[driver.actuator.index()];
         if (!a.hasCoordinate())  // the same words as the Mechanism constructor's check
-            Reader::fail(by, fmt::format("actuator '{}' is a {} actuator and has no coordinate to prescribe; "
+            Reader::fail(by, fmt::format("actuator {} is a {} actuator and has no coordinate to prescribe; "
                                          "prescribe an angle, orientation, distance or slide",
-                                         a.name, toString(a.type)));
+                                         echoed(a.name), toString(a.type)));
         const bool angular = a.type == ActuatorType::angle || a.type == ActuatorType::orientation;
-        driver.from = Reader::quantity(f.require("from", angular ? "the starting angle" : "the starting length"),
-                                       angular ? Quantity::angle : Quantity::length);
+        const auto coordinate = [&](const Item& item, std::string& unit) {
+            if (angular) return angle(item, &unit);
+            const WrittenQuantity value = Reader::written(item, Quantity::length);
+            unit = value.unit;
+            return value.value;
+        };
+        const auto rate = [&](const Item& item, Quantity quantity, std::string& unit) {
+            const WrittenQuantity value = Reader::written(item, quantity);
+            unit = value.unit;
+            return value.value;
+        };
+        const Item& from = f.require("from", angular ? "the starting angle" : "the starting length");
+        driver.from = coordinate(from, driver.fromUnit);
+        driver.fromWhere = from.where;
+        driver.fromElement = from.path;
         driver.to = driver.from;
-        if (const Item* to = f.get("to"))
-            driver.to = Reader::quantity(*to, angular ? Quantity::angle : Quantity::length);
+        driver.toUnit = driver.fromUnit;
+        if (const Item* to = f.get("to")) driver.to = coordinate(*to, driver.toUnit);
         if (const Item* speed = f.get("speed"))
-            driver.speed = Reader::quantity(*speed, angular ? Quantity::angularSpeed : Quantity::linearSpeed);
+            driver.speed = rate(*speed, angular ? Quantity::angularSpeed : Quantity::linearSpeed, driver.speedUnit);
         if (const Item* acceleration = f.get("acceleration"))
             driver.acceleration =
-                Reader::quantity(*acceleration, angular ? Quantity::angularAcceleration : Quantity::linearAcceleration);
+                rate(*acceleration, angular ? Quantity::angularAcceleration : Quantity::linearAcceleration,
+                     driver.accelerationUnit);
         return driver;
     }
 
@@ -1033,6 +1255,8 @@ SourceLocation at(const std::string& file, const YAML::Mark& mark)
     return SourceLocation{file, mark.line + 1, mark.column + 1};
 }
 
+std::optional<SourceLocation> tabIndentation(const std::string& text, int lastLine, const std::string& file);
+
 /// Parses the one YAML document of the text. Documents are first counted with a bounded
 /// loop: yaml-cpp 0.7's LoadAll() never returns when a document starts with a stray token
 /// such as ',' (its parser returns the same empty document again and again without moving
@@ -1062,6 +1286,8 @@ Node parseSingleDocument(const std::string& text, const std::string& file)
         throw ModelError(at(file, e.mark), "", fmt::format("YAML nested too deeply ({} levels)", e.depth()));
     }
     catch (const YAML::ParserException& e) {
+        if (const std::optional<SourceLocation> tab = tabIndentation(text, e.mark.line + 1, file))
+            throw ModelError(*tab, "", "tab character in indentation; YAML indents with spaces");
         throw ModelError(at(file, e.mark), "", fmt::format("YAML syntax error: {}", e.msg));
     }
     catch (const YAML::Exception& e) {
@@ -1069,10 +1295,135 @@ Node parseSingleDocument(const std::string& text, const std::string& file)
     }
 }
 
+/// The 1-based line and column (in bytes) of a byte offset of the text.
+SourceLocation locationOf(const std::string& text, std::size_t offset, const std::string& file)
+{
+    offset = std::min(offset, text.empty() ? 0 : text.size() - 1);
+    int line = 1, column = 1;
+    for (std::size_t i = 0; i < offset; ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            column = 1;
+        }
+        else {
+            ++column;
+        }
+    }
+    return SourceLocation{file, line, column};
+}
+
+/// Listens to nlohmann's strict JSON parser only for its first error.
+class JsonErrorCatcher : public nlohmann::json_sax<nlohmann::json> {
+public:
+    std::optional<std::pair<std::size_t, std::string>> error;  ///< bytes read, nlohmann's message
+
+    bool null() override { return true; }
+    bool boolean(bool) override { return true; }
+    bool number_integer(number_integer_t) override { return true; }
+    bool number_unsigned(number_unsigned_t) override { return true; }
+    bool number_float(number_float_t, const string_t&) override { return true; }
+    bool string(string_t&) override { return true; }
+    bool binary(binary_t&) override { return true; }
+    bool start_object(std::size_t) override { return true; }
+    bool key(string_t&) override { return true; }
+    bool end_object() override { return true; }
+    bool start_array(std::size_t) override { return true; }
+    bool end_array() override { return true; }
+    bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception& e) override
+    {
+        error.emplace(position, e.what());
+        return false;
+    }
+};
+
+/// A `.json` file is strict JSON (RFC 8259): nlohmann's parser checks it first, and its
+/// first error is reported in JSON terms at the character where it stands; the content is
+/// then read like YAML (JSON is YAML), with the same checks and locations.
+void requireStrictJson(const std::string& text, const std::string& file)
+{
+    JsonErrorCatcher catcher;
+    nlohmann::json::sax_parse(text, &catcher);
+    if (!catcher.error) return;
+    const auto [read, what] = *catcher.error;
+    const std::size_t offset = read == 0 ? 0 : read - 1;  // the last character read: the offending one
+    const auto previous = [&](std::size_t at) -> std::optional<std::size_t> {  // before `at`, past whitespace
+        while (at > 0) {
+            --at;
+            if (text[at] != ' ' && text[at] != '\t' && text[at] != '\n' && text[at] != '\r') return at;
+        }
+        return std::nullopt;
+    };
+    const char found = offset < text.size() ? text[offset] : '\0';
+    const std::optional<std::size_t> before = previous(offset);
+    if ((found == '}' || found == ']') && before && text[*before] == ',')
+        throw ModelError(locationOf(text, *before, file), "",
+                         fmt::format("JSON syntax error: a comma before '{}' (JSON allows no comma after the last {})",
+                                     found, found == '}' ? "member of an object" : "element of an array"));
+    if (found == ',' && before && text[*before] == ',')
+        throw ModelError(locationOf(text, offset, file), "",
+                         "JSON syntax error: two commas in a row (a value is missing between them)");
+    if (found == ',' && before && (text[*before] == '[' || text[*before] == '{'))
+        throw ModelError(locationOf(text, offset, file), "",
+                         fmt::format("JSON syntax error: a comma right after '{}' (a value is missing before it)",
+                                     text[*before]));
+    // nlohmann's words: "[json.exception.parse_error.101] parse error at line 1, column 9:
+    // syntax error while parsing object key - unexpected '}'; expected string literal".
+    std::string detail = what;
+    if (const std::size_t column = detail.find(", column "); column != std::string::npos)
+        detail = detail.substr(detail.find(": ", column) + 2);
+    else if (const std::size_t tag = detail.find("] "); tag != std::string::npos)
+        detail = detail.substr(tag + 2);
+    if (const std::size_t echo = detail.find("; last read: "); echo != std::string::npos) detail.resize(echo);
+    if (detail.rfind("syntax error ", 0) == 0) detail = detail.substr(std::string_view("syntax error ").size());
+    if (const std::size_t dash = detail.find(" - "); dash != std::string::npos) detail.replace(dash, 3, ": ");
+    if (detail.rfind("number overflow parsing ", 0) == 0)
+        detail = fmt::format("a number too large for a double: {}", echoed(detail.substr(25, detail.size() - 26)));
+    throw ModelError(locationOf(text, offset, file), "", fmt::format("JSON syntax error {}", detail));
+}
+
+bool isJsonFile(const std::string& file)
+{
+    std::string extension = std::filesystem::path(file).extension().string();
+    for (char& c : extension) c = lowerAscii(c);
+    return extension == ".json";
+}
+
+/// yaml-cpp reports a tab in the indentation as whatever it could not parse next ("end of
+/// map not found", "illegal map value"): the first line up to the error that is indented
+/// with a tab is the likely cause.
+std::optional<SourceLocation> tabIndentation(const std::string& text, int lastLine, const std::string& file)
+{
+    int line = 1;
+    for (std::size_t start = 0; start < text.size() && line <= lastLine; ++line) {
+        const std::size_t end = std::min(text.find('\n', start), text.size());
+        std::size_t i = start;
+        std::optional<std::size_t> tab;
+        while (i < end && (text[i] == ' ' || text[i] == '\t')) {
+            if (text[i] == '\t' && !tab) tab = i;
+            ++i;
+        }
+        const bool content = i < end && text[i] != '#' && text[i] != '\r';
+        if (tab && content) return SourceLocation{file, line, static_cast<int>(*tab - start) + 1};
+        start = end + 1;
+    }
+    return std::nullopt;
+}
+
 Mechanism loadText(const std::string& text, const std::string& file, std::string defaultName)
 {
     checkText(text, file);
-    const Node document = parseSingleDocument(text, file);
+    const bool json = isJsonFile(file);
+    const bool blank = text.find_first_not_of(" \t\r\n") == std::string::npos;
+    if (json && !blank) requireStrictJson(text, file);
+    // Valid JSON has tabs only between tokens (a tab in a string is written \t), where they
+    // are spaces to JSON; yaml-cpp takes a tab for indentation, so they become spaces, byte
+    // for byte (the locations stay the same).
+    std::string yamlText;
+    if (json) {
+        yamlText = text;
+        std::replace(yamlText.begin(), yamlText.end(), '\t', ' ');
+    }
+    const Node document = parseSingleDocument(json ? yamlText : text, file);
     if (!document.IsDefined() || document.IsNull())
         throw ModelError(SourceLocation{file, 1, 1}, "",
                          "the file is empty (expected a map with points, links, joints, actuators and motion)");
@@ -1088,6 +1439,7 @@ Mechanism loadText(const std::string& text, const std::string& file, std::string
                     spec.points.size(), spec.links.size(), spec.joints.size(), spec.actuators.size());
     Mechanism mechanism(std::move(spec));
     requireWithinAnalysisBudget(mechanism, reader.actuatorsWhere_, reader.stepsWhere_);
+    for (const Warning& warning : mechanism.warnings()) logger()->warn("{}", toString(warning));
     return mechanism;
 }
 

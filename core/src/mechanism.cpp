@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <set>
 #include <stdexcept>
 #include <unordered_map>
@@ -128,7 +129,100 @@ std::optional<std::pair<std::size_t, std::size_t>> firstCoincidentPair(const std
     return std::nullopt;
 }
 
+constexpr double kTurn = 2.0 * std::numbers::pi;
+constexpr double kNeighbourRatio = 1e4;  // link lengths this far apart are a unit slip, not a design
+
+/// The distance from a link's first point to its farthest other point (0 for one point).
+double linkLength(const Mechanism& m, const Link& link)
+{
+    double longest = 0.0;
+    for (const PointId p : link.points)
+        longest = std::max(longest, (m.point(p).position - m.point(link.points.front()).position).norm());
+    return longest;
+}
+
+/// A length for messages: metres, 4 significant digits ("0.2 m", "86.6 m").
+std::string metres(double length) { return fmt::format("{:.4g} m", length); }
+
+/// The constructor's warnings (docs/model-format.md, "Warnings"): a motion that starts more
+/// than a turn from the drawing, and links 10⁴× longer than a neighbour.
+void addSlipWarnings(const Mechanism& m, std::vector<Warning>& warnings)
+{
+    for (std::size_t d = 0; d < m.motion().drivers.size(); ++d) {
+        const Driver& driver = m.motion().drivers[d];
+        const Actuator& a = m.actuator(driver.actuator);
+        if (a.type != ActuatorType::angle && a.type != ActuatorType::orientation) continue;
+        const double drawn = drawnCoordinate(m, driver.actuator);
+        if (!(std::abs(driver.from - drawn) > kTurn * (1.0 + 1e-12))) continue;
+        const bool loaded = !driver.fromElement.empty();
+        // A bare number above a turn has its own warning from the loader.
+        if (loaded && driver.fromUnit.empty() && std::abs(driver.from) > kTurn) continue;
+        const std::string element =
+            loaded ? driver.fromElement
+                   : (m.motion().drivers.size() == 1 ? std::string("motion.from")
+                                                     : fmt::format("motion.drivers[{}].from", d));
+        warnings.push_back(Warning{
+            driver.fromWhere.file.empty() ? (driver.where.file.empty() ? m.motion().where : driver.where)
+                                          : driver.fromWhere,
+            element,
+            fmt::format("starts at {:.6g}°, {:.4g} turns from the drawn {} of actuator '{}' ({:.6g}°): the drawing "
+                        "fixes the assembly, and the motion would first turn the mechanism there",
+                        driver.from / kTurn * 360.0, (driver.from - drawn) / kTurn,
+                        a.type == ActuatorType::angle ? "angle" : "orientation", a.name, drawn / kTurn * 360.0)});
+    }
+
+    std::vector<double> length(m.links().size());
+    for (std::size_t l = 0; l < length.size(); ++l) length[l] = linkLength(m, m.links()[l]);
+    std::vector<bool> warned(m.links().size(), false);
+    for (const Joint& joint : m.joints()) {
+        std::size_t a = joint.links[0].index(), b = joint.links[1].index();
+        if (!(length[a] > 0.0) || !(length[b] > 0.0)) continue;
+        if (length[a] < length[b]) std::swap(a, b);
+        if (!(length[a] > kNeighbourRatio * length[b]) || warned[a]) continue;
+        warned[a] = true;
+        const Link& longer = m.links()[a];
+        warnings.push_back(Warning{
+            longer.where, "links." + longer.name,
+            fmt::format("{} long, {:.3g}× its neighbour '{}' at joint '{}' ({}): is a unit missing on a coordinate? "
+                        "(a bare number is metres)",
+                        metres(length[a]), length[a] / length[b], m.links()[b].name, joint.name, metres(length[b]))});
+    }
+}
+
 }  // namespace
+
+double drawnCoordinate(const Mechanism& mechanism, ActuatorId id)
+{
+    const Actuator& actuator = mechanism.actuator(id);
+    switch (actuator.type) {
+    case ActuatorType::angle: {
+        const Joint& joint = mechanism.joint(actuator.joint);
+        return jointLineDirection(mechanism, joint.links[1], joint.at) -
+               jointLineDirection(mechanism, joint.links[0], joint.at);
+    }
+    case ActuatorType::orientation: return mechanism.link(actuator.link).theta0;
+    case ActuatorType::distance:
+        return (mechanism.point(actuator.points[1]).position - mechanism.point(actuator.points[0]).position).norm();
+    case ActuatorType::slide:
+    case ActuatorType::force:
+    case ActuatorType::torque: return 0.0;
+    }
+    return 0.0;
+}
+
+
+double jointLineDirection(const Mechanism& mechanism, LinkId linkId, PointId at)
+{
+    if (linkId == kGround) return 0.0;
+    const Link& link = mechanism.link(linkId);
+    if (link.line) {
+        return direction(mechanism.point((*link.line)[1]).position - mechanism.point((*link.line)[0]).position);
+    }
+    for (PointId p : link.points) {
+        if (p != at) return direction(mechanism.point(p).position - mechanism.point(at).position);
+    }
+    return link.theta0;
+}
 
 std::uint64_t newSerial()
 {
@@ -381,6 +475,7 @@ Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec)), serial_(newSe
         for (double value : {driver.from, driver.to, driver.speed, driver.acceleration})
             if (!std::isfinite(value)) throw ModelError(where, element, "from/to/speed/acceleration must be finite");
     }
+    addSlipWarnings(*this, spec_.warnings);
 }
 
 namespace {

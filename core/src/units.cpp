@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "dyad/core/errors.hpp"
 #include "dyad/core/load.hpp"
 
 namespace dyad {
@@ -229,11 +230,29 @@ std::string acceptedUnits(Quantity quantity)
     return text;
 }
 
-double parseQuantity(std::string_view text, Quantity expected)
+double parseQuantity(std::string_view text, Quantity expected) { return parseWrittenQuantity(text, expected).value; }
+
+std::optional<double> unitInSI(std::string_view unit, Quantity quantity)
+{
+    if (unit.empty()) return 1.0;
+    const Unit* found = findUnit(normaliseUnit(unit));
+    if (found == nullptr || found->quantity != quantity) return std::nullopt;
+    return found->toSI;
+}
+
+std::string siUnit(Quantity quantity)
+{
+    for (const Unit& unit : kUnits)
+        if (unit.quantity == quantity) return display(unit.written);
+    return "";
+}
+
+WrittenQuantity parseWrittenQuantity(std::string_view text, Quantity expected)
 {
     const std::string_view written = trim(text);
     if (written.empty())
         throw std::invalid_argument(fmt::format("expected {}, got nothing", describeExpected(expected)));
+    const std::string echo = echoed(written);
 
     std::string_view rest = written;
     bool negative = false;
@@ -243,19 +262,18 @@ double parseQuantity(std::string_view text, Quantity expected)
     }
     for (std::string_view word : {".nan", ".inf", "nan", "inf"})
         if (startsWithNoCase(rest, word))
-            throw std::invalid_argument(fmt::format("expected a finite {}, got '{}'", toString(expected), written));
+            throw std::invalid_argument(fmt::format("expected a finite {}, got {}", toString(expected), echo));
 
     double magnitude = 0.0;
     const auto [end, error] = std::from_chars(rest.data(), rest.data() + rest.size(), magnitude);
     if (error == std::errc::invalid_argument || rest.empty() || rest.front() == '+' || rest.front() == '-')
-        throw std::invalid_argument(fmt::format("expected {}, got '{}'", describeExpected(expected), written));
+        throw std::invalid_argument(fmt::format("expected {}, got {}", describeExpected(expected), echo));
     if (error == std::errc::result_out_of_range || !std::isfinite(magnitude))
-        throw std::invalid_argument(fmt::format("expected a finite {}, got '{}'", toString(expected), written));
+        throw std::invalid_argument(fmt::format("expected a finite {}, got {}", toString(expected), echo));
     const double number = negative ? -magnitude : magnitude;
 
     const std::string_view unitText = trim(rest.substr(static_cast<std::size_t>(end - rest.data())));
-    double value = number;
-    std::string siUnit;
+    WrittenQuantity result{number, {}};
     if (!unitText.empty()) {
         const std::string normalised = normaliseUnit(unitText);
         const Unit* unit = findUnit(normalised);
@@ -267,22 +285,27 @@ double parseQuantity(std::string_view text, Quantity expected)
             const std::string suggestion = didYouMean(normalised, candidates);
             if (!suggestion.empty()) hint = fmt::format("; did you mean '{}'?", display(suggestion));
             if (expected == Quantity::number)
-                throw std::invalid_argument(fmt::format("expected {}, got '{}'", withArticle(expected), written));
-            throw std::invalid_argument(fmt::format("unknown unit '{}' in '{}' (expected {}: {}{})", unitText, written,
+                throw std::invalid_argument(fmt::format("expected {}, got {}", withArticle(expected), echo));
+            // The whole value is echoed only when it adds the number to a short unit.
+            const std::string unitEcho = echoed(unitText);
+            const std::string in = unitText.size() == written.size() || unitEcho.size() != unitText.size() + 2
+                                       ? std::string()
+                                       : fmt::format(" in {}", echo);
+            throw std::invalid_argument(fmt::format("unknown unit {}{} (expected {}: {}{})", unitEcho, in,
                                                     withArticle(expected), acceptedUnits(expected), hint));
         }
         if (unit->quantity != expected)
-            throw std::invalid_argument(fmt::format("expected {}, got '{}' ({})", describeExpected(expected), written,
+            throw std::invalid_argument(fmt::format("expected {}, got {} ({})", describeExpected(expected), echo,
                                                     withArticle(unit->quantity)));
-        value = number * unit->toSI;
+        result.value = number * unit->toSI;
+        result.unit = display(unit->written);
     }
     // Beyond 1e12 in SI units a value is a typo (or an overflow waiting to happen).
     constexpr double kAbsurd = 1e12;
-    if (std::abs(value) > kAbsurd)
-        throw std::invalid_argument(
-            fmt::format("'{}' is out of range for {} (magnitudes above 1e12 in SI units are not accepted)", written,
-                        withArticle(expected)));
-    return value;
+    if (std::abs(result.value) > kAbsurd)
+        throw std::invalid_argument(fmt::format(
+            "{} is out of range for {} (magnitudes above 1e12 in SI units are not accepted)", echo, withArticle(expected)));
+    return result;
 }
 
 double parseQuantity(const std::string& text, const std::string& quantity)
@@ -291,7 +314,7 @@ double parseQuantity(const std::string& text, const std::string& quantity)
     if (!expected) {
         std::string names;
         for (Quantity q : kQuantities) names += fmt::format("{}{}", names.empty() ? "" : ", ", toString(q));
-        throw std::invalid_argument(fmt::format("unknown quantity '{}' (expected one of: {})", quantity, names));
+        throw std::invalid_argument(fmt::format("unknown quantity {} (expected one of: {})", echoed(quantity), names));
     }
     return parseQuantity(std::string_view(text), *expected);
 }

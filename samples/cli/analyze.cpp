@@ -205,7 +205,8 @@ void writeJson(std::ostream& out, const Mechanism& m, const Analysis& analysis)
     for (const ActuatorSet& s : analysis.sets) sets.push_back(s.name);
     out << "{\n \"model\": " << ordered_json(m.name()).dump() << ",\n \"file\": " << ordered_json(m.sourceFile()).dump()
         << ",\n \"analysis\": " << ordered_json(std::string(toString(m.analysis()))).dump()
-        << ",\n \"actuators\": " << sets.dump() << ",\n \"steps\": [";
+        << ",\n \"warnings\": " << warningsJson(m).dump() << ",\n \"actuators\": " << sets.dump()
+        << ",\n \"steps\": [";
     for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
         const AnalysisStep& step = analysis.steps[k];
         ordered_json s;
@@ -311,7 +312,7 @@ void writeTo(const std::string& file, Writer writer)
         return;
     }
     std::ofstream out(file);
-    if (!out) throw std::runtime_error("cannot write '" + file + "'");
+    if (!out) throw UsageError(fmt::format("cannot write {}", echoed(file)));
     writer(out);
 }
 
@@ -322,15 +323,8 @@ int runAnalyze(const Options& options)
     const Mechanism m = loadMechanism(options.model);
     AnalysisOptions analysisOptions;
     analysisOptions.method = parseMethod(options.method);
-    for (const std::string& name : options.actuators) {
-        try {
-            analysisOptions.only.push_back(m.actuatorId(name));
-        }
-        catch (const std::out_of_range&) {
-            throw ModelError(SourceLocation{m.sourceFile(), 0, 0}, "--actuator",
-                             fmt::format("no actuator named '{}' in the model", name));
-        }
-    }
+    for (const std::string& name : options.actuators)
+        analysisOptions.only.push_back(findActuator(m, name, "--actuator"));
     const Analysis analysis = analyze(m, analysisOptions);
     if (!options.csvFile.empty()) writeTo(options.csvFile, [&](std::ostream& o) { writeCsv(o, m, analysis); });
     if (!options.jsonFile.empty()) writeTo(options.jsonFile, [&](std::ostream& o) { writeJson(o, m, analysis); });

@@ -10,9 +10,8 @@ namespace dyad::cli {
 struct Options {
     std::string command;  ///< check | report | analyze | draw
     std::string model;
-    bool json = false;          ///< report: JSON to stdout
     std::string csvFile;        ///< analyze --csv
-    std::string jsonFile;       ///< analyze --json
+    std::string jsonFile;       ///< report --json, analyze --json ('-' = stdout)
     std::string method = "plan";
     std::vector<std::string> actuators;  ///< analyze --actuator (default: all)
     int step = 0;               ///< draw --step

@@ -922,14 +922,7 @@ int runDraw(const Options& options)
     // The actuator set to show: the one containing --actuator, or the motion's.
     std::size_t set = 0;
     if (!options.drawActuator.empty()) {
-        ActuatorId wanted;
-        try {
-            wanted = m.actuatorId(options.drawActuator);
-        }
-        catch (const std::out_of_range&) {
-            throw ModelError(SourceLocation{m.sourceFile(), 0, 0}, "--actuator",
-                             fmt::format("no actuator named '{}' in the model", options.drawActuator));
-        }
+        const ActuatorId wanted = findActuator(m, options.drawActuator, "--actuator");
         bool found = false;
         for (std::size_t s = 0; s < analysis.sets.size() && !found; ++s)
             for (ActuatorId id : analysis.sets[s].actuators)
@@ -938,11 +931,11 @@ int runDraw(const Options& options)
                     found = true;
                 }
         if (!found)
-            throw ModelError(SourceLocation{m.sourceFile(), 0, 0}, "--actuator",
-                             fmt::format("actuator '{}' is in no actuator set of the analysis", options.drawActuator));
+            throw UsageError(fmt::format("--actuator: actuator {} is in no actuator set of the analysis",
+                                         echoed(options.drawActuator)));
     }
     if (options.step < 0 || static_cast<std::size_t>(options.step) >= analysis.steps.size())
-        throw std::out_of_range(
+        throw UsageError(
             fmt::format("--step {} is outside the sweep (0 to {})", options.step, analysis.steps.size() - 1));
 
     // Steps to draw; failed steps reuse the last solved configuration.
@@ -1183,7 +1176,7 @@ int runDraw(const Options& options)
     }
     else {
         std::ofstream out(options.svgFile);
-        if (!out) throw std::invalid_argument(fmt::format("cannot write '{}'", options.svgFile));
+        if (!out) throw UsageError(fmt::format("cannot write {}", echoed(options.svgFile)));
         out << svg.str();
     }
     // Like `analyze`: exit 1, with one line on stderr, when some step did not solve or an

@@ -3,8 +3,11 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <fstream>
+#include <iostream>
 #include <numbers>
 
+#include "dyad/core/load.hpp"
 #include "dyad/core/log.hpp"
 
 namespace dyad::cli {
@@ -59,6 +62,43 @@ double finiteOrZero(double value)
     if (std::isfinite(value)) return value;
     logger()->error("a non-finite number reached an output and was replaced by 0 (this is a bug)");
     return 0.0;
+}
+
+ActuatorId findActuator(const Mechanism& mechanism, const std::string& name, const std::string& option)
+{
+    std::vector<std::string> names;
+    for (const Actuator& a : mechanism.actuators()) {
+        if (a.name == name) return mechanism.actuatorId(name);
+        names.push_back(a.name);
+    }
+    std::string listed;
+    constexpr std::size_t kListed = 20;
+    for (std::size_t k = 0; k < names.size() && k < kListed; ++k)
+        listed += (k == 0 ? "" : k + 1 == names.size() ? " and " : ", ") + echoed(names[k]);
+    if (names.size() > kListed) listed += fmt::format(" and {} more", names.size() - kListed);
+    const std::string suggestion = didYouMean(name, names);
+    throw UsageError(fmt::format("{}: unknown actuator {} ({}the model's actuators are {})", option, echoed(name),
+                                 suggestion.empty() ? "" : fmt::format("did you mean {}? ", echoed(suggestion)),
+                                 listed));
+}
+
+nlohmann::ordered_json warningsJson(const Mechanism& mechanism)
+{
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (const Warning& w : mechanism.warnings())
+        list.push_back({{"where", toString(w.where)}, {"element", w.element}, {"message", w.message}});
+    return list;
+}
+
+void writeOutput(const std::string& file, const std::function<void(std::ostream&)>& writer)
+{
+    if (file == "-") {
+        writer(std::cout);
+        return;
+    }
+    std::ofstream out(file);
+    if (!out) throw UsageError(fmt::format("cannot write {}", echoed(file)));
+    writer(out);
 }
 
 }  // namespace dyad::cli

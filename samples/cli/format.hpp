@@ -1,6 +1,11 @@
 // Shared helpers of the dyad tool's outputs.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <iosfwd>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,5 +28,22 @@ std::vector<std::string> linkNames(const Mechanism& mechanism, const std::vector
 Method parseMethod(const std::string& text);
 /// A finite number, or 0 with a warning if something upstream produced NaN/inf (never printed).
 double finiteOrZero(double value);
+
+/// Bad input to the tool itself (an unknown --actuator, a --step outside the sweep, a file
+/// that cannot be written): exit 2 like a ModelError. Every other exception is a bug: exit 3.
+class UsageError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// The actuator named by `option` (--actuator NAME), or a UsageError that lists the model's
+/// actuators: "--actuator: unknown actuator 'motr' (did you mean 'motor'?; the actuators are ...)".
+ActuatorId findActuator(const Mechanism& mechanism, const std::string& name, const std::string& option);
+
+/// The loader's warnings as JSON: [{where: "FILE:LINE:COL", element, message}].
+nlohmann::ordered_json warningsJson(const Mechanism& mechanism);
+
+/// Runs `writer` on the file (`-`: standard output); a file that cannot be written is a UsageError.
+void writeOutput(const std::string& file, const std::function<void(std::ostream&)>& writer);
 
 }  // namespace dyad::cli

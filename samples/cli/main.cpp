@@ -1,6 +1,7 @@
 // dyad — the command-line tool: check, report, analyze, draw a mechanism model.
 // Exit codes: 0 ok; 1 the analysis found problems (unassemblable steps, dead points);
-// 2 bad input (the message names file, line, element).
+// 2 bad input (the message names file, line, element; or the option at fault); 3 an
+// internal error (misuse of the library by the tool: a bug).
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -9,11 +10,13 @@
 
 #include "commands.hpp"
 #include "dyad/core/errors.hpp"
+#include "format.hpp"
 
 int main(int argc, char** argv)
 {
     CLI::App app{"dyad: Assur-group analysis of planar mechanisms (actuators and constraint forces)"};
     app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("dyad ") + DYAD_VERSION);
     int verbosity = 0;
     app.add_flag("-v,--verbose", verbosity, "more log output (-v info, -vv debug, -vvv trace)");
 
@@ -42,8 +45,12 @@ int main(int argc, char** argv)
         std::cerr << "dyad: error: " << error.what() << '\n';
         return 2;
     }
-    catch (const std::exception& error) {
+    catch (const dyad::cli::UsageError& error) {
         std::cerr << "dyad: error: " << error.what() << '\n';
         return 2;
+    }
+    catch (const std::exception& error) {
+        std::cerr << "dyad: internal error: " << error.what() << '\n';
+        return 3;
     }
 }

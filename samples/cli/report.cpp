@@ -1,4 +1,4 @@
-// `dyad report MODEL [--json]`: the main job. Structure (groups in solving order per
+// `dyad report MODEL [--json F]`: the main job. Structure (groups in solving order per
 // actuator), conditioning per actuator, efforts with dead points, and the measured
 // comparison of reactions between every pair of actuators next to the prediction.
 #include <fmt/format.h>
@@ -93,6 +93,7 @@ ordered_json toJson(const Mechanism& m, const Analysis& analysis)
     out["file"] = m.sourceFile();
     out["dof"] = m.mobility();
     out["analysis"] = std::string(toString(m.analysis()));
+    out["warnings"] = warningsJson(m);
     ordered_json motion = ordered_json::array();
     for (const Driver& d : m.motion().drivers)
         motion.push_back({{"by", m.actuator(d.actuator).name},
@@ -315,8 +316,8 @@ int runReport(const Options& options)
     AnalysisOptions analysisOptions;
     analysisOptions.method = parseMethod(options.method);
     const Analysis analysis = analyze(m, analysisOptions);
-    if (options.json)
-        std::cout << toJson(m, analysis).dump(2) << '\n';
+    if (!options.jsonFile.empty())
+        writeOutput(options.jsonFile, [&](std::ostream& o) { o << toJson(m, analysis).dump(2) << '\n'; });
     else
         printText(m, analysis);
     std::size_t failed = 0, dead = 0;

@@ -25,8 +25,6 @@ struct RowTerms {
 /// lockTorque) have residual 0.
 RowTerms evaluateRow(const Mechanism& mechanism, const Row& row, std::span<const BodyState> bodies, double x);
 
-/// The drawn-configuration value of an actuator's coordinate (angle: direction of B's
-/// line minus A's line at the joint, design.md §3; slide: 0).
-double drawnCoordinate(const Mechanism& mechanism, ActuatorId actuator);
+// drawnCoordinate (an actuator's coordinate as drawn) is in dyad/core/mechanism.hpp.
 
 }  // namespace dyad

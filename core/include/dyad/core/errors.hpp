@@ -6,6 +6,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace dyad {
 
@@ -18,6 +19,20 @@ struct SourceLocation {
 
 /// Formats "file:line:column" (omitting what is unknown).
 std::string toString(const SourceLocation& where);
+
+/// Text of the file echoed in a message: quoted, and cut to at most 80 characters (UTF-8
+/// code points) with its length when longer: 'abc', or 'abcd…' (100 000 characters).
+std::string echoed(std::string_view text);
+
+/// A slip that does not stop the model from loading (a bare angle of 60 rad, a `from`
+/// turns away from the drawing, a link 10⁴× longer than its neighbour). toString reads
+/// "FILE:LINE:COL: ELEMENT: MESSAGE", like a ModelError.
+struct Warning {
+    SourceLocation where;
+    std::string element;
+    std::string message;
+};
+std::string toString(const Warning& warning);
 
 /// A model that cannot be used. what() reads
 /// "FILE:LINE:COL: ELEMENT: PROBLEM" — e.g.

@@ -26,8 +26,9 @@ namespace dyad {
 
 struct Point {
     std::string name;
-    Vec2 position;           ///< global, in the drawn configuration [m]
-    SourceLocation where{};  ///< where the point is defined in the model file (if loaded)
+    Vec2 position;            ///< global, in the drawn configuration [m]
+    SourceLocation where{};   ///< where the point is defined in the model file (if loaded)
+    bool constructed = false; ///< given by construction in the file (from two points, on a line, ...)
 };
 
 struct MassProperties {
@@ -108,6 +109,14 @@ struct Driver {
     double speed = 0.0;
     double acceleration = 0.0;
     SourceLocation where{};  ///< where its `by:` stands in the model file (if loaded)
+    SourceLocation fromWhere{};  ///< where its `from:` value stands (if loaded)
+    std::string fromElement{};   ///< its `from` as an element path ("motion.from"; empty: built in code)
+    // The units the file wrote from, to, speed and acceleration in (the listed spelling:
+    // "deg", "mm", "rpm"); empty: a bare number (SI) or not given.
+    std::string fromUnit{};
+    std::string toUnit{};
+    std::string speedUnit{};
+    std::string accelerationUnit{};
 };
 
 struct Motion {
@@ -134,6 +143,9 @@ struct MechanismSpec {
     std::vector<Load> loads;
     Motion motion;
     AnalysisMode analysis = AnalysisMode::kinetostatic;
+    /// Slips found while reading the file (the loader's); the Mechanism constructor adds
+    /// its own (a `from` more than a turn from the drawing, link lengths 10⁴× apart).
+    std::vector<Warning> warnings;
 };
 
 /// Immutable mechanism. Build it from a MechanismSpec (checked: throws ModelError) or
@@ -153,6 +165,9 @@ public:
     [[nodiscard]] std::span<const Joint> joints() const { return spec_.joints; }
     [[nodiscard]] std::span<const Actuator> actuators() const { return spec_.actuators; }
     [[nodiscard]] std::span<const Load> loads() const { return spec_.loads; }
+    /// What looks like a slip but does not stop the model (docs/model-format.md, "Warnings"):
+    /// the loader's, then the constructor's, in the order found.
+    [[nodiscard]] std::span<const Warning> warnings() const { return spec_.warnings; }
 
     // Inline: these are on every solver's hot path. Bounds-checked (std::out_of_range).
     [[nodiscard]] const Point& point(PointId id) const { return spec_.points.at(id.index()); }
@@ -193,6 +208,16 @@ private:
     double lengthScale_ = 1.0;
     std::uint64_t serial_ = 0;
 };
+
+/// The drawn-configuration value of an actuator's coordinate (angle: direction of B's
+/// line minus A's line at the joint, where a link's line runs from the joint's point to
+/// its first other point or is its `line:`; orientation: the link line's direction;
+/// distance: the points' distance; slide, force, torque: 0).
+double drawnCoordinate(const Mechanism& mechanism, ActuatorId actuator);
+
+/// The direction of a link's line at joint point `at`, for angle coordinates: from `at`
+/// to the link's first other point, or the link's `line:`; ground: the x axis (0).
+double jointLineDirection(const Mechanism& mechanism, LinkId link, PointId at);
 
 /// The next number of a process-wide counter (thread-safe, starting at 1): the serial
 /// numbers of Mechanism and Plan.

@@ -45,4 +45,20 @@ std::string describeExpected(Quantity quantity);
 /// the value is not finite (.nan, .inf) or its magnitude exceeds 1e12 (SI).
 double parseQuantity(std::string_view text, Quantity expected);
 
+/// A value as written: in SI units, and the unit it was written with (its listed spelling,
+/// e.g. "deg" for "30°", "N·m" for "5 Nm"; empty for a bare number, which is SI).
+struct WrittenQuantity {
+    double value = 0.0;
+    std::string unit;
+};
+/// parseQuantity that also tells the unit written (same checks, same messages).
+WrittenQuantity parseWrittenQuantity(std::string_view text, Quantity expected);
+
+/// What one `unit` of `quantity` is in SI units ("deg" → π/180); nullopt for a unit that is
+/// not one of the quantity's. The empty unit (a bare number) is 1.
+std::optional<double> unitInSI(std::string_view unit, Quantity quantity);
+
+/// The SI unit of a quantity as written in outputs: "m", "rad", "rad/s", "N·m", ...
+std::string siUnit(Quantity quantity);
+
 }  // namespace dyad
