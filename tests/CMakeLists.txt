@@ -29,6 +29,10 @@ if(TARGET dyad)
              COMMAND ${CMAKE_COMMAND} -DDYAD=$<TARGET_FILE:dyad> -DINPUT=${input}
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/bad/run.cmake)
   endforeach()
+  # test_cli runs the tool and calls its library (exit codes, options, check's summary).
+  add_dependencies(test_cli dyad)
+  target_compile_definitions(test_cli PRIVATE DYAD_TOOL="$<TARGET_FILE:dyad>")
+  target_link_libraries(test_cli PRIVATE dyad_cli)
   # test_honesty also runs the tool and scans every output format for nan/inf.
   add_dependencies(test_honesty dyad)
   target_compile_definitions(test_honesty PRIVATE DYAD_TOOL="$<TARGET_FILE:dyad>")

@@ -377,17 +377,20 @@ TEST_CASE("structural errors name the elements, with exact messages")
         spec.joints.push_back(pin);
         const Mechanism m(spec);
         CHECK(errorOf(m, {"motor"}) ==
-              "m.yaml:14:3: joints.O2: redundant constraint: by the constraint count, links 'ground' and 'crank' "
-              "are already rigid relative to each other through joint 'O', joint 'O2' (the mechanism is "
-              "over-constrained by 2)");
+              "m.yaml:14:3: joints.O2: redundant constraint: joint 'O2' closes a loop through joint 'O', which "
+              "already holds links 'ground' and 'crank' rigid relative to each other by the constraint count (the "
+              "mechanism is over-constrained by 2)");
     }
     SUBCASE("parallelogram with an extra bar: by the count with a motor, by the rank without")
     {
         const Mechanism m = mech::parallelogramExtraBar().build();
+        // The joints alone close the loop: the error is at its last joint, not at the motor.
         CHECK(errorOf(m, {"motor"}) ==
-              "<model>: actuators.motor: redundant constraint: by the constraint count, links 'ground' and "
-              "'crank' are already rigid relative to each other through joint 'O', joint 'P', joint 'Q', joint "
-              "'R', joint 'E0', joint 'E1' (the mechanism is over-constrained by 1)");
+              "<model>: joints.E1: redundant constraint: joint 'E1' closes a loop of joint 'O', joint 'P', joint "
+              "'Q', joint 'R', joint 'E0', joint 'E1' that holds links crank, coupler, rocker, extra rigid by the "
+              "constraint count, so actuator 'motor' has nothing to drive there (the mechanism is over-constrained "
+              "by 1; if the loop moves, its geometry is special, e.g. parallel bars: remove a joint of the loop or "
+              "make one a slot)");
         CHECK(errorOf(m, {}) ==
               "<model>: links.crank: the group of links crank, coupler, rocker, extra (with joint 'O', joint 'P', "
               "joint 'Q', joint 'R', joint 'E0', joint 'E1') is singular at the drawn configuration: its 12 "

@@ -168,7 +168,7 @@ TEST_CASE("the tool: no output of any command contains nan or inf")
     const fs::path out = fs::temp_directory_path() / ("dyad-honesty-" + std::to_string(::getpid()) + ".txt");
     const std::vector<std::string> commands = {"check {}",
                                                "report {}",
-                                               "report --json {}",
+                                               "report {} --json -",
                                                "analyze {} --csv - --json -",
                                                "draw {} --svg -",
                                                "draw {} --svg - --animate",
@@ -197,7 +197,7 @@ TEST_CASE("the tool: the JSON of analyze (streamed step by step) and report pars
     for (const fs::directory_entry& entry : fs::directory_iterator(DYAD_SAMPLES_DIR)) {
         if (entry.path().extension() != ".yaml") continue;
         const Mechanism m = loadMechanism(entry.path().string());
-        for (const char* command : {"analyze '{}' --json '{}'", "report --json '{}' > '{}'"}) {
+        for (const char* command : {"analyze '{}' --json '{}'", "report '{}' --json '{}'"}) {
             std::string line = std::string("'") + DYAD_TOOL + "' " + command;
             line.replace(line.find("{}"), 2, entry.path().string());
             line.replace(line.find("{}"), 2, out.string());

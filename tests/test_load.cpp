@@ -22,6 +22,7 @@
 
 using namespace dyad;
 using doctest::Approx;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -818,7 +819,7 @@ TEST_CASE("not a model: empty, not a map, syntax errors, binary, several documen
         ModelError);
     const std::string longScalarMessage =
         "m.yaml:1:1: expected a map with points, links, joints, actuators and motion at the top level, got '" +
-        std::string(57, 'x') + "...'";
+        std::string(77, 'x') + "…' (100 characters)";
     CHECK_THROWS_WITH_AS((void)load(std::string(100, 'x')), longScalarMessage.c_str(), ModelError);
     // Columns count bytes, like yaml-cpp's marks: 'é' takes two.
     CHECK_THROWS_WITH_AS((void)load("name: \xc3\xa9\xff\n"),
@@ -1015,4 +1016,262 @@ TEST_CASE("a ground with many points loads in linear time and still finds coinci
                          "m.yaml:85:3: links.ground.points[37]: points 'G3' and 'G37' coincide: a "
                          "link's points must be distinct",
                          ModelError);
+}
+
+namespace {
+std::vector<std::string> warningsOf(const Mechanism& m)
+{
+    std::vector<std::string> texts;
+    for (const Warning& w : m.warnings()) texts.push_back(toString(w));
+    return texts;
+}
+}  // namespace
+
+TEST_CASE("warnings: bare angles beyond a turn, a unit left out, a start turns away, links 10^4 times apart")
+{
+    CHECK(load(kFourBar).warnings().empty());
+    for (const fs::directory_entry& f : fs::directory_iterator(DYAD_SAMPLES_DIR))
+        if (f.path().extension() == ".yaml") {
+            CAPTURE(f.path());
+            CHECK(warningsOf(loadMechanism(f.path().string())).empty());
+        }
+
+    // motion from/to: a bare number is radians.
+    const Mechanism bare = load(variant("from: 30 deg, to: 390 deg", "from: 60, to: 420"));
+    CHECK(warningsOf(bare) ==
+          std::vector<std::string>{"m.yaml:18:27: motion.from: '60' is a bare number, taken as radians: 3437.75°, "
+                                   "more than a turn (write '60 deg' for degrees)",
+                                   "m.yaml:18:35: motion.to: '420' is a bare number, taken as radians: 24064.2°, "
+                                   "more than a turn (write '420 deg' for degrees)"});
+    CHECK(bare.warnings()[0].where.line == 18);
+    CHECK(bare.warnings()[0].where.column == 27);
+    CHECK(bare.warnings()[0].element == "motion.from");
+    CHECK(load(variant("from: 30 deg, to: 390 deg", "from: 6, to: -6")).warnings().empty());
+
+    // Every angle field: a slot's axis, a force's direction, a construction's angle.
+    const Mechanism fields = load(variant("R: [1.0, 0]", "R: [1.0, 0]\n  T: {from: O, distance: 0.1, angle: 45}",
+                                          withExtra("  push: {type: force, link: crank, at: P, direction: 180}\n")));
+    CHECK(warningsOf(fields) ==
+          std::vector<std::string>{"m.yaml:6:40: points.T.angle: '45' is a bare number, taken as radians: 2578.31°, "
+                                   "more than a turn (write '45 deg' for degrees)",
+                                   "m.yaml:20:58: actuators.push.direction: '180' is a bare number, taken as radians: "
+                                   "10313.2°, more than a turn (write '180 deg' for degrees)"});
+    const Mechanism slot = load(variant("R: {type: revolute, links: [ground, rocker]}",
+                                        "R: {type: slot, links: [ground, rocker], axis: 90}"));
+    CHECK(warningsOf(slot) == std::vector<std::string>{
+                                  "m.yaml:15:48: joints.R.axis: '90' is a bare number, taken as radians: 5156.62°, "
+                                  "more than a turn (write '90 deg' for degrees)"});
+
+    // A coordinate without the unit its neighbour has.
+    CHECK(warningsOf(load(variant("P: [0.2, 0.3]", "P: [50 mm, 86.6]"))) ==
+          std::vector<std::string>{"m.yaml:3:14: points.P[1]: '86.6' has no unit beside '50 mm': a bare number is "
+                                   "SI, so this is 86.6 m (write '86.6 mm' if that is meant)"});
+    CHECK(load(variant("P: [0.2, 0.3]", "P: [200 mm, 0]")).warnings().empty());
+
+    // A start more than a turn from the drawing (with units: no bare-number warning).
+    CHECK(warningsOf(load(variant("from: 30 deg, to: 390 deg", "from: 450 deg, to: 460 deg"))) ==
+          std::vector<std::string>{"m.yaml:18:27: motion.from: starts at 450°, 1.094 turns from the drawn angle of "
+                                   "actuator 'motor' (56.3099°): more than a turn away, most likely a slip"});
+    CHECK(load(variant("from: 30 deg, to: 390 deg", "from: 416 deg, to: 460 deg")).warnings().empty());
+
+    // Link lengths 10^4 times apart: each longer link once, at its first such joint.
+    CHECK(warningsOf(load(variant("P: [0.2, 0.3]", "P: [0.00002, 0.00003]"))) ==
+          std::vector<std::string>{"m.yaml:7:3: links.ground: 1 m long, 27735× its neighbour 'crank' at joint 'O' "
+                                   "(3.606e-05 m): is a unit missing on a coordinate? (a bare number is metres)",
+                                   "m.yaml:9:3: links.coupler: 1.044 m long, 28946× its neighbour 'crank' at joint 'P' "
+                                   "(3.606e-05 m): is a unit missing on a coordinate? (a bare number is metres)"});
+}
+
+TEST_CASE("points by construction: from two points with a side, on a line, at a distance and angle")
+{
+    const Mechanism m = load(variant("  Q: [0.9, 0.55]\n", R"(  Q: {from: [P, R], distances: [0.7, 0.6], side: left}
+  S: {from: [P, R], distances: [0.7, 0.6], side: right}
+  M: {on: [O, R], distance: 250 mm}
+  N: {on: [R, O], distance: -0.5}
+  T: {from: Q, distance: 0.1, angle: 90 deg}
+  U: {from: [O, R], distances: [0.5, 0.5], side: left}
+)"));
+    const auto at = [&](const char* name) { return m.point(m.pointId(name)).position; };
+    const Vec2 p(0.2, 0.3), r(1.0, 0.0);
+    CHECK((at("Q") - p).norm() == Approx(0.7));
+    CHECK((at("Q") - r).norm() == Approx(0.6));
+    CHECK(cross(r - p, at("Q") - p) > 0.0);  // left of P→R
+    CHECK((at("S") - p).norm() == Approx(0.7));
+    CHECK((at("S") - r).norm() == Approx(0.6));
+    CHECK(cross(r - p, at("S") - p) < 0.0);
+    checkVec(at("M"), 0.25, 0.0);
+    checkVec(at("N"), 1.5, 0.0);
+    checkVec(at("T"), at("Q").x(), at("Q").y() + 0.1);
+    checkVec(at("U"), 0.5, 0.0);  // tangent circles: one point
+    CHECK(m.point(m.pointId("Q")).constructed);
+    CHECK_FALSE(m.point(m.pointId("P")).constructed);
+    // A construction may name points given after it, and chains of them are placed in order.
+    const Mechanism later = load(variant("  O: [0, 0]\n", "  O: {on: [R, Z], distance: 1}\n  Z: [-1, 0]\n"));
+    checkVec(later.point(later.pointId("O")).position, 0.0, 0.0);
+}
+
+TEST_CASE("points by construction: every error at its line and column")
+{
+    const auto fails = [](const std::string& construction) {
+        return variant("  Q: [0.9, 0.55]\n", "  Q: " + construction + "\n");
+    };
+    CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, R], distances: [0.3, 0.2], side: left}")),
+                         "m.yaml:4:32: points.Q.distances: the circles of radius 0.3 m about 'P' and 0.2 m about 'R' "
+                         "do not meet: the points are 0.8544 m apart, more than dA + dB = 0.5 m",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, R], distances: [2, 0.2], side: left}")),
+                         "m.yaml:4:32: points.Q.distances: the circles of radius 2 m about 'P' and 0.2 m about 'R' do "
+                         "not meet: the points are 0.8544 m apart, less than |dA − dB| = 1.8 m",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, P], distances: [2, 0.2], side: left}")),
+                         "m.yaml:4:17: points.Q.from[1]: names point 'P' twice: the construction needs two points",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, Rr], distances: [2, 0.2], side: left}")),
+                         "m.yaml:4:17: points.Q.from[1]: unknown point 'Rr' (did you mean 'R'?)", ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, R], distances: [0.7, 0], side: left}")),
+                         "m.yaml:4:37: points.Q.distances[1]: must be positive, got '0'", ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, R], distances: [0.7, 0.6], side: up}")),
+                         "m.yaml:4:49: points.Q.side: unknown side 'up' (expected left or right)", ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, R], distances: [0.7, 0.6]}")),
+                         "m.yaml:4:6: points.Q: missing key 'side' (left or right of the line from the first point to "
+                         "the second)",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, R], distance: 0.7, side: left}")),
+                         "m.yaml:4:20: points.Q: key 'distance' does not apply to a point at distances from two points "
+                         "(from: [A, B], distances: [dA, dB] and side: left or right)",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{on: [O, O], distance: 0.3}")),
+                         "m.yaml:4:13: points.Q.on[1]: names point 'O' twice: a line needs two points", ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{on: [O, R], distance: 0.3, side: left}")),
+                         "m.yaml:4:33: points.Q: key 'side' does not apply to a point on a line (on: [A, B] and "
+                         "distance: d from A)",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{from: P, distance: 0.3}")),
+                         "m.yaml:4:6: points.Q: missing key 'angle' (the direction from the point, counter-clockwise "
+                         "from the x axis)",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{distance: 0.3}")),
+                         "m.yaml:4:6: points.Q: expected [x, y], or a construction: {from: [A, B], distances: [dA, "
+                         "dB], side: left}, {on: [A, B], distance: d} or {from: A, distance: d, angle: a}, got a map "
+                         "without 'from' or 'on'",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("{form: P, distance: 0.3}")),
+                         "m.yaml:4:7: points.Q: unknown key 'form' (did you mean 'from'?)", ModelError);
+    CHECK_THROWS_WITH_AS((void)load(fails("here")),
+                         "m.yaml:4:6: points.Q: expected [x, y], or a construction: {from: [A, B], distances: [dA, "
+                         "dB], side: left}, {on: [A, B], distance: d} or {from: A, distance: d, angle: a}, got 'here'",
+                         ModelError);
+    // Cycles: a point built from itself, directly or through others.
+    CHECK_THROWS_WITH_AS((void)load(fails("{from: Q, distance: 0.3, angle: 0}")),
+                         "m.yaml:4:13: points.Q.from: the constructions go round in a loop: Q → Q (a point cannot be "
+                         "built from itself)",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)load(variant("  P: [0.2, 0.3]\n", "  P: {on: [O, Q], distance: 0.36}\n",
+                                            fails("{from: [P, R], distances: [0.7, 0.6], side: left}"))),
+                         "m.yaml:4:14: points.Q.from[0]: the constructions go round in a loop: P → Q → P (a point "
+                         "cannot be built from itself)",
+                         ModelError);
+}
+
+TEST_CASE("JSON is strict: errors in JSON terms at the character where they stand")
+{
+    const auto json = [](const std::string& text) { return loadMechanismFromString(text, "m.json"); };
+    CHECK_THROWS_WITH_AS((void)json("{\"points\": {\"O\": [0, 0],}}"),
+                         "m.json:1:25: JSON syntax error: a comma before '}' (JSON allows no comma after the last "
+                         "member of an object)",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)json("{\"points\": {\"O\": [0, 0,]}}"),
+                         "m.json:1:23: JSON syntax error: a comma before ']' (JSON allows no comma after the last "
+                         "element of an array)",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)json("{\"points\": {\"O\": [0,, 0]}}"),
+                         "m.json:1:21: JSON syntax error: two commas in a row (a value is missing between them)",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)json("{\"points\": {\"O\": [, 0]}}"),
+                         "m.json:1:19: JSON syntax error: a comma right after '[' (a value is missing before it)",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)json("{\"points\":\n  {\"O\": [0, 0]}"),
+                         "m.json:2:15: JSON syntax error while parsing object: unexpected end of input; expected '}'",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)json("# a model\n{}"),
+                         "m.json:1:1: JSON syntax error: JSON has no comments (a file named .yaml may have '#' "
+                         "comments)",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)json("{\"points\": {'O': [0, 0]}}"),
+                         "m.json:1:13: JSON syntax error while parsing object key: invalid literal; expected string "
+                         "literal",
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)json("{\"steps\": 1e400}"),
+                         "m.json:1:15: JSON syntax error: a number too large for a double: '1e400'", ModelError);
+    CHECK_THROWS_WITH_AS((void)json(kFourBar),
+                         "m.json:1:1: JSON syntax error while parsing value: invalid literal", ModelError);
+    // Whitespace only is the empty file, as in YAML; tabs between tokens are JSON whitespace.
+    CHECK_THROWS_WITH_AS((void)json(" \n\t\n"),
+                         "m.json:1:1: the file is empty (expected a map with points, links, joints, actuators and "
+                         "motion)",
+                         ModelError);
+    const std::string tabbed =
+        "{\n\t\"points\": {\"O\": [0, 0], \"P\": [0.2, 0.3], \"Q\": [0.9, 0.55], \"R\": [1, 0]},\n"
+        "\t\"links\": {\"ground\": {\"points\": [\"O\", \"R\"]}, \"crank\": {\"points\": [\"O\", \"P\"]},\n"
+        "\t\t\"coupler\": {\"points\": [\"P\", \"Q\"]}, \"rocker\": {\"points\": [\"R\", \"Q\"]}},\n"
+        "\t\"joints\": {\"O\": {\"type\": \"revolute\", \"links\": [\"ground\", \"crank\"]},\n"
+        "\t\t\"P\": {\"type\": \"revolute\", \"links\": [\"crank\", \"coupler\"]},\n"
+        "\t\t\"Q\": {\"type\": \"revolute\", \"links\": [\"coupler\", \"rocker\"]},\n"
+        "\t\t\"R\": {\"type\": \"revolute\", \"links\": [\"ground\", \"rocker\"]}},\n"
+        "\t\"actuators\": {\"motor\": {\"type\": \"angle\", \"joint\": \"O\"}},\n"
+        "\t\"motion\": {\"by\": \"motor\", \"from\": \"30 deg\", \"steps\": \"ten\"}\n}\n";
+    // The content's checks are the YAML ones, at the same places.
+    CHECK_THROWS_WITH_AS((void)json(tabbed),
+                         "m.json:10:47: motion.steps: expected a whole number of steps from 1 to 1000000, got 'ten'",
+                         ModelError);
+    const std::string ok = variant("\"steps\": \"ten\"", "\"steps\": 3", tabbed);
+    CHECK(json(ok).motion().steps == 3);
+    // The same text named .yaml is YAML, which allows a trailing comma in a flow map.
+    CHECK(loadMechanismFromString(variant("\"steps\": 3", "\"steps\": 3,", variant("\t", " ", ok)), "m.yaml")
+              .motion()
+              .steps == 3);
+}
+
+TEST_CASE("a tab in the indentation says so")
+{
+    CHECK_THROWS_WITH_AS((void)load(variant("  P: [0.2, 0.3]", "\tP: [0.2, 0.3]")),
+                         "m.yaml:3:1: tab character in indentation; YAML indents with spaces", ModelError);
+    CHECK_THROWS_WITH_AS((void)load(variant("  crank:   {points: [O, P], mass: 1.0}",
+                                            " \tcrank:   {points: [O, P], mass: 1.0}")),
+                         "m.yaml:8:2: tab character in indentation; YAML indents with spaces", ModelError);
+}
+
+TEST_CASE("echoed text is cut to 80 characters, with its length")
+{
+    const std::string unit(100'000, 'x');
+    const std::string cut = "'" + std::string(77, 'x') + "…' (100 000 characters)";
+    CHECK_THROWS_WITH_AS((void)load(variant("P: [0.2, 0.3]", "P: [0.2 " + unit + ", 0.3]")),
+                         ("m.yaml:3:7: points.P[0]: unknown unit " + cut + " (expected a length: m, mm, cm or km)")
+                             .c_str(),
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)load(variant("links: [ground, rocker]}\nactuators", "links: [ground, " + unit +
+                                                                                       "]}\nactuators")),
+                         ("m.yaml:15:34: joints.R.links[1]: unknown link " + cut +
+                          " (expected 'ground', 'crank', 'coupler' or 'rocker')")
+                             .c_str(),
+                         ModelError);
+    CHECK_THROWS_WITH_AS((void)load(variant("  crank:   {points: [O, P], mass: 1.0}",
+                                            "  crank:   {points: [O, P], mass: 1.0, " + unit + ": 1}")),
+                         ("m.yaml:8:42: links.crank: unknown key " + cut +
+                          " (expected points, mass, com, inertia or line)")
+                             .c_str(),
+                         ModelError);
+    // Exactly 78 characters fit with the quotes; 79 are cut to 77 and the ellipsis.
+    CHECK(echoed(std::string(78, 'a')) == "'" + std::string(78, 'a') + "'");
+    CHECK(echoed(std::string(79, 'a')) == "'" + std::string(77, 'a') + "…' (79 characters)");
+    CHECK(echoed(std::string(79, 'a')).find(" (") == 80);
+    // Characters, not bytes: a cut never splits a letter.
+    const std::string accents = [] {
+        std::string text;
+        for (int i = 0; i < 100; ++i) text += "é";
+        return text;
+    }();
+    std::string expected = "'";
+    for (int i = 0; i < 77; ++i) expected += "é";
+    CHECK(echoed(accents) == expected + "…' (100 characters)");
 }

@@ -188,3 +188,43 @@ TEST_CASE("did-you-mean suggestions")
     CHECK(editDistance("", "abc") == 3);
     CHECK(editDistance("Rocker", "rocker") == 0);
 }
+
+TEST_CASE("the unit a value was written with, and back to it")
+{
+    const WrittenQuantity degrees = parseWrittenQuantity("30°", Quantity::angle);
+    CHECK(degrees.value == Approx(kPi / 6));
+    CHECK(degrees.unit == "deg");
+    CHECK(parseWrittenQuantity("5 Nm", Quantity::torque).unit == "N·m");
+    CHECK(parseWrittenQuantity("60 rpm", Quantity::angularSpeed).unit == "rpm");
+    const WrittenQuantity bare = parseWrittenQuantity("0.5", Quantity::angle);
+    CHECK(bare.value == 0.5);
+    CHECK(bare.unit.empty());
+    CHECK(unitInSI("deg", Quantity::angle) == Approx(kPi / 180));
+    CHECK(unitInSI("mm", Quantity::length) == Approx(1e-3));
+    CHECK(unitInSI("", Quantity::force) == 1.0);
+    CHECK_FALSE(unitInSI("mm", Quantity::angle).has_value());
+    CHECK_FALSE(unitInSI("furlong", Quantity::length).has_value());
+    CHECK(siUnit(Quantity::angle) == "rad");
+    CHECK(siUnit(Quantity::torque) == "N·m");
+    CHECK(siUnit(Quantity::angularAcceleration) == "rad/s^2");
+    CHECK(siUnit(Quantity::number).empty());
+}
+
+TEST_CASE("a long value or unit is echoed cut to 80 characters, with its length")
+{
+    const std::string unit(100'000, 'x');
+    const std::string cut = "'" + std::string(77, 'x') + "…' (100 000 characters)";
+    const std::string unknownUnit = "unknown unit " + cut + " (expected a length: m, mm, cm or km)";
+    CHECK_THROWS_WITH_AS((void)parseQuantity("3 " + unit, Quantity::length), unknownUnit.c_str(),
+                         std::invalid_argument);
+    const std::string word = std::string(100'000, 'y');
+    const std::string notNumber =
+        "expected a length (m, mm, cm or km), got '" + std::string(77, 'y') + "…' (100 000 characters)";
+    CHECK_THROWS_WITH_AS((void)parseQuantity(word, Quantity::length), notNumber.c_str(), std::invalid_argument);
+    // A short unit keeps the whole value for context.
+    CHECK_THROWS_WITH_AS((void)parseQuantity("3 " + std::string(70, 'z'), Quantity::length),
+                         ("unknown unit '" + std::string(70, 'z') + "' in '3 " + std::string(70, 'z') +
+                          "' (expected a length: m, mm, cm or km)")
+                             .c_str(),
+                         std::invalid_argument);
+}

@@ -154,12 +154,16 @@ std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& 
                                      ownerName(m, closing), ownerList(m, rows, through), linkList(m, blockLinks),
                                      m.actuator(*row.actuator).name, excess));
     }
-    if (row.joint)
+    if (row.joint) {
+        std::vector<std::uint32_t> others;  // the loop without the closing joint's own rows
+        for (std::uint32_t r : through)
+            if (rows[r].joint != row.joint) others.push_back(r);
         throw ModelError(ownerWhere(m, row), ownerElement(m, row),
                          fmt::format("redundant constraint: {} closes a loop through {}, which already holds links "
                                      "'{}' and '{}' rigid relative to each other by the constraint count ({})",
-                                     ownerName(m, row), ownerList(m, rows, through), m.link(row.links[0]).name,
+                                     ownerName(m, row), ownerList(m, rows, others), m.link(row.links[0]).name,
                                      m.link(row.links[1]).name, excess));
+    }
     throw ModelError(ownerWhere(m, row), ownerElement(m, row),
                      fmt::format("redundant constraint: by the constraint count, links '{}' and '{}' are already "
                                  "rigid relative to each other through {} ({})",

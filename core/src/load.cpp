@@ -638,6 +638,8 @@ private:
         case Construction::Kind::polar: return at(0) + c.distances[0] * Vec2(std::cos(c.angle), std::sin(c.angle));
         case Construction::Kind::line: {
             const Vec2 along = at(1) - at(0);
+            if (c.from[0].first == c.from[1].first)
+                Reader::fail(c.from[1].second, fmt::format("names point {} twice: a line needs two points", name(0)));
             if (!(along.norm() > 0.0))
                 Reader::fail(c.from[1].second, fmt::format("points {} and {} coincide: they give no line", name(0),
                                                            name(1)));
@@ -648,6 +650,9 @@ private:
             // lies a = (rA² − rB² + d²) / 2d from A along AB, the points h = √(rA² − a²) either side.
             const Vec2 ab = at(1) - at(0);
             const double d = ab.norm(), rA = c.distances[0], rB = c.distances[1];
+            if (c.from[0].first == c.from[1].first)
+                Reader::fail(c.from[1].second,
+                             fmt::format("names point {} twice: the construction needs two points", name(0)));
             if (!(d > 0.0))
                 Reader::fail(c.from[1].second,
                              fmt::format("points {} and {} coincide: circles about one centre do not meet in a point",
@@ -1378,7 +1383,10 @@ void requireStrictJson(const std::string& text, const std::string& file)
     if (const std::size_t dash = detail.find(" - "); dash != std::string::npos) detail.replace(dash, 3, ": ");
     if (detail.rfind("number overflow parsing ", 0) == 0)
         detail = fmt::format("a number too large for a double: {}", echoed(detail.substr(25, detail.size() - 26)));
-    throw ModelError(locationOf(text, offset, file), "", fmt::format("JSON syntax error {}", detail));
+    if (found == '#' || (found == '/' && offset + 1 < text.size() && (text[offset + 1] == '/' || text[offset + 1] == '*')))
+        detail = "JSON has no comments (a file named .yaml may have '#' comments)";
+    throw ModelError(locationOf(text, offset, file), "",
+                     fmt::format("JSON syntax error{}{}", detail.rfind("while ", 0) == 0 ? " " : ": ", detail));
 }
 
 bool isJsonFile(const std::string& file)

@@ -165,10 +165,11 @@ void addSlipWarnings(const Mechanism& m, std::vector<Warning>& warnings)
             driver.fromWhere.file.empty() ? (driver.where.file.empty() ? m.motion().where : driver.where)
                                           : driver.fromWhere,
             element,
-            fmt::format("starts at {:.6g}°, {:.4g} turns from the drawn {} of actuator '{}' ({:.6g}°): the drawing "
-                        "fixes the assembly, and the motion would first turn the mechanism there",
+            fmt::format("starts at {:.6g}°, {:.4g} turns from the drawn {} of actuator {} ({:.6g}°): more than a "
+                        "turn away, most likely a slip",
                         driver.from / kTurn * 360.0, (driver.from - drawn) / kTurn,
-                        a.type == ActuatorType::angle ? "angle" : "orientation", a.name, drawn / kTurn * 360.0)});
+                        a.type == ActuatorType::angle ? "angle" : "orientation", echoed(a.name),
+                        drawn / kTurn * 360.0)});
     }
 
     std::vector<double> length(m.links().size());
@@ -183,9 +184,10 @@ void addSlipWarnings(const Mechanism& m, std::vector<Warning>& warnings)
         const Link& longer = m.links()[a];
         warnings.push_back(Warning{
             longer.where, "links." + longer.name,
-            fmt::format("{} long, {:.3g}× its neighbour '{}' at joint '{}' ({}): is a unit missing on a coordinate? "
+            fmt::format("{} long, {:.0f}× its neighbour {} at joint {} ({}): is a unit missing on a coordinate? "
                         "(a bare number is metres)",
-                        metres(length[a]), length[a] / length[b], m.links()[b].name, joint.name, metres(length[b]))});
+                        metres(length[a]), length[a] / length[b], echoed(m.links()[b].name), echoed(joint.name),
+                        metres(length[b]))});
     }
 }
 

@@ -1,5 +1,10 @@
 file(GLOB DYAD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(dyad ${DYAD_CLI_SOURCES})
-target_link_libraries(dyad PRIVATE dyad::dynamics CLI11::CLI11 nlohmann_json::nlohmann_json dyad_warnings)
-install(TARGETS dyad RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+list(FILTER DYAD_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
+# The subcommands as a library, so that tests/test_cli.cpp can call them; main.cpp parses.
+add_library(dyad_cli STATIC ${DYAD_CLI_SOURCES})
+target_include_directories(dyad_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dyad_cli PUBLIC dyad::dynamics CLI11::CLI11 nlohmann_json::nlohmann_json PRIVATE dyad_warnings)
+add_executable(dyad main.cpp)
+target_link_libraries(dyad PRIVATE dyad_cli dyad_warnings)
 target_compile_definitions(dyad PRIVATE DYAD_VERSION="${PROJECT_VERSION}")
+install(TARGETS dyad RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -64,6 +64,16 @@ double finiteOrZero(double value)
     return 0.0;
 }
 
+int reportFailure(const std::exception& error, std::ostream& err)
+{
+    if (dynamic_cast<const ModelError*>(&error) != nullptr || dynamic_cast<const UsageError*>(&error) != nullptr) {
+        err << "dyad: error: " << error.what() << '\n';
+        return 2;
+    }
+    err << "dyad: internal error: " << error.what() << '\n';
+    return 3;
+}
+
 ActuatorId findActuator(const Mechanism& mechanism, const std::string& name, const std::string& option)
 {
     std::vector<std::string> names;

@@ -36,6 +36,11 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+/// What main does with an exception that reached it: prints "dyad: error: ..." and returns 2
+/// for bad input (a ModelError, a UsageError), or "dyad: internal error: ..." and 3 for
+/// anything else (a misuse of the library by the tool: a bug).
+int reportFailure(const std::exception& error, std::ostream& err);
+
 /// The actuator named by `option` (--actuator NAME), or a UsageError that lists the model's
 /// actuators: "--actuator: unknown actuator 'motr' (did you mean 'motor'?; the actuators are ...)".
 ActuatorId findActuator(const Mechanism& mechanism, const std::string& name, const std::string& option);

@@ -9,7 +9,6 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "dyad/core/errors.hpp"
 #include "format.hpp"
 
 int main(int argc, char** argv)
@@ -41,16 +40,7 @@ int main(int argc, char** argv)
     try {
         return dyad::cli::run(options);
     }
-    catch (const dyad::ModelError& error) {
-        std::cerr << "dyad: error: " << error.what() << '\n';
-        return 2;
-    }
-    catch (const dyad::cli::UsageError& error) {
-        std::cerr << "dyad: error: " << error.what() << '\n';
-        return 2;
-    }
     catch (const std::exception& error) {
-        std::cerr << "dyad: internal error: " << error.what() << '\n';
-        return 3;
+        return dyad::cli::reportFailure(error, std::cerr);
     }
 }

@@ -490,7 +490,7 @@ def check_model(doc, dyad, rtol, label, keep=None, whole_turns=False, method=Non
                 ck.fail(f"analyze exit {code}, expected {1 if dead else 0}: {err.strip()[:200]}")
         if ref is None:
             ref = R.sweep_tracked(model)
-        code, out, err = run([dyad, "report", path, "--json"] + extra)
+        code, out, err = run([dyad, "report", path, "--json", "-"] + extra)
         if code not in (0, 1) or not out.strip():
             ck.fail(f"report exit {code}: {err.strip()[:300]}")
         else:
