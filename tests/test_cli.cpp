@@ -42,8 +42,8 @@ std::string readFile(const fs::path& path)
 Run tool(const std::string& arguments, const fs::path& dir = fs::temp_directory_path())
 {
     const fs::path base = fs::temp_directory_path() / ("dyad-cli-" + std::to_string(::getpid()));
-    const std::string line = "cd '" + dir.string() + "' && '" + DYAD_TOOL + "' " + arguments + " > '" +
-                             base.string() + ".out' 2> '" + base.string() + ".err'";
+    const std::string line = "cd '" + dir.string() + "' && '" + DYAD_TOOL + "' " + arguments + " > '" + base.string() +
+                             ".out' 2> '" + base.string() + ".err'";
     const int status = std::system(line.c_str());
     Run run;
     run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -134,15 +134,16 @@ TEST_CASE("an unknown --actuator lists the model's actuators")
           "'motor' and 'cylinder')\n");
     const Run draw = tool("draw " + model + " --actuator piston --svg /dev/null");
     CHECK(draw.code == 2);
-    CHECK(draw.err == "dyad: error: --actuator: unknown actuator 'piston' (the model's actuators are 'motor' and "
-                      "'cylinder')\n");
+    CHECK(draw.err ==
+          "dyad: error: --actuator: unknown actuator 'piston' (the model's actuators are 'motor' and "
+          "'cylinder')\n");
 }
 
 TEST_CASE("draw --animate --forces is rejected, as the help says")
 {
     const Run run = tool("draw '" + kSamples + "/fourbar.yaml' --svg /dev/null --animate --forces");
     CHECK(run.code == 2);
-    CHECK(run.err.find("--forces excludes --animate") != std::string::npos);
+    CHECK(run.err == "--animate excludes --forces\nRun with --help for more information.\n");
     CHECK(run.out.empty());
 }
 
@@ -150,9 +151,9 @@ TEST_CASE("report --json FILE and analyze --json FILE: the same form, '-' for st
 {
     const fs::path dir = withModel("slips.yaml", kModel);
     const std::string warnings =
-        "dyad: warning: slips.yaml:6:6: points.B[1]: '-0.3' has no unit beside '50 mm': a bare number is SI, so "
+        "dyad: warning: slips.yaml:6:14: points.B[1]: '-0.3' has no unit beside '50 mm': a bare number is SI, so "
         "this is -0.3 m (write '-0.3 mm' if that is meant)\n"
-        "dyad: warning: slips.yaml:22:50: actuators.push.direction: '180' is a bare number, taken as radians: "
+        "dyad: warning: slips.yaml:22:54: actuators.push.direction: '180' is a bare number, taken as radians: "
         "10313.2°, more than a turn (write '180 deg' for degrees)\n";
     for (const char* command : {"report slips.yaml --json r.json", "analyze slips.yaml --json r.json",
                                 "report slips.yaml --json -", "analyze slips.yaml --json -"}) {
@@ -166,11 +167,12 @@ TEST_CASE("report --json FILE and analyze --json FILE: the same form, '-' for st
         REQUIRE_NOTHROW(doc = nlohmann::json::parse(text));
         REQUIRE(doc["warnings"].size() == 2);
         CHECK(doc["warnings"][0] ==
-              nlohmann::json{{"where", "slips.yaml:6:6"},
+              nlohmann::json{{"where", "slips.yaml:6:14"},
                              {"element", "points.B[1]"},
-                             {"message", "'-0.3' has no unit beside '50 mm': a bare number is SI, so this is -0.3 m "
-                                         "(write '-0.3 mm' if that is meant)"}});
-        CHECK(doc["warnings"][1]["where"] == "slips.yaml:22:50");
+                             {"message",
+                              "'-0.3' has no unit beside '50 mm': a bare number is SI, so this is -0.3 m "
+                              "(write '-0.3 mm' if that is meant)"}});
+        CHECK(doc["warnings"][1]["where"] == "slips.yaml:22:54");
     }
     const Run clean = tool("report '" + kSamples + "/fourbar.yaml' --json -");
     CHECK(nlohmann::json::parse(clean.out)["warnings"] == nlohmann::json::array());
@@ -185,10 +187,10 @@ TEST_CASE("check: link lengths, axes in degrees, Grashof types, constructed poin
     CHECK(run.out ==
           "slips\n"
           "  file: slips.yaml\n"
-          "  points: 5 (constructed: P = (1.224647e-17, 0.2) m, Q = (0.9682458, 0.4987437) m)\n"
+          "  points: 5 (constructed: P = (0.1, 0.1732051) m, Q = (1.04582, 0.4978961) m)\n"
           "  links: 4 moving + ground\n"
           "    ground       length O–R 1 m\n"
-          "    crank        length O–P 0.2 m, m = 1 kg, I = 0.00333333 kg·m², G = (6.12323e-18, 0.1)\n"
+          "    crank        length O–P 0.2 m, m = 1 kg, I = 0.00333333 kg·m², G = (0.05, 0.0866025)\n"
           "    coupler      length P–Q 1 m, massless\n"
           "    rocker       length R–Q 0.5 m, massless\n"
           "    slider       1 point (B), massless\n"
@@ -207,7 +209,7 @@ TEST_CASE("check: link lengths, axes in degrees, Grashof types, constructed poin
           "    push         force\n"
           "  loads: 0\n"
           "  DOF (Grübler): 2\n"
-          "  motion: motor from 90 deg to 100 deg in 3 steps, speed 60 rpm, acceleration 0 rad/s^2\n"
+          "  motion: motor from 60 deg to 70 deg in 3 steps, speed 60 rpm, acceleration 0 rad/s^2\n"
           "  motion: ram from 0 m to 10 mm in 3 steps, speed 5 mm/s, acceleration 0.5 m/s^2\n"
           "  analysis: kinetostatic\n"
           "  structure: 3 group(s) for the motion's actuator(s)\n");
@@ -246,7 +248,8 @@ motion: {{by: motor, from: 80 deg}}
         REQUIRE_MESSAGE(at != std::string::npos, run.out, run.err);
         return run.out.substr(at + 21, run.out.find('\n', at) - at - 21);
     };
-    CHECK(typeOf(1.0, 0.3, 1.0, 0.8) == "crank-rocker: 'crank' turns fully, 'rocker' rocks (s + l = 1.3 < p + q = 1.8)");
+    CHECK(typeOf(1.0, 0.3, 1.0, 0.8) ==
+          "crank-rocker: 'crank' turns fully, 'rocker' rocks (s + l = 1.3 < p + q = 1.8)");
     CHECK(typeOf(0.3, 1.0, 1.0, 0.8) ==
           "double-crank (drag link): both links on ground turn fully (s + l = 1.3 < p + q = 1.8)");
     CHECK(typeOf(1.0, 0.8, 0.3, 1.0) ==

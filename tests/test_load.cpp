@@ -3,6 +3,7 @@
 // input gives its exact ModelError "file:line:column: element: problem".
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -654,12 +655,18 @@ TEST_CASE("values of the wrong form or unit")
                          ModelError);
     CHECK_THROWS_WITH_AS((void)load(variant("[0.2, 0.3]", "[0.2, 0.3, 0]")),
                          "m.yaml:3:6: points.P: expected [x, y], got a list of 3 values", ModelError);
-    CHECK_THROWS_WITH_AS((void)load(variant("[0.2, 0.3]", "0.2")),
-                         "m.yaml:3:6: points.P: expected a list [x, y], got '0.2'", ModelError);
+    CHECK_THROWS_WITH_AS(
+        (void)load(variant("[0.2, 0.3]", "0.2")),
+        "m.yaml:3:6: points.P: expected [x, y], or a construction: {from: [A, B], distances: [dA, dB], side: left}, "
+        "{on: [A, B], distance: d} or {from: A, distance: d, angle: a}, got '0.2'",
+        ModelError);
     CHECK_THROWS_WITH_AS((void)load(variant("[0.2, 0.3]", "[0.2, [0.3]]")),
                          "m.yaml:3:12: points.P[1]: expected a length (m, mm, cm or km), got a list", ModelError);
-    CHECK_THROWS_WITH_AS((void)load(variant("  P: [0.2, 0.3]", "  P:")),
-                         "m.yaml:3:3: points.P: expected a list [x, y], got nothing", ModelError);
+    CHECK_THROWS_WITH_AS(
+        (void)load(variant("  P: [0.2, 0.3]", "  P:")),
+        "m.yaml:3:3: points.P: expected [x, y], or a construction: {from: [A, B], distances: [dA, dB], side: left}, "
+        "{on: [A, B], distance: d} or {from: A, distance: d, angle: a}, got nothing",
+        ModelError);
     CHECK_THROWS_WITH_AS((void)load(variant("from: 30 deg", "from: 30 mm")),
                          "m.yaml:18:27: motion.from: expected an angle (rad, deg or °), got '30 mm' (a length)",
                          ModelError);
@@ -1049,18 +1056,25 @@ TEST_CASE("warnings: bare angles beyond a turn, a unit left out, a start turns a
     CHECK(load(variant("from: 30 deg, to: 390 deg", "from: 6, to: -6")).warnings().empty());
 
     // Every angle field: a slot's axis, a force's direction, a construction's angle.
-    const Mechanism fields = load(variant("R: [1.0, 0]", "R: [1.0, 0]\n  T: {from: O, distance: 0.1, angle: 45}",
-                                          withExtra("  push: {type: force, link: crank, at: P, direction: 180}\n")));
+    const Mechanism fields = load(variant(
+        "R: [1.0, 0]", "R: [1.0, 0]\n  T: {from: O, distance: 0.1, angle: 45}",
+        variant("  motor: {type: angle, joint: O}\n",
+                "  motor: {type: angle, joint: O}\n  push: {type: force, link: crank, at: P, direction: 180}\n")));
     CHECK(warningsOf(fields) ==
-          std::vector<std::string>{"m.yaml:6:40: points.T.angle: '45' is a bare number, taken as radians: 2578.31°, "
+          std::vector<std::string>{"m.yaml:6:38: points.T.angle: '45' is a bare number, taken as radians: 2578.31°, "
                                    "more than a turn (write '45 deg' for degrees)",
-                                   "m.yaml:20:58: actuators.push.direction: '180' is a bare number, taken as radians: "
+                                   "m.yaml:19:54: actuators.push.direction: '180' is a bare number, taken as radians: "
                                    "10313.2°, more than a turn (write '180 deg' for degrees)"});
-    const Mechanism slot = load(variant("R: {type: revolute, links: [ground, rocker]}",
-                                        "R: {type: slot, links: [ground, rocker], axis: 90}"));
-    CHECK(warningsOf(slot) == std::vector<std::string>{
-                                  "m.yaml:15:48: joints.R.axis: '90' is a bare number, taken as radians: 5156.62°, "
-                                  "more than a turn (write '90 deg' for degrees)"});
+    std::string slotted = variant("R: [1.0, 0]\n", "R: [1.0, 0]\n  S: [0.5, 0.5]\n");
+    slotted = variant("  rocker:  {points: [R, Q], mass: 1.5}\n",
+                      "  rocker:  {points: [R, Q], mass: 1.5}\n  block: {points: [S]}\n", slotted);
+    slotted = variant("  R: {type: revolute, links: [ground, rocker]}\n",
+                      "  R: {type: revolute, links: [ground, rocker]}\n  S: {type: slot, links: [ground, block], "
+                      "axis: 90}\n",
+                      slotted);
+    CHECK(warningsOf(load(slotted)) ==
+          std::vector<std::string>{"m.yaml:18:49: joints.S.axis: '90' is a bare number, taken as radians: 5156.62°, "
+                                   "more than a turn (write '90 deg' for degrees)"});
 
     // A coordinate without the unit its neighbour has.
     CHECK(warningsOf(load(variant("P: [0.2, 0.3]", "P: [50 mm, 86.6]"))) ==
@@ -1078,7 +1092,7 @@ TEST_CASE("warnings: bare angles beyond a turn, a unit left out, a start turns a
     CHECK(warningsOf(load(variant("P: [0.2, 0.3]", "P: [0.00002, 0.00003]"))) ==
           std::vector<std::string>{"m.yaml:7:3: links.ground: 1 m long, 27735× its neighbour 'crank' at joint 'O' "
                                    "(3.606e-05 m): is a unit missing on a coordinate? (a bare number is metres)",
-                                   "m.yaml:9:3: links.coupler: 1.044 m long, 28946× its neighbour 'crank' at joint 'P' "
+                                   "m.yaml:9:3: links.coupler: 1.055 m long, 29253× its neighbour 'crank' at joint 'P' "
                                    "(3.606e-05 m): is a unit missing on a coordinate? (a bare number is metres)"});
 }
 
@@ -1129,21 +1143,21 @@ TEST_CASE("points by construction: every error at its line and column")
     CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, Rr], distances: [2, 0.2], side: left}")),
                          "m.yaml:4:17: points.Q.from[1]: unknown point 'Rr' (did you mean 'R'?)", ModelError);
     CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, R], distances: [0.7, 0], side: left}")),
-                         "m.yaml:4:37: points.Q.distances[1]: must be positive, got '0'", ModelError);
+                         "m.yaml:4:38: points.Q.distances[1]: must be positive, got '0'", ModelError);
     CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, R], distances: [0.7, 0.6], side: up}")),
-                         "m.yaml:4:49: points.Q.side: unknown side 'up' (expected left or right)", ModelError);
+                         "m.yaml:4:50: points.Q.side: unknown side 'up' (expected left or right)", ModelError);
     CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, R], distances: [0.7, 0.6]}")),
                          "m.yaml:4:6: points.Q: missing key 'side' (left or right of the line from the first point to "
                          "the second)",
                          ModelError);
     CHECK_THROWS_WITH_AS((void)load(fails("{from: [P, R], distance: 0.7, side: left}")),
-                         "m.yaml:4:20: points.Q: key 'distance' does not apply to a point at distances from two points "
+                         "m.yaml:4:21: points.Q: key 'distance' does not apply to a point at distances from two points "
                          "(from: [A, B], distances: [dA, dB] and side: left or right)",
                          ModelError);
     CHECK_THROWS_WITH_AS((void)load(fails("{on: [O, O], distance: 0.3}")),
-                         "m.yaml:4:13: points.Q.on[1]: names point 'O' twice: a line needs two points", ModelError);
+                         "m.yaml:4:15: points.Q.on[1]: names point 'O' twice: a line needs two points", ModelError);
     CHECK_THROWS_WITH_AS((void)load(fails("{on: [O, R], distance: 0.3, side: left}")),
-                         "m.yaml:4:33: points.Q: key 'side' does not apply to a point on a line (on: [A, B] and "
+                         "m.yaml:4:34: points.Q: key 'side' does not apply to a point on a line (on: [A, B] and "
                          "distance: d from A)",
                          ModelError);
     CHECK_THROWS_WITH_AS((void)load(fails("{from: P, distance: 0.3}")),
@@ -1177,7 +1191,7 @@ TEST_CASE("JSON is strict: errors in JSON terms at the character where they stan
 {
     const auto json = [](const std::string& text) { return loadMechanismFromString(text, "m.json"); };
     CHECK_THROWS_WITH_AS((void)json("{\"points\": {\"O\": [0, 0],}}"),
-                         "m.json:1:25: JSON syntax error: a comma before '}' (JSON allows no comma after the last "
+                         "m.json:1:24: JSON syntax error: a comma before '}' (JSON allows no comma after the last "
                          "member of an object)",
                          ModelError);
     CHECK_THROWS_WITH_AS((void)json("{\"points\": {\"O\": [0, 0,]}}"),
@@ -1203,8 +1217,8 @@ TEST_CASE("JSON is strict: errors in JSON terms at the character where they stan
                          ModelError);
     CHECK_THROWS_WITH_AS((void)json("{\"steps\": 1e400}"),
                          "m.json:1:15: JSON syntax error: a number too large for a double: '1e400'", ModelError);
-    CHECK_THROWS_WITH_AS((void)json(kFourBar),
-                         "m.json:1:1: JSON syntax error while parsing value: invalid literal", ModelError);
+    CHECK_THROWS_WITH_AS((void)json(kFourBar), "m.json:1:1: JSON syntax error while parsing value: invalid literal",
+                         ModelError);
     // Whitespace only is the empty file, as in YAML; tabs between tokens are JSON whitespace.
     CHECK_THROWS_WITH_AS((void)json(" \n\t\n"),
                          "m.json:1:1: the file is empty (expected a map with points, links, joints, actuators and "
@@ -1222,49 +1236,50 @@ TEST_CASE("JSON is strict: errors in JSON terms at the character where they stan
         "\t\"motion\": {\"by\": \"motor\", \"from\": \"30 deg\", \"steps\": \"ten\"}\n}\n";
     // The content's checks are the YAML ones, at the same places.
     CHECK_THROWS_WITH_AS((void)json(tabbed),
-                         "m.json:10:47: motion.steps: expected a whole number of steps from 1 to 1000000, got 'ten'",
+                         "m.json:10:55: motion.steps: expected a whole number of steps from 1 to 1000000, got 'ten'",
                          ModelError);
     const std::string ok = variant("\"steps\": \"ten\"", "\"steps\": 3", tabbed);
     CHECK(json(ok).motion().steps == 3);
     // The same text named .yaml is YAML, which allows a trailing comma in a flow map.
-    CHECK(loadMechanismFromString(variant("\"steps\": 3", "\"steps\": 3,", variant("\t", " ", ok)), "m.yaml")
-              .motion()
-              .steps == 3);
+    std::string spaced = variant("\"steps\": 3", "\"steps\": 3,", ok);
+    std::replace(spaced.begin(), spaced.end(), '\t', ' ');
+    CHECK(loadMechanismFromString(spaced, "m.yaml").motion().steps == 3);
 }
 
 TEST_CASE("a tab in the indentation says so")
 {
     CHECK_THROWS_WITH_AS((void)load(variant("  P: [0.2, 0.3]", "\tP: [0.2, 0.3]")),
                          "m.yaml:3:1: tab character in indentation; YAML indents with spaces", ModelError);
-    CHECK_THROWS_WITH_AS((void)load(variant("  crank:   {points: [O, P], mass: 1.0}",
-                                            " \tcrank:   {points: [O, P], mass: 1.0}")),
-                         "m.yaml:8:2: tab character in indentation; YAML indents with spaces", ModelError);
+    CHECK_THROWS_WITH_AS(
+        (void)load(variant("  crank:   {points: [O, P], mass: 1.0}", " \tcrank:   {points: [O, P], mass: 1.0}")),
+        "m.yaml:8:2: tab character in indentation; YAML indents with spaces", ModelError);
 }
 
 TEST_CASE("echoed text is cut to 80 characters, with its length")
 {
     const std::string unit(100'000, 'x');
     const std::string cut = "'" + std::string(77, 'x') + "…' (100 000 characters)";
-    CHECK_THROWS_WITH_AS((void)load(variant("P: [0.2, 0.3]", "P: [0.2 " + unit + ", 0.3]")),
-                         ("m.yaml:3:7: points.P[0]: unknown unit " + cut + " (expected a length: m, mm, cm or km)")
-                             .c_str(),
-                         ModelError);
-    CHECK_THROWS_WITH_AS((void)load(variant("links: [ground, rocker]}\nactuators", "links: [ground, " + unit +
-                                                                                       "]}\nactuators")),
-                         ("m.yaml:15:34: joints.R.links[1]: unknown link " + cut +
-                          " (expected 'ground', 'crank', 'coupler' or 'rocker')")
-                             .c_str(),
-                         ModelError);
+    CHECK_THROWS_WITH_AS(
+        (void)load(variant("P: [0.2, 0.3]", "P: [0.2 " + unit + ", 0.3]")),
+        ("m.yaml:3:7: points.P[0]: unknown unit " + cut + " (expected a length: m, mm, cm or km)").c_str(), ModelError);
+    CHECK_THROWS_WITH_AS(
+        (void)load(variant("links: [ground, rocker]}\nactuators", "links: [ground, " + unit + "]}\nactuators")),
+        ("m.yaml:15:39: joints.R.links[1]: unknown link " + cut +
+         " (expected 'ground', 'crank', 'coupler' or 'rocker')")
+            .c_str(),
+        ModelError);
+    // (YAML limits an implicit key to 1024 characters.)
+    const std::string key(1000, 'x');
     CHECK_THROWS_WITH_AS((void)load(variant("  crank:   {points: [O, P], mass: 1.0}",
-                                            "  crank:   {points: [O, P], mass: 1.0, " + unit + ": 1}")),
-                         ("m.yaml:8:42: links.crank: unknown key " + cut +
+                                            "  crank:   {points: [O, P], mass: 1.0, " + key + ": 1}")),
+                         ("m.yaml:8:40: links.crank: unknown key '" + std::string(77, 'x') + "…' (1 000 characters)" +
                           " (expected points, mass, com, inertia or line)")
                              .c_str(),
                          ModelError);
     // Exactly 78 characters fit with the quotes; 79 are cut to 77 and the ellipsis.
     CHECK(echoed(std::string(78, 'a')) == "'" + std::string(78, 'a') + "'");
     CHECK(echoed(std::string(79, 'a')) == "'" + std::string(77, 'a') + "…' (79 characters)");
-    CHECK(echoed(std::string(79, 'a')).find(" (") == 80);
+    CHECK(echoed(std::string(79, 'a')).find(" (") == 1 + 77 + std::string_view("…").size() + 1);
     // Characters, not bytes: a cut never splits a letter.
     const std::string accents = [] {
         std::string text;

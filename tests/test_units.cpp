@@ -13,10 +13,7 @@ using doctest::Approx;
 
 namespace {
 constexpr double kPi = std::numbers::pi;
-double q(const char* text, Quantity quantity)
-{
-    return parseQuantity(std::string_view(text), quantity);
-}
+double q(const char* text, Quantity quantity) { return parseQuantity(std::string_view(text), quantity); }
 }  // namespace
 
 TEST_CASE("bare numbers are SI")
@@ -194,7 +191,8 @@ TEST_CASE("the unit a value was written with, and back to it")
     const WrittenQuantity degrees = parseWrittenQuantity("30°", Quantity::angle);
     CHECK(degrees.value == Approx(kPi / 6));
     CHECK(degrees.unit == "deg");
-    CHECK(parseWrittenQuantity("5 Nm", Quantity::torque).unit == "N·m");
+    CHECK(parseWrittenQuantity("5 N*m", Quantity::torque).unit == "N·m");
+    CHECK(parseWrittenQuantity("5 Nm", Quantity::torque).unit == "Nm");
     CHECK(parseWrittenQuantity("60 rpm", Quantity::angularSpeed).unit == "rpm");
     const WrittenQuantity bare = parseWrittenQuantity("0.5", Quantity::angle);
     CHECK(bare.value == 0.5);

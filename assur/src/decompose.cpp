@@ -138,8 +138,7 @@ std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& 
     std::vector<std::uint32_t> blockLinks;
     for (std::uint32_t l : block)
         if (l != kGround.index()) blockLinks.push_back(l);
-    const std::string excess =
-        fmt::format("the mechanism is over-constrained by {}", rejected.size());
+    const std::string excess = fmt::format("the mechanism is over-constrained by {}", rejected.size());
     const bool jointsOnly = std::all_of(through.begin(), through.end(), [&](std::uint32_t r) { return rows[r].joint; });
     if (row.actuator && jointsOnly && !through.empty()) {
         // The joints alone close a loop that is rigid by the count: the redundancy is in the
@@ -164,11 +163,11 @@ std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& 
                                      ownerName(m, row), ownerList(m, rows, others), m.link(row.links[0]).name,
                                      m.link(row.links[1]).name, excess));
     }
-    throw ModelError(ownerWhere(m, row), ownerElement(m, row),
-                     fmt::format("redundant constraint: by the constraint count, links '{}' and '{}' are already "
-                                 "rigid relative to each other through {} ({})",
-                                 m.link(row.links[0]).name, m.link(row.links[1]).name, ownerList(m, rows, through),
-                                 excess));
+    throw ModelError(
+        ownerWhere(m, row), ownerElement(m, row),
+        fmt::format("redundant constraint: by the constraint count, links '{}' and '{}' are already "
+                    "rigid relative to each other through {} ({})",
+                    m.link(row.links[0]).name, m.link(row.links[1]).name, ownerList(m, rows, through), excess));
 }
 
 /// §1.2: the angle-type rows must form a forest, else a rotation is fixed twice (PPP).

@@ -556,7 +556,8 @@ private:
             const std::string text(trimmed(items[k].node.Scalar()));
             warn(items[k], fmt::format("{} has no unit beside {}: a bare number is SI, so this is {:g} {} (write "
                                        "{} if that is meant)",
-                                       echoed(text), echoed(trimmed(items[1 - k].node.Scalar())), bare.value, siUnit(expected), echoed(fmt::format("{} {}", text, other.unit))));
+                                       echoed(text), echoed(trimmed(items[1 - k].node.Scalar())), bare.value,
+                                       siUnit(expected), echoed(fmt::format("{} {}", text, other.unit))));
         }
         return Vec2(x.value, y.value);
     }
@@ -601,7 +602,8 @@ private:
         }
         const Item* from = f.get("from");
         if (from == nullptr)
-            throw ModelError(item.where, item.path, fmt::format("expected {}, got a map without 'from' or 'on'", kForms));
+            throw ModelError(item.where, item.path,
+                             fmt::format("expected {}, got a map without 'from' or 'on'", kForms));
         if (from->node.IsSequence()) {
             f.allowOnlyFor(strings({"from", "distances", "side"}), "a point at distances from two points",
                            "from: [A, B], distances: [dA, dB] and side: left or right");
@@ -641,8 +643,8 @@ private:
             if (c.from[0].first == c.from[1].first)
                 Reader::fail(c.from[1].second, fmt::format("names point {} twice: a line needs two points", name(0)));
             if (!(along.norm() > 0.0))
-                Reader::fail(c.from[1].second, fmt::format("points {} and {} coincide: they give no line", name(0),
-                                                           name(1)));
+                Reader::fail(c.from[1].second,
+                             fmt::format("points {} and {} coincide: they give no line", name(0), name(1)));
             return at(0) + c.distances[0] * along / along.norm();
         }
         case Construction::Kind::circles: {
@@ -1368,9 +1370,9 @@ void requireStrictJson(const std::string& text, const std::string& file)
         throw ModelError(locationOf(text, offset, file), "",
                          "JSON syntax error: two commas in a row (a value is missing between them)");
     if (found == ',' && before && (text[*before] == '[' || text[*before] == '{'))
-        throw ModelError(locationOf(text, offset, file), "",
-                         fmt::format("JSON syntax error: a comma right after '{}' (a value is missing before it)",
-                                     text[*before]));
+        throw ModelError(
+            locationOf(text, offset, file), "",
+            fmt::format("JSON syntax error: a comma right after '{}' (a value is missing before it)", text[*before]));
     // nlohmann's words: "[json.exception.parse_error.101] parse error at line 1, column 9:
     // syntax error while parsing object key - unexpected '}'; expected string literal".
     std::string detail = what;
@@ -1378,12 +1380,16 @@ void requireStrictJson(const std::string& text, const std::string& file)
         detail = detail.substr(detail.find(": ", column) + 2);
     else if (const std::size_t tag = detail.find("] "); tag != std::string::npos)
         detail = detail.substr(tag + 2);
-    if (const std::size_t echo = detail.find("; last read: "); echo != std::string::npos) detail.resize(echo);
+    if (const std::size_t echo = detail.find("; last read: "); echo != std::string::npos) {
+        const std::size_t expected = detail.find("; expected ", echo + 1);
+        detail.erase(echo, expected == std::string::npos ? std::string::npos : expected - echo);
+    }
     if (detail.rfind("syntax error ", 0) == 0) detail = detail.substr(std::string_view("syntax error ").size());
     if (const std::size_t dash = detail.find(" - "); dash != std::string::npos) detail.replace(dash, 3, ": ");
     if (detail.rfind("number overflow parsing ", 0) == 0)
         detail = fmt::format("a number too large for a double: {}", echoed(detail.substr(25, detail.size() - 26)));
-    if (found == '#' || (found == '/' && offset + 1 < text.size() && (text[offset + 1] == '/' || text[offset + 1] == '*')))
+    if (found == '#' ||
+        (found == '/' && offset + 1 < text.size() && (text[offset + 1] == '/' || text[offset + 1] == '*')))
         detail = "JSON has no comments (a file named .yaml may have '#' comments)";
     throw ModelError(locationOf(text, offset, file), "",
                      fmt::format("JSON syntax error{}{}", detail.rfind("while ", 0) == 0 ? " " : ": ", detail));

@@ -157,10 +157,10 @@ void addSlipWarnings(const Mechanism& m, std::vector<Warning>& warnings)
         const bool loaded = !driver.fromElement.empty();
         // A bare number above a turn has its own warning from the loader.
         if (loaded && driver.fromUnit.empty() && std::abs(driver.from) > kTurn) continue;
-        const std::string element =
-            loaded ? driver.fromElement
-                   : (m.motion().drivers.size() == 1 ? std::string("motion.from")
-                                                     : fmt::format("motion.drivers[{}].from", d));
+        const std::string element = loaded
+                                        ? driver.fromElement
+                                        : (m.motion().drivers.size() == 1 ? std::string("motion.from")
+                                                                          : fmt::format("motion.drivers[{}].from", d));
         warnings.push_back(Warning{
             driver.fromWhere.file.empty() ? (driver.where.file.empty() ? m.motion().where : driver.where)
                                           : driver.fromWhere,
@@ -211,7 +211,6 @@ double drawnCoordinate(const Mechanism& mechanism, ActuatorId id)
     }
     return 0.0;
 }
-
 
 double jointLineDirection(const Mechanism& mechanism, LinkId linkId, PointId at)
 {

@@ -178,32 +178,19 @@ std::string describeExpected(Quantity quantity)
 std::string_view toString(Quantity quantity)
 {
     switch (quantity) {
-        case Quantity::number:
-            return "number";
-        case Quantity::length:
-            return "length";
-        case Quantity::angle:
-            return "angle";
-        case Quantity::angularSpeed:
-            return "angular speed";
-        case Quantity::angularAcceleration:
-            return "angular acceleration";
-        case Quantity::linearSpeed:
-            return "linear speed";
-        case Quantity::linearAcceleration:
-            return "linear acceleration";
-        case Quantity::force:
-            return "force";
-        case Quantity::torque:
-            return "torque";
-        case Quantity::mass:
-            return "mass";
-        case Quantity::inertia:
-            return "inertia";
-        case Quantity::stiffness:
-            return "stiffness";
-        case Quantity::damping:
-            return "damping";
+    case Quantity::number: return "number";
+    case Quantity::length: return "length";
+    case Quantity::angle: return "angle";
+    case Quantity::angularSpeed: return "angular speed";
+    case Quantity::angularAcceleration: return "angular acceleration";
+    case Quantity::linearSpeed: return "linear speed";
+    case Quantity::linearAcceleration: return "linear acceleration";
+    case Quantity::force: return "force";
+    case Quantity::torque: return "torque";
+    case Quantity::mass: return "mass";
+    case Quantity::inertia: return "inertia";
+    case Quantity::stiffness: return "stiffness";
+    case Quantity::damping: return "damping";
     }
     return "unknown";
 }
@@ -295,16 +282,17 @@ WrittenQuantity parseWrittenQuantity(std::string_view text, Quantity expected)
                                                     withArticle(expected), acceptedUnits(expected), hint));
         }
         if (unit->quantity != expected)
-            throw std::invalid_argument(fmt::format("expected {}, got {} ({})", describeExpected(expected), echo,
-                                                    withArticle(unit->quantity)));
+            throw std::invalid_argument(
+                fmt::format("expected {}, got {} ({})", describeExpected(expected), echo, withArticle(unit->quantity)));
         result.value = number * unit->toSI;
         result.unit = display(unit->written);
     }
     // Beyond 1e12 in SI units a value is a typo (or an overflow waiting to happen).
     constexpr double kAbsurd = 1e12;
     if (std::abs(result.value) > kAbsurd)
-        throw std::invalid_argument(fmt::format(
-            "{} is out of range for {} (magnitudes above 1e12 in SI units are not accepted)", echo, withArticle(expected)));
+        throw std::invalid_argument(
+            fmt::format("{} is out of range for {} (magnitudes above 1e12 in SI units are not accepted)", echo,
+                        withArticle(expected)));
     return result;
 }
 

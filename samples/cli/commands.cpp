@@ -170,9 +170,9 @@ std::string grashof(const Mechanism& m, const FourBarLoop& loop)
 {
     std::array<double, 4> length{};
     for (int k = 0; k < 4; ++k)  // links[k] runs from joints[k-1] to joints[k]
-        length[k] = (m.point(m.joint(loop.joints[k]).at).position -
-                     m.point(m.joint(loop.joints[(k + 3) % 4]).at).position)
-                        .norm();
+        length[k] =
+            (m.point(m.joint(loop.joints[k]).at).position - m.point(m.joint(loop.joints[(k + 3) % 4]).at).position)
+                .norm();
     std::string names, joints, lengths;
     for (int k = 0; k < 4; ++k) {
         names += (k == 0 ? "" : ", ") + m.link(loop.links[k]).name;
@@ -189,7 +189,10 @@ std::string grashof(const Mechanism& m, const FourBarLoop& loop)
     const double sum = length[s] + length[l];
     const double tolerance = 1e-9 * (sum + others);
     const std::string rule = fmt::format("s + l = {:.6g} {} p + q = {:.6g}", sum,
-                                         std::abs(sum - others) <= tolerance ? "=" : sum < others ? "<" : ">", others);
+                                         std::abs(sum - others) <= tolerance ? "="
+                                         : sum < others                      ? "<"
+                                                                             : ">",
+                                         others);
     const std::string shortest = m.link(loop.links[s]).name;
     std::string type;
     if (std::abs(sum - others) <= tolerance)
@@ -224,8 +227,9 @@ int runCheck(const Options& options)
     for (const Link& l : m.links()) {
         if (l.name == "ground" && l.points.empty()) continue;
         std::string mass = l.name == "ground" ? "" : ", massless";
-        if (l.mass) mass = fmt::format(", m = {:g} kg, I = {:g} kg·m², G = ({:g}, {:g})", l.mass->mass,
-                                       l.mass->inertia, l.mass->com.x(), l.mass->com.y());
+        if (l.mass)
+            mass = fmt::format(", m = {:g} kg, I = {:g} kg·m², G = ({:g}, {:g})", l.mass->mass, l.mass->inertia,
+                               l.mass->com.x(), l.mass->com.y());
         std::cout << fmt::format("    {:<12} {}{}\n", l.name, linkGeometry(m, l), mass);
     }
     std::cout << fmt::format("  joints: {}\n", m.joints().size());
@@ -278,11 +282,11 @@ int runCheck(const Options& options)
             std::cout << fmt::format("  actuator {}: {} group(s)\n", m.actuators()[a].name, other.groups.size());
         }
     if (dof != drivers)
-        std::cout << fmt::format("  note: Grübler counts {} DOF for {} prescribed coordinate(s); the decomposition "
-                                 "accepts the model (special geometry)\n",
-                                 dof, drivers);
+        std::cout << fmt::format(
+            "  note: Grübler counts {} DOF for {} prescribed coordinate(s); the decomposition "
+            "accepts the model (special geometry)\n",
+            dof, drivers);
     return 0;
 }
-
 
 }  // namespace dyad::cli

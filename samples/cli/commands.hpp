@@ -10,15 +10,15 @@ namespace dyad::cli {
 struct Options {
     std::string command;  ///< check | report | analyze | draw
     std::string model;
-    std::string csvFile;        ///< analyze --csv
-    std::string jsonFile;       ///< report --json, analyze --json ('-' = stdout)
+    std::string csvFile;   ///< analyze --csv
+    std::string jsonFile;  ///< report --json, analyze --json ('-' = stdout)
     std::string method = "plan";
     std::vector<std::string> actuators;  ///< analyze --actuator (default: all)
-    int step = 0;               ///< draw --step
-    std::string svgFile;        ///< draw --svg
-    std::string drawActuator;   ///< draw --actuator
-    bool animate = false;       ///< draw --animate
-    bool forces = false;        ///< draw --forces
+    int step = 0;                        ///< draw --step
+    std::string svgFile;                 ///< draw --svg
+    std::string drawActuator;            ///< draw --actuator
+    bool animate = false;                ///< draw --animate
+    bool forces = false;                 ///< draw --forces
 };
 
 void registerCommands(CLI::App& app, Options& options);

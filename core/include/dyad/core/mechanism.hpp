@@ -26,9 +26,9 @@ namespace dyad {
 
 struct Point {
     std::string name;
-    Vec2 position;            ///< global, in the drawn configuration [m]
-    SourceLocation where{};   ///< where the point is defined in the model file (if loaded)
-    bool constructed = false; ///< given by construction in the file (from two points, on a line, ...)
+    Vec2 position;             ///< global, in the drawn configuration [m]
+    SourceLocation where{};    ///< where the point is defined in the model file (if loaded)
+    bool constructed = false;  ///< given by construction in the file (from two points, on a line, ...)
 };
 
 struct MassProperties {
@@ -108,7 +108,7 @@ struct Driver {
     double to = 0.0;
     double speed = 0.0;
     double acceleration = 0.0;
-    SourceLocation where{};  ///< where its `by:` stands in the model file (if loaded)
+    SourceLocation where{};      ///< where its `by:` stands in the model file (if loaded)
     SourceLocation fromWhere{};  ///< where its `from:` value stands (if loaded)
     std::string fromElement{};   ///< its `from` as an element path ("motion.from"; empty: built in code)
     // The units the file wrote from, to, speed and acceleration in (the listed spelling:

@@ -45,8 +45,8 @@ std::string describeExpected(Quantity quantity);
 /// the value is not finite (.nan, .inf) or its magnitude exceeds 1e12 (SI).
 double parseQuantity(std::string_view text, Quantity expected);
 
-/// A value as written: in SI units, and the unit it was written with (its listed spelling,
-/// e.g. "deg" for "30°", "N·m" for "5 Nm"; empty for a bare number, which is SI).
+/// A value as written: in SI units, and the unit it was written with (as the table of units
+/// spells it: "deg" for "30°" and "30 deg", "N·m" for "5 N*m"; empty for a bare number, which is SI).
 struct WrittenQuantity {
     double value = 0.0;
     std::string unit;
