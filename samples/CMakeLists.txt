@@ -17,15 +17,17 @@ if(DYAD_BUILD_BENCHMARKS)
 endif()
 
 # Every teaching sample: `dyad report` must succeed (exit 0), except those whose sweep
-# crosses a dead point on purpose (exit 1 exactly): the folding shelf (the hand's force)
-# and the slider-crank (the piston force at the crank's dead centres, steps 18 and 54).
-set(DYAD_SAMPLES fourbar fourbar-coupler stephenson3 stephenson3-aux pingpong shelf-alias
-                 quick-return watt2 triad five-bar)
+# crosses a dead point of an actuator (exit 1 exactly): the folding shelf (the hand's
+# force), the slider-crank (the piston force at the crank's dead centres, steps 18 and 54),
+# and between two steps: the coupler-driven four-bar (the push, between steps 19 and 20) and
+# the quick-return (the lever's motor where the lever turns back).
+set(DYAD_SAMPLES fourbar stephenson3 stephenson3-aux pingpong shelf-alias watt2 triad five-bar)
+set(DYAD_DEAD_POINT_SAMPLES shelf slider-crank fourbar-coupler quick-return)
 foreach(sample IN LISTS DYAD_SAMPLES)
   add_test(NAME sample-${sample} COMMAND dyad report ${CMAKE_CURRENT_SOURCE_DIR}/${sample}.yaml)
   set_tests_properties(sample-${sample} PROPERTIES LABELS samples)
 endforeach()
-foreach(sample IN ITEMS shelf slider-crank)
+foreach(sample IN LISTS DYAD_DEAD_POINT_SAMPLES)
   add_test(NAME sample-${sample}
            COMMAND sh -c "\"$1\" report \"$2\" >/dev/null; test $? -eq 1" sh $<TARGET_FILE:dyad>
                    ${CMAKE_CURRENT_SOURCE_DIR}/${sample}.yaml)
@@ -38,7 +40,7 @@ endforeach()
 # jumps. Draw exits 1 for the samples whose sweep has a dead point, and still writes the picture.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
-  foreach(sample IN LISTS DYAD_SAMPLES ITEMS shelf slider-crank)
+  foreach(sample IN LISTS DYAD_SAMPLES DYAD_DEAD_POINT_SAMPLES)
     foreach(kind IN ITEMS still animated)
       set(svg ${CMAKE_CURRENT_BINARY_DIR}/draw-${sample}-${kind}.svg)
       if(kind STREQUAL "still")

@@ -11,8 +11,9 @@ coordinate (degrees for angles), and a last panel with one joint's reaction comp
 (fx, fy, fn or m) under every actuator, one line style each (the paper's Fig. 6). Without
 --joint that panel shows the reaction that differs most between the actuators (a
 conditioning joint: the point of the paper); with a single actuator set, the largest one.
-Dead points (an actuator's effort is unbounded: the CSV leaves it empty) are marked in
-every panel with a red dashed line labelled with the actuator's name; steps that did not
+Dead points (an actuator's effort is unbounded), at a step or between two steps, are
+read from the CSV's dead-point columns (dyad finds and locates them) and marked in every
+panel with a red dashed line labelled with the actuator's name; steps that did not
 assemble are shaded grey. Needs matplotlib (Debian: python3-matplotlib).
 """
 import argparse
@@ -118,29 +119,47 @@ def main():
             key = (key[0], args.component) if (key[0], args.component) in columns else key
     reaction = sorted(columns[key].items(), key=lambda item: item[1]) if key else []
 
-    # Dead points per actuator column: the effort is empty although the step assembled.
-    status = [row[1] for row in rows]
+    # Dead points, as dyad found them (not re-derived here): per actuator set, `SET.dead_point`
+    # is 1 at a step where the set is at a dead point, and `SET.dead_point_before_next [unit]`
+    # holds the motion coordinate of a dead point between this step and the next (located by
+    # dyad by interpolation; n DOF: `SET.dead_point_before_next[DRIVER] [unit]`, the first
+    # driver's is the chart's x). The effort passes through infinity there: its curves are
+    # broken at such a point instead of joined across the pole.
+    sets = {h[:-len(".dead_point")]: k for k, h in enumerate(header) if h.endswith(".dead_point")}
+    before_next = {}
+    for k, h in enumerate(header):
+        if ".dead_point_before_next" in h:
+            before_next.setdefault(h.split(".dead_point_before_next")[0], k)
+
+    def set_of(name):
+        """The actuator set of an effort column's name ("motor", or "m1+cyl.cyl" for n DOF)."""
+        if name in sets:
+            return name
+        candidates = [s for s in sets if name.startswith(s + ".")]
+        return max(candidates, key=len) if candidates else None
+
+    def coordinate(text):
+        x = number(text)
+        return math.degrees(x) if angular and x is not None else x
+
     dead = {}
-    for k, h in efforts:
-        name = h.split(".effort ")[0]
-        dead[name] = [x for x, row, s in zip(xs, rows, status)
-                      if row[k] == "" and s != "cannot-assemble" and x is not None]
-    # A dead point between two steps: the actuator's rate ratio changes sign (its coordinate
-    # turns back), so its effort passes through infinity there. Mark it at the linear
-    # interpolation of the ratio's zero and break that actuator's curves there.
     breaks = {}
     for k, h in efforts:
         name = h.split(".effort ")[0]
-        ratio = header.index(f"{name}.rate_ratio") if f"{name}.rate_ratio" in header else None
-        if ratio is None:
+        owner = set_of(name)
+        if owner is None:
             continue
-        rs = [number(row[ratio]) for row in rows]
-        for i in range(len(rows) - 1):
-            r0, r1, x0, x1 = rs[i], rs[i + 1], xs[i], xs[i + 1]
-            if None in (r0, r1, x0, x1) or r0 * r1 >= 0:
-                continue
-            breaks.setdefault(name, []).append(i)
-            dead[name].append(x0 + (x1 - x0) * r0 / (r0 - r1))
+        dead[name] = [x for x, row in zip(xs, rows) if row[sets[owner]] == "1" and x is not None]
+        if owner in before_next:
+            for i, row in enumerate(rows):
+                x = coordinate(row[before_next[owner]])
+                if x is not None:
+                    dead[name].append(x)
+                    breaks.setdefault(name, []).append(i)
+    # The reaction panel's curves are named by set.
+    for owner in sets:
+        if owner in before_next and owner not in breaks:
+            breaks[owner] = [i for i, row in enumerate(rows) if number(row[before_next[owner]]) is not None]
     failed = [x for x, s in zip(xs, status) if s == "cannot-assemble" and x is not None]
 
     def curve(name, ys):

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "dyad/assur/kinematics.hpp"
+#include "dyad/core/load.hpp"
 #include "dyad/dynamics/analysis.hpp"
 #include "support/mechanisms.hpp"
 
@@ -142,7 +143,8 @@ TEST_CASE("virtual power: the converted effort equals the force actuator solved 
                                              step.forces[hand].rateRatios[0]);
         REQUIRE(converted);
         CHECK(*converted == doctest::Approx(*step.forces[hand].efforts[0]).epsilon(1e-9));
-        CHECK(step.forces[hand].virtualPowerResidual < 1e-9);
+        REQUIRE(step.forces[hand].virtualPowerResidual);
+        CHECK(*step.forces[hand].virtualPowerResidual < 1e-9);
     }
     // Fig. 2 in kinetostatics (speed and acceleration): the cylinder's force is T·ω/ρ̇.
     const Mechanism four = fourBarFig2();
@@ -341,7 +343,8 @@ TEST_CASE("n DOF virtual power: the converted efforts equal each set's own force
                         scale = std::max(scale, std::abs(term));
                     }
                     CHECK(std::abs(power - motionPower) <= 1e-9 * scale);
-                    CHECK(f.virtualPowerResidual < 1e-9);
+                    REQUIRE(f.virtualPowerResidual);
+                    CHECK(*f.virtualPowerResidual < 1e-9);
                     CHECK(f.rateConditioning > 1e-3);
                 }
             }
@@ -530,4 +533,246 @@ TEST_CASE("a step that cannot assemble reports its prescribed coordinate, not wh
         if (!s.kinematics.ok()) ++failed;
     }
     CHECK(failed > 3);
+}
+
+namespace {
+
+/// An offset slider-crank (crank 0.1 m, rod 0.35 m, the guide 0.05 m below the crank's
+/// pivot) with a motor and a force on the piston along the guide: the piston's dead points
+/// (crank and rod in line) fall at crank angles that are no step of a 5° sweep.
+const char* const kOffsetSliderCrank = R"(
+name: offset slider-crank
+points: {O: [0, 0], P: [0, 0.1], B: [0.31622777, -0.05]}   # |PB| = 0.35
+links:
+  ground: {points: [O]}
+  crank: {points: [O, P], mass: 0.5}
+  rod: {points: [P, B], mass: 1.2}
+  piston: {points: [B], mass: 0.8}
+joints:
+  O: {type: revolute, links: [ground, crank]}
+  P: {type: revolute, links: [crank, rod]}
+  B: {type: revolute, links: [rod, piston]}
+  guide: {type: prismatic, links: [ground, piston], at: B, axis: [1, 0]}
+actuators:
+  motor: {type: angle, joint: O}
+  piston: {type: slide, joint: guide}
+motion: {by: motor, from: 90 deg, to: 450 deg, steps: 73, speed: 10 rad/s}
+analysis: kinetostatic
+loads:
+  - {type: force, link: piston, at: B, value: [-1000, 0]}
+)";
+
+/// A quick-return (crank 0.18 m about O2, slotted lever about O4 0.3 m below) with a force
+/// on the ram along its guide: the ram turns back where the lever does, where the crank
+/// stands at right angles to the lever (crank angles −90° ± acos(0.18/0.3)).
+const char* const kQuickReturnRam = R"(
+name: quick-return with a ram force
+points: {O4: [0, 0], O2: [0, 0.3], A: [0.15, 0.4], C: [0.33, 0.88], D: [0.8, 0.9]}
+links:
+  ground: {points: [O2, O4]}
+  crank: {points: [O2, A], mass: 0.5}
+  lever: {points: [O4, C], mass: 1.0}
+  rod: {points: [C, D], mass: 0.5}
+  ram: {points: [D], mass: 3.0}
+joints:
+  O2: {type: revolute, links: [ground, crank]}
+  O4: {type: revolute, links: [ground, lever]}
+  slot: {type: slot, links: [lever, crank], at: A, axis: [0.15, 0.4]}
+  C: {type: revolute, links: [lever, rod]}
+  D: {type: revolute, links: [rod, ram]}
+  guide: {type: prismatic, links: [ground, ram], at: D, axis: [1, 0]}
+actuators:
+  motor: {type: angle, joint: O2}
+  ram: {type: slide, joint: guide}
+motion: {by: motor, from: 33.69 deg, to: 393.69 deg, steps: 73, speed: 5 rad/s}
+analysis: kinetostatic
+loads:
+  - {type: force, link: ram, at: D, value: [-100, 0]}
+)";
+
+std::vector<const DeadPoint*> deadPointsOf(const Analysis& a, std::size_t set)
+{
+    std::vector<const DeadPoint*> found;
+    for (const DeadPoint& d : a.deadPoints)
+        if (d.set == set) found.push_back(&d);
+    return found;
+}
+
+/// The dead point between two steps lies where the straight line through the rate ratios
+/// of those steps crosses zero, and the steps bracket the exact angle.
+void checkBetween(const Analysis& a, const DeadPoint& d, double exactAngle, double tolerance)
+{
+    REQUIRE(d.betweenSteps);
+    REQUIRE(d.step + 1 < a.steps.size());
+    const double r0 = a.steps[d.step].forces[d.set].rateRatios.at(0);
+    const double r1 = a.steps[d.step + 1].forces[d.set].rateRatios.at(0);
+    CHECK(r0 * r1 < 0.0);
+    CHECK(d.measure == r0);
+    CHECK(d.measureAfter == r1);
+    CHECK(d.fraction == doctest::Approx(r0 / (r0 - r1)).epsilon(1e-14));
+    CHECK(d.fraction > 0.0);
+    CHECK(d.fraction < 1.0);
+    const double x0 = a.steps[d.step].coordinates[0], x1 = a.steps[d.step + 1].coordinates[0];
+    REQUIRE(d.coordinates.size() == 1);
+    CHECK(d.coordinates[0] == doctest::Approx(x0 + d.fraction * (x1 - x0)).epsilon(1e-14));
+    CHECK(x0 < exactAngle);
+    CHECK(exactAngle < x1);
+    CHECK(std::abs(d.coordinates[0] - exactAngle) < tolerance);
+}
+
+}  // namespace
+
+TEST_CASE("dead points between steps: the offset slider-crank's piston force, located by interpolation")
+{
+    const Mechanism m = loadMechanismFromString(kOffsetSliderCrank, "offset.yaml");
+    const Analysis a = analyze(m);
+    const std::size_t motor = setIndex(m, a, "motor"), piston = setIndex(m, a, "piston");
+    // No step is a dead point: every step solves under both actuators.
+    requireAllStepsSolved(a);
+    CHECK(deadPointsOf(a, motor).empty());
+    const auto dead = deadPointsOf(a, piston);
+    REQUIRE(dead.size() == 2);
+    // Crank and rod folded (crank at 180° − asin(e/(l − r))) and stretched (360° − asin(e/(l + r))).
+    const double folded = std::numbers::pi - std::asin(0.05 / 0.25);
+    const double stretched = 2 * std::numbers::pi - std::asin(0.05 / 0.45);
+    CHECK(dead[0]->step == 15);
+    CHECK(dead[1]->step == 52);
+    // Linear interpolation over a 5° step: within 0.05° of the exact angle.
+    checkBetween(a, *dead[0], folded, 0.05 * kDeg);
+    checkBetween(a, *dead[1], stretched, 0.05 * kDeg);
+    // A finer sweep locates them closer (the interpolation error falls with the step²).
+    std::string fine = kOffsetSliderCrank;
+    fine.replace(fine.find("steps: 73"), 9, "steps: 721");
+    const Analysis b = analyze(loadMechanismFromString(fine, "offset-fine.yaml"));
+    const auto fineDead = deadPointsOf(b, piston);
+    REQUIRE(fineDead.size() == 2);
+    checkBetween(b, *fineDead[0], folded, 0.001 * kDeg);
+    checkBetween(b, *fineDead[1], stretched, 0.001 * kDeg);
+}
+
+TEST_CASE("dead points between steps: a quick-return's ram force turns back with the lever")
+{
+    const Mechanism m = loadMechanismFromString(kQuickReturnRam, "quick-return.yaml");
+    const Analysis a = analyze(m);
+    requireAllStepsSolved(a);
+    const std::size_t ram = setIndex(m, a, "ram");
+    CHECK(deadPointsOf(a, setIndex(m, a, "motor")).empty());
+    const auto dead = deadPointsOf(a, ram);
+    REQUIRE(dead.size() == 2);
+    const double half = std::acos(0.18 / 0.3);
+    CHECK(dead[0]->step == 36);
+    CHECK(dead[1]->step == 57);
+    checkBetween(a, *dead[0], 1.5 * std::numbers::pi - half, 0.1 * kDeg);
+    checkBetween(a, *dead[1], 1.5 * std::numbers::pi + half, 0.1 * kDeg);
+}
+
+TEST_CASE("dead points at a step are listed once, without a second one between the neighbouring steps")
+{
+    // The centred slider-crank: the piston's dead centres fall on steps 18 and 54.
+    const Mechanism m = loadMechanism(std::string(DYAD_SAMPLES_DIR) + "/slider-crank.yaml");
+    const Analysis a = analyze(m);
+    std::vector<std::size_t> steps;
+    for (const DeadPoint& d : a.deadPoints) {
+        CHECK_FALSE(d.betweenSteps);
+        CHECK(d.fraction == 0.0);
+        CHECK((a.steps[d.step].forces[d.set].outcome.status == StepStatus::deadPoint));
+        CHECK(d.coordinates == a.steps[d.step].coordinates);
+        steps.push_back(d.step);
+    }
+    CHECK(steps == std::vector<std::size_t>{18, 54});
+}
+
+TEST_CASE("dead points between steps, n DOF: the rate determinant of a set changes sign")
+{
+    // Two slider-cranks side by side, each turned by its own motor (2 DOF). The set
+    // {motor1, piston2} has the rate matrix [[1, 0], [0, dx2/dφ2]]: its determinant changes
+    // sign where the second piston turns back (crank 2 at 180° and 360°, between steps).
+    const char* const text = R"(
+name: two slider-cranks
+points: {O1: [0, 0], P1: [0, 0.1], B1: [0.33541, 0], O2: [1, 0], P2: [1, 0.1], B2: [1.33541, 0]}
+links:
+  ground: {points: [O1, O2]}
+  crank1: {points: [O1, P1], mass: 0.5}
+  rod1: {points: [P1, B1], mass: 1.2}
+  piston1: {points: [B1], mass: 0.8}
+  crank2: {points: [O2, P2], mass: 0.5}
+  rod2: {points: [P2, B2], mass: 1.2}
+  piston2: {points: [B2], mass: 0.8}
+joints:
+  O1: {type: revolute, links: [ground, crank1]}
+  P1: {type: revolute, links: [crank1, rod1]}
+  B1: {type: revolute, links: [rod1, piston1]}
+  guide1: {type: prismatic, links: [ground, piston1], at: B1, axis: [1, 0]}
+  O2: {type: revolute, links: [ground, crank2]}
+  P2: {type: revolute, links: [crank2, rod2]}
+  B2: {type: revolute, links: [rod2, piston2]}
+  guide2: {type: prismatic, links: [ground, piston2], at: B2, axis: [1, 0]}
+actuators:
+  motor1: {type: angle, joint: O1}
+  motor2: {type: angle, joint: O2}
+  piston2: {type: slide, joint: guide2}
+motion:
+  steps: 37
+  drivers:
+    - {by: motor1, from: 90 deg, to: 130 deg}
+    - {by: motor2, from: 93 deg, to: 453 deg}
+analysis: static
+)";
+    const Mechanism m = loadMechanismFromString(text, "two.yaml");
+    const Analysis a = analyze(m);
+    requireAllStepsSolved(a);
+    const std::size_t set = setIndex(m, a, "motor1+piston2");
+    const auto dead = deadPointsOf(a, set);
+    REQUIRE(dead.size() == 2);
+    for (const DeadPoint* d : dead) {
+        CHECK(d->betweenSteps);
+        CHECK(d->measure * d->measureAfter < 0.0);
+        REQUIRE(d->coordinates.size() == 2);
+        // Both coordinates interpolated with the same fraction.
+        for (std::size_t i = 0; i < 2; ++i) {
+            const double x0 = a.steps[d->step].coordinates[i], x1 = a.steps[d->step + 1].coordinates[i];
+            CHECK(d->coordinates[i] == doctest::Approx(x0 + d->fraction * (x1 - x0)).epsilon(1e-14));
+        }
+        // The determinant is the second piston's dimensionless rate (row 2, column 2 of R̂).
+        const std::vector<double>& rates = a.steps[d->step].forces[set].rates;
+        REQUIRE(rates.size() == 4);
+        CHECK(d->measure == doctest::Approx(rates[0] * rates[3] / m.lengthScale()).epsilon(1e-9));
+    }
+    // Crank 2 in line with its rod: 180° and 360°, to the interpolation's accuracy (10° steps).
+    CHECK(std::abs(dead[0]->coordinates[1] - std::numbers::pi) < 0.3 * kDeg);
+    CHECK(std::abs(dead[1]->coordinates[1] - 2 * std::numbers::pi) < 0.3 * kDeg);
+    // The motion's own set is never at a dead point.
+    CHECK(deadPointsOf(a, setIndex(m, a, "motor1+motor2")).empty());
+}
+
+TEST_CASE("a pair over no solved step is not compared: zero steps, no residual, no dead point")
+{
+    // The cylinder's first length is out of the linkage's reach: no step assembles.
+    const Mechanism m = loadMechanism(std::string(DYAD_TESTS_DIR) + "/bad/exit1-from-unreachable.yaml");
+    const Analysis a = analyze(m);
+    REQUIRE(!a.steps.empty());
+    for (const AnalysisStep& s : a.steps) CHECK_FALSE(s.kinematics.ok());
+    REQUIRE(a.pairs.size() == 1);
+    CHECK(a.pairs[0].stepsCompared == 0);
+    CHECK(a.deadPoints.empty());
+    for (const AnalysisStep& s : a.steps)
+        for (const ForceStep& f : s.forces) CHECK_FALSE(f.virtualPowerResidual);
+}
+
+TEST_CASE("a pair counts the steps solved under both actuators")
+{
+    const Mechanism m = fourBarFig2();
+    const Analysis a = analyze(m);
+    for (const PairComparison& p : a.pairs) CHECK(p.stepsCompared == a.steps.size());
+    // The centred slider-crank: the piston is at a dead point at two steps, which are not compared.
+    const Mechanism slider = loadMechanism(std::string(DYAD_SAMPLES_DIR) + "/slider-crank.yaml");
+    const Analysis b = analyze(slider);
+    REQUIRE(b.pairs.size() == 1);
+    CHECK(b.pairs[0].stepsCompared == 71);
+    // The motion's own set has no virtual-power residual (nothing to convert); the other has one
+    // at every step it solved.
+    for (const AnalysisStep& s : b.steps) {
+        CHECK_FALSE(s.forces[0].virtualPowerResidual);
+        CHECK(s.forces[1].virtualPowerResidual.has_value() == s.forces[1].outcome.ok());
+    }
 }

@@ -508,7 +508,8 @@ TEST_CASE("the decomposition does not depend on the order of the joints in the f
                 CHECK(actuatorNames(m, g.drivers) == actuatorNames(reference, e.drivers));
                 CHECK(jointNames(m, g.internalJoints, true) == jointNames(reference, e.internalJoints, true));
                 CHECK(jointNames(m, g.externalJoints, true) == jointNames(reference, e.externalJoints, true));
-                if (g.assurClass == 2 || g.assurClass == 3) {  // the closed-form contract fixes the order
+                // The closed-form contract fixes the order of dyads and triads (not of other groups).
+                if (g.kind != GroupKind::generic && (g.assurClass == 2 || g.assurClass == 3)) {
                     CHECK(jointNames(m, g.internalJoints) == jointNames(reference, e.internalJoints));
                     CHECK(jointNames(m, g.externalJoints) == jointNames(reference, e.externalJoints));
                 }
@@ -606,4 +607,52 @@ TEST_CASE("a large group: one loop of 60 bodies, rank-checked by the sparse QR")
     CHECK_THROWS_WITH_AS((void)decompose(small, smallAll), doctest::Contains("its 36 constraint rows have rank 35"),
                          ModelError);
     CHECK(decompose(drivenLoop(12, false), smallAll).groups.size() == 1);
+}
+
+TEST_CASE("groups are named by Assur class: class-III triad, class-IV group, a driven group has no class")
+{
+    // A crank drives a closed four-link contour a–b–c–d (a on the crank's tip, c pinned to
+    // ground): 4 links, 4 internal and 2 external revolutes, the contour of 4 pairs: class IV.
+    dyad::test::MechanismBuilder b("class IV");
+    b.point("O", 0, 0).point("A", 0.2, 0).point("G", 1.2, 0);
+    b.point("P", 0.5, 0.3).point("Q", 0.9, 0.3).point("R", 0.95, -0.25).point("S", 0.45, -0.35);
+    b.ground({"O", "G"});
+    b.link("crank", {"O", "A"}, 1.0);
+    b.link("a", {"A", "P", "S"}, 1.0)
+        .link("b", {"P", "Q"}, 1.0)
+        .link("c", {"Q", "G", "R"}, 1.0)
+        .link("d", {"R", "S"}, 1.0);
+    b.revolute("O", "ground", "crank").revolute("A", "crank", "a").revolute("P", "a", "b").revolute("Q", "b", "c");
+    b.revolute("R", "c", "d").revolute("S", "d", "a").revolute("G", "ground", "c");
+    b.angle("motor", "O");
+    b.drive("motor", 0.0, 0.2, 3);
+    const Mechanism m = b.build();
+    const Plan plan = planFor(m, {"motor"});
+    REQUIRE(plan.groups.size() == 2);
+    CHECK((plan.groups[1].kind == GroupKind::generic));
+    CHECK(plan.groups[1].assurClass == 4);
+    CHECK(groupName(plan.groups[1]) == "class-IV group");
+    CHECK(groupName(plan.groups[0]) == "crank");
+
+    // The triad of Stephenson III, a dyad, a group holding its driver (class 0), the global group.
+    const Mechanism s = mech::stephensonIII().build();
+    CHECK(groupName(planFor(s, {"ram"}).groups[1]) == "class-III triad");
+    CHECK(groupName(planFor(s, {"motor"}).groups[1]) == "RRR dyad");
+    const Plan tilt = planFor(s, {"tilt3"});
+    CHECK(tilt.groups[0].assurClass == 0);
+    CHECK(groupName(tilt.groups[0]) == "driven group");
+    CHECK(groupName(planFor(s, {"motor"}, Method::global).groups[0]) == "driven group");
+    // A triad solved by the numeric method keeps its kind and class.
+    CHECK(groupName(planFor(s, {"ram"}, Method::numeric).groups[1]) == "class-III triad");
+}
+
+TEST_CASE("groupLabel: the class name for triads and higher groups, the kind for dyads and units")
+{
+    const Mechanism s = mech::stephensonIII().build();
+    const Plan ram = planFor(s, {"ram"});
+    CHECK(groupLabel(s, ram.groups[0]) == "unit{link6}");
+    CHECK(groupLabel(s, ram.groups[1]) == "class-III triad{coupler, crank, rocker, link5}");
+    const Plan tilt = planFor(s, {"tilt3"});
+    CHECK(groupLabel(s, tilt.groups[0]) == "driven group{crank, coupler, rocker}");
+    CHECK(groupLabel(s, tilt.groups[1]) == "RRR{link5, link6}");
 }

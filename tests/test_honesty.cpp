@@ -89,7 +89,7 @@ std::vector<std::string> nonFinite(const Analysis& analysis)
             if (!step.kinematics.ok()) continue;
             for (std::size_t r = 0; r < f.rateRatios.size(); ++r)
                 check(f.rateRatios[r], set + ".rateRatios[" + std::to_string(r) + "]");
-            check(f.virtualPowerResidual, set + ".virtualPowerResidual");
+            if (f.virtualPowerResidual) check(*f.virtualPowerResidual, set + ".virtualPowerResidual");
             if (!f.outcome.ok()) continue;
             for (std::size_t j = 0; j < f.reactions.size(); ++j) {
                 const std::string joint = set + ".reactions[" + std::to_string(j) + "]";

@@ -275,7 +275,8 @@ TEST_CASE("five-bar: two drivers; the motors and the cylinder swapped in for m4,
             REQUIRE(s.forces[1].convertedEfforts[k]);
             CHECK(*s.forces[1].convertedEfforts[k] == doctest::Approx(*s.forces[1].efforts[k]).epsilon(1e-9));
         }
-        CHECK(s.forces[1].virtualPowerResidual < 1e-9);
+        REQUIRE(s.forces[1].virtualPowerResidual);
+        CHECK(*s.forces[1].virtualPowerResidual < 1e-9);
     }
     REQUIRE(a.pairs.size() == 1);
     const PairComparison& pair = a.pairs[0];

@@ -7,6 +7,7 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseQR>
 #include <algorithm>
+#include <functional>
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/strong_components.hpp>
 #include <map>
@@ -298,8 +299,67 @@ int groupRank(const Mechanism& m, const std::vector<Row>& rows, const Group& g, 
     return static_cast<int>(qr.rank());
 }
 
+/// The Assur (Artobolevsky) class of a group of links and joints only: the number of pairs
+/// of its most complex closed contour of internal joints, or, without such a contour, the
+/// number of pairs on its most connected link (a dyad's link has 2: class II; a triad's
+/// ternary link 3: class III; a four-link contour: class IV). A pin in a slot (a higher pair)
+/// counts as the binary link with two lower pairs that replaces it. The contour search is a
+/// depth-first enumeration of simple cycles, bounded to kContourSearchSteps visits (groups of
+/// a dozen links finish well within it; beyond, the longest contour found so far counts).
+int artobolevskyClass(const Mechanism& m, const Group& g)
+{
+    constexpr long kContourSearchSteps = 200'000;
+    const auto node = [&](LinkId l) -> int {
+        const auto at = std::find(g.links.begin(), g.links.end(), l);
+        return at == g.links.end() ? -1 : static_cast<int>(at - g.links.begin());
+    };
+    std::vector<std::vector<int>> adjacent(g.links.size());
+    std::vector<int> pairs(g.links.size(), 0);
+    for (JointId j : g.internalJoints) {
+        const Joint& joint = m.joint(j);
+        const int a = node(joint.links[0]), b = node(joint.links[1]);
+        ++pairs[static_cast<std::size_t>(a)];
+        ++pairs[static_cast<std::size_t>(b)];
+        if (joint.type == JointType::slot) {  // the replacing binary link: a node of its own
+            const int v = static_cast<int>(adjacent.size());
+            adjacent.push_back({a, b});
+            pairs.push_back(2);
+            adjacent[static_cast<std::size_t>(a)].push_back(v);
+            adjacent[static_cast<std::size_t>(b)].push_back(v);
+            continue;
+        }
+        adjacent[static_cast<std::size_t>(a)].push_back(b);
+        adjacent[static_cast<std::size_t>(b)].push_back(a);
+    }
+    for (JointId j : g.externalJoints) {
+        const Joint& joint = m.joint(j);
+        const int a = node(joint.links[0]) >= 0 ? node(joint.links[0]) : node(joint.links[1]);
+        if (a >= 0) ++pairs[static_cast<std::size_t>(a)];
+    }
+    int best = std::max(2, *std::max_element(pairs.begin(), pairs.end()));
+    // Longest simple cycle: paths from each start through higher-numbered nodes only.
+    long visits = 0;
+    std::vector<bool> onPath(adjacent.size(), false);
+    std::function<void(int, int, int)> extend = [&](int start, int at, int length) {
+        if (++visits > kContourSearchSteps) return;
+        for (int next : adjacent[static_cast<std::size_t>(at)]) {
+            if (next == start && length >= 3) best = std::max(best, length);
+            if (next <= start || onPath[static_cast<std::size_t>(next)]) continue;
+            onPath[static_cast<std::size_t>(next)] = true;
+            extend(start, next, length + 1);
+            onPath[static_cast<std::size_t>(next)] = false;
+        }
+    };
+    for (int start = 0; start < static_cast<int>(adjacent.size()) && visits <= kContourSearchSteps; ++start) {
+        onPath[static_cast<std::size_t>(start)] = true;
+        extend(start, start, 1);
+        onPath[static_cast<std::size_t>(start)] = false;
+    }
+    return best;
+}
+
 /// Classification (§1.3 step 5) and the closed-form contract of closed_form.hpp.
-void classify(const Mechanism& m, const std::vector<Row>& rows, Group& g)
+void classifyKind(const Mechanism& m, const std::vector<Row>& rows, Group& g)
 {
     g.kind = GroupKind::generic;
     g.assurClass = 0;
@@ -404,6 +464,17 @@ void classify(const Mechanism& m, const std::vector<Row>& rows, Group& g)
             return;
         }
     }
+}
+
+/// Kind and class: a generic group of links and joints only (no driver's row) gets its
+/// Assur class; one holding a driver's locked coordinate keeps class 0 (not an Assur group).
+void classify(const Mechanism& m, const std::vector<Row>& rows, Group& g)
+{
+    classifyKind(m, rows, g);
+    if (g.kind != GroupKind::generic || g.links.size() < 2) return;
+    for (std::uint32_t r : g.rows)
+        if (!rows[r].joint) return;
+    g.assurClass = artobolevskyClass(m, g);
 }
 
 /// Fills rows' joints and drivers of a group whose links and rows are set.

@@ -45,4 +45,30 @@ std::string Group::label(const Mechanism& mechanism) const
     return fmt::format("{}{{{}}}", toString(kind), names);
 }
 
+std::string groupName(const Group& group)
+{
+    static const char* const roman[] = {"", "I", "II", "III", "IV", "V", "VI", "VII", "VIII", "IX", "X"};
+    const auto classText = [&] {
+        return group.assurClass <= 10 ? std::string(roman[group.assurClass]) : std::to_string(group.assurClass);
+    };
+    switch (group.kind) {
+    case GroupKind::crank:
+    case GroupKind::slider:
+    case GroupKind::unit: return std::string(toString(group.kind));
+    case GroupKind::triad: return "class-III triad";
+    case GroupKind::generic:
+        if (group.assurClass <= 0) return "driven group";
+        return fmt::format("class-{} group", classText());
+    default: return fmt::format("{} dyad", toString(group.kind));
+    }
+}
+
+std::string groupLabel(const Mechanism& mechanism, const Group& group)
+{
+    if (group.kind != GroupKind::triad && group.kind != GroupKind::generic) return group.label(mechanism);
+    std::string names;
+    for (LinkId l : group.links) names += (names.empty() ? "" : ", ") + mechanism.link(l).name;
+    return fmt::format("{}{{{}}}", groupName(group), names);
+}
+
 }  // namespace dyad

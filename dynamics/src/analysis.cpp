@@ -79,6 +79,59 @@ std::vector<ActuatorSet> actuatorSets(const Mechanism& mechanism, const std::vec
 
 double reactionMagnitude(const JointReaction& r, double length) { return r.force.norm() + std::abs(r.moment) / length; }
 
+/// The measure whose sign change between two steps is a dead point between them: the rate
+/// ratio (1 DOF) or the determinant of the dimensionless rate matrix R̂ (n DOF, R̂ as in
+/// convertEfforts). nullopt when the rates were not computed or the matrix is not square.
+std::optional<double> rateSignMeasure(const ForceStep& f, std::size_t actuators, std::span<const double> motionScales,
+                                      std::span<const double> setScales)
+{
+    const std::size_t dof = motionScales.size();
+    if (actuators != dof || f.rates.size() != actuators * dof) return std::nullopt;
+    if (dof == 1) return f.rates[0];
+    Eigen::MatrixXd scaled(static_cast<Eigen::Index>(dof), static_cast<Eigen::Index>(dof));
+    for (std::size_t k = 0; k < dof; ++k)
+        for (std::size_t i = 0; i < dof; ++i)
+            scaled(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) =
+                f.rates[k * dof + i] * motionScales[i] / setScales[k];
+    const double determinant = scaled.determinant();
+    if (!std::isfinite(determinant)) return std::nullopt;
+    return determinant;
+}
+
+/// The dead points of set `s` over the sweep (DeadPoint): at the steps whose status says so,
+/// and between two steps where the rate measure changes sign.
+void findDeadPoints(Analysis& analysis, std::size_t s, std::span<const double> motionScales,
+                    std::span<const double> setScales)
+{
+    const std::size_t n = analysis.sets[s].actuators.size();
+    const auto forceAt = [&](std::size_t k) -> const ForceStep* {
+        const AnalysisStep& step = analysis.steps[k];
+        return step.kinematics.ok() && step.forces.size() > s ? &step.forces[s] : nullptr;
+    };
+    const auto isDead = [&](const ForceStep* f) { return f && f->outcome.status == StepStatus::deadPoint; };
+    for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
+        const ForceStep* here = forceAt(k);
+        if (isDead(here)) {
+            const double measure = n == 1 && !here->rateRatios.empty() ? here->rateRatios[0] : here->rateConditioning;
+            analysis.deadPoints.push_back({s, k, false, 0.0, analysis.steps[k].coordinates, measure, measure});
+            continue;
+        }
+        if (k + 1 >= analysis.steps.size()) continue;
+        const ForceStep* next = forceAt(k + 1);
+        if (!here || !next || isDead(next)) continue;
+        const auto m0 = rateSignMeasure(*here, n, motionScales, setScales);
+        const auto m1 = rateSignMeasure(*next, n, motionScales, setScales);
+        if (!m0 || !m1 || !(*m0 * *m1 < 0.0)) continue;
+        // The zero of the straight line through (k, m0) and (k + 1, m1).
+        const double t = *m0 / (*m0 - *m1);
+        const std::vector<double>& x0 = analysis.steps[k].coordinates;
+        const std::vector<double>& x1 = analysis.steps[k + 1].coordinates;
+        std::vector<double> x(x0.size());
+        for (std::size_t d = 0; d < x.size(); ++d) x[d] = x0[d] + t * (x1[d] - x0[d]);
+        analysis.deadPoints.push_back({s, k, true, t, std::move(x), *m0, *m1});
+    }
+}
+
 }  // namespace
 
 std::optional<double> convertEffort(double effort, double rateFrom, double rateTo, double tolerance)
@@ -276,8 +329,10 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
                     motionSolved = true;
                 }
                 force.convertedEfforts.assign(n, std::nullopt);
-                if (motionSolved && solved && rateOutcome.ok() && square) {
-                    if (conversion.outcome.ok()) force.convertedEfforts = conversion.efforts;
+                if (motionSolved && solved && rateOutcome.ok() && square && conversion.outcome.ok())
+                    force.convertedEfforts = conversion.efforts;
+                // The cross-check of another set against the motion's (the motion set itself has none).
+                if (motionSolved && solved && rateOutcome.ok() && square && set.actuators != drivers) {
                     // Virtual power per unit rate of each motion driver i: Σ_k τ_k·R_ki = τ_motion,i
                     // (made dimensionless by the coordinate unit s_i, so that one scale serves).
                     double worst = 0.0, scale = 1e-300;
@@ -319,6 +374,7 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
                 pair.maxDifference.assign(mechanism.joints().size(), 0.0);
                 for (const AnalysisStep& step : analysis.steps) {
                     if (step.forces.empty() || !step.forces[a].outcome.ok() || !step.forces[b].outcome.ok()) continue;
+                    ++pair.stepsCompared;
                     for (std::size_t j = 0; j < mechanism.joints().size(); ++j) {
                         const JointReaction& ra = step.forces[a].reactions[j];
                         const JointReaction& rb = step.forces[b].reactions[j];
@@ -330,6 +386,7 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
                 analysis.pairs.push_back(std::move(pair));
             }
         }
+        for (std::size_t s = 0; s < analysis.sets.size(); ++s) findDeadPoints(analysis, s, motionScales, setScales[s]);
     }
     return analysis;
 }

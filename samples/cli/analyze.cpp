@@ -2,7 +2,8 @@
 // with its status, every link's pose, rates and accelerations, every point's position,
 // velocity and acceleration, and per actuator its effort and every joint reaction.
 // Values that could not be solved at a step are empty cells (CSV) or null (JSON) — never
-// NaN or inf.
+// NaN or inf. Dead points (at a step, or between two steps where a rate ratio changes sign)
+// are a flag per step and actuator, and a list (JSON).
 #include <fmt/format.h>
 
 #include <fstream>
@@ -29,12 +30,23 @@ std::optional<LinkId> carrier(const Mechanism& m, PointId p)
     return std::nullopt;
 }
 
+/// The dead points of the analysis by set and step: [set][step] → the dead point at that
+/// step, and the one between that step and the next (Analysis::deadPoints).
+struct DeadPointIndex {
+    std::vector<std::vector<const DeadPoint*>> at, afterStep;
+    explicit DeadPointIndex(const Analysis& analysis)
+        : at(analysis.sets.size(), std::vector<const DeadPoint*>(analysis.steps.size(), nullptr)), afterStep(at)
+    {
+        for (const DeadPoint& d : analysis.deadPoints) (d.betweenSteps ? afterStep : at)[d.set][d.step] = &d;
+    }
+};
+
 struct Column {
     std::string header;
     std::function<std::optional<double>(const AnalysisStep&)> value;
 };
 
-std::vector<Column> columns(const Mechanism& m, const Analysis& analysis)
+std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const DeadPointIndex& deadPoints)
 {
     std::vector<Column> cols;
     for (std::size_t d = 0; d < m.motion().drivers.size(); ++d) {
@@ -125,13 +137,32 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis)
                                 if (s.forces.size() <= set || s.forces[set].rates.empty()) return std::nullopt;
                                 return s.forces[set].rateConditioning;
                             }});
+        // Dead points: 1 at a dead-point step (0 at another step with forces), and where one lies
+        // between this step and the next, its motion coordinates (interpolated), else empty.
+        const std::vector<const DeadPoint*>& at = deadPoints.at[set];
+        const std::vector<const DeadPoint*>& after = deadPoints.afterStep[set];
+        cols.push_back({setName + ".dead_point", [set, &at, &analysis](const AnalysisStep& s) -> std::optional<double> {
+                            if (s.forces.size() <= set) return std::nullopt;
+                            const auto k = static_cast<std::size_t>(&s - analysis.steps.data());
+                            return at[k] ? 1.0 : 0.0;
+                        }});
+        const std::size_t drivers = m.motion().drivers.size();
+        for (std::size_t d = 0; d < drivers; ++d) {
+            const Actuator& driver = m.actuator(m.motion().drivers[d].actuator);
+            const std::string header =
+                drivers == 1
+                    ? fmt::format("{}.dead_point_before_next [{}]", setName, coordinateUnit(driver))
+                    : fmt::format("{}.dead_point_before_next[{}] [{}]", setName, driver.name, coordinateUnit(driver));
+            cols.push_back({header, [d, &after, &analysis](const AnalysisStep& s) -> std::optional<double> {
+                                const auto k = static_cast<std::size_t>(&s - analysis.steps.data());
+                                if (!after[k] || after[k]->coordinates.size() <= d) return std::nullopt;
+                                return after[k]->coordinates[d];
+                            }});
+        }
         if (set > 0)
             cols.push_back({setName + ".virtual_power_residual", [set](const AnalysisStep& s) -> std::optional<double> {
                                 if (s.forces.size() <= set) return std::nullopt;
-                                const ForceStep& f = s.forces[set];
-                                for (const auto& c : f.convertedEfforts)
-                                    if (!c) return std::nullopt;
-                                return f.virtualPowerResidual;
+                                return s.forces[set].virtualPowerResidual;
                             }});
         for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
             const Joint& joint = m.joints()[j];
@@ -175,7 +206,8 @@ std::string csvQuote(const std::string& text)
 
 void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis)
 {
-    const std::vector<Column> cols = columns(m, analysis);
+    const DeadPointIndex deadPoints(analysis);
+    const std::vector<Column> cols = columns(m, analysis, deadPoints);
     out << "step,status";
     for (const Column& c : cols) out << ',' << csvQuote(c.header);
     out << '\n';
@@ -199,8 +231,28 @@ ordered_json number(std::optional<double> v)
 
 /// Streams the document step by step (one step's tree in memory at a time, so that a long
 /// sweep needs no more than its Analysis): the same JSON as one dump of the whole tree.
+/// A dead point as JSON: the set, where it lies (a step, or between two steps, located by
+/// interpolation), the motion's coordinates there.
+ordered_json deadPointJson(const Analysis& analysis, const DeadPoint& d)
+{
+    ordered_json entry;
+    entry["actuator"] = analysis.sets[d.set].name;
+    entry["kind"] = d.betweenSteps ? "between steps" : "at step";
+    if (d.betweenSteps) {
+        entry["steps"] = {d.step, d.step + 1};
+        entry["fraction"] = number(d.fraction);
+    }
+    else
+        entry["step"] = d.step;
+    ordered_json coordinates = ordered_json::array();
+    for (double v : d.coordinates) coordinates.push_back(number(v));
+    entry["coordinates"] = coordinates;
+    return entry;
+}
+
 void writeJson(std::ostream& out, const Mechanism& m, const Analysis& analysis)
 {
+    const DeadPointIndex deadPoints(analysis);
     ordered_json sets = ordered_json::array();
     for (const ActuatorSet& s : analysis.sets) sets.push_back(s.name);
     out << "{\n \"model\": " << ordered_json(m.name()).dump() << ",\n \"file\": " << ordered_json(m.sourceFile()).dump()
@@ -269,15 +321,14 @@ void writeJson(std::ostream& out, const Mechanism& m, const Analysis& analysis)
                     a["rates"] = f.rates.empty() ? ordered_json(nullptr) : rates;
                     a["rate_conditioning"] = f.rates.empty() ? ordered_json(nullptr) : number(f.rateConditioning);
                 }
+                a["dead_point"] = deadPoints.at[set][k] != nullptr;
+                const DeadPoint* next = deadPoints.afterStep[set][k];
+                a["dead_point_before_next"] = next ? deadPointJson(analysis, *next) : ordered_json(nullptr);
                 if (set > 0) {
                     ordered_json converted = ordered_json::array();
-                    bool all = true;
-                    for (const auto& c : f.convertedEfforts) {
-                        converted.push_back(number(c));
-                        all = all && c.has_value();
-                    }
+                    for (const auto& c : f.convertedEfforts) converted.push_back(number(c));
                     a["converted_effort"] = converted.size() == 1 ? converted[0] : converted;
-                    a["virtual_power_residual"] = all ? number(f.virtualPowerResidual) : ordered_json(nullptr);
+                    a["virtual_power_residual"] = number(f.virtualPowerResidual);
                 }
                 const bool solved = f.outcome.ok();
                 ordered_json reactions = ordered_json::object();
@@ -300,7 +351,9 @@ void writeJson(std::ostream& out, const Mechanism& m, const Analysis& analysis)
             text.replace(at, 1, "\n  ");
         out << (k == 0 ? "\n  " : ",\n  ") << text;
     }
-    out << (analysis.steps.empty() ? "]\n}\n" : "\n ]\n}\n");
+    ordered_json list = ordered_json::array();
+    for (const DeadPoint& d : analysis.deadPoints) list.push_back(deadPointJson(analysis, d));
+    out << (analysis.steps.empty() ? "]" : "\n ]") << ",\n \"dead_points\": " << list.dump() << "\n}\n";
 }
 
 template <class Writer>
@@ -353,10 +406,25 @@ int runAnalyze(const Options& options)
                                              k, analysis.sets[s].name, f.rateConditioning);
             }
     }
+    std::size_t between = 0;
+    for (const DeadPoint& d : analysis.deadPoints) {
+        if (!d.betweenSteps) continue;
+        ++between;
+        std::string where;
+        for (std::size_t k = 0; k < d.coordinates.size(); ++k) {
+            const Actuator& driver = m.actuator(m.motion().drivers[k].actuator);
+            where += fmt::format("{}{} ≈ {}", k ? ", " : "", driver.name, formatCoordinate(driver, d.coordinates[k]));
+        }
+        std::cerr << fmt::format("dyad: between steps {} and {}: actuator{} {}: dead point (at {})\n", d.step,
+                                 d.step + 1, analysis.sets[d.set].actuators.size() == 1 ? "" : " set",
+                                 analysis.sets[d.set].name, where);
+    }
     if (options.csvFile.empty() && options.jsonFile.empty())
-        std::cout << fmt::format("{}: {} steps, {} failed, {} dead-point steps (use --csv or --json to write them)\n",
-                                 m.name(), analysis.steps.size(), failed, dead);
-    return failed + dead > 0 ? 1 : 0;
+        std::cout << fmt::format(
+            "{}: {} steps, {} failed, {} dead-point steps, {} dead point(s) between steps (use --csv or --json to "
+            "write them)\n",
+            m.name(), analysis.steps.size(), failed, dead, between);
+    return failed + dead + between > 0 ? 1 : 0;
 }
 
 }  // namespace dyad::cli

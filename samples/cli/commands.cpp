@@ -37,7 +37,11 @@ void registerCommands(CLI::App& app, Options& options)
     draw->add_option("model", options.model, "model file (YAML or JSON)")->required();
     draw->add_option("--step", options.step, "the sweep step to draw (default 0)");
     draw->add_option("--svg", options.svgFile, "output SVG file ('-' = stdout)")->required();
-    draw->add_option("--actuator", options.drawActuator, "mark conditioning joints for this actuator");
+    CLI::Option* drawActuator =
+        draw->add_option("--actuator", options.drawActuator, "mark conditioning joints for this actuator");
+    draw->add_option("--pair", options.drawPair,
+                     "mark the joints invariant for this pair of actuators (A,B; the first one's plan is drawn)")
+        ->excludes(drawActuator);
     draw->add_flag("--animate", options.animate, "one SVG animating the whole sweep (SMIL)");
     draw->add_flag("--forces", options.forces, "draw the reaction arrows of the chosen actuator (not with --animate)");
     draw->callback([&] { options.command = "draw"; });
@@ -59,8 +63,9 @@ int runCheck(const Options& options)
     std::cout << fmt::format("  links: {} moving + ground\n", m.movingLinkCount());
     for (const Link& l : m.links().subspan(1)) {
         std::string mass = "massless";
-        if (l.mass) mass = fmt::format("m = {:g} kg, I = {:g} kg·m², G = ({:g}, {:g})", l.mass->mass, l.mass->inertia,
-                                       l.mass->com.x(), l.mass->com.y());
+        if (l.mass)
+            mass = fmt::format("m = {:g} kg, I = {:g} kg·m², G = ({:g}, {:g})", l.mass->mass, l.mass->inertia,
+                               l.mass->com.x(), l.mass->com.y());
         std::cout << fmt::format("    {:<12} {} point(s), {}\n", l.name, l.points.size(), mass);
     }
     std::cout << fmt::format("  joints: {}\n", m.joints().size());
@@ -91,11 +96,11 @@ int runCheck(const Options& options)
             std::cout << fmt::format("  actuator {}: {} group(s)\n", m.actuators()[a].name, other.groups.size());
         }
     if (dof != drivers)
-        std::cout << fmt::format("  note: Grübler counts {} DOF for {} prescribed coordinate(s); the decomposition "
-                                 "accepts the model (special geometry)\n",
-                                 dof, drivers);
+        std::cout << fmt::format(
+            "  note: Grübler counts {} DOF for {} prescribed coordinate(s); the decomposition "
+            "accepts the model (special geometry)\n",
+            dof, drivers);
     return 0;
 }
-
 
 }  // namespace dyad::cli

@@ -10,16 +10,17 @@ namespace dyad::cli {
 struct Options {
     std::string command;  ///< check | report | analyze | draw
     std::string model;
-    bool json = false;          ///< report: JSON to stdout
-    std::string csvFile;        ///< analyze --csv
-    std::string jsonFile;       ///< analyze --json
+    bool json = false;     ///< report: JSON to stdout
+    std::string csvFile;   ///< analyze --csv
+    std::string jsonFile;  ///< analyze --json
     std::string method = "plan";
     std::vector<std::string> actuators;  ///< analyze --actuator (default: all)
-    int step = 0;               ///< draw --step
-    std::string svgFile;        ///< draw --svg
-    std::string drawActuator;   ///< draw --actuator
-    bool animate = false;       ///< draw --animate
-    bool forces = false;        ///< draw --forces
+    int step = 0;                        ///< draw --step
+    std::string svgFile;                 ///< draw --svg
+    std::string drawActuator;            ///< draw --actuator
+    std::string drawPair;                ///< draw --pair A,B (two actuator sets)
+    bool animate = false;                ///< draw --animate
+    bool forces = false;                 ///< draw --forces
 };
 
 void registerCommands(CLI::App& app, Options& options);

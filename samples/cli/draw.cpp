@@ -146,6 +146,13 @@ std::string value(double v)
     return fmt::format("{:.3g}", v);
 }
 
+/// value() with a typographic minus for negative values ("−347").
+std::string signedValue(double v)
+{
+    const std::string text = value(v);
+    return !text.empty() && text[0] == '-' ? "−" + text.substr(1) : text;
+}
+
 double textWidth(const std::string& text, double fontSize)
 {
     std::size_t characters = 0;
@@ -253,12 +260,14 @@ std::string arcPath(Px c, double r, bool counterClockwise, double startDeg = -50
 
 class Painter {
 public:
-    Painter(const Mechanism& m, const Analysis& a, std::size_t set, bool forces)
+    /// `pair`: mark the joints predicted to differ between the pair's two sets (the pair
+    /// rule) instead of the joints that condition `set` alone.
+    Painter(const Mechanism& m, const Analysis& a, std::size_t set, bool forces, const PairComparison* pair = nullptr)
         : m_(m), a_(a), set_(set), forces_(forces)
     {
-        const ConditioningSet& c = a.conditioning[set];
         conditioning_.assign(m.joints().size(), false);
-        for (JointId j : c.conditioning) conditioning_[j.index()] = true;
+        for (JointId j : pair ? pair->predictedConditioning : a.conditioning[set].conditioning)
+            conditioning_[j.index()] = true;
         chosen_.assign(m.actuators().size(), false);
         for (ActuatorId id : a.sets[set].actuators) chosen_[id.index()] = true;
     }
@@ -368,8 +377,14 @@ public:
         const Actuator& act = m_.actuators()[actuator];
         std::string text = act.name;
         if (!chosen_[actuator]) return text;
-        if (const auto e = effort(s, actuator))
-            text += fmt::format(" = {} {}", value(std::abs(*e)), effortUnit(act));
+        if (const auto e = effort(s, actuator)) {
+            // A cylinder pushes its ends apart (positive) or pulls them together; the others
+            // carry the sign of their own direction (turning sense, axis, force direction).
+            if (act.type == ActuatorType::distance)
+                text += fmt::format(" = {} {} {}", value(std::abs(*e)), effortUnit(act), *e < 0 ? "pull" : "push");
+            else
+                text += fmt::format(" = {} {}", signedValue(*e), effortUnit(act));
+        }
         else if (forces_ && s.forces.size() > set_ && s.forces[set_].outcome.status == StepStatus::deadPoint)
             text += " = ∞ (dead point)";
         return text;
@@ -418,7 +433,16 @@ public:
         for (const Joint& joint : m_.joints()) {
             const Px c = v.px(on(s, joint.links[1], joint.at));
             o.disc(c, 0.7 * kUnit);
-            if (joint.type != JointType::revolute) {
+            const auto j = static_cast<std::size_t>(&joint - m_.joints().data());
+            if (j < slots_.size() && slots_[j]) {
+                const SlotShape& slot = *slots_[j];
+                o.stroke(v.px(carried(s, joint.links[0], slot.a)), v.px(carried(s, joint.links[0], slot.b)),
+                         0.8 * kUnit);
+                if (slot.connector)
+                    o.stroke(v.px(carried(s, joint.links[0], slot.connector->first)),
+                             v.px(carried(s, joint.links[0], slot.connector->second)), 0.4 * kUnit);
+            }
+            else if (joint.type != JointType::revolute) {
                 const Vec2 axis = axisOf(s, joint);
                 const double reach = (joint.type == JointType::prismatic ? 5.0 : 3.5) * kUnit;
                 o.stroke({c.x - reach * axis.x(), c.y + reach * axis.y()},
@@ -516,17 +540,7 @@ public:
         return requests;
     }
 
-    [[nodiscard]] static std::string groupText(const Group& g)
-    {
-        std::string text(toString(g.kind));
-        if (g.assurClass == 2 && text.find("dyad") == std::string::npos)
-            text += " dyad";
-        else if (g.assurClass == 3 && text.find("triad") == std::string::npos)
-            text += " triad";
-        else if (g.kind == GroupKind::generic)
-            text += " group";
-        return text;
-    }
+    [[nodiscard]] static std::string groupText(const Group& g) { return groupName(g); }
 
     /// Screen spots (pivot points) that get a ground symbol: ground pivots and the ground
     /// ends of distance actuators.
@@ -774,6 +788,41 @@ public:
                          {{"points", rect(1.6 * unit, 0.9 * unit)}},
                          ""});
                 }
+                else if (j < slots_.size() && slots_[j]) {
+                    // The slotted link through its slot: a bar in the link's colour along the
+                    // pin's whole travel (joined to the link's nearest point if off it), the
+                    // slot's opening in it, the pin.
+                    const SlotShape& slot = *slots_[j];
+                    const LinkId slotted = joint.links[0];
+                    const std::string colour = colourOf(slotted);
+                    const Px a = v.px(carried(s, slotted, slot.a)), b = v.px(carried(s, slotted, slot.b));
+                    if (slot.connector) {
+                        const Px p = v.px(carried(s, slotted, slot.connector->first));
+                        const Px q = v.px(carried(s, slotted, slot.connector->second));
+                        shapes.push_back({"line",
+                                          fmt::format("stroke=\"{}\" stroke-width=\"{:.1f}\" stroke-linecap=\"round\" "
+                                                      "stroke-opacity=\"0.85\"",
+                                                      colour, 0.7 * unit),
+                                          {{"x1", num(p.x)}, {"y1", num(p.y)}, {"x2", num(q.x)}, {"y2", num(q.y)}},
+                                          ""});
+                    }
+                    shapes.push_back({"line",
+                                      fmt::format("stroke=\"{}\" stroke-width=\"{:.1f}\" stroke-linecap=\"round\" "
+                                                  "stroke-opacity=\"0.85\"",
+                                                  colour, 1.5 * unit),
+                                      {{"x1", num(a.x)}, {"y1", num(a.y)}, {"x2", num(b.x)}, {"y2", num(b.y)}},
+                                      ""});
+                    shapes.push_back({"line",
+                                      fmt::format("stroke=\"{}\" stroke-width=\"{:.1f}\" stroke-linecap=\"round\"",
+                                                  conditioning_[j] ? "#f4b6b6" : "white", 0.8 * unit),
+                                      {{"x1", num(a.x)}, {"y1", num(a.y)}, {"x2", num(b.x)}, {"y2", num(b.y)}},
+                                      ""});
+                    shapes.push_back(
+                        {"circle",
+                         fmt::format("r=\"{:.1f}\" fill=\"{}\" stroke=\"#222\" stroke-width=\"2\"", 0.5 * unit, fill),
+                         {{"cx", num(px)}, {"cy", num(py)}},
+                         ""});
+                }
                 else {
                     shapes.push_back(
                         {"polygon",
@@ -871,7 +920,55 @@ public:
         return out;
     }
 
+    /// The slots' extents over the sweep (the pin's whole travel along each slot, in the
+    /// slotted link's frame) and, where the slotted link's points do not reach its slot, the
+    /// bar that joins them: the link is drawn through its slot.
+    void prepareSlots(const std::vector<const AnalysisStep*>& sweep, double margin)
+    {
+        slots_.assign(m_.joints().size(), std::nullopt);
+        for (std::uint32_t j = 0; j < m_.joints().size(); ++j) {
+            const Joint& joint = m_.joints()[j];
+            if (joint.type != JointType::slot) continue;
+            const LinkId slotted = joint.links[0];
+            double lo = 0.0, hi = 0.0;
+            for (const AnalysisStep* s : sweep) {
+                const double t = (on(*s, joint.links[1], joint.at) - on(*s, slotted, joint.at)).dot(axisOf(*s, joint));
+                lo = std::min(lo, t);
+                hi = std::max(hi, t);
+            }
+            SlotShape slot;
+            const Vec2 origin = m_.local(slotted, joint.at);
+            slot.a = origin + (lo - margin) * joint.axis;
+            slot.b = origin + (hi + margin) * joint.axis;
+            // The link's point nearest to the slot, joined to the slot when it is off the slot's line segment.
+            double nearest = 1e300;
+            for (PointId p : m_.link(slotted).points) {
+                const Vec2 q = m_.local(slotted, p);
+                const double t = std::clamp((q - slot.a).dot(joint.axis), 0.0, (slot.b - slot.a).norm());
+                const Vec2 foot = slot.a + t * joint.axis;
+                if ((q - foot).norm() < nearest) {
+                    nearest = (q - foot).norm();
+                    slot.connector = {q, foot};
+                }
+            }
+            if (!(nearest > 1e-6 * m_.lengthScale())) slot.connector.reset();
+            slots_[j] = slot;
+        }
+    }
+
+    /// A point given in the drawn frame of link l (m.local), where it is at a step.
+    [[nodiscard]] Vec2 carried(const AnalysisStep& s, LinkId l, const Vec2& local) const
+    {
+        if (l.index() == 0) return local + m_.link(l).origin;
+        return s.bodies[l.index()].position(local);
+    }
+
 private:
+    struct SlotShape {
+        Vec2 a, b;                                       ///< the slot's ends in the slotted link's frame
+        std::optional<std::pair<Vec2, Vec2>> connector;  ///< link point → slot, same frame
+    };
+
     static bool collinear(const std::vector<Vec2>& c)
     {
         double size = 0.0, area = 0.0;
@@ -887,6 +984,7 @@ private:
     bool forces_;
     std::vector<bool> conditioning_;
     std::vector<bool> chosen_;
+    std::vector<std::optional<SlotShape>> slots_;  ///< by joint (prepareSlots)
 };
 
 void writeShape(std::ostream& out, const Shape& first, const std::vector<const Shape*>& frames, double duration)
@@ -941,6 +1039,36 @@ int runDraw(const Options& options)
             throw ModelError(SourceLocation{m.sourceFile(), 0, 0}, "--actuator",
                              fmt::format("actuator '{}' is in no actuator set of the analysis", options.drawActuator));
     }
+    // --pair A,B: the sets named A and B (an actuator's name, or n DOF a set's name "m1+cyl");
+    // the drawing is A's plan, its joints marked by the pair rule.
+    const PairComparison* pair = nullptr;
+    if (!options.drawPair.empty()) {
+        const auto comma = options.drawPair.find(',');
+        const auto setNamed = [&](const std::string& name) {
+            for (std::size_t s = 0; s < analysis.sets.size(); ++s)
+                if (analysis.sets[s].name == name) return s;
+            std::vector<std::string> names;
+            for (const ActuatorSet& a : analysis.sets) names.push_back(a.name);
+            throw ModelError(SourceLocation{m.sourceFile(), 0, 0}, "--pair",
+                             fmt::format("no actuator set named '{}' (the sets: {})", name, joinNames(names)));
+        };
+        if (comma == std::string::npos || options.drawPair.find(',', comma + 1) != std::string::npos)
+            throw ModelError(SourceLocation{m.sourceFile(), 0, 0}, "--pair",
+                             fmt::format("expected two actuator sets as A,B, got '{}'", options.drawPair));
+        const std::size_t first = setNamed(options.drawPair.substr(0, comma));
+        const std::size_t second = setNamed(options.drawPair.substr(comma + 1));
+        if (first == second)
+            throw ModelError(
+                SourceLocation{m.sourceFile(), 0, 0}, "--pair",
+                fmt::format("a pair needs two different actuator sets, got '{}' twice", analysis.sets[first].name));
+        for (const PairComparison& p : analysis.pairs)
+            if ((p.first == first && p.second == second) || (p.first == second && p.second == first)) pair = &p;
+        if (!pair)
+            throw ModelError(SourceLocation{m.sourceFile(), 0, 0}, "--pair",
+                             "a kinematic analysis compares no pair of actuators (set `analysis: static` or "
+                             "`kinetostatic`)");
+        set = first;
+    }
     if (options.step < 0 || static_cast<std::size_t>(options.step) >= analysis.steps.size())
         throw std::out_of_range(
             fmt::format("--step {} is outside the sweep (0 to {})", options.step, analysis.steps.size() - 1));
@@ -961,7 +1089,7 @@ int runDraw(const Options& options)
     }
 
     const bool drawForces = options.forces && !options.animate;
-    Painter painter(m, analysis, set, drawForces);
+    Painter painter(m, analysis, set, drawForces, pair);
     // The view box: every point over the whole sweep.
     double minX = 1e300, maxX = -1e300, minY = 1e300, maxY = -1e300;
     for (std::size_t k : frames)
@@ -982,6 +1110,12 @@ int runDraw(const Options& options)
     // Centre the mechanism horizontally in its area when the height limits the scale.
     view.minX -= (drawWidth / view.scale - (maxX - minX + 0.2 * span)) / 2;
     const double drawingHeight = view.top + (maxY - minY + 0.2 * span) * view.scale + view.pad;
+    {
+        // Each slot spans the pin's travel over the sweep and runs on by a little more than the pin.
+        std::vector<const AnalysisStep*> solved;
+        for (std::size_t k : frames) solved.push_back(&analysis.steps[k]);
+        painter.prepareSlots(solved, 1.2 * kUnit / view.scale);
+    }
 
     // The animation plays the sweep forwards, then backwards unless it closes on itself.
     std::vector<std::size_t> played = frames;
@@ -1040,25 +1174,33 @@ int runDraw(const Options& options)
     const double lx = kWidth - kLegendWidth + 10;
     double ly = kTop;
     const auto line = [&](double advance) { ly += advance; };
-    legend << fmt::format(
-        "<text x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"14\" font-weight=\"bold\" font-family=\"sans-serif\">Joints "
-        "for actuator {}</text>\n",
-        lx, ly, escape(actuatorSet.name));
-    line(24);
-    legend << fmt::format(
-        "<circle cx=\"{:.0f}\" cy=\"{:.0f}\" r=\"7\" fill=\"#d62728\" stroke=\"#222\" stroke-width=\"2\"/>"
-        "<text x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"13\" font-family=\"sans-serif\">conditioning (reaction depends "
-        "on</text>\n<text x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"13\" font-family=\"sans-serif\">the actuator "
-        "chosen)</text>\n",
-        lx + 8, ly - 4, lx + 24, ly, lx + 24, ly + 16);
-    line(40);
-    legend << fmt::format(
-        "<circle cx=\"{:.0f}\" cy=\"{:.0f}\" r=\"7\" fill=\"white\" stroke=\"#222\" stroke-width=\"2\"/>"
-        "<text x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"13\" font-family=\"sans-serif\">non-conditioning (the "
-        "same</text>\n<text x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"13\" font-family=\"sans-serif\">for every "
-        "actuator)</text>\n",
-        lx + 8, ly - 4, lx + 24, ly, lx + 24, ly + 16);
-    line(40);
+    const std::string other = pair ? analysis.sets[pair->first == set ? pair->second : pair->first].name : "";
+    const auto entry = [&](const std::string& fill, const std::string& first, const std::string& second) {
+        legend << fmt::format(
+            "<circle cx=\"{:.0f}\" cy=\"{:.0f}\" r=\"7\" fill=\"{}\" stroke=\"#222\" stroke-width=\"2\"/>"
+            "<text x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"13\" font-family=\"sans-serif\">{}</text>\n<text "
+            "x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"13\" font-family=\"sans-serif\">{}</text>\n",
+            lx + 8, ly - 4, fill, lx + 24, ly, escape(first), lx + 24, ly + 16, escape(second));
+        line(40);
+    };
+    if (pair) {
+        legend << fmt::format(
+            "<text x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"14\" font-weight=\"bold\" font-family=\"sans-serif\">Joints "
+            "for the pair {} ~ {}</text>\n",
+            lx, ly, escape(actuatorSet.name), escape(other));
+        line(24);
+        entry("#d62728", "differ between the two (pair rule:", "conditioning for the pair)");
+        entry("white", "invariant for the pair (the same", "reaction under both actuators)");
+    }
+    else {
+        legend << fmt::format(
+            "<text x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"14\" font-weight=\"bold\" font-family=\"sans-serif\">Joints "
+            "for actuator {}</text>\n",
+            lx, ly, escape(actuatorSet.name));
+        line(24);
+        entry("#d62728", "conditioning (reaction depends on", "the actuator chosen)");
+        entry("white", "not conditioned by this actuator", "(invariance is per pair: --pair)");
+    }
     std::string symbols = "○ revolute";
     if (hasPrismatic) symbols += ", ▭ prismatic block";
     if (hasSlot) symbols += ", pin in slot";
@@ -1071,7 +1213,7 @@ int runDraw(const Options& options)
         lx, ly);
     for (std::size_t g = 0; g < plan.groups.size(); ++g) {
         line(21);
-        std::string label = fmt::format("{}. {}", g + 1, plan.groups[g].label(m));
+        std::string label = fmt::format("{}. {}", g + 1, groupLabel(m, plan.groups[g]));
         if (label.size() > 40) label = label.substr(0, 38) + "…";
         legend << fmt::format(
             "<rect x=\"{:.0f}\" y=\"{:.0f}\" width=\"14\" height=\"14\" fill=\"{}\"/>"
@@ -1097,7 +1239,7 @@ int runDraw(const Options& options)
         "marker-end=\"url(#arrowA)\"/><text x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"13\" "
         "font-family=\"sans-serif\">{} (chosen){}</text>\n",
         lx, ly - 5, lx + 16, ly - 5, kActuatorColour, lx + 20, ly, escape(actuatorSet.name),
-        drawForces ? ", with its effort" : "");
+        drawForces ? ", with its signed effort" : "");
     if (m.actuators().size() > actuatorSet.actuators.size()) {
         line(21);
         legend << fmt::format(
@@ -1157,9 +1299,11 @@ int runDraw(const Options& options)
         options.animate ? fmt::format("animated sweep of {} steps: {}", analysis.steps.size(), escape(range))
                         : fmt::format("step {} of {}: {}", shown, analysis.steps.size() - 1, escape(where)));
     svg << fmt::format(
-        "<text x=\"20\" y=\"70\" font-size=\"14\" font-family=\"sans-serif\" fill=\"#333\">Assur groups and joint "
-        "classes for actuator {}{}</text>\n",
-        escape(actuatorSet.name), drawForces ? "; forces at this step" : "");
+        "<text x=\"20\" y=\"70\" font-size=\"14\" font-family=\"sans-serif\" fill=\"#333\">{}{}</text>\n",
+        pair ? fmt::format("Assur groups for actuator {}; joints for the pair {} ~ {}", escape(actuatorSet.name),
+                           escape(actuatorSet.name), escape(other))
+             : fmt::format("Assur groups and joint classes for actuator {}", escape(actuatorSet.name)),
+        drawForces ? "; forces at this step" : "");
     std::vector<const AnalysisStep*> sweep;
     for (std::size_t k : frames) sweep.push_back(&analysis.steps[k]);
     svg << painter.ground(view, sweep);

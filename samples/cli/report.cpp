@@ -27,39 +27,51 @@ struct EffortRange {
 };
 
 struct EffortSummary {
-    std::vector<EffortRange> ranges;  ///< by set actuator
-    std::vector<std::size_t> deadPoints;
-    double virtualPower = 0.0;  ///< max virtual power residual over the steps solved
-    bool anyResidual = false;
+    std::vector<EffortRange> ranges;           ///< by set actuator
+    std::vector<const DeadPoint*> deadPoints;  ///< at a step and between steps, by step
+    std::optional<double> virtualPower;        ///< max virtual power residual over the steps where it was computed
 };
 
 EffortSummary summarize(const Analysis& analysis, std::size_t set)
 {
     EffortSummary s;
     s.ranges.resize(analysis.sets[set].actuators.size());
-    for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
-        const AnalysisStep& step = analysis.steps[k];
+    for (const DeadPoint& d : analysis.deadPoints)
+        if (d.set == set) s.deadPoints.push_back(&d);
+    for (const AnalysisStep& step : analysis.steps) {
         if (step.forces.size() <= set) continue;
         const ForceStep& f = step.forces[set];
-        if (f.outcome.status == StepStatus::deadPoint) s.deadPoints.push_back(k);
-        bool solved = !f.efforts.empty();
         for (std::size_t a = 0; a < f.efforts.size() && a < s.ranges.size(); ++a) {
-            if (!f.efforts[a]) {
-                solved = false;
-                continue;
-            }
+            if (!f.efforts[a]) continue;
             EffortRange& r = s.ranges[a];
             const double e = *f.efforts[a];
             r.min = r.any ? std::min(r.min, e) : e;
             r.max = r.any ? std::max(r.max, e) : e;
             r.any = true;
         }
-        if (solved) {
-            s.virtualPower = std::max(s.virtualPower, f.virtualPowerResidual);
-            s.anyResidual = true;
-        }
+        if (f.virtualPowerResidual) s.virtualPower = std::max(s.virtualPower.value_or(0.0), *f.virtualPowerResidual);
     }
     return s;
+}
+
+/// The motion's coordinates at a dead point: "motor = 180.00°" (at a step) or
+/// "motor ≈ 187.35°" (interpolated between steps).
+std::string deadPointPlace(const Mechanism& m, const DeadPoint& d)
+{
+    std::string text;
+    for (std::size_t k = 0; k < d.coordinates.size() && k < m.motion().drivers.size(); ++k) {
+        const Actuator& a = m.actuator(m.motion().drivers[k].actuator);
+        text += fmt::format("{}{} {} {}", k ? ", " : "", a.name, d.betweenSteps ? "≈" : "=",
+                            formatCoordinate(a, d.coordinates[k]));
+    }
+    return text;
+}
+
+/// "at step 18 (motor = 180.00°)" or "between steps 37 and 38 (motor ≈ 187.35°)".
+std::string deadPointText(const Mechanism& m, const DeadPoint& d)
+{
+    if (d.betweenSteps) return fmt::format("between steps {} and {} ({})", d.step, d.step + 1, deadPointPlace(m, d));
+    return fmt::format("at step {} ({})", d.step, deadPointPlace(m, d));
 }
 
 /// "−1.2 … 3.4 N·m" or "none solved".
@@ -69,8 +81,9 @@ std::string rangeText(const EffortRange& r, const Actuator& a)
     return fmt::format("{:.4g} … {:.4g} {}", r.min, r.max, effortUnit(a));
 }
 
-std::string verdict(bool predictedDifferent, double difference, double tolerance)
+std::string verdict(const PairComparison& pair, bool predictedDifferent, double difference, double tolerance)
 {
+    if (pair.stepsCompared == 0) return "not compared";
     const bool equal = difference <= tolerance;
     if (!predictedDifferent) return equal ? "same (as predicted)" : "DIFFERS: prediction violated";
     return equal ? "conditioning but equal" : "differs (as predicted)";
@@ -79,6 +92,15 @@ std::string verdict(bool predictedDifferent, double difference, double tolerance
 bool contains(const std::vector<JointId>& joints, JointId j)
 {
     return std::find(joints.begin(), joints.end(), j) != joints.end();
+}
+
+/// The joints the pair rule predicts invariant for a pair (every joint not predicted to differ).
+std::vector<JointId> pairInvariant(const Mechanism& m, const PairComparison& pair)
+{
+    std::vector<JointId> invariant;
+    for (std::uint32_t j = 0; j < m.joints().size(); ++j)
+        if (!contains(pair.predictedConditioning, JointId{j})) invariant.push_back(JointId{j});
+    return invariant;
 }
 
 std::string pairName(const Analysis& analysis, const PairComparison& pair)
@@ -112,7 +134,8 @@ ordered_json toJson(const Mechanism& m, const Analysis& analysis)
             joints.insert(joints.end(), g.externalJoints.begin(), g.externalJoints.end());
             std::sort(joints.begin(), joints.end());
             groups.push_back({{"kind", std::string(toString(g.kind))},
-                              {"class", g.assurClass},
+                              {"name", groupName(g)},
+                              {"class", g.assurClass > 0 ? ordered_json(g.assurClass) : ordered_json(nullptr)},
                               {"links", linkNames(m, g.links)},
                               {"joints", jointNames(m, joints)},
                               {"internal_joints", jointNames(m, g.internalJoints)},
@@ -137,26 +160,40 @@ ordered_json toJson(const Mechanism& m, const Analysis& analysis)
     out["conditioning"] = conditioningJson;
 
     if (m.analysis() != AnalysisMode::kinematic) {
+        const auto optionalNumber = [](std::optional<double> v) {
+            return v && std::isfinite(*v) ? ordered_json(*v) : ordered_json(nullptr);
+        };
         ordered_json efforts = ordered_json::object();
         for (std::size_t s = 0; s < analysis.sets.size(); ++s) {
             const EffortSummary e = summarize(analysis, s);
             const ActuatorSet& set = analysis.sets[s];
             const bool single = set.actuators.size() == 1;
             ordered_json dead = ordered_json::array();
-            for (std::size_t k : e.deadPoints) {
-                const ForceStep& f = analysis.steps[k].forces[s];
-                const std::vector<double>& x = analysis.steps[k].coordinates;
-                if (single)
-                    dead.push_back({{"step", k},
-                                    {"coordinate", x.empty() ? 0.0 : finiteOrZero(x[0])},
-                                    {"rate_ratio", f.rateRatios.empty() ? 0.0 : finiteOrZero(f.rateRatios[0])}});
+            for (const DeadPoint* d : e.deadPoints) {
+                ordered_json entry;
+                entry["kind"] = d->betweenSteps ? "between steps" : "at step";
+                if (d->betweenSteps)
+                    entry["steps"] = {d->step, d->step + 1};
+                else
+                    entry["step"] = d->step;
+                if (single) {
+                    entry["coordinate"] =
+                        d->coordinates.empty() ? ordered_json(nullptr) : optionalNumber(d->coordinates[0]);
+                    if (d->betweenSteps)
+                        entry["rate_ratios"] = {optionalNumber(d->measure), optionalNumber(d->measureAfter)};
+                    else
+                        entry["rate_ratio"] = optionalNumber(d->measure);
+                }
                 else {
                     ordered_json coordinates = ordered_json::array();
-                    for (double v : x) coordinates.push_back(finiteOrZero(v));
-                    dead.push_back({{"step", k},
-                                    {"coordinates", coordinates},
-                                    {"rate_conditioning", finiteOrZero(f.rateConditioning)}});
+                    for (double v : d->coordinates) coordinates.push_back(optionalNumber(v));
+                    entry["coordinates"] = coordinates;
+                    if (d->betweenSteps)
+                        entry["rate_determinants"] = {optionalNumber(d->measure), optionalNumber(d->measureAfter)};
+                    else
+                        entry["rate_conditioning"] = optionalNumber(d->measure);
                 }
+                dead.push_back(entry);
             }
             const auto range = [](const EffortRange& r) {
                 return std::pair{r.any ? ordered_json(finiteOrZero(r.min)) : ordered_json(),
@@ -168,7 +205,7 @@ ordered_json toJson(const Mechanism& m, const Analysis& analysis)
                                      {"max", max},
                                      {"unit", effortUnit(m.actuator(set.actuators[0]))},
                                      {"dead_points", dead},
-                                     {"virtual_power_residual", finiteOrZero(e.virtualPower)}};
+                                     {"virtual_power_residual", optionalNumber(e.virtualPower)}};
                 continue;
             }
             // n DOF: one range per actuator of the set.
@@ -180,7 +217,7 @@ ordered_json toJson(const Mechanism& m, const Analysis& analysis)
             }
             efforts[set.name] = {{"actuators", actuators},
                                  {"dead_points", dead},
-                                 {"virtual_power_residual", finiteOrZero(e.virtualPower)}};
+                                 {"virtual_power_residual", optionalNumber(e.virtualPower)}};
         }
         out["efforts"] = efforts;
         ordered_json joints = ordered_json::object();
@@ -188,7 +225,8 @@ ordered_json toJson(const Mechanism& m, const Analysis& analysis)
         for (std::size_t j = 0; j < m.joints().size(); ++j) {
             ordered_json perPair = ordered_json::object();
             for (const PairComparison& pair : analysis.pairs)
-                perPair[pairName(analysis, pair)] = finiteOrZero(pair.maxDifference[j]);
+                perPair[pairName(analysis, pair)] =
+                    pair.stepsCompared > 0 ? optionalNumber(pair.maxDifference[j]) : ordered_json(nullptr);
             joints[m.joints()[j].name] = perPair;
         }
         for (const PairComparison& pair : analysis.pairs) {
@@ -197,14 +235,17 @@ ordered_json toJson(const Mechanism& m, const Analysis& analysis)
             bool violated = false;
             for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
                 const bool predicted = contains(pair.predictedConditioning, JointId{j});
-                const std::string v = verdict(predicted, pair.maxDifference[j], tolerance);
                 violated = violated || (!predicted && pair.maxDifference[j] > tolerance);
-                verdicts[m.joints()[j].name] = v;
+                verdicts[m.joints()[j].name] = verdict(pair, predicted, pair.maxDifference[j], tolerance);
             }
-            pairs[pairName(analysis, pair)] = {{"predicted_conditioning", jointNames(m, pair.predictedConditioning)},
-                                               {"tolerance", tolerance},
-                                               {"joints", verdicts},
-                                               {"prediction_confirmed", !violated}};
+            const bool compared = pair.stepsCompared > 0;
+            pairs[pairName(analysis, pair)] = {
+                {"predicted_conditioning", jointNames(m, pair.predictedConditioning)},
+                {"predicted_invariant", jointNames(m, pairInvariant(m, pair))},
+                {"steps_compared", pair.stepsCompared},
+                {"tolerance", compared ? ordered_json(tolerance) : ordered_json(nullptr)},
+                {"joints", verdicts},
+                {"prediction_confirmed", compared ? ordered_json(!violated) : ordered_json(nullptr)}};
         }
         out["comparison"] = {{"joints", joints}, {"pairs", pairs}};
     }
@@ -248,13 +289,14 @@ void printText(const Mechanism& m, const Analysis& analysis)
             std::vector<JointId> joints = group.internalJoints;
             joints.insert(joints.end(), group.externalJoints.begin(), group.externalJoints.end());
             std::sort(joints.begin(), joints.end());
-            std::cout << fmt::format("    {}. {:<28} joints {:<16} {}\n", g + 1, group.label(m),
+            std::cout << fmt::format("    {}. {:<28} joints {:<16} {}\n", g + 1, groupLabel(m, group),
                                      joinNames(jointNames(m, joints)), toString(group.solver));
         }
         const ConditioningSet& c = analysis.conditioning[s];
         std::cout << fmt::format("  acts on: {}\n", joinNames(linkNames(m, c.actedLinks)));
-        std::cout << fmt::format("  conditioning joints:     {}\n", joinNames(jointNames(m, c.conditioning)));
-        std::cout << fmt::format("  non-conditioning joints: {}\n", joinNames(jointNames(m, c.nonConditioning)));
+        std::cout << fmt::format("  conditioning joints:              {}\n", joinNames(jointNames(m, c.conditioning)));
+        std::cout << fmt::format("  not conditioned by this actuator: {}\n",
+                                 joinNames(jointNames(m, c.nonConditioning)));
         if (m.analysis() != AnalysisMode::kinematic) {
             const EffortSummary e = summarize(analysis, s);
             if (set.actuators.size() == 1)
@@ -269,24 +311,39 @@ void printText(const Mechanism& m, const Analysis& analysis)
                 for (const std::string& part : parts) joined += (joined.empty() ? "" : "; ") + part;
                 std::cout << "  efforts: " << joined;
             }
-            if (e.deadPoints.empty())
-                std::cout << ", no dead points";
-            else {
-                std::vector<std::string> where;
-                for (std::size_t k : e.deadPoints) where.push_back(fmt::format("step {}", k));
-                std::cout << fmt::format(", dead points at {}", joinNames(where));
-            }
-            if (s > 0 && e.anyResidual) std::cout << fmt::format(" (virtual power residual {:.1e})", e.virtualPower);
+            if (e.deadPoints.empty()) std::cout << ", no dead points";
+            if (e.virtualPower) std::cout << fmt::format(" (virtual power residual {:.1e})", *e.virtualPower);
             std::cout << '\n';
+            if (!e.deadPoints.empty()) {
+                std::vector<std::string> where;
+                for (const DeadPoint* d : e.deadPoints) where.push_back(deadPointText(m, *d));
+                std::cout << fmt::format("  dead points: {}\n", joinNames(where));
+            }
         }
     }
     if (m.analysis() != AnalysisMode::kinematic && !analysis.pairs.empty()) {
         std::cout << "\nReactions that depend on the choice of actuator\n";
+        std::cout
+            << "  pair rule: the reaction at a joint is the same under the two actuators of a pair when the joint\n"
+               "  lies, in both plans, outside the groups holding a body that either actuator acts on and outside\n"
+               "  the groups those rest on; a joint that neither actuator conditions alone may still differ\n";
         for (const PairComparison& pair : analysis.pairs) {
             const double tolerance = kEqualTolerance * pair.scale;
-            std::cout << fmt::format("  {} ~ {}: predicted to differ at {}\n", analysis.sets[pair.first].name,
-                                     analysis.sets[pair.second].name,
+            const std::string name =
+                fmt::format("{} ~ {}", analysis.sets[pair.first].name, analysis.sets[pair.second].name);
+            if (pair.stepsCompared == 0)
+                std::cout << fmt::format("  {}: not compared (no step solved under both)\n", name);
+            else
+                std::cout << fmt::format("  {}: compared over {} of {} steps\n", name, pair.stepsCompared,
+                                         analysis.steps.size());
+            std::cout << fmt::format("    predicted to differ (conditioning for the pair): {}\n",
                                      joinNames(jointNames(m, pair.predictedConditioning)));
+            std::cout << fmt::format("    predicted the same (invariant for the pair):     {}\n",
+                                     joinNames(jointNames(m, pairInvariant(m, pair))));
+            if (pair.stepsCompared == 0) {
+                std::cout << "    verdict: not compared\n";
+                continue;
+            }
             std::cout << fmt::format("    {:<10} {:<16} {:>14}  {}\n", "joint", "prediction", "max |ΔR|", "measured");
             bool violated = false;
             for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
@@ -294,7 +351,7 @@ void printText(const Mechanism& m, const Analysis& analysis)
                 violated = violated || (!predicted && pair.maxDifference[j] > tolerance);
                 std::cout << fmt::format("    {:<10} {:<16} {:>12.3e} N  {}\n", m.joints()[j].name,
                                          predicted ? "conditioning" : "invariant", pair.maxDifference[j],
-                                         verdict(predicted, pair.maxDifference[j], tolerance));
+                                         verdict(pair, predicted, pair.maxDifference[j], tolerance));
             }
             std::cout << fmt::format("    verdict: {}\n", violated ? "PREDICTION VIOLATED" : "prediction confirmed");
         }
@@ -319,14 +376,17 @@ int runReport(const Options& options)
         std::cout << toJson(m, analysis).dump(2) << '\n';
     else
         printText(m, analysis);
-    std::size_t failed = 0, dead = 0;
+    std::size_t failed = 0, dead = 0, between = 0;
     for (const AnalysisStep& step : analysis.steps) {
         failed += step.kinematics.ok() ? 0 : 1;
         for (const ForceStep& f : step.forces) dead += f.outcome.status == StepStatus::deadPoint ? 1 : 0;
     }
-    if (failed + dead == 0) return 0;
-    std::cerr << fmt::format("dyad: {}: {} of {} steps not solved, {} dead-point step(s) (see the report)\n",
-                             m.sourceFile(), failed, analysis.steps.size(), dead);
+    for (const DeadPoint& d : analysis.deadPoints) between += d.betweenSteps ? 1 : 0;
+    if (failed + dead + between == 0) return 0;
+    std::cerr << fmt::format(
+        "dyad: {}: {} of {} steps not solved, {} dead-point step(s), {} dead point(s) between steps (see the "
+        "report)\n",
+        m.sourceFile(), failed, analysis.steps.size(), dead, between);
     return 1;
 }
 

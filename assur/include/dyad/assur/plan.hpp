@@ -47,7 +47,11 @@ std::string_view toString(SolverKind kind);
 ///   internalJoints = {ternary–b1, ternary–b2, ternary–b3}, externalJoints = {on b1, b2, b3}.
 struct Group {
     GroupKind kind = GroupKind::generic;
-    int assurClass = 0;  ///< 1 driver unit, 2 dyad, 3 triad, 0 other
+    /// Assur class: 1 driving unit, 2 dyad, 3 triad, and for the other groups of links and
+    /// joints only their Artobolevsky class (3, 4, ...: the pairs of the most complex closed
+    /// contour or link); 0 for a group that is not an Assur group (it holds a driver's
+    /// locked coordinate, or is the global method's single group).
+    int assurClass = 0;
     SolverKind solver = SolverKind::numeric;
     int branch = 1;  ///< assembly mode σ of a closed-form dyad, read off the drawing
     // (what a solve reads of every group first: kind, solver, branch, links, rows in 64 bytes)
@@ -61,6 +65,16 @@ struct Group {
     /// e.g. "RRR{coupler, rocker}"
     [[nodiscard]] std::string label(const Mechanism& mechanism) const;
 };
+
+/// A group's name by kind and Assur class, for people: "crank", "slider", "unit", "RRR dyad",
+/// "class-III triad", "class-III group", "class-IV group", or "driven group" (assurClass 0:
+/// it holds a driver's locked coordinate, or is the global method's single group).
+std::string groupName(const Group& group);
+
+/// Group::label with a triad's or another higher group's kind replaced by its class name:
+/// "class-III triad{coupler, crank, rocker, link5}", "class-IV group{a, b, c, d}",
+/// "driven group{crank, coupler}"; dyads and units as label ("RRR{coupler, rocker}").
+std::string groupLabel(const Mechanism& mechanism, const Group& group);
 
 /// How to decompose.
 enum class Method {

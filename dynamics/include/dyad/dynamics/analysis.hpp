@@ -1,7 +1,8 @@
 // The paper's deliverable in one call: sweep the prescribed motion and, at every step,
 // solve the forces under every actuator of the model (each with its own plan), convert
-// efforts by virtual power as a cross-check, flag dead points, and compare the reactions
-// of every pair of actuators against the decomposition's prediction.
+// efforts by virtual power as a cross-check, find dead points (at a step and between two
+// steps), and compare the reactions of every pair of actuators against the decomposition's
+// prediction.
 #pragma once
 
 #include <Eigen/Dense>
@@ -45,8 +46,9 @@ struct ForceStep {
     std::vector<JointReaction> reactions;  ///< by JointId (valid when outcome is ok)
     /// Virtual power: max over unit rates of each motion driver i of
     /// |Σ_k τ_k·∂x_k/∂x_i − τ_motion,i|·s_i / scale (s_i the coordinate unit, scale the
-    /// largest such power term); 1-DOF: |τ·ẋ − τ_motion·ẋ_motion| / scale.
-    double virtualPowerResidual = 0.0;
+    /// largest such power term); 1-DOF: |τ·ẋ − τ_motion·ẋ_motion| / scale. nullopt where it
+    /// is not computed: the motion's own set, a failed solve, a dead point.
+    std::optional<double> virtualPowerResidual;
 };
 
 struct AnalysisStep {
@@ -60,8 +62,33 @@ struct AnalysisStep {
 struct PairComparison {
     std::size_t first = 0, second = 0;           ///< indices into Analysis::sets
     std::vector<JointId> predictedConditioning;  ///< pair rule (algorithms.md §4)
-    std::vector<double> maxDifference;           ///< by JointId: max over ok steps of |ΔF| (+|ΔM|/L)
-    double scale = 1.0;                          ///< max reaction magnitude over the sweep (for tolerances)
+    /// The steps whose forces solved under both sets: the steps the measurement is over.
+    /// 0: the pair was not compared, and maxDifference holds no measurement (zeros).
+    std::size_t stepsCompared = 0;
+    std::vector<double> maxDifference;  ///< by JointId: max over the compared steps of |ΔF| (+|ΔM|/L)
+    double scale = 1.0;                 ///< max reaction magnitude over the sweep (for tolerances)
+};
+
+/// A dead point of an actuator set met by the sweep: its effort is unbounded there.
+/// - at a step: the rate measure of `step` is below the threshold (the step's status is
+///   deadPoint);
+/// - between steps: the rate ratio ∂x_actuator/∂x_motion (1 DOF), or the determinant of
+///   the dimensionless rate matrix (n DOF), changes sign between `step` and `step + 1`
+///   (neither of them a dead point): the actuator's coordinate turns back, its rate passes
+///   through zero. Located by linear interpolation of the measure: fraction
+///   t = m₀/(m₀ − m₁) of the way from `step` to `step + 1`, and the motion coordinates
+///   interpolated linearly with the same t.
+struct DeadPoint {
+    std::size_t set = 0;              ///< index into Analysis::sets
+    std::size_t step = 0;             ///< the step, or the step before the crossing
+    bool betweenSteps = false;        ///< false: at `step`; true: between `step` and `step + 1`
+    double fraction = 0.0;            ///< between steps: t in (0, 1); at a step: 0
+    std::vector<double> coordinates;  ///< the motion drivers' coordinates at the dead point
+    /// 1 DOF: the rate ratio at `step` (and at `step + 1`); n DOF: the rate conditioning at
+    /// `step` (at a step), or the determinant of the dimensionless rate matrix at `step` and
+    /// `step + 1` (between steps).
+    double measure = 0.0;
+    double measureAfter = 0.0;  ///< between steps: the measure at `step + 1`; at a step: = measure
 };
 
 struct Analysis {
@@ -71,6 +98,7 @@ struct Analysis {
     std::vector<ConditioningSet> conditioning;  ///< by set
     std::vector<AnalysisStep> steps;
     std::vector<PairComparison> pairs;
+    std::vector<DeadPoint> deadPoints;  ///< by set, then by step (empty in kinematic mode)
 };
 
 /// Runs the whole analysis. Structural problems throw ModelError; numeric failures are
