@@ -1332,17 +1332,18 @@ int runDraw(const Options& options)
     }
     // Like `analyze`: exit 1, with one line on stderr, when some step did not solve or an
     // actuator met a dead point (the picture is written all the same).
-    std::size_t failed = 0, dead = 0;
+    std::size_t failed = 0, dead = 0, between = 0;
     for (const AnalysisStep& s : analysis.steps) {
         if (!s.kinematics.ok()) ++failed;
         for (const ForceStep& f : s.forces)
             if (f.outcome.status == StepStatus::deadPoint) ++dead;
     }
-    if (failed + dead > 0) {
+    for (const DeadPoint& d : analysis.deadPoints) between += d.betweenSteps ? 1 : 0;
+    if (failed + dead + between > 0) {
         std::cerr << fmt::format(
-            "dyad: {}: {} of {} steps did not solve, {} dead-point step(s) (drawn anyway; see "
-            "dyad report)\n",
-            m.sourceFile(), failed, analysis.steps.size(), dead);
+            "dyad: {}: {} of {} steps did not solve, {} dead-point step(s), {} dead point(s) between steps (drawn "
+            "anyway; see dyad report)\n",
+            m.sourceFile(), failed, analysis.steps.size(), dead, between);
         return 1;
     }
     return 0;
