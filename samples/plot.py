@@ -160,6 +160,7 @@ def main():
     for owner in sets:
         if owner in before_next and owner not in breaks:
             breaks[owner] = [i for i, row in enumerate(rows) if number(row[before_next[owner]]) is not None]
+    status = [row[1] for row in rows]
     failed = [x for x, s in zip(xs, status) if s == "cannot-assemble" and x is not None]
 
     def curve(name, ys):

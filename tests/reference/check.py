@@ -432,6 +432,20 @@ def compare_report(model, ref, rep, ck):
             return min(abs(ra["rate_ratio"]) * mu / unit_of(model, a), abs(rb["rate_ratio"]) * mu / unit_of(model, b))
         if any(DEAD_LO <= least_rate(s) < DEAD_HI for s in ref):
             continue
+        # a pair over no step solved under both is "not compared": its measurements are null
+        compared = p.get("steps_compared")
+        if not isinstance(compared, int):
+            ck.fail(f"report pair {key}: steps_compared {compared!r}, expected a count")
+            continue
+        if compared == 0:
+            if any(least_rate(s) >= DEAD_HI for s in ref):
+                ck.fail(f"report pair {key}: not compared, but the reference solves steps under both")
+            for j in model.joints:
+                if joints_meas.get(j["name"], {}).get(key, "missing") is not None:
+                    ck.fail(f"report comparison.joints.{j['name']}.{key}: not null for a pair not compared")
+            if p.get("prediction_confirmed") is not None:
+                ck.fail(f"report pair {key}: prediction_confirmed not null for a pair not compared")
+            continue
         for j in model.joints:
             jn = j["name"]
             best, fs = 0.0, 1e-9
