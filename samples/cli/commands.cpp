@@ -45,7 +45,11 @@ void registerCommands(CLI::App& app, Options& options)
     draw->add_option("model", options.model, "model file (YAML or JSON)")->required();
     draw->add_option("--step", options.step, "the sweep step to draw (default 0)");
     draw->add_option("--svg", options.svgFile, "output SVG file ('-' = stdout)")->required();
-    draw->add_option("--actuator", options.drawActuator, "mark conditioning joints for this actuator");
+    CLI::Option* drawActuator =
+        draw->add_option("--actuator", options.drawActuator, "mark conditioning joints for this actuator");
+    draw->add_option("--pair", options.drawPair,
+                     "mark the joints invariant for this pair of actuators (A,B; the first one's plan is drawn)")
+        ->excludes(drawActuator);
     CLI::Option* animate = draw->add_flag("--animate", options.animate, "one SVG animating the whole sweep (SMIL)");
     draw->add_flag("--forces", options.forces, "draw the reaction arrows of the chosen actuator (not with --animate)")
         ->excludes(animate);

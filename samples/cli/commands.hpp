@@ -17,6 +17,7 @@ struct Options {
     int step = 0;                        ///< draw --step
     std::string svgFile;                 ///< draw --svg
     std::string drawActuator;            ///< draw --actuator
+    std::string drawPair;                ///< draw --pair A,B (two actuator sets)
     bool animate = false;                ///< draw --animate
     bool forces = false;                 ///< draw --forces
 };
