@@ -21,11 +21,16 @@ macro(dyad_require package debian)
   endif()
 endmacro()
 
-dyad_require(Eigen3 libeigen3-dev 3.4 NO_MODULE)
-dyad_require(Boost libboost-graph-dev 1.74 CONFIG COMPONENTS graph)
-dyad_require(fmt libfmt-dev)
-dyad_require(spdlog libspdlog-dev)
-dyad_require(yaml-cpp libyaml-cpp-dev)
+if(EMSCRIPTEN)
+  # The WebAssembly build (preset `web`): the same libraries, the binding and the page.
+  include(cmake/web-dependencies.cmake)
+else()
+  dyad_require(Eigen3 libeigen3-dev 3.4 NO_MODULE)
+  dyad_require(Boost libboost-graph-dev 1.74 CONFIG COMPONENTS graph)
+  dyad_require(fmt libfmt-dev)
+  dyad_require(spdlog libspdlog-dev)
+  dyad_require(yaml-cpp libyaml-cpp-dev)
+endif()
 
 add_library(dyad_warnings INTERFACE)
 target_compile_options(dyad_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -54,6 +59,12 @@ endif()
 if(DYAD_BUILD_TESTS)
   dyad_require(doctest doctest-dev)
   add_subdirectory(tests)
+endif()
+
+if(EMSCRIPTEN)
+  enable_testing()
+  add_subdirectory(samples/web)
+  return()  # the installation below is for the native libraries
 endif()
 
 # Installation: headers, libraries and dyadConfig.cmake for find_package(dyad).

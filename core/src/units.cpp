@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "dyad/core/load.hpp"
+#include "parse_number.hpp"
 
 namespace dyad {
 
@@ -177,32 +178,19 @@ std::string describeExpected(Quantity quantity)
 std::string_view toString(Quantity quantity)
 {
     switch (quantity) {
-        case Quantity::number:
-            return "number";
-        case Quantity::length:
-            return "length";
-        case Quantity::angle:
-            return "angle";
-        case Quantity::angularSpeed:
-            return "angular speed";
-        case Quantity::angularAcceleration:
-            return "angular acceleration";
-        case Quantity::linearSpeed:
-            return "linear speed";
-        case Quantity::linearAcceleration:
-            return "linear acceleration";
-        case Quantity::force:
-            return "force";
-        case Quantity::torque:
-            return "torque";
-        case Quantity::mass:
-            return "mass";
-        case Quantity::inertia:
-            return "inertia";
-        case Quantity::stiffness:
-            return "stiffness";
-        case Quantity::damping:
-            return "damping";
+    case Quantity::number: return "number";
+    case Quantity::length: return "length";
+    case Quantity::angle: return "angle";
+    case Quantity::angularSpeed: return "angular speed";
+    case Quantity::angularAcceleration: return "angular acceleration";
+    case Quantity::linearSpeed: return "linear speed";
+    case Quantity::linearAcceleration: return "linear acceleration";
+    case Quantity::force: return "force";
+    case Quantity::torque: return "torque";
+    case Quantity::mass: return "mass";
+    case Quantity::inertia: return "inertia";
+    case Quantity::stiffness: return "stiffness";
+    case Quantity::damping: return "damping";
     }
     return "unknown";
 }
@@ -246,7 +234,7 @@ double parseQuantity(std::string_view text, Quantity expected)
             throw std::invalid_argument(fmt::format("expected a finite {}, got '{}'", toString(expected), written));
 
     double magnitude = 0.0;
-    const auto [end, error] = std::from_chars(rest.data(), rest.data() + rest.size(), magnitude);
+    const auto [end, error] = detail::parseDouble(rest.data(), rest.data() + rest.size(), magnitude);
     if (error == std::errc::invalid_argument || rest.empty() || rest.front() == '+' || rest.front() == '-')
         throw std::invalid_argument(fmt::format("expected {}, got '{}'", describeExpected(expected), written));
     if (error == std::errc::result_out_of_range || !std::isfinite(magnitude))
