@@ -280,6 +280,7 @@ public:
                 link.set("com", vec2(l.mass->com));
             }
             link.set("origin", vec2(l.origin));
+            link.set("theta0", l.theta0);
             link.set("line", l.where.line);
             links.call<void>("push", link);
         }

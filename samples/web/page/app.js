@@ -1,0 +1,564 @@
+// The page: a model (a sample or the editor's text, also carried in the URL fragment) is
+// analysed once by the engine in WebAssembly (every actuator under the same motion); the
+// slider, play/pause, the actuator and comparison choices and the charts then only read
+// the stored steps, so a drag redraws without recomputing.
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+const DEG = 180 / Math.PI;
+const TOLERANCE = 1e-9;  // two reactions count as equal below 1e-9 of the largest (as `dyad report`)
+
+const state = {
+  dyad: null, model: null, analysis: null, data: null, structure: null, sampleId: null,
+  step: 0, set: 0, compare: -1, joint: 0, component: "magnitude", trace: -1, playing: null, direction: 1,
+  generation: 0, analysisMs: 0, drawMs: 0,
+};
+
+// ---------------------------------------------------------------------------------------
+// The URL fragment: #sample=ID for an unchanged sample, #model=BASE64URL(UTF-8 text) else.
+
+function encodeModel(text) {
+  const bytes = new TextEncoder().encode(text);
+  let binary = "";
+  for (const b of bytes) binary += String.fromCharCode(b);
+  return btoa(binary).replace(/\+/g, "-").replace(/\//g, "_").replace(/=+$/, "");
+}
+
+function decodeModel(code) {
+  const binary = atob(code.replace(/-/g, "+").replace(/_/g, "/"));
+  return new TextDecoder().decode(Uint8Array.from(binary, (c) => c.charCodeAt(0)));
+}
+
+function fragment() {
+  const params = new URLSearchParams(location.hash.slice(1));
+  if (params.has("model")) {
+    try { return { text: decodeModel(params.get("model")), sample: null }; } catch { /* fall through to the default */ }
+  }
+  const sample = DYAD_SAMPLES.find((s) => s.id === params.get("sample")) ?? DYAD_SAMPLES[0];
+  return { text: sample.text, sample: sample.id };
+}
+
+function updateFragment() {
+  const sample = DYAD_SAMPLES.find((s) => s.id === state.sampleId);
+  const text = $("model").value;
+  const hash = sample && sample.text === text ? `#sample=${sample.id}` : `#model=${encodeModel(text)}`;
+  history.replaceState(null, "", hash);
+}
+
+// ---------------------------------------------------------------------------------------
+// Analysis.
+
+function release() {
+  if (state.analysis) state.analysis.delete();
+  if (state.model) state.model.delete();
+  state.analysis = state.model = null;
+}
+
+/// Reads everything the page shows out of the analysis, once.
+function readAnalysis(structure, a) {
+  const data = {
+    steps: a.steps(), dof: a.dof(), coordinates: a.coordinates(), kinematicStatus: a.kinematicStatus(),
+    linkValues: a.linkValues(), pointValues: a.pointValues(), sets: [], pairs: [], problems: [],
+  };
+  for (let k = 0; k < data.steps; k++) if (data.kinematicStatus[k] !== 0) data.problems.push([k, a.kinematicProblem(k)]);
+  for (let s = 0; s < a.setCount(); s++) {
+    const set = {
+      name: a.setName(s), actuators: Array.from(a.setActuators(s)), status: a.status(s), efforts: a.efforts(s),
+      rateRatios: a.rateRatios(s), reactions: a.reactions(s), plan: a.plan(s), conditioning: a.conditioning(s),
+    };
+    set.conditioningSet = new Set(set.conditioning.conditioning);
+    let largest = 0;
+    for (let i = 0; i < set.reactions.length; i += 4) {
+      const m = Math.hypot(set.reactions[i], set.reactions[i + 1]);
+      if (Number.isFinite(m)) largest = Math.max(largest, m);
+    }
+    set.largestReaction = largest;
+    data.sets.push(set);
+  }
+  for (let p = 0; p < a.pairCount(); p++) data.pairs.push(a.pair(p));
+  data.motionPlan = a.motionPlan();
+  // The view: every position the points take over the sweep.
+  let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
+  const include = (x, y) => { x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y); };
+  structure.points.forEach((p) => include(p.position[0], p.position[1]));
+  for (let i = 0; i < data.pointValues.length; i += 6)
+    if (Number.isFinite(data.pointValues[i])) include(data.pointValues[i], data.pointValues[i + 1]);
+  data.bounds = { x0, y0, x1, y1, w: x1 - x0, h: y1 - y0 };
+  return data;
+}
+
+function analyse() {
+  const text = $("model").value;
+  release();
+  state.generation++;
+  const started = performance.now();
+  const loaded = state.dyad.load(text, "model.yaml");
+  if (!loaded.ok) return showError(loaded.error);
+  const analysed = loaded.model.analyze();
+  state.analysisMs = performance.now() - started;
+  if (!analysed.ok) {
+    loaded.model.delete();
+    return showError(analysed.error);
+  }
+  state.model = loaded.model;
+  state.analysis = analysed.analysis;
+  state.structure = state.model.structure();
+  state.data = readAnalysis(state.structure, state.analysis);
+  showModel();
+  document.body.dataset.state = "ready";
+  document.body.dataset.generation = String(state.generation);
+}
+
+function showError(error) {
+  state.data = null;
+  const list = $("errors");
+  list.replaceChildren();
+  const item = document.createElement("li");
+  item.dataset.line = String(error.line);
+  item.textContent = error.line > 0
+    ? `line ${error.line}, column ${error.column}: ${error.element ? error.element + ": " : ""}${error.problem}`
+    : error.message;
+  item.addEventListener("click", () => selectLine(error.line));
+  list.appendChild(item);
+  $("editor-state").textContent = error.line > 0 ? `✗ error at line ${error.line}` : "✗ error";
+  $("editor-state").className = "editor-state bad";
+  markGutter(error.line);
+  $("timing").textContent = "";
+  $("stepstatus").textContent = "";
+  document.body.dataset.state = "error";
+  document.body.dataset.generation = String(state.generation);
+}
+
+function selectLine(line) {
+  const lines = $("model").value.split("\n");
+  let start = 0;
+  for (let i = 0; i < line - 1 && i < lines.length; i++) start += lines[i].length + 1;
+  $("model").focus();
+  $("model").setSelectionRange(start, start + (lines[line - 1] ?? "").length);
+  $("model").scrollTop = Math.max(0, (line - 5) * 16);
+  syncGutter();
+}
+
+function markGutter(errorLine) {
+  const count = $("model").value.split("\n").length;
+  const gutter = $("gutter");
+  gutter.replaceChildren();
+  for (let i = 1; i <= count; i++) {
+    const span = document.createElement("span");
+    span.textContent = String(i);
+    if (i === errorLine) { span.className = "error-line"; span.dataset.testid = "error-line"; }
+    gutter.appendChild(span);
+    gutter.appendChild(document.createTextNode("\n"));
+  }
+  syncGutter();
+}
+
+function syncGutter() { $("gutter").scrollTop = $("model").scrollTop; }
+
+// ---------------------------------------------------------------------------------------
+// Showing a model.
+
+function option(select, value, text) {
+  const o = document.createElement("option");
+  o.value = String(value);
+  o.textContent = text;
+  select.appendChild(o);
+}
+
+function showModel() {
+  const s = state.structure, d = state.data;
+  $("title").textContent = `${s.name} — ${s.links.length - 1} moving links, ${s.joints.length} joints, DOF ${s.dof}`;
+  $("errors").replaceChildren();
+  for (const [k, problem] of d.problems.slice(0, 4)) {
+    const li = document.createElement("li");
+    li.className = "warning";
+    li.textContent = `step ${k}: ${problem}`;
+    $("errors").appendChild(li);
+  }
+  if (d.problems.length > 4) {
+    const li = document.createElement("li");
+    li.className = "warning";
+    li.textContent = `… ${d.problems.length - 4} more steps that cannot be solved`;
+    $("errors").appendChild(li);
+  }
+  markGutter(0);
+  $("editor-state").textContent = `✓ ${d.steps} steps, ${d.sets.length} actuator sets analysed`;
+  $("editor-state").className = "editor-state good";
+  const driver = s.actuators[s.motion.drivers[0].actuator];
+  $("slider").max = String(Math.max(0, d.steps - 1));
+  state.step = Math.min(state.step, d.steps - 1);
+  $("slider").value = String(state.step);
+  // Actuator choices: keep the previous choice by name where it still exists.
+  const keep = (select, names, fallback) => {
+    const previous = select.selectedOptions[0]?.textContent;
+    const i = names.indexOf(previous);
+    return i >= 0 ? i : fallback;
+  };
+  const names = d.sets.map((set) => set.name);
+  const chosen = keep($("actuator"), names, 0), compared = keep($("compare"), names, -1);
+  $("actuator").replaceChildren();
+  names.forEach((n, i) => option($("actuator"), i, n));
+  state.set = names.length ? chosen : -1;
+  $("actuator").value = String(state.set);
+  $("compare").replaceChildren();
+  option($("compare"), -1, "—");
+  names.forEach((n, i) => option($("compare"), i, n));
+  state.compare = compared !== state.set ? compared : -1;
+  $("compare").value = String(state.compare);
+  const jointName = $("joint").selectedOptions[0]?.textContent;
+  $("joint").replaceChildren();
+  s.joints.forEach((j, i) => option($("joint"), i, j.name));
+  state.joint = Math.max(0, s.joints.findIndex((j) => j.name === jointName));
+  $("joint").value = String(state.joint);
+  $("trace").replaceChildren();
+  option($("trace"), -1, "—");
+  s.points.forEach((p, i) => option($("trace"), i, p.name));
+  state.trace = defaultTrace();
+  $("trace").value = String(state.trace);
+  state.analyses = (state.analyses ?? 0) + 1;
+  $("timing").textContent = `analysis ${state.analysisMs.toFixed(1)} ms (${d.steps} steps × ${d.sets.length} actuators${state.analyses === 1 ? "; the first run also compiles the engine" : ""})`;
+  $("effort-title").textContent = driver ? "Effort" : "";
+  render();
+}
+
+/// The point with the longest path over the sweep among the points of links not jointed
+/// to ground (a coupler's points), else among all points.
+function defaultTrace() {
+  const d = state.data, s = state.structure, P = s.points.length;
+  const grounded = new Set();
+  s.joints.forEach((j) => { if (j.links[0] === 0) grounded.add(j.links[1]); if (j.links[1] === 0) grounded.add(j.links[0]); });
+  const floating = new Set();
+  s.links.forEach((l, i) => { if (i > 0 && !grounded.has(i)) l.points.forEach((p) => floating.add(p)); });
+  let best = -1, longest = 0;
+  for (let p = 0; p < P; p++) {
+    if (floating.size && !floating.has(p)) continue;
+    let length = 0;
+    for (let k = 1; k < d.steps; k++) {
+      const a = ((k - 1) * P + p) * 6, b = (k * P + p) * 6;
+      const step = Math.hypot(d.pointValues[b] - d.pointValues[a], d.pointValues[b + 1] - d.pointValues[a + 1]);
+      if (Number.isFinite(step)) length += step;
+    }
+    if (length > longest * (1 + 1e-9)) { longest = length; best = p; }
+  }
+  return best;
+}
+
+function coordinateText(value) {
+  const s = state.structure;
+  const a = s.actuators[s.motion.drivers[0].actuator];
+  return a.coordinateUnit === "rad" ? `${(value * DEG).toFixed(2)}°` : `${value.toPrecision(4)} m`;
+}
+
+function numberText(v, unit = "") {
+  if (!Number.isFinite(v)) return "—";
+  const abs = Math.abs(v);
+  const text = abs !== 0 && (abs < 1e-3 || abs >= 1e5) ? v.toExponential(3) : v.toFixed(abs < 10 ? 3 : abs < 1000 ? 2 : 1);
+  return unit ? `${text} ${unit}` : text;
+}
+
+function cell(row, text, value = undefined, className = "") {
+  const td = document.createElement("td");
+  td.textContent = text;
+  if (value !== undefined) td.dataset.value = String(value);
+  if (className) td.className = className;
+  row.appendChild(td);
+  return td;
+}
+
+function pairOf(a, b) {
+  return state.data.pairs.find((p) => (p.first === a && p.second === b) || (p.first === b && p.second === a));
+}
+
+// ---------------------------------------------------------------------------------------
+// Rendering one step: drawing, charts, readout.
+
+function render() {
+  const d = state.data;
+  if (!d) return;
+  const started = performance.now();
+  const s = state.structure, k = state.step, J = s.joints.length;
+  const set = d.sets[state.set], other = state.compare >= 0 ? d.sets[state.compare] : null;
+  const pair = other ? pairOf(state.set, state.compare) : null;
+  $("coordinate").textContent = coordinateText(d.coordinates[k * d.dof]);
+  $("coordinate").dataset.value = String(d.coordinates[k * d.dof]);
+  $("coordinate").dataset.step = String(k);
+  const status = DYAD_STATUS[d.kinematicStatus[k]];
+  const forceStatus = set && set.status[k] > 0 ? DYAD_STATUS[set.status[k]] : "";
+  $("stepstatus").textContent = status !== "ok" ? `step ${k}: ${status}` : forceStatus ? `step ${k}: ${set.name} ${forceStatus}` : `step ${k}`;
+  $("stepstatus").style.color = status !== "ok" || forceStatus ? "#b71c1c" : "#555";
+
+  DyadDrawing.draw($("drawing"), {
+    structure: s, data: d, step: k, plan: set ? set.plan : d.motionPlan,
+    conditioning: set ? set.conditioningSet : new Set(), setActuators: set ? set.actuators : [],
+    compareActuators: other ? other.actuators : [],
+    pairConditioning: pair ? new Set(pair.predictedConditioning) : null, trace: state.trace,
+    bounds: d.bounds, reactions: set ? set.reactions : null, size: state.size,
+    forceScale: set && set.largestReaction > 0 ? (0.28 * Math.max(d.bounds.w, d.bounds.h)) / set.largestReaction : 0,
+    largestReaction: set ? set.largestReaction : 0,
+  });
+  renderLegend(set ? set.plan : d.motionPlan, set, other, pair);
+  renderCharts(set, other);
+  renderReadout(set, other, pair, k, J);
+  state.drawMs = performance.now() - started;
+}
+
+function renderLegend(plan, set, other, pair) {
+  const legend = $("legend");
+  legend.replaceChildren();
+  const add = (html) => { const span = document.createElement("span"); span.innerHTML = html; legend.appendChild(span); };
+  plan.groups.forEach((g, i) => add(`<span class="swatch" style="background:${DyadDrawing.GROUP_COLOURS[i % DyadDrawing.GROUP_COLOURS.length]}"></span>${i + 1}. ${DyadDrawing.KIND_NAMES[g.kind] ?? g.kind} ${g.label.slice(g.label.indexOf("{"))} (${g.solver === "closed-form" ? "closed form" : "Newton"})`));
+  if (pair) {
+    add(`<span class="swatch" style="background:#d32f2f"></span>may differ between ${set.name} and ${other.name} (pair rule)`);
+    add(`<span class="swatch" style="border:2px solid #2e7d32;background:#fff"></span>invariant for the pair`);
+  } else if (set) {
+    add(`<span class="swatch" style="background:#d32f2f"></span>conditioning: depends on ${set.name}`);
+    add(`<span class="swatch" style="border:2px solid #212121;background:#fff"></span>not conditioned by ${set.name}`);
+  }
+  if (set) add(`<span class="swatch" style="background:#e65100"></span>reaction (first link on second), to scale`);
+}
+
+function deadMarks(set, x) {
+  const marks = [], breaks = new Array(x.length).fill(false);
+  if (!set) return { marks, breaks };
+  const n = set.actuators.length;
+  for (let k = 0; k < x.length; k++) if (set.status[k] === 3) marks.push(x[k]);
+  if (n === 1)
+    for (let k = 1; k < x.length; k++) {
+      const a = set.rateRatios[k - 1], b = set.rateRatios[k];
+      if (Number.isFinite(a) && Number.isFinite(b) && a * b < 0) {
+        marks.push(x[k - 1] + ((x[k] - x[k - 1]) * a) / (a - b));
+        breaks[k] = true;
+      }
+    }
+  return { marks, breaks };
+}
+
+function renderCharts(set, other) {
+  const d = state.data, s = state.structure, J = s.joints.length;
+  const driver = s.actuators[s.motion.drivers[0].actuator];
+  const angular = driver.coordinateUnit === "rad";
+  const x = Float64Array.from({ length: d.steps }, (_, k) => d.coordinates[k * d.dof] * (angular ? DEG : 1));
+  const failed = Array.from(d.kinematicStatus, (v) => v !== 0);
+  const xLabel = `${driver.name} [${angular ? "°" : "m"}]`;
+  const shown = [set, other].filter(Boolean);
+  const colours = ["#c2185b", "#00897b"];
+  const series = [], marks = [];
+  const unitOf = (st) => st.actuators.map((a) => s.actuators[a].effortUnit).join();
+  // Efforts share an axis only when their units agree (a torque and a force do not).
+  shown.filter((st) => unitOf(st) === unitOf(set)).forEach((st, i) => {
+    const dm = deadMarks(st, x);
+    marks.push(...dm.marks);
+    st.actuators.forEach((a, j) => {
+      const n = st.actuators.length;
+      series.push({
+        values: Float64Array.from({ length: d.steps }, (_, k) => st.efforts[k * n + j]), colour: colours[i], dash: j ? [6, 3] : [],
+        label: `${st.name}${n > 1 ? "." + s.actuators[a].name : ""} [${s.actuators[a].effortUnit}]`, breaks: dm.breaks,
+      });
+    });
+  });
+  const pick = (canvas, chart) => {
+    const find = DyadCharts.draw(canvas, chart);
+    canvas.onclick = (e) => { if (find) setStep(find(e.offsetX)); };
+  };
+  pick($("effort-chart"), { x, series, step: state.step, failed, deadMarks: marks, yLabel: "effort", xLabel });
+  const component = state.component, j = state.joint;
+  const value = (r, k) => {
+    const b = (k * J + j) * 4;
+    return component === "magnitude" ? Math.hypot(r[b], r[b + 1]) : r[b + { fx: 0, fy: 1, fn: 2, m: 3 }[component]];
+  };
+  const reactionSeries = shown.map((st, i) => ({
+    values: Float64Array.from({ length: d.steps }, (_, k) => value(st.reactions, k)), colour: colours[i], dash: i ? [6, 3] : [],
+    label: `under ${st.name}`, breaks: deadMarks(st, x).breaks,
+  }));
+  $("reaction-title").textContent = `[${component === "m" ? "N·m" : "N"}]`;
+  pick($("reaction-chart"), { x, series: reactionSeries, step: state.step, failed, deadMarks: marks, yLabel: `${s.joints[j].name} ${component === "magnitude" ? "|F|" : component}`, xLabel });
+}
+
+function renderReadout(set, other, pair, k, J) {
+  const s = state.structure, table = $("readout");
+  const head = table.tHead, body = table.tBodies[0];
+  head.replaceChildren();
+  body.replaceChildren();
+  if (!set) return;
+  const extra = s.joints.some((j) => j.type !== "revolute");
+  const hr = head.insertRow();
+  for (const h of ["joint", `under ${set.name}`, "fx [N]", "fy [N]", ...(extra ? ["fn [N]", "m [N·m]"] : []), "|F| [N]", ...(other ? [`|F| under ${other.name}`] : [])]) {
+    const th = document.createElement("th");
+    th.textContent = h;
+    hr.appendChild(th);
+  }
+  const n = set.actuators.length;
+  set.actuators.forEach((a, i) => {
+    const row = body.insertRow();
+    row.dataset.effort = s.actuators[a].name;
+    cell(row, `effort of ${s.actuators[a].name}`);
+    cell(row, "");
+    const v = set.efforts[k * n + i];
+    const e = cell(row, numberText(v, s.actuators[a].effortUnit), v);
+    e.colSpan = 2 + (extra ? 2 : 0) + 1;
+    e.dataset.quantity = "effort";
+    if (other) cell(row, "");
+  });
+  const predicted = pair ? new Set(pair.predictedConditioning) : null;
+  s.joints.forEach((j, i) => {
+    const row = body.insertRow();
+    row.dataset.joint = j.name;
+    cell(row, j.name);
+    const conditioning = set.conditioningSet.has(i);
+    if (predicted) cell(row, predicted.has(i) ? "may differ (pair)" : "invariant (pair)", undefined, predicted.has(i) ? "conditioning" : "invariant");
+    else cell(row, conditioning ? "conditioning" : "not conditioned", undefined, conditioning ? "conditioning" : "invariant");
+    const b = (k * J + i) * 4, r = set.reactions;
+    const quantities = [["fx", r[b]], ["fy", r[b + 1]], ...(extra ? [["fn", j.type === "revolute" ? NaN : r[b + 2]], ["m", j.type === "prismatic" ? r[b + 3] : NaN]] : [])];
+    for (const [q, v] of quantities) {
+      const td = cell(row, numberText(v), v);
+      td.dataset.quantity = q;
+    }
+    cell(row, numberText(Math.hypot(r[b], r[b + 1])));
+    if (other) cell(row, numberText(Math.hypot(other.reactions[b], other.reactions[b + 1])));
+  });
+  renderPair(set, other, pair);
+}
+
+function renderPair(set, other, pair) {
+  const box = $("pair");
+  box.replaceChildren();
+  if (!pair) return;
+  const s = state.structure, predicted = new Set(pair.predictedConditioning);
+  const names = pair.predictedConditioning.length ? Array.from(pair.predictedConditioning, (j) => s.joints[j].name).join(", ") : "no joint";
+  const p = document.createElement("div");
+  p.innerHTML = `<b>${set.name} ↔ ${other.name}</b>: the pair rule predicts a difference at ${names}; every other joint's reaction is the same under both.`;
+  box.appendChild(p);
+  const table = document.createElement("table");
+  table.id = "pair-table";
+  const hr = table.createTHead().insertRow();
+  for (const h of ["joint", "prediction", "max |ΔR| over the sweep", "measured"]) {
+    const th = document.createElement("th");
+    th.textContent = h;
+    hr.appendChild(th);
+  }
+  const body = table.createTBody();
+  let confirmed = true;
+  s.joints.forEach((j, i) => {
+    const row = body.insertRow();
+    row.dataset.joint = j.name;
+    const differs = pair.maxDifference[i] > TOLERANCE * pair.scale;
+    const verdict = predicted.has(i) ? (differs ? "differs (as predicted)" : "conditioning but equal") : differs ? "DIFFERS: prediction violated" : "same (as predicted)";
+    if (!predicted.has(i) && differs) confirmed = false;
+    cell(row, j.name);
+    cell(row, predicted.has(i) ? "conditioning" : "invariant", undefined, predicted.has(i) ? "conditioning" : "invariant");
+    const td = cell(row, `${pair.maxDifference[i].toExponential(3)} N`, pair.maxDifference[i]);
+    td.dataset.quantity = "maxDifference";
+    cell(row, verdict);
+  });
+  box.appendChild(table);
+  const v = document.createElement("div");
+  v.className = "verdict";
+  v.textContent = confirmed ? "verdict: prediction confirmed" : "verdict: PREDICTION VIOLATED";
+  box.appendChild(v);
+}
+
+/// The drawing's size, read once (reading it at every redraw would force a layout).
+function measure() {
+  state.size = { width: $("drawing").clientWidth || 800, height: $("drawing").clientHeight || 470 };
+}
+
+function setStep(k) {
+  state.step = Math.max(0, Math.min(k, state.data ? state.data.steps - 1 : 0));
+  $("slider").value = String(state.step);
+  render();
+}
+
+function togglePlay() {
+  if (state.playing) {
+    clearInterval(state.playing);
+    state.playing = null;
+    $("play").textContent = "▶";
+    $("play").setAttribute("aria-label", "play");
+    return;
+  }
+  $("play").textContent = "⏸";
+  $("play").setAttribute("aria-label", "pause");
+  state.playing = setInterval(() => {
+    if (!state.data) return;
+    const last = state.data.steps - 1;
+    if (state.step + state.direction > last || state.step + state.direction < 0) state.direction = -state.direction;
+    setStep(state.step + state.direction);
+  }, 60);
+}
+
+// ---------------------------------------------------------------------------------------
+// Start.
+
+let DYAD_STATUS = [];
+let pending = null;
+
+async function start() {
+  for (const sample of DYAD_SAMPLES) option($("sample"), sample.id, sample.title);
+  option($("sample"), "", "(edited model)");
+  state.dyad = await createDyad();
+  DYAD_STATUS = state.dyad.statusNames();
+  const { text, sample } = fragment();
+  state.sampleId = sample;
+  $("sample").value = sample ?? "";
+  $("model").value = text;
+  markGutter(0);
+  $("sample").addEventListener("change", () => {
+    const sample = DYAD_SAMPLES.find((s) => s.id === $("sample").value);
+    if (!sample) return;
+    state.sampleId = sample.id;
+    state.step = 0;
+    $("model").value = sample.text;
+    $("actuator").replaceChildren();
+    $("compare").replaceChildren();
+    $("joint").replaceChildren();
+    analyse();
+    updateFragment();
+  });
+  $("model").addEventListener("input", () => {
+    markGutter(0);
+    const sample = DYAD_SAMPLES.find((s) => s.id === state.sampleId);
+    $("sample").value = sample && sample.text === $("model").value ? sample.id : "";
+    clearTimeout(pending);
+    pending = setTimeout(() => { analyse(); updateFragment(); }, 250);
+  });
+  $("model").addEventListener("scroll", syncGutter);
+  $("slider").addEventListener("input", () => setStep(Number($("slider").value)));
+  $("play").addEventListener("click", togglePlay);
+  $("actuator").addEventListener("change", () => {
+    state.set = Number($("actuator").value);
+    if (state.compare === state.set) { state.compare = -1; $("compare").value = "-1"; }
+    render();
+  });
+  $("compare").addEventListener("change", () => {
+    state.compare = Number($("compare").value);
+    if (state.compare === state.set) { state.compare = -1; $("compare").value = "-1"; }
+    render();
+  });
+  $("joint").addEventListener("change", () => { state.joint = Number($("joint").value); render(); });
+  $("component").addEventListener("change", () => { state.component = $("component").value; render(); });
+  $("trace").addEventListener("change", () => { state.trace = Number($("trace").value); render(); });
+  $("share").addEventListener("click", async () => {
+    updateFragment();
+    try {
+      await navigator.clipboard.writeText(location.href);
+      $("share").textContent = "Link copied";
+    } catch {
+      window.prompt("Copy this link:", location.href);
+    }
+    setTimeout(() => { $("share").textContent = "Share link"; }, 1500);
+  });
+  window.addEventListener("hashchange", () => {
+    const { text, sample } = fragment();
+    if (text === $("model").value) return;
+    state.sampleId = sample;
+    $("sample").value = sample ?? "";
+    $("model").value = text;
+    analyse();
+  });
+  window.addEventListener("resize", () => { measure(); render(); });
+  measure();
+  analyse();
+}
+
+window.dyadPage = { state };
+start();
