@@ -216,7 +216,9 @@ function showModel() {
   state.trace = defaultTrace();
   $("trace").value = String(state.trace);
   state.analyses = (state.analyses ?? 0) + 1;
-  $("timing").textContent = `analysis ${state.analysisMs.toFixed(1)} ms (${d.steps} steps × ${d.sets.length} actuators${state.analyses === 1 ? "; the first run also compiles the engine" : ""})`;
+  $("timing").textContent = state.analyses === 1
+    ? `first analysis ${state.analysisMs.toFixed(1)} ms (includes compiling the engine)`
+    : `analysis ${state.analysisMs.toFixed(1)} ms (${d.steps} steps × ${d.sets.length} actuators)`;
   $("effort-title").textContent = driver ? "Effort" : "";
   render();
 }

@@ -254,7 +254,9 @@ test("the sample picker opens a sample by its fragment, and the page reports its
   const seen = await evaluate(`({ sample: document.getElementById("sample").value, timing: document.getElementById("timing").textContent,
                                   ms: window.dyadPage.state.analysisMs })`);
   assert.equal(seen.sample, "stephenson3");
-  assert.match(seen.timing, /^analysis \d+\.\d ms/);
+  assert.match(seen.timing, /^first analysis \d+\.\d ms \(includes compiling the engine\)$/);
+  await evaluate(`(() => { const s = document.getElementById("sample"); s.value = "pingpong"; s.dispatchEvent(new Event("change")); })()`);
+  assert.match(await evaluate(`document.getElementById("timing").textContent`), /^analysis \d+\.\d ms \(31 steps × 2 actuators\)$/);
   // Whole analyses of every sample in this browser, and redraws of a slider drag
   // (reported, not a pass/fail threshold). The first runs are slow: the browser compiles
   // the module's code again, optimised, once it has run a little.
