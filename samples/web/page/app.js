@@ -328,7 +328,8 @@ function deadMarks(set, x) {
     for (let k = 1; k < x.length; k++) {
       const a = set.rateRatios[k - 1], b = set.rateRatios[k];
       if (Number.isFinite(a) && Number.isFinite(b) && a * b < 0) {
-        marks.push(x[k - 1] + ((x[k] - x[k - 1]) * a) / (a - b));
+        // A step reported as the dead point already has its mark.
+        if (set.status[k - 1] !== 3 && set.status[k] !== 3) marks.push(x[k - 1] + ((x[k] - x[k - 1]) * a) / (a - b));
         breaks[k] = true;
       }
     }
@@ -363,6 +364,9 @@ function renderCharts(set, other) {
     canvas.onclick = (e) => { if (find) setStep(find(e.offsetX)); };
   };
   pick($("effort-chart"), { x, series, step: state.step, failed, deadMarks: marks, yLabel: "effort", xLabel });
+  // What the charts mark, for the tests: dead points (coordinate) and unassemblable steps.
+  $("effort-chart").dataset.deadPoints = JSON.stringify(deadMarks(set, x).marks);
+  $("effort-chart").dataset.failedSteps = JSON.stringify(failed.flatMap((f, k) => (f ? [k] : [])));
   const component = state.component, j = state.joint;
   const value = (r, k) => {
     const b = (k * J + j) * 4;

@@ -288,6 +288,34 @@ test("the sample picker opens a sample by its fragment, and the page reports its
     console.log(`     ${id}: whole analysis (${t.steps} steps, every actuator) ${t.analyze.toFixed(2)} ms (median; first run ${t.first.toFixed(1)} ms), redraw per slider step ${t.draw.toFixed(2)} ms`);
 });
 
+test("the charts mark the native tool's dead points and the steps that cannot be assembled", async () => {
+  const report = nativeJson(tool, path.join(samplesDir, "slider-crank.yaml")).report;
+  await open(`${base}#sample=slider-crank`);
+  const dead = await evaluate(`(() => {
+    const actuator = document.getElementById("actuator");
+    actuator.value = String(Array.from(actuator.options).findIndex((o) => o.textContent === "ram"));
+    actuator.dispatchEvent(new Event("change"));
+    return JSON.parse(document.getElementById("effort-chart").dataset.deadPoints);
+  })()`);
+  const expected = report.efforts.ram.dead_points.map((d) => (d.coordinate * 180) / Math.PI);
+  assert.equal(expected.length, 2);
+  assert.equal(dead.length, expected.length);
+  dead.forEach((x, i) => assert.ok(Math.abs(x - expected[i]) <= 1e-9 * 360, `dead point ${x}° against ${expected[i]}°`));
+  // A non-Grashof four-bar driven round a full turn: steps that cannot be assembled.
+  const text = fs.readFileSync(fourbar, "utf8").replace("to: 140 deg", "to: 380 deg").replace("R: [1.0, 0]", "R: [1.3, 0]");
+  const file = path.join(os.tmpdir(), `dyad-web-browser-gap-${process.pid}.yaml`);
+  fs.writeFileSync(file, text);
+  const native = nativeJson(tool, file).analyze;
+  fs.unlinkSync(file);
+  await open(`${base}#model=${Buffer.from(text, "utf8").toString("base64url")}`);
+  const failed = await evaluate(`JSON.parse(document.getElementById("effort-chart").dataset.failedSteps)`);
+  const nativeFailed = native.steps.filter((s) => s.status !== "ok").map((s) => s.step);
+  assert.ok(nativeFailed.length > 0);
+  assert.deepEqual(failed, nativeFailed);
+  const warnings = await evaluate(`Array.from(document.querySelectorAll("#errors li.warning"), (li) => li.textContent)`);
+  assert.equal(warnings[0], `step ${nativeFailed[0]}: ${native.steps[nativeFailed[0]].problem}`);
+});
+
 test("no console error, warning or exception on the way", async () => {
   assert.deepEqual(consoleProblems, []);
 });
