@@ -14,6 +14,7 @@
 
 #include "dyad/core/errors.hpp"
 #include "dyad/core/load.hpp"
+#include "parse_number.hpp"
 
 namespace dyad {
 
@@ -252,7 +253,7 @@ WrittenQuantity parseWrittenQuantity(std::string_view text, Quantity expected)
             throw std::invalid_argument(fmt::format("expected a finite {}, got {}", toString(expected), echo));
 
     double magnitude = 0.0;
-    const auto [end, error] = std::from_chars(rest.data(), rest.data() + rest.size(), magnitude);
+    const auto [end, error] = detail::parseDouble(rest.data(), rest.data() + rest.size(), magnitude);
     if (error == std::errc::invalid_argument || rest.empty() || rest.front() == '+' || rest.front() == '-')
         throw std::invalid_argument(fmt::format("expected {}, got {}", describeExpected(expected), echo));
     if (error == std::errc::result_out_of_range || !std::isfinite(magnitude))
