@@ -34,6 +34,9 @@ struct MassProperties {
     double mass = 0.0;     ///< [kg], > 0
     Vec2 com{0.0, 0.0};    ///< centre of mass, global in the drawn configuration [m]
     double inertia = 0.0;  ///< about the centre of mass [kg·m²], >= 0
+    /// A uniform body (mass given without com): com and inertia follow the link's points
+    /// (withPoints in dyad/core/variant.hpp recomputes them).
+    bool uniform = false;
 };
 
 struct Link {
