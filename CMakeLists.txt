@@ -13,6 +13,22 @@ option(DYAD_BUILD_TESTS "Build the doctest suite" ON)
 option(DYAD_BUILD_SAMPLES "Build the dyad tool, demos and benchmarks" ON)
 option(DYAD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
+# Python: Debian's interpreter (it has python3-numpy, python3-dask, ...), not another
+# python3 that comes first on PATH; -DPython3_EXECUTABLE=... picks another one.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter (charts, tests, the Python module)")
+endif()
+# The Python module `dyad` (samples/python, docs/python.md): on by default when
+# pybind11 (pybind11-dev) and the Python headers (python3-dev) are found.
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 2.6 CONFIG QUIET)
+if(Python3_Development.Module_FOUND AND pybind11_FOUND)
+  set(dyad_python_default ON)
+else()
+  set(dyad_python_default OFF)
+endif()
+option(DYAD_BUILD_PYTHON "Build the Python module dyad (needs pybind11-dev and python3-dev)" ${dyad_python_default})
+
 # A missing dependency stops the configure step naming the Debian package.
 macro(dyad_require package debian)
   find_package(${package} ${ARGN} QUIET)

@@ -11,6 +11,11 @@ set_tests_properties(sample-topology PROPERTIES PASS_REGULAR_EXPRESSION "conditi
 add_test(NAME demo-report COMMAND dyad report ${CMAKE_CURRENT_SOURCE_DIR}/fourbar.yaml)
 set_tests_properties(demo-report PROPERTIES LABELS demo)
 
+# The Python module, its tests and notebooks (samples/python, samples/notebooks).
+if(DYAD_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 # Benchmarks (samples/bench): speed vs accuracy, scaling, decomposition cost.
 if(DYAD_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -1,0 +1,64 @@
+// The C++ side of bench_python.py: the batched evaluation that Plan.evaluate runs
+// (dyad::python::evaluateTable, the same code the module calls), timed from C++ on the
+// same configurations, and the library's own loop (solveKinematics + solveReactions per
+// configuration, keeping the body states and reactions) for reference.
+// Usage: bench_python_cpp MODEL CONFIGURATIONS REPETITIONS — prints one line per
+// repetition: "table <ns per configuration> loop <ns per configuration>".
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "dyad/assur/kinematics.hpp"
+#include "dyad/core/load.hpp"
+#include "dyad/dynamics/kinetostatics.hpp"
+#include "table.hpp"
+
+int main(int argc, char** argv)
+{
+    if (argc != 4) {
+        std::fputs("usage: bench_python_cpp MODEL CONFIGURATIONS REPETITIONS\n", stderr);
+        return 2;
+    }
+    using namespace dyad;
+    const Mechanism m = loadMechanism(argv[1]);
+    const std::size_t n = std::stoul(argv[2]);
+    const int repetitions = std::stoi(argv[3]);
+    const ActuatorId driver[] = {m.motion().drivers.at(0).actuator};
+    const Plan plan = decompose(m, driver);
+    // The configurations bench_python.py uses: the motion's range in n steps, speed 10 rad/s.
+    const Driver& d = m.motion().drivers[0];
+    std::vector<double> x(n), xd(n, 10.0), xdd(n, 0.0);
+    for (std::size_t k = 0; k < n; ++k)
+        x[k] = d.from + (d.to - d.from) * static_cast<double>(k) / static_cast<double>(n - 1);
+    using Clock = std::chrono::steady_clock;
+    double sink = 0.0;
+    for (int r = 0; r < repetitions; ++r) {
+        auto start = Clock::now();
+        const python::Table table = python::evaluateTable(m, plan, x, xd, xdd, n);
+        const double tableNs = std::chrono::duration<double, std::nano>(Clock::now() - start).count() / n;
+        sink += table.columns.back().numbers.back();
+
+        start = Clock::now();
+        Data data(m, plan);
+        ForceData forces(m, plan);
+        std::vector<std::vector<BodyState>> bodies(n);
+        std::vector<std::vector<JointReaction>> reactions(n);
+        std::vector<double> efforts(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            if (!solveKinematics(m, plan, data, {&x[k], 1}, {&xd[k], 1}, {&xdd[k], 1}).ok()) continue;
+            bodies[k] = data.bodies;
+            if (!solveReactions(m, plan, data.bodies, m.analysis(), forces).ok()) continue;
+            reactions[k] = forces.reactions;
+            efforts[k] = forces.efforts[0];
+        }
+        const double loopNs = std::chrono::duration<double, std::nano>(Clock::now() - start).count() / n;
+        sink += efforts.back();
+        std::printf("table %.1f loop %.1f\n", tableNs, loopNs);
+    }
+    return std::isfinite(sink) ? 0 : 1;
+}
