@@ -67,6 +67,6 @@ foreach(notebook IN LISTS DYAD_NOTEBOOKS)
              COMMAND ${Python3_EXECUTABLE} -m nbconvert --to notebook --execute --ExecutePreprocessor.timeout=600
                      --output-dir ${CMAKE_CURRENT_BINARY_DIR}/notebooks ${notebook})
   endif()
-  set_tests_properties(notebook-${name} PROPERTIES ENVIRONMENT "${python_env};MPLBACKEND=Agg" LABELS python
+  set_tests_properties(notebook-${name} PROPERTIES ENVIRONMENT "${python_env};PYDEVD_DISABLE_FILE_VALIDATION=1" LABELS python
                                                    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/samples/notebooks)
 endforeach()

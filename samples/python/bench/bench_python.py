@@ -2,7 +2,8 @@
 
 1. Per-configuration cost of Plan.evaluate from Python on a 10^5-configuration sweep of
    the paper's four-bar against the same batched evaluation called from C++
-   (bench_python_cpp, the same code), interleaved repetitions, medians.
+   (bench_python_cpp, the same code), interleaved repetitions, medians of the CPU time of
+   the calling thread (the machine is shared), each side warmed up by one call first.
 2. The design study's throughput (designs per second) with 1 and 2 Dask workers
    (LocalCluster, one thread each) and serially in this process.
 
@@ -11,6 +12,7 @@ Usage: PYTHONPATH=build/release/samples/python python3 samples/python/bench/benc
 """
 
 import argparse
+import os
 import pathlib
 import statistics
 import subprocess
@@ -30,19 +32,24 @@ def evaluate_overhead(cpp, n, repetitions):
     d = m.motion["drivers"][0]
     x = np.linspace(d["start"], d["stop"], n)
     xd = np.full(n, 10.0)
-    python, table, loop = [], [], []
+    python, table, loop, reused = [], [], [], []
+    plan.evaluate(x, xd)  # warm-up: the allocator's first touch of the columns' pages
     for _ in range(repetitions):
-        start = time.perf_counter()
+        start = time.thread_time()
         result = plan.evaluate(x, xd)
-        python.append((time.perf_counter() - start) / n * 1e9)
+        python.append((time.thread_time() - start) / n * 1e9)
         assert len(result) == n
-        out = subprocess.run([cpp, str(model), str(n), "1"], capture_output=True, text=True, check=True).stdout.split()
-        table.append(float(out[1]))
-        loop.append(float(out[3]))
-    p, t, l = statistics.median(python), statistics.median(table), statistics.median(loop)
+        del result
+        lines = subprocess.run([cpp, str(model), str(n), "2"], capture_output=True, text=True, check=True).stdout
+        warm = lines.splitlines()[-1].split()  # the second repetition: warmed up as the Python side
+        table.append(float(warm[1]))
+        loop.append(float(warm[3]))
+        reused.append(float(warm[5]))
+    p, t, l, r = (statistics.median(v) for v in (python, table, loop, reused))
     print(f"evaluate, four-bar, {n} configurations, {repetitions} interleaved repetitions (medians):")
     print(f"  Python Plan.evaluate        {p:8.1f} ns per configuration")
-    print(f"  C++ evaluateTable (same)    {t:8.1f} ns per configuration")
+    print(f"  C++ evaluateTable (same)    {t:8.1f} ns per configuration (fresh memory, as each Python call)")
+    print(f"  C++ evaluateTable, reused   {r:8.1f} ns per configuration (memory the previous call freed)")
     print(f"  C++ library loop (states)   {l:8.1f} ns per configuration")
     print(f"  Python overhead             {100 * (p - t) / t:+8.1f} % of the C++ time")
 
@@ -91,6 +98,7 @@ def study_throughput(count, repetitions):
         start = time.perf_counter()
         dyad.study(model, designs, crank_rocker, scheduler="serial")
         times.append(time.perf_counter() - start)
+    # Wall time here: the work is in other processes. Compare with the load average printed.
     print(f"  serial, in this process     {count / statistics.median(times):8.0f} designs/s")
     for workers in (1, 2):
         with distributed.LocalCluster(
@@ -114,3 +122,4 @@ if __name__ == "__main__":
     args = parser.parse_args()
     evaluate_overhead(args.cpp, args.configurations, args.repetitions)
     study_throughput(args.designs, 3)
+    print("load average (1, 5, 15 min):", " ".join(f"{v:.1f}" for v in os.getloadavg()))

@@ -3,10 +3,15 @@
 // same configurations, and the library's own loop (solveKinematics + solveReactions per
 // configuration, keeping the body states and reactions) for reference.
 // Usage: bench_python_cpp MODEL CONFIGURATIONS REPETITIONS — prints one line per
-// repetition: "table <ns per configuration> loop <ns per configuration>".
+// repetition: "table <ns> loop <ns> table-reused <ns>" per configuration, CPU time of this
+// thread (the machine is shared: wall time would count the other processes' turns).
+// Each repetition's table gets fresh memory, as every Plan.evaluate call from Python
+// does (glibc returns the freed columns to the system there): malloc_trim(0) first.
+// "table-reused" is the same call writing into memory the previous one freed.
 #include <fmt/format.h>
 
-#include <chrono>
+#include <ctime>
+#include <malloc.h>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -35,15 +40,29 @@ int main(int argc, char** argv)
     std::vector<double> x(n), xd(n, 10.0), xdd(n, 0.0);
     for (std::size_t k = 0; k < n; ++k)
         x[k] = d.from + (d.to - d.from) * static_cast<double>(k) / static_cast<double>(n - 1);
-    using Clock = std::chrono::steady_clock;
+    const auto now = [] {
+        timespec t{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+        return static_cast<double>(t.tv_sec) * 1e9 + static_cast<double>(t.tv_nsec);
+    };
     double sink = 0.0;
     for (int r = 0; r < repetitions; ++r) {
-        auto start = Clock::now();
-        const python::Table table = python::evaluateTable(m, plan, x, xd, xdd, n);
-        const double tableNs = std::chrono::duration<double, std::nano>(Clock::now() - start).count() / n;
-        sink += table.columns.back().numbers.back();
+        malloc_trim(0);
+        double start = now();
+        double tableNs = 0.0, reusedNs = 0.0;
+        {
+            const python::Table table = python::evaluateTable(m, plan, x, xd, xdd, n);
+            tableNs = (now() - start) / static_cast<double>(n);
+            sink += table.columns.back().numbers.back();
+        }
+        {
+            start = now();
+            const python::Table table = python::evaluateTable(m, plan, x, xd, xdd, n);
+            reusedNs = (now() - start) / static_cast<double>(n);
+            sink += table.columns.back().numbers.back();
+        }
 
-        start = Clock::now();
+        start = now();
         Data data(m, plan);
         ForceData forces(m, plan);
         std::vector<std::vector<BodyState>> bodies(n);
@@ -56,9 +75,9 @@ int main(int argc, char** argv)
             reactions[k] = forces.reactions;
             efforts[k] = forces.efforts[0];
         }
-        const double loopNs = std::chrono::duration<double, std::nano>(Clock::now() - start).count() / n;
+        const double loopNs = (now() - start) / static_cast<double>(n);
         sink += efforts.back();
-        std::printf("table %.1f loop %.1f\n", tableNs, loopNs);
+        std::printf("table %.1f loop %.1f table-reused %.1f\n", tableNs, loopNs, reusedNs);
     }
     return std::isfinite(sink) ? 0 : 1;
 }
