@@ -38,10 +38,18 @@ endif()
 # pytest (python3-pytest): the module, its error paths, threads, the CLI's JSON, the study.
 set(python_env "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "DYAD_TOOL=$<TARGET_FILE:dyad>"
                "DYAD_SAMPLES=${PROJECT_SOURCE_DIR}/samples")
+execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, numpy, pandas, distributed"
+                RESULT_VARIABLE pytest_missing OUTPUT_QUIET ERROR_QUIET)
 foreach(unit IN ITEMS module errors threads cli_json study)
-  add_test(NAME python-${unit}
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${unit}.py)
+  if(pytest_missing)
+    add_test(NAME python-${unit}
+             COMMAND sh -c "echo 'python tests: need python3-pytest, python3-numpy, python3-pandas, python3-distributed'; exit 77")
+    set_tests_properties(python-${unit} PROPERTIES SKIP_RETURN_CODE 77)
+  else()
+    add_test(NAME python-${unit}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${unit}.py)
+  endif()
   set_tests_properties(python-${unit} PROPERTIES ENVIRONMENT "${python_env}" LABELS python)
 endforeach()
 
