@@ -179,3 +179,36 @@ def test_kinematic_model_has_no_forces(fourbar_path):
     e = m.decompose().evaluate([0.5, 0.6])
     assert "motor.effort" not in e and (e["status"] == "ok").all()
     assert "peak_effort.motor" not in a.summary()
+
+
+def test_the_type_stub_matches_the_module():
+    import ast
+    import pathlib
+
+    stub = ast.parse((pathlib.Path(dyad.__file__).parent / "_dyad.pyi").read_text())
+    stubbed = {}
+    for node in stub.body:
+        if isinstance(node, ast.ClassDef):
+            members = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+            members |= {n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
+            stubbed[node.name] = members
+        elif isinstance(node, ast.FunctionDef):
+            stubbed[node.name] = None
+    runtime = {name for name in dir(dyad._dyad) if not name.startswith("_")}
+    assert set(stubbed) == runtime
+    for name, members in stubbed.items():
+        if members is None or name == "ModelError":
+            continue
+        cls = getattr(dyad, name)
+        public = {m for m in vars(cls) if not m.startswith("_")} | ({"__len__", "__contains__", "__getitem__"} & set(vars(cls)))
+        inherited = set().union(*(stubbed.get(b.__name__, set()) or set() for b in cls.__mro__[1:-1] if b.__name__ in stubbed))
+        assert public <= members | inherited, (name, public - members)
+        assert members <= {m for m in dir(cls)}, (name, members - set(dir(cls)))
+
+
+def test_docstrings():
+    for name in ["load", "loads", "decompose", "conditioning", "pair_conditioning"]:
+        assert getattr(dyad, name).__doc__
+    for method in [dyad.Mechanism.with_points, dyad.Mechanism.analyze, dyad.Plan.evaluate, dyad.Table.columns]:
+        assert method.__doc__ and len(method.__doc__) > 40
+    assert "where" in dyad.ModelError.__doc__ and dyad.study.__doc__
