@@ -2,6 +2,7 @@
 evaluations at the same time, and each gets what it gets alone."""
 
 import threading
+import time
 
 import numpy as np
 
@@ -53,21 +54,28 @@ def test_two_threads_sweep_and_analyze_as_one(fourbar, samples):
 
 
 def test_python_runs_while_the_engine_evaluates(fourbar):
-    # With the GIL held for the whole call, the main thread could not run at all until
-    # the evaluation ends; released, it keeps counting while the other thread evaluates.
+    # The main thread notes the time (at most once a millisecond) while another thread
+    # evaluates. With the GIL held through the C++ call, no note could fall inside the
+    # call's middle 80 % (the interpreter hands the GIL over only between bytecodes, every
+    # 5 ms); released, the main thread keeps running all along.
     plan = fourbar.decompose()
     x = np.linspace(0.3, 2.4, 400_000)
-    started = threading.Event()
+    span = {}
 
     def run():
-        started.set()
+        span["start"] = time.perf_counter()
         plan.evaluate(x)
+        span["end"] = time.perf_counter()
 
+    notes, last = [], 0.0
     t = threading.Thread(target=run)
     t.start()
-    started.wait()
-    ticks = 0
     while t.is_alive():
-        ticks += 1
+        now = time.perf_counter()
+        if now - last > 1e-3:
+            notes.append(now)
+            last = now
     t.join()
-    assert ticks > 1000
+    margin = 0.1 * (span["end"] - span["start"])
+    inside = [n for n in notes if span["start"] + margin < n < span["end"] - margin]
+    assert len(inside) > 10, (len(inside), span["end"] - span["start"])
