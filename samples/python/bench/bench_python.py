@@ -93,24 +93,31 @@ def study_throughput(count, repetitions):
         for a, b, c in zip(rng.uniform(0.15, 0.45, count), rng.uniform(0.7, 1.3, count), rng.uniform(0.5, 1.1, count))
     ]
     print(f"design study, crank-rocker, 73 steps per design, {count} designs (median of {repetitions}):")
-    times = []
+    print("  (wall: designs per second of wall time; cpu: per CPU-second of the processes that evaluate)")
+    wall, cpu = [], []
     for _ in range(repetitions):
-        start = time.perf_counter()
+        start, used = time.perf_counter(), time.process_time()
         dyad.study(model, designs, crank_rocker, scheduler="serial")
-        times.append(time.perf_counter() - start)
-    # Wall time here: the work is in other processes. Compare with the load average printed.
-    print(f"  serial, in this process     {count / statistics.median(times):8.0f} designs/s")
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - used)
+    print(f"  serial, in this process     wall {count / statistics.median(wall):7.0f}   cpu {count / statistics.median(cpu):7.0f}")
     for workers in (1, 2):
         with distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
         ) as cluster, distributed.Client(cluster) as client:
             dyad.study(model, designs[:50], crank_rocker, client=client)  # warm the workers up
-            times = []
+            wall, cpu = [], []
             for _ in range(repetitions):
+                before = client.run(time.process_time)
                 start = time.perf_counter()
                 dyad.study(model, designs, crank_rocker, client=client)
-                times.append(time.perf_counter() - start)
-        print(f"  Dask, {workers} worker(s)            {count / statistics.median(times):8.0f} designs/s")
+                wall.append(time.perf_counter() - start)
+                after = client.run(time.process_time)
+                cpu.append(sum(after[w] - before[w] for w in before))
+        print(
+            f"  Dask, {workers} worker(s)            wall {count / statistics.median(wall):7.0f}   "
+            f"cpu {count / statistics.median(cpu):7.0f}"
+        )
 
 
 if __name__ == "__main__":
