@@ -362,11 +362,15 @@ PyTable evaluatePython(const PyPlan& self, const py::object& xIn, const py::obje
     Doubles xd = rates(xdIn, "xd"), xdd = rates(xddIn, "xdd");
     if (xdIn.is_none()) std::fill_n(xd.mutable_data(), xd.size(), 0.0);
     if (xddIn.is_none()) std::fill_n(xdd.mutable_data(), xdd.size(), 0.0);
+    // Copies, taken with the GIL held: another thread may write to the caller's arrays
+    // while the engine runs without it.
     const std::size_t n = rows * dof;
+    const std::vector<double> positions(x.data(), x.data() + n), rates1(xd.data(), xd.data() + n),
+        rates2(xdd.data(), xdd.data() + n);
     auto table = std::make_shared<Table>();
     {
         py::gil_scoped_release release;
-        *table = evaluateTable(m, plan, {x.data(), n}, {xd.data(), n}, {xdd.data(), n}, rows);
+        *table = evaluateTable(m, plan, positions, rates1, rates2, rows);
     }
     return {std::move(table)};
 }
