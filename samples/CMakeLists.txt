@@ -16,6 +16,23 @@ if(DYAD_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
 
+# The browser page (samples/web, docs/web.md): where Debian's emscripten and chromium are
+# installed, the native suite also builds the engine in WebAssembly and the page (preset
+# `web`, into build/web) and runs their Node and headless-Chromium tests, as one test.
+find_program(DYAD_EMCMAKE emcmake)
+find_program(DYAD_CHROMIUM chromium)
+if(DYAD_EMCMAKE AND DYAD_CHROMIUM)
+  set(dyad_web_default ON)
+else()
+  set(dyad_web_default OFF)
+endif()
+option(DYAD_TEST_WEB "Build and test the WebAssembly engine and the page from the native test suite" ${dyad_web_default})
+if(DYAD_TEST_WEB)
+  add_test(NAME web-page COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=/usr/share/nodejs ${CMAKE_COMMAND} --workflow
+                                 --preset web WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(web-page PROPERTIES LABELS web TIMEOUT 2400)
+endif()
+
 # Benchmarks (samples/bench): speed vs accuracy, scaling, decomposition cost.
 if(DYAD_BUILD_BENCHMARKS)
   add_subdirectory(bench)
