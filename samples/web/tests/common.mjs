@@ -7,7 +7,7 @@ import path from "node:path";
 
 export const TOLERANCE = 1e-12;
 
-/// `dyad analyze MODEL --json -` and `dyad report MODEL --json` of the native tool.
+/// `dyad analyze MODEL --json -` and `dyad report MODEL --json -` of the native tool.
 export function nativeJson(tool, model) {
   if (!fs.existsSync(tool))
     throw new Error(`the native tool ${tool} is missing: build it first (cmake --preset release && cmake --build --preset demo)`);
@@ -16,7 +16,7 @@ export function nativeJson(tool, model) {
     if (r.status !== 0 && r.status !== 1) throw new Error(`${tool} ${args.join(" ")} exited ${r.status}: ${r.stderr}`);
     return JSON.parse(r.stdout);
   };
-  return { analyze: run(["analyze", model, "--json", "-"]), report: run(["report", model, "--json"]) };
+  return { analyze: run(["analyze", model, "--json", "-"]), report: run(["report", model, "--json", "-"]) };
 }
 
 /// The native tool's message for a model with an error (`dyad check`, exit 2).
