@@ -56,3 +56,20 @@ if(Python3_Interpreter_FOUND)
     endforeach()
   endforeach()
 endif()
+
+# samples/plot.py marks the dead points dyad found (at a step and between steps, from the
+# CSV's dead-point columns); skipped where the interpreter has no matplotlib. Debian's own
+# interpreter is asked first (it has python3-matplotlib).
+find_program(DYAD_PLOT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT DYAD_PLOT_PYTHON AND Python3_Interpreter_FOUND)
+  set(DYAD_PLOT_PYTHON ${Python3_EXECUTABLE})
+endif()
+if(DYAD_PLOT_PYTHON)
+  add_test(NAME plot-dead-points
+           COMMAND sh -c "\"$2\" -c 'import matplotlib' 2>/dev/null || exit 77; \"$1\" analyze \"$3\" --csv \"$4\"; \"$2\" \"$5\" \"$4\" --out \"$6\""
+                   sh $<TARGET_FILE:dyad> ${DYAD_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/quick-return.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/plot-quick-return.csv ${CMAKE_CURRENT_SOURCE_DIR}/plot.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/plot-quick-return.png)
+  set_tests_properties(plot-dead-points PROPERTIES LABELS samples SKIP_RETURN_CODE 77
+                       PASS_REGULAR_EXPRESSION "dead points of leverMotor at 216\\.82, 323\\.12 deg")
+endif()

@@ -213,6 +213,10 @@ def main():
     fig.tight_layout()
     fig.savefig(args.out, dpi=110)
     print(f"plot.py: wrote {args.out}" + (f" (reaction panel: {key[0]}.{key[1]})" if key else ""))
+    for name, where in dead.items():
+        if where:
+            unit = "deg" if angular else motion.split(" [")[-1].rstrip("]")
+            print(f"plot.py: dead points of {name} at " + ", ".join(f"{x:.2f}" for x in sorted(where)) + f" {unit}")
 
 
 if __name__ == "__main__":

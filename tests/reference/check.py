@@ -467,6 +467,36 @@ def compare_report(model, ref, rep, ck):
             ck.num(f"report comparison {jn} {key}", gm, best, 1e-3 * fscale_all)
 
 
+def dead_between_steps(model, ref):
+    """Whether some actuator (set) has a dead point between two consecutive solved steps of
+    the reference: its rate ratio (1 DOF) or the determinant of its rate matrix (n DOF)
+    changes sign between them (dyad exits 1 then: a dead point between the steps, or at one
+    of them when its rate is within the threshold)."""
+    if model.analysis == "kinematic":
+        return False
+    mu = unit_of(model, model.drivers[0]["act"]) if len(model.drivers) == 1 else None
+
+    def measures(s):
+        """{set: the measure whose sign change is a dead point} at a reference step."""
+        if mu is not None:
+            return {a["name"]: s["actuators"][a["name"]]["rate_ratio"] for a in model.actuators}
+        out = {}
+        for name, v in s["sets"].items():
+            rates = v.get("rates")
+            if rates and len(rates) == len(rates[0]):
+                out[name] = float(np.linalg.det(np.array(rates)))
+        return out
+
+    for s0, s1 in zip(ref, ref[1:]):
+        if s0.get("blocked") or s1.get("blocked"):
+            continue
+        m0, m1 = measures(s0), measures(s1)
+        for name in m0.keys() & m1.keys():
+            if m0[name] * m1[name] < 0:
+                return True
+    return False
+
+
 def check_model(doc, dyad, rtol, label, keep=None, whole_turns=False, method=None, tracked=False,
                 blocked_coordinates=True):
     """tracked: the reference is R.sweep_tracked (steps without an assembly allowed, the
@@ -499,7 +529,7 @@ def check_model(doc, dyad, rtol, label, keep=None, whole_turns=False, method=Non
                            for s in okref for a in model.actuators)
             else:
                 dead = any(v["rate_conditioning"] < 1e-6 for s in okref for v in s["sets"].values())
-            dead = dead or len(okref) < len(ref)
+            dead = dead or len(okref) < len(ref) or dead_between_steps(model, ref)
             if code != (1 if dead else 0):
                 ck.fail(f"analyze exit {code}, expected {1 if dead else 0}: {err.strip()[:200]}")
         if ref is None:
