@@ -262,6 +262,12 @@ TEST_CASE(
         CHECK(s.forces[piston].rateRatios[0] == doctest::Approx(-dxB).epsilon(1e-9));
         const double torque = *s.forces[motor].efforts[motorIndex], force = *s.forces[piston].efforts[0];
         CHECK(torque * omega == doctest::Approx(force * (-dxB * omega)).epsilon(1e-9));
+        // Rod and piston along x (the guide takes no x force): the same loads and inertia,
+        // balanced through P under the motor and through P plus the piston force (along −x)
+        // under the piston, so the difference of P's x reactions is the piston force.
+        const std::size_t p = m.jointId("P").index();
+        const double dx = s.forces[motor].reactions[p].force.x() - s.forces[piston].reactions[p].force.x();
+        CHECK(dx == doctest::Approx(-force).epsilon(1e-9));
     }
 }
 

@@ -5,7 +5,9 @@
 # Seeds: samples/*.yaml and tests/bad/*. New interesting inputs go to BUILD_DIR/fuzz/corpus,
 # failing inputs to BUILD_DIR/fuzz/artifacts, their paths printed (add each, minimised, to
 # tests/bad/fuzz-*.yaml: docs/testing.md).
-# Exit: 0 no crash, 1 a crash was found, 77 clang is not installed (skip).
+# DYAD_FUZZ_FLAGS adds libFuzzer flags (a later flag wins: DYAD_FUZZ_FLAGS=-rss_limit_mb=1
+# makes every input fail, which shows the failure path).
+# Exit: 0 no failure, 1 a failing input was found, 77 clang is not installed (skip).
 set -euo pipefail
 seconds=${1:-60}
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -29,7 +31,7 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 set +e
 "$build/tests/fuzz/fuzz_model" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
   -dict="$root/tests/fuzz/model.dict" -artifact_prefix="$work/artifacts/" -print_final_stats=1 \
-  "$work/corpus" "$root/samples" "$root/tests/bad"
+  ${DYAD_FUZZ_FLAGS:-} "$work/corpus" "$root/samples" "$root/tests/bad"
 status=$?
 set -e
 if [ $status -ne 0 ]; then
