@@ -6,7 +6,7 @@
 # failing inputs to BUILD_DIR/fuzz/artifacts, their paths printed (add each, minimised, to
 # tests/bad/fuzz-*.yaml: docs/testing.md).
 # DYAD_FUZZ_FLAGS adds libFuzzer flags (a later flag wins: DYAD_FUZZ_FLAGS=-rss_limit_mb=1
-# makes every input fail, which shows the failure path).
+# fails at once with an out-of-memory report, which shows the failure path).
 # Exit: 0 no failure, 1 a failing input was found, 77 clang is not installed (skip).
 set -euo pipefail
 seconds=${1:-60}
