@@ -107,7 +107,7 @@ std::vector<std::uint32_t> minimalBlock(const std::vector<Row>& rows, const std:
     return block;
 }
 
-/// Step 1 of §1.3: plays every row; throws on redundant rows. Returns edge id per row.
+/// The pebble game (docs/theory.md): plays every row; throws on redundant rows. Returns edge id per row.
 std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& rows, PebbleGame& game)
 {
     std::vector<std::uint32_t> edgeOfRow(rows.size(), PebbleGame::kNone);
@@ -142,7 +142,7 @@ std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& 
                                  rejected.size()));
 }
 
-/// §1.2: the angle-type rows must form a forest, else a rotation is fixed twice (PPP).
+/// The angle-type rows must form a forest, else a rotation is fixed twice (PPP).
 void checkAngleForest(const Mechanism& m, const std::vector<Row>& rows)
 {
     const std::size_t n = m.links().size();
@@ -201,7 +201,7 @@ void checkAngleForest(const Mechanism& m, const std::vector<Row>& rows)
     }
 }
 
-/// Step 2 of §1.3: every body pinned, else name the missing drivers and the loose links.
+/// After the game: every body pinned, else name the missing drivers and the loose links.
 void checkDeterminate(const Mechanism& m, PebbleGame& game, std::span<const ActuatorId> actuators)
 {
     const std::size_t freePebbles = game.freePebbles();
@@ -298,7 +298,7 @@ int groupRank(const Mechanism& m, const std::vector<Row>& rows, const Group& g, 
     return static_cast<int>(qr.rank());
 }
 
-/// Classification (§1.3 step 5) and the closed-form contract of closed_form.hpp.
+/// Classification of the groups and the closed-form contract of closed_form.hpp.
 void classify(const Mechanism& m, const std::vector<Row>& rows, Group& g)
 {
     g.kind = GroupKind::generic;
@@ -440,7 +440,7 @@ Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators
     const std::size_t n = mechanism.links().size();
     plan.groupOfLink.assign(n, -1);
 
-    // §1.3 steps 1–3: the game, its checks, then drain the 3 free pebbles onto ground.
+    // The game, its checks, then drain the 3 free pebbles onto ground.
     PebbleGame game(n);
     const std::vector<std::uint32_t> edgeOfRow = playRows(mechanism, rows, game);
     checkAngleForest(mechanism, rows);

@@ -168,7 +168,7 @@ Finding prismaticSlotMultipliers(const Statics& s)
 
 // ----- dyads ----------------------------------------------------------------------------
 
-/// RRR (§3): moments of i and j about B give the external forces; B from i's balance.
+/// RRR: moments of i and j about B give the external forces; B from i's balance.
 Finding rrrMultipliers(const Statics& s)
 {
     const LinkId i = s.layout.bodies[0];
@@ -191,7 +191,7 @@ Finding rrrMultipliers(const Statics& s)
     return {};
 }
 
-/// RRP (§3): crank k, slider s. Along the guide and about B for k give the force at A.
+/// RRP: crank k, slider s. Along the guide and about B for k give the force at A.
 Finding rrpMultipliers(const Statics& s)
 {
     const LinkId k = s.layout.bodies[0];
@@ -212,7 +212,7 @@ Finding rrpMultipliers(const Statics& s)
     return {};
 }
 
-/// RPR (§3, with offset): the prismatic's couple about C from j; along u and about C for i.
+/// RPR (with offset): the prismatic's couple about C from j; along u and about C for i.
 Finding rprMultipliers(const Statics& s)
 {
     const LinkId i = s.layout.bodies[0];

@@ -83,7 +83,7 @@ inline constexpr double kClosedFormEpsilon = 1e-10;
 /// the 2×2 velocity matrix of a closed form counts as singular.
 inline constexpr double kClosedFormSingularSine = 1e-8;
 
-/// Circle–circle intersection (RRR, §2): B with |B−A| = L1, |B−C| = L2 on side σ of
+/// Circle–circle intersection (RRR): B with |B−A| = L1, |B−C| = L2 on side σ of
 /// d = C−A (σ = +1 ⇔ d×(B−A) > 0). `discriminant` = h² = L1² − p²; when it is negative the
 /// point is the clamped one (h = 0). `degenerate`: A and C coincide (no point).
 struct CircleCircle {
@@ -93,7 +93,7 @@ struct CircleCircle {
 };
 CircleCircle rrrPosition(const Vec2& A, double L1, const Vec2& C, double L2, int sigma);
 
-/// Circle–line intersection (RRP, §2): B = Q + s·u (u unit) with |B−A| = L1,
+/// Circle–line intersection (RRP): B = Q + s·u (u unit) with |B−A| = L1,
 /// s = −w·u + σ√Δ, w = Q−A, Δ = L1² − (w×u)² (`discriminant`); σ = sign((B−A)·u).
 /// Negative Δ gives the clamped point (√Δ → 0).
 struct CircleLine {
@@ -103,7 +103,7 @@ struct CircleLine {
 };
 CircleLine rrpPosition(const Vec2& A, double L1, const Vec2& Q, const Vec2& u, int sigma);
 
-/// The direction of a line at signed offset e (u×(C−A) = e) from A through C (RPR, §2):
+/// The direction of a line at signed offset e (u×(C−A) = e) from A through C (RPR):
 /// d = C−A = ρu + e·u⊥ with ρ = σ√(|d|² − e²) (`discriminant` = |d|² − e², clamped at 0).
 /// `degenerate`: d = 0 (no direction).
 struct LineThroughPoint {
@@ -114,7 +114,7 @@ struct LineThroughPoint {
 };
 LineThroughPoint rprDirection(const Vec2& d, double e, int sigma);
 
-/// s1·u1 + s2·u2 = delta (PRP, RPP, §2) for unit u1, u2; `sine` = u1×u2. When
+/// s1·u1 + s2·u2 = delta (PRP, RPP) for unit u1, u2; `sine` = u1×u2. When
 /// |sine| ≤ kClosedFormSingularSine the s are left 0.
 struct TwoSlides {
     double s1 = 0.0;
