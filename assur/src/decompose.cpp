@@ -108,7 +108,7 @@ std::vector<std::uint32_t> minimalBlock(const std::vector<Row>& rows, const std:
     return block;
 }
 
-/// Step 1 of §1.3: plays every row; throws on redundant rows. Returns edge id per row.
+/// The pebble game (docs/theory.md): plays every row; throws on redundant rows. Returns edge id per row.
 std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& rows, PebbleGame& game)
 {
     std::vector<std::uint32_t> edgeOfRow(rows.size(), PebbleGame::kNone);
@@ -171,7 +171,7 @@ std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& 
                     m.link(row.links[0]).name, m.link(row.links[1]).name, ownerList(m, rows, through), excess));
 }
 
-/// §1.2: the angle-type rows must form a forest, else a rotation is fixed twice (PPP).
+/// The angle-type rows must form a forest, else a rotation is fixed twice (PPP).
 void checkAngleForest(const Mechanism& m, const std::vector<Row>& rows)
 {
     const std::size_t n = m.links().size();
@@ -230,7 +230,7 @@ void checkAngleForest(const Mechanism& m, const std::vector<Row>& rows)
     }
 }
 
-/// Step 2 of §1.3: every body pinned, else name the missing drivers and the loose links.
+/// After the game: every body pinned, else name the missing drivers and the loose links.
 void checkDeterminate(const Mechanism& m, PebbleGame& game, std::span<const ActuatorId> actuators)
 {
     const std::size_t freePebbles = game.freePebbles();
@@ -386,7 +386,7 @@ int artobolevskyClass(const Mechanism& m, const Group& g)
     return best;
 }
 
-/// Classification (§1.3 step 5) and the closed-form contract of closed_form.hpp.
+/// Classification of the groups and the closed-form contract of closed_form.hpp.
 void classifyKind(const Mechanism& m, const std::vector<Row>& rows, Group& g)
 {
     g.kind = GroupKind::generic;
@@ -539,7 +539,7 @@ Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators
     const std::size_t n = mechanism.links().size();
     plan.groupOfLink.assign(n, -1);
 
-    // §1.3 steps 1–3: the game, its checks, then drain the 3 free pebbles onto ground.
+    // The game, its checks, then drain the 3 free pebbles onto ground.
     PebbleGame game(n);
     const std::vector<std::uint32_t> edgeOfRow = playRows(mechanism, rows, game);
     checkAngleForest(mechanism, rows);
