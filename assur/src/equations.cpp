@@ -1,5 +1,5 @@
-// The constraint geometry of every row kind (algorithms.md §3 "Global cross-check";
-// sign conventions of design.md §3). Notation: a body's state is (r, phi), a body-fixed
+// The constraint geometry of every row kind (docs/numerics.md;
+// sign conventions of the README's Conventions). Notation: a body's state is (r, phi), a body-fixed
 // point with local s is P = r + R s, d = R s, v_P = v + ω d⊥, a_P = a + α d⊥ − ω² d.
 // The Jacobian entries are ∂Φ/∂(x, y, phi) of each of the row's two links; the quadratic
 // term c is the part of Φ̈ without accelerations: Φ̈ = J q̈ + c (for driver rows Φ̈ also

@@ -2,7 +2,7 @@
 // to the (x, y, phi) of its two bodies, and the velocity-product term of its second time
 // derivative. These are the only place the constraint geometry is written down; every
 // numeric solve (group, global, Lagrange multipliers) and the decomposition's rank check
-// use them (algorithms.md §3 "Global cross-check").
+// use them (docs/numerics.md).
 #pragma once
 
 #include <array>

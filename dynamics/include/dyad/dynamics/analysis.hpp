@@ -110,14 +110,14 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options = {}
 /// (τ_to = τ_from·ẋ_from/ẋ_to). nullopt when |ẋ_to| is zero relative to |ẋ_from| (dead point).
 std::optional<double> convertEffort(double effort, double rateFrom, double rateTo, double tolerance = 1e-9);
 
-/// The n-DOF virtual-power conversion (algorithms.md §4): the efforts of another actuator set.
+/// The n-DOF virtual-power conversion (docs/numerics.md): the efforts of another actuator set.
 struct EffortConversion {
     Outcome outcome;                             ///< ok, or deadPoint with measure "rate conditioning"
     std::vector<std::optional<double>> efforts;  ///< by `to` actuator; every one nullopt at a dead point
     double rateConditioning = 0.0;               ///< σ_min/max(1, σ_max) of the dimensionless rate matrix
 };
 
-/// Virtual power, n DOF (algorithms.md §4): τ_to = (∂x_to/∂x_from)^{−T} τ_from, since
+/// Virtual power, n DOF (docs/numerics.md): τ_to = (∂x_to/∂x_from)^{−T} τ_from, since
 /// τ_to·ẋ_to = τ_from·ẋ_from for every ẋ_from with ẋ_to = (∂x_to/∂x_from)·ẋ_from.
 /// `rates` is ∂x_to/∂x_from (square: rows = `to` actuators, columns = `from` actuators, the
 /// order of `efforts`). `scalesFrom`/`scalesTo` are the units of the coordinates (1 for
