@@ -9,10 +9,11 @@
 namespace dyad {
 
 struct ConditioningSet {
-    std::vector<ActuatorId> actuators;     ///< the actuator (or pair) this set is for
-    std::vector<LinkId> actedLinks;        ///< bodies the actuators act on (ground excluded)
-    std::vector<JointId> conditioning;     ///< reactions that may depend on the actuator
-    std::vector<JointId> nonConditioning;  ///< not conditioned by these actuators (invariance belongs to a pair: pairConditioning)
+    std::vector<ActuatorId> actuators;  ///< the actuator (or pair) this set is for
+    std::vector<LinkId> actedLinks;     ///< bodies the actuators act on (ground excluded)
+    std::vector<JointId> conditioning;  ///< reactions that may depend on the actuator
+    std::vector<JointId>
+        nonConditioning;  ///< not conditioned by these actuators (invariance belongs to a pair: pairConditioning)
 };
 
 /// For one plan: the joints of the groups that hold a body acted on by any of `acted`
