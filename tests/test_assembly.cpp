@@ -277,47 +277,33 @@ TEST_CASE("an unassemblable input gives cannot-assemble, never NaN")
     CHECK_THROWS_AS(triadAssemblies(s.mechanism, s.plan, s.plan.groups[0], state), std::invalid_argument);
 }
 
-TEST_CASE("a start the continuation cannot reach: the assembly with the drawn signature")
+TEST_CASE("a start the continuation cannot reach either way round: flagged, no assembly guessed")
 {
     Setup s(triadNextToLockUp().build());
-    const double length = s.mechanism.lengthScale();
     REQUIRE(solvePositions(s.mechanism, s.plan, s.data, std::vector<double>{s.drawn()}).ok());
     const std::vector<BodyState> drawn = s.data.bodies;
-    const Assemblies atDrawing = triadAssemblies(s.mechanism, s.plan, s.group(), drawn);
-    const int drawnIndex = nearestAssembly(s.mechanism, s.group(), atDrawing, drawn);
-    REQUIRE(drawnIndex >= 0);
-    const int drawnSign = atDrawing.solutions[static_cast<std::size_t>(drawnIndex)].determinantSign;
 
-    SUBCASE("beyond the lower lock-up: the drawn sign of det, nearest the drawing")
+    SUBCASE("beyond the lower lock-up, behind the upper one: assemblies exist, none continues the drawing")
     {
+        // Several assemblies have the drawn sign of det(J_kk) there, so the sign does not
+        // say which one is the drawn assembly: the sweep flags the steps instead.
         const double from = s.drawn() - 2.7;
         const Assemblies at = triadAssemblies(s.mechanism, s.plan, s.group(), s.crankAt(from, drawn));
         REQUIRE(at.solutions.size() >= 2);
-        int expected = -1;
-        double best = 0.0;
-        for (std::size_t k = 0; k < at.solutions.size(); ++k) {
-            if (at.solutions[k].determinantSign != drawnSign) continue;
-            std::vector<BodyState> bodies = s.crankAt(from, drawn);
-            applyAssembly(s.group(), at.solutions[k], bodies);
-            const double d = groupDistance(s.mechanism, s.group(), bodies, drawn);
-            if (expected < 0 || d < best) {
-                expected = static_cast<int>(k);
-                best = d;
-            }
-        }
-        REQUIRE(expected >= 0);
         MechanismSpec spec = triadNextToLockUp().spec();
         spec.motion.drivers[0].from = from;
         spec.motion.drivers[0].to = from + 0.02;
         spec.motion.steps = 2;
         const Mechanism m(spec);
         const SweepResult result = sweep(m, s.plan);
-        REQUIRE(result.steps[0].outcome.ok());
-        std::vector<BodyState> bodies = s.crankAt(from, drawn);
-        applyAssembly(s.group(), at.solutions[static_cast<std::size_t>(expected)], bodies);
-        CHECK(groupDistance(m, s.group(), result.steps[0].bodies, bodies) <= 1e-9 * length);
-        CHECK(jointResidual(m, result.steps[0].bodies) <= 1e-12 * length);
-        CHECK(result.steps[1].outcome.ok());
+        for (const SweepStep& step : result.steps) {
+            INFO(describe(step.outcome));
+            CHECK_FALSE(step.outcome.ok());
+            CHECK(finite(step.bodies));
+            CHECK(step.reached[0] != step.x[0]);  // the last good state, short of the start
+            CHECK(jointResidual(m, step.bodies) <= 1e-12 * s.mechanism.lengthScale());
+        }
+        CHECK(result.failures == 2);
     }
     SUBCASE("beyond the upper lock-up no assembly exists: cannot-assemble, never NaN")
     {

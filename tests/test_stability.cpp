@@ -14,14 +14,19 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
+#include <random>
 #include <set>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/assur/plan.hpp"
 #include "dyad/assur/sweep.hpp"
+#include "dyad/core/load.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
 #include "support/mechanisms.hpp"
 
@@ -724,4 +729,455 @@ TEST_CASE("a range where the mechanism cannot assemble: exactly those steps flag
             }
         }
     }
+}
+
+namespace {
+
+// --- an independent reference: the drawn assembly continued in fine steps -------------
+
+/// A mechanism driven by one crank angle θ (the motor's coordinate), with its loop
+/// equations written here: F(q, θ) = 0 for the unknowns q, and the global positions of the
+/// compared points (link, point) as functions of q and θ.
+struct LoopModel {
+    std::string name;
+    Mechanism mechanism;
+    std::function<Eigen::VectorXd(const Eigen::VectorXd& q, double theta)> residual;
+    std::function<std::vector<Vec2>(const Eigen::VectorXd& q, double theta)> points;
+    std::vector<std::pair<const char*, const char*>> compared;  ///< (link, point) in the model
+    Eigen::VectorXd drawn;                                      ///< q as drawn
+    double drawnAngle = 0.0;                                    ///< θ as drawn
+    /// For a mechanism of dyads only: the compared points of the assembly with the drawn
+    /// sign of each dyad's transmission (its σ) at θ, nullopt where it does not assemble.
+    /// Past a gap, where the drawn assembly cannot be continued to θ either way, the sweep
+    /// re-enters on that signature (a dyad has two assemblies, of opposite sign).
+    std::function<std::optional<std::vector<Vec2>>(double theta)> signature;
+};
+
+Vec2 unit(double angle) { return {std::cos(angle), std::sin(angle)}; }
+double angleOf(const Vec2& v) { return std::atan2(v.y(), v.x()); }
+
+/// ∂F/∂q at (q, θ) by central differences.
+Eigen::MatrixXd loopJacobian(const LoopModel& model, const Eigen::VectorXd& q, double theta)
+{
+    Eigen::MatrixXd jacobian(model.residual(q, theta).size(), q.size());
+    for (Eigen::Index k = 0; k < q.size(); ++k) {
+        Eigen::VectorXd plus = q, minus = q;
+        plus[k] += 1e-7;
+        minus[k] -= 1e-7;
+        jacobian.col(k) = (model.residual(plus, theta) - model.residual(minus, theta)) / 2e-7;
+    }
+    return jacobian;
+}
+
+/// Newton on F(·, θ) from q (least-squares steps, so that a singular point is approached
+/// too); nullopt unless ‖F‖ ≤ 1e-12.
+std::optional<Eigen::VectorXd> newton(const LoopModel& model, Eigen::VectorXd q, double theta)
+{
+    for (int iteration = 0; iteration < 60; ++iteration) {
+        const Eigen::VectorXd f = model.residual(q, theta);
+        if (!f.allFinite() || !q.allFinite()) return std::nullopt;
+        if (f.norm() <= 1e-12) return q;
+        q -= loopJacobian(model, q, theta).completeOrthogonalDecomposition().solve(f);
+    }
+    return std::nullopt;
+}
+
+/// The tangent dq/dθ = −(∂F/∂q)⁻¹ ∂F/∂θ (least squares).
+Eigen::VectorXd tangent(const LoopModel& model, const Eigen::VectorXd& q, double theta)
+{
+    const Eigen::VectorXd dtheta = (model.residual(q, theta + 1e-7) - model.residual(q, theta - 1e-7)) / 2e-7;
+    return -loopJacobian(model, q, theta).completeOrthogonalDecomposition().solve(dtheta);
+}
+
+/// The drawn assembly continued from the drawing in direction `direction` (±1) over at
+/// most `span` [rad], in sub-steps of at most 0.25° (a tangent predictor, halved when the
+/// corrector moves more than a tenth of the predicted step: no jump to another assembly),
+/// until it locks up. Returns q at every angle of `stops` it reaches (angles unwrapped).
+std::map<double, Eigen::VectorXd> fineContinuation(const LoopModel& model, int direction, double span,
+                                                   std::vector<double> stops)
+{
+    std::sort(stops.begin(), stops.end(), [&](double a, double b) { return direction * a < direction * b; });
+    const double fine = 0.25 * std::numbers::pi / 180.0;
+    const double end = model.drawnAngle + direction * span;
+    std::map<double, Eigen::VectorXd> reached;
+    double theta = model.drawnAngle;
+    Eigen::VectorXd q = model.drawn;
+    // The first grid point is off the drawn angle by an odd fraction: no grid point falls
+    // exactly on a change point drawn at a round angle.
+    double grid = theta + direction * 0.1234567 * fine;
+    double step = fine;
+    std::size_t next = 0;
+    while (next < stops.size() && direction * (stops[next] - theta) <= 0.0) {
+        if (stops[next] == theta) reached[stops[next]] = q;
+        ++next;
+    }
+    while (direction * (end - theta) > 0.0) {
+        double goal = grid;
+        if (next < stops.size() && direction * (stops[next] - goal) < 0.0) goal = stops[next];
+        if (direction * (goal - end) > 0.0) goal = end;
+        if (std::abs(goal - theta) > step) goal = theta + direction * step;
+        const Eigen::VectorXd predicted = q + tangent(model, q, theta) * (goal - theta);
+        const std::optional<Eigen::VectorXd> solved = newton(model, predicted, goal);
+        const double predictedStep = (predicted - q).norm();
+        if (!solved || (*solved - predicted).norm() > 0.1 * predictedStep + 1e-9) {
+            step = 0.5 * std::abs(goal - theta);
+            if (step < 1e-9) break;  // a lock-up (or a toggle): the drawn assembly ends here
+            continue;
+        }
+        q = *solved;
+        theta = goal;
+        step = std::min(fine, 2.0 * step);
+        if (theta == grid) grid += direction * fine;
+        while (next < stops.size() && stops[next] == theta) reached[stops[next++]] = q;
+    }
+    return reached;
+}
+
+/// The configurations that continue the drawn assembly to crank angle x: the fine
+/// continuation up and down from the drawing, over two turns each way, at every whole-turn
+/// equivalent of x. Empty if the drawn assembly cannot be continued to x either way.
+struct ReferenceSet {
+    std::map<double, std::vector<std::vector<Vec2>>> atAngle;  ///< by the step's x
+
+    ReferenceSet(const LoopModel& model, const std::vector<double>& angles)
+    {
+        std::vector<double> up, down;
+        for (double x : angles)
+            for (int turn = -3; turn <= 3; ++turn) {
+                const double lifted = x + turn * mech::kTurn;
+                if (lifted >= model.drawnAngle && lifted <= model.drawnAngle + 2 * mech::kTurn) up.push_back(lifted);
+                if (lifted <= model.drawnAngle && lifted >= model.drawnAngle - 2 * mech::kTurn) down.push_back(lifted);
+            }
+        for (int direction : {1, -1})
+            for (const auto& [lifted, q] :
+                 fineContinuation(model, direction, 2 * mech::kTurn, direction > 0 ? up : down))
+                for (double x : angles)
+                    if (std::abs(std::remainder(lifted - x, mech::kTurn)) < 1e-12)
+                        atAngle[x].push_back(model.points(q, lifted));
+    }
+};
+
+/// An ok step that is none of the configurations the drawn assembly continues to (nor,
+/// where it continues to none and every group is a dyad identified by its sign, the
+/// assembly with the drawn signature): a silent jump. Returns the distance to the nearest
+/// reference (∞ if there is none).
+double jumpDistance(const LoopModel& model, const ReferenceSet& references, double x, std::span<const BodyState> bodies,
+                    bool signatureIdentifies)
+{
+    double nearest = std::numeric_limits<double>::infinity();
+    const auto found = references.atAngle.find(x);
+    std::vector<std::vector<Vec2>> candidates;
+    if (found != references.atAngle.end())
+        candidates = found->second;
+    else if (signatureIdentifies && model.signature)
+        if (const auto signed_ = model.signature(x)) candidates.push_back(*signed_);
+    for (const std::vector<Vec2>& reference : candidates) {
+        double worst = 0.0;
+        for (std::size_t k = 0; k < model.compared.size(); ++k)
+            worst = std::max(
+                worst,
+                (pointOn(model.mechanism, bodies, model.compared[k].first, model.compared[k].second) - reference[k])
+                    .norm());
+        nearest = std::min(nearest, worst);
+    }
+    return nearest;
+}
+
+/// A four-bar O (0, 0), R (1, 0), crank O→P, coupler P→Q, rocker R→Q; q = (coupler angle,
+/// rocker angle).
+/// `mechanism` is the four-bar with its motion (points O, P, Q, R; links crank, coupler, rocker).
+LoopModel fourBarModel(const std::string& name, const Vec2& P, const Vec2& Q, Mechanism mechanism)
+{
+    const double a = P.norm(), b = (Q - P).norm(), c = (Q - Vec2(1, 0)).norm();
+    LoopModel model{
+        name, std::move(mechanism), {}, {}, {}, Eigen::Vector2d(angleOf(Q - P), angleOf(Q - Vec2(1, 0))), angleOf(P),
+        {}};
+    model.residual = [a, b, c](const Eigen::VectorXd& q, double theta) {
+        const Vec2 f = a * unit(theta) + b * unit(q[0]) - Vec2(1, 0) - c * unit(q[1]);
+        return Eigen::VectorXd(Eigen::Vector2d(f.x(), f.y()));
+    };
+    model.points = [a, b](const Eigen::VectorXd& q, double theta) {
+        return std::vector<Vec2>{a * unit(theta), a * unit(theta) + b * unit(q[0])};
+    };
+    model.compared = {{"crank", "P"}, {"coupler", "Q"}};
+    const Vec2 R(1, 0);
+    const int sigma = cross(R - P, Q - P) > 0.0 ? 1 : -1;
+    model.signature = [a, b, c, R, sigma](double theta) -> std::optional<std::vector<Vec2>> {
+        const Vec2 p = a * unit(theta);
+        const auto q = circleCircle(p, b, R, c, sigma);
+        if (!q) return std::nullopt;
+        return std::vector<Vec2>{p, *q};
+    };
+    return model;
+}
+
+LoopModel fourBarModel(const std::string& name, const Vec2& P, const Vec2& Q, double from, double to, int steps)
+{
+    return fourBarModel(name, P, Q, mech::fourBarThrough(name, P, Q).drive("motor", from, to, steps, 1.0).build());
+}
+
+/// An offset slider-crank: crank O (0, 0) → A (length r), rod A → B (length l), B on the
+/// guide y = e along x; q = (rod angle, B.x).
+LoopModel sliderCrankModel(double r, double l, double e, double drawn, int sigma, double from, double to, int steps)
+{
+    const Vec2 A = r * unit(drawn);
+    const double along = std::sqrt(l * l - (e - A.y()) * (e - A.y()));
+    const Vec2 B(A.x() + sigma * along, e);
+    test::MechanismBuilder builder("slider-crank");
+    builder.point("O", 0, 0).point("A", A.x(), A.y()).point("B", B.x(), B.y()).ground({"O"});
+    builder.link("crank", {"O", "A"}, 0.5).link("rod", {"A", "B"}, 1.0).link("slider", {"B"}, 2.0);
+    builder.revolute("O", "ground", "crank").revolute("A", "crank", "rod").revolute("B", "rod", "slider");
+    builder.prismatic("guide", "ground", "slider", "B", 1, 0);
+    builder.angle("motor", "O").drive("motor", from, to, steps, 1.0);
+    LoopModel model{"slider-crank", builder.build(), {}, {}, {}, Eigen::Vector2d(angleOf(B - A), B.x()), drawn, {}};
+    model.residual = [r, l, e](const Eigen::VectorXd& q, double theta) {
+        const Vec2 f = r * unit(theta) + l * unit(q[0]) - Vec2(q[1], e);
+        return Eigen::VectorXd(Eigen::Vector2d(f.x(), f.y()));
+    };
+    model.points = [r, e](const Eigen::VectorXd& q, double theta) {
+        return std::vector<Vec2>{r * unit(theta), Vec2(q[1], e)};
+    };
+    model.compared = {{"crank", "A"}, {"rod", "B"}};
+    model.signature = [r, l, e, sigma](double theta) -> std::optional<std::vector<Vec2>> {
+        const Vec2 a = r * unit(theta);
+        const double h2 = l * l - (e - a.y()) * (e - a.y());
+        if (h2 < 0.0) return std::nullopt;
+        return std::vector<Vec2>{a, Vec2(a.x() + sigma * std::sqrt(h2), e)};
+    };
+    return model;
+}
+
+/// samples/triad.yaml (mech::triadMechanism()): crank O→A3, binaries l1 A1→B1, l2 A2→B2,
+/// l3 A3→B3, the ternary {B1, B2, B3}; q = (l1, l2, l3 angles, ternary turn).
+LoopModel triadModel(double from, double to, int steps)
+{
+    MechanismSpec spec = mech::triadMechanism().spec();
+    spec.motion.drivers[0].from = from;
+    spec.motion.drivers[0].to = to;
+    spec.motion.steps = steps;
+    const Vec2 O(1.55, 0.6), A3(0.25, 1.25), A1(0.45, 0.95), A2(1.95, 0.2), B1(1.75, 1.0), B2(0.85, 1.7),
+        B3(1.55, 0.15);
+    const double crank = (A3 - O).norm(), l1 = (B1 - A1).norm(), l2 = (B2 - A2).norm(), l3 = (B3 - A3).norm();
+    const Vec2 side2 = B2 - B1, side3 = B3 - B1;
+    Eigen::VectorXd drawn(4);
+    drawn << angleOf(B1 - A1), angleOf(B2 - A2), angleOf(B3 - A3), 0.0;
+    LoopModel model{"triad", Mechanism(spec), {}, {}, {}, drawn, angleOf(A3 - O), {}};
+    const auto pins = [=](const Eigen::VectorXd& q, double theta) {
+        const Vec2 a3 = O + crank * unit(theta);
+        return std::array<Vec2, 4>{a3, A1 + l1 * unit(q[0]), A2 + l2 * unit(q[1]), a3 + l3 * unit(q[2])};
+    };
+    model.residual = [=](const Eigen::VectorXd& q, double theta) {
+        const auto p = pins(q, theta);
+        const Vec2 f2 = p[2] - p[1] - rotate(side2, std::cos(q[3]), std::sin(q[3]));
+        const Vec2 f3 = p[3] - p[1] - rotate(side3, std::cos(q[3]), std::sin(q[3]));
+        return Eigen::VectorXd(Eigen::Vector4d(f2.x(), f2.y(), f3.x(), f3.y()));
+    };
+    model.points = [=](const Eigen::VectorXd& q, double theta) {
+        const auto p = pins(q, theta);
+        return std::vector<Vec2>{p[0], p[1], p[2], p[3]};
+    };
+    model.compared = {{"crank", "A3"}, {"l1", "B1"}, {"l2", "B2"}, {"l3", "B3"}};
+    return model;
+}
+
+/// The issue's parallelogram (crank = rocker = 0.4, coupler = ground = 1) drawn at 60°.
+const char* const kParallelogram = R"(
+name: parallelogram
+gravity: [0.0, -9.81]
+points: {O: [0, 0], P: [0.2, 0.34641016151377546], Q: [1.2, 0.34641016151377546], R: [1.0, 0], A: [0.5, -0.3]}
+links:
+  ground: {points: [O, R, A]}
+  crank: {points: [O, P], mass: 1.0}
+  coupler: {points: [P, Q], mass: 2.0}
+  rocker: {points: [R, Q], mass: 1.5}
+joints:
+  O: {type: revolute, links: [ground, crank]}
+  P: {type: revolute, links: [crank, coupler]}
+  Q: {type: revolute, links: [coupler, rocker]}
+  R: {type: revolute, links: [ground, rocker]}
+actuators:
+  motor: {type: angle, joint: O}
+  cyl: {type: distance, points: [A, Q], links: [ground, rocker]}
+)";
+
+struct JumpCount {
+    int ok = 0, flagged = 0, jumps = 0;
+    std::string text;  ///< statuses in order, e.g. "ok ok singular"
+};
+
+/// Sweeps the model's motion by `method` and checks every ok step against the reference.
+JumpCount sweepAgainstReference(const LoopModel& model, Method method, const ReferenceSet& references)
+{
+    const Mechanism& m = model.mechanism;
+    const ActuatorId motor = m.actuatorId("motor");
+    const SweepResult result = sweep(m, decompose(m, std::span<const ActuatorId>(&motor, 1), method));
+    JumpCount count;
+    for (const SweepStep& step : result.steps) {
+        count.text += (count.text.empty() ? "" : " ") + std::string(toString(step.outcome.status));
+        if (!step.outcome.ok()) {
+            ++count.flagged;
+            continue;
+        }
+        ++count.ok;
+        // The plan and numeric methods solve a four-bar or slider-crank as a crank and one
+        // dyad, whose sign identifies its assembly; the global method's one group is not.
+        const double d = jumpDistance(model, references, step.x[0], step.bodies, method != Method::global);
+        if (d > 1e-6 * m.lengthScale()) {
+            ++count.jumps;
+            MESSAGE(model.name, " (", toString(method), "): silent jump at ", step.x[0] * 180 / std::numbers::pi, "°, ",
+                    d, " from the nearest continuation of the drawn assembly");
+        }
+    }
+    return count;
+}
+
+void printJumps(const char* kase, Method method, const JumpCount& count)
+{
+    std::printf("stability | %-34s | %-7s | %s; %d silent jumps\n", kase, std::string(toString(method)).c_str(),
+                count.text.c_str(), count.jumps);
+}
+
+std::vector<double> stepAngles(const Mechanism& m)
+{
+    std::vector<double> angles;
+    for (int k = 0; k < m.motion().steps; ++k) angles.push_back(m.motion().coordinate(0, k));
+    return angles;
+}
+
+/// The parallelogram's loop model with the motion of `motion` (a YAML flow map).
+LoopModel parallelogramModel(const std::string& motion)
+{
+    const Vec2 P(0.2, 0.34641016151377546), Q(1.2, 0.34641016151377546);
+    return fourBarModel("parallelogram", P, Q,
+                        loadMechanismFromString(std::string(kParallelogram) + "motion: " + motion + "\n"));
+}
+
+}  // namespace
+
+TEST_CASE("the parallelogram past its change point: flagged by every method, wherever the sub-steps land")
+{
+    // Drawn at 60°, driven to 241°: the path crosses the collinear change point at 180°.
+    // Continued analytically, the drawn parallelogram stays a parallelogram (its
+    // transmission sign flips); a closed form that keeps σ would be on the
+    // antiparallelogram. Both continue the drawn assembly: the step is flagged singular.
+    for (Method method : kMethods) {
+        CAPTURE(toString(method));
+        const LoopModel model = parallelogramModel("{by: motor, from: 241 deg, steps: 1}");
+        const ReferenceSet references(model, stepAngles(model.mechanism));
+        const JumpCount count = sweepAgainstReference(model, method, references);
+        printJumps("parallelogram 60° → 241°, one step", method, count);
+        CHECK(count.text == "singular");
+        // The same sweep whichever way the last bit of `to` rounds: a sub-step lands within
+        // 1e-5 of the change point (discriminant within ε) with one and past it with the other.
+        std::string statuses;
+        for (const char* to : {"4.1887902047863905", "4.188790204786391"}) {
+            const LoopModel swept =
+                parallelogramModel(std::string("{by: motor, from: 60 deg, to: ") + to + ", steps: 2}");
+            const JumpCount c = sweepAgainstReference(swept, method, ReferenceSet(swept, stepAngles(swept.mechanism)));
+            CHECK(c.jumps == 0);
+            if (statuses.empty()) statuses = c.text;
+            CHECK(c.text == statuses);
+            CHECK(c.text == "ok singular");
+        }
+    }
+}
+
+TEST_CASE("the triad past its lock-up: the drawn assembly the other way round, never another assembly")
+{
+    // samples/triad.yaml: going down from the drawing (153°) the drawn assembly locks up at
+    // about 40.5°; going up, −25° (= 335°) is reached freely (l1 at 48.1°). Another of the
+    // triad's assemblies with the drawn sign of det(J_kk) has l1 at −53.9°.
+    const double drawn = std::atan2(0.65, -1.3), deg = std::numbers::pi / 180.0;
+    for (Method method : kMethods) {
+        CAPTURE(toString(method));
+        const LoopModel start = triadModel(-25 * deg, -25 * deg, 1);
+        const ReferenceSet references(start, stepAngles(start.mechanism));
+        const JumpCount count = sweepAgainstReference(start, method, references);
+        printJumps("triad 153° → −25° (one step)", method, count);
+        CHECK(count.jumps == 0);
+        CHECK(count.text == "ok");
+        const ActuatorId motor = start.mechanism.actuatorId("motor");
+        const SweepResult result =
+            sweep(start.mechanism, decompose(start.mechanism, std::span<const ActuatorId>(&motor, 1), method));
+        const Vec2 l1 = pointOn(start.mechanism, result.steps[0].bodies, "l1", "B1") -
+                        pointOn(start.mechanism, result.steps[0].bodies, "l1", "A1");
+        CHECK(angleOf(l1) / deg == doctest::Approx(48.1).epsilon(0.002));
+        // After a lock-up inside the motion (153° → 0° in 4 steps): no step on another assembly.
+        const LoopModel down = triadModel(drawn, 0.0, 4);
+        const JumpCount d = sweepAgainstReference(down, method, ReferenceSet(down, stepAngles(down.mechanism)));
+        printJumps("triad 153° → 0° (4 steps)", method, d);
+        CHECK(d.jumps == 0);
+        CHECK(d.ok >= 3);
+    }
+}
+
+TEST_CASE("randomized coarse sweeps: every ok step is the drawn assembly continued (zero silent jumps)")
+{
+    // Coarse sweeps (3–7 steps over a full turn, from a random start) of random Grashof and
+    // non-Grashof four-bars, offset slider-cranks, parallelograms and the triad; each ok
+    // step of each method is compared with the fine continuation of the drawn assembly
+    // computed here (fineContinuation: this file's own Newton on the loop equations).
+    std::mt19937 random(20);
+    const auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(random); };
+    std::vector<LoopModel> models;
+    const auto motion = [&](double drawn, auto make) {
+        const int steps = std::uniform_int_distribution<int>(3, 7)(random);
+        const double from = drawn + uniform(-0.95, 0.95) * std::numbers::pi;
+        const double to = from + (uniform(0, 1) < 0.5 ? -1.0 : 1.0) * mech::kTurn;
+        models.push_back(make(from, to, steps));
+    };
+    for (int grashof = 0; grashof < 2; ++grashof) {
+        for (int made = 0; made < 12;) {
+            const double a = uniform(0.2, 1.6), b = uniform(0.2, 1.6), c = uniform(0.2, 1.6);
+            std::array<double, 4> sorted{a, b, c, 1.0};
+            std::sort(sorted.begin(), sorted.end());
+            const double margin = sorted[0] + sorted[3] - sorted[1] - sorted[2];
+            if (grashof ? margin > -0.05 : margin < 0.05) continue;
+            const double theta = uniform(0, mech::kTurn);
+            const Vec2 P = a * unit(theta);
+            const double reach = (P - Vec2(1, 0)).norm();
+            if (reach > b + c - 0.05 || reach < std::abs(b - c) + 0.05) continue;
+            const Vec2 Q = mech::circleIntersection(P, b, Vec2(1, 0), c, uniform(0, 1) < 0.5 ? 1 : -1);
+            const std::string name =
+                fmt::format("{} four-bar a {:.3f} b {:.3f} c {:.3f}", grashof ? "Grashof" : "non-Grashof", a, b, c);
+            motion(theta, [&](double from, double to, int steps) { return fourBarModel(name, P, Q, from, to, steps); });
+            ++made;
+        }
+    }
+    for (int made = 0; made < 8;) {
+        const double r = uniform(0.1, 0.5), l = uniform(0.3, 1.2), e = uniform(-0.4, 0.4),
+                     theta = uniform(0, mech::kTurn);
+        if (std::abs(e - r * std::sin(theta)) > l - 0.05) continue;
+        const int sigma = uniform(0, 1) < 0.5 ? 1 : -1;
+        motion(theta, [&](double from, double to, int steps) {
+            return sliderCrankModel(r, l, e, theta, sigma, from, to, steps);
+        });
+        ++made;
+    }
+    for (int made = 0; made < 4; ++made) {
+        const double a = uniform(0.2, 0.8), theta = uniform(0.2, std::numbers::pi - 0.2) * (made % 2 ? -1.0 : 1.0);
+        const Vec2 P = a * unit(theta);
+        motion(theta, [&](double from, double to, int steps) {
+            return fourBarModel("parallelogram", P, P + Vec2(1, 0), from, to, steps);
+        });
+    }
+    const double triadDrawn = std::atan2(0.65, -1.3);
+    for (int made = 0; made < 6; ++made) motion(triadDrawn, triadModel);
+
+    int ok = 0, flagged = 0, jumps = 0;
+    for (const LoopModel& model : models) {
+        CAPTURE(model.name);
+        const ReferenceSet references(model, stepAngles(model.mechanism));
+        for (Method method : kMethods) {
+            CAPTURE(toString(method));
+            const JumpCount count = sweepAgainstReference(model, method, references);
+            ok += count.ok;
+            flagged += count.flagged;
+            jumps += count.jumps;
+        }
+    }
+    std::printf("stability | %-34s | all     | %d ok, %d flagged, %d silent jumps (%zu sweeps × 3 methods)\n",
+                "randomized coarse sweeps", ok, flagged, jumps, models.size());
+    CHECK(jumps == 0);
+    CHECK(ok > flagged);  // not vacuous: most steps are solved
 }

@@ -416,6 +416,33 @@ TEST_CASE("a gap narrower than one step: the steps on both sides are solved on t
     }
 }
 
+TEST_CASE("a gap inside one step, with a sub-step exactly on the toggle: the step beyond it is solved")
+{
+    // Crank 0.3, coupler 0.65, rocker chosen so that the toggles are at 170° and 190°
+    // exactly (|PR| = b + c there). One step from 160° to 200°: the sub-steps of 5° land on
+    // 170° (singular: the discriminant within ε), the path cannot go on; 200° exists on
+    // the drawn elbow, reached from the drawing the other way round.
+    const double a = 0.3, b = 0.65, toggleAngle = deg(170);
+    const double c = std::sqrt(1.0 + a * a - 2 * a * std::cos(toggleAngle)) - b;
+    const Vec2 P0 = a * Vec2(std::cos(deg(160)), std::sin(deg(160)));
+    const Vec2 Q0 = circles(P0, b, Vec2(1, 0), c, 1);
+    const Mechanism m =
+        mech::fourBarThrough("toggle-edged gap", P0, Q0).drive("motor", deg(160), deg(200), 2, 1.0).build();
+    for (const Method method : {Method::plan, Method::numeric, Method::global}) {
+        INFO(toString(method));
+        const SweepResult result = sweep(m, decompose(m, std::vector<ActuatorId>{m.actuatorId("motor")}, method));
+        REQUIRE(result.steps.size() == 2);
+        for (const SweepStep& step : result.steps) {
+            INFO("crank at ", step.x[0] * 180 / kPi, "°: ", describe(step.outcome));
+            REQUIRE(step.outcome.ok());
+            const Vec2 P = a * Vec2(std::cos(step.x[0]), std::sin(step.x[0]));
+            const BodyState& rocker = step.bodies[m.linkId("rocker").index()];
+            CHECK((rocker.position(m.local(m.linkId("rocker"), m.pointId("Q"))) - circles(P, b, Vec2(1, 0), c, 1))
+                      .norm() <= 1e-9);
+        }
+    }
+}
+
 TEST_CASE("after a gap every method re-enters at the first step that assembles")
 {
     // From the second reference audit (a non-Grashof four-bar, crank steps of 6.6°, a gap of

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "dyad/assur/assembly.hpp"
+#include "dyad/assur/closed_form.hpp"
 #include "dyad/assur/equations.hpp"
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/assur/linear_algebra.hpp"
@@ -82,6 +83,12 @@ double elbowSine(const Elbow& e, std::span<const BodyState> bodies)
 
 int sign(double v) { return v > 0.0 ? 1 : (v < 0.0 ? -1 : 0); }
 
+/// Measure names of a sub-step rejected for a sign change of det(J_kk).
+constexpr std::string_view kSignChange = "determinant sign change";
+constexpr std::string_view kPredictedSignChange = "predicted determinant sign change";
+/// Measure name of a direct solve after a gap whose assembly a sign cannot identify.
+constexpr std::string_view kNotIdentified = "assembly not identified";
+
 class Continuation {
 public:
     Continuation(const Mechanism& mechanism, const Plan& plan, const SweepOptions& options)
@@ -90,12 +97,17 @@ public:
           options_(options),
           data_(mechanism, plan),
           elbows_(findElbows(mechanism, plan)),
-          detSigns_(plan.groups.size(), 0)
+          probes_(data_.groups),
+          detSigns_(plan.groups.size(), 0),
+          signs_(plan.groups.size(), 0),
+          predictedSigns_(plan.groups.size(), 0)
     {
         x_ = data_.x;  // drawn coordinates
         const Outcome start = solvePositions(mechanism_, plan_, data_, x_);
         if (!start.ok()) logger()->warn("sweep: the drawn configuration does not solve: {}", describe(start));
-        recordDeterminants(detSigns_);
+        determinantSigns(data_.bodies, x_, detSigns_, true);
+        for (const Group& group : plan_.groups)
+            if (!hasClosedForm(mechanism_, plan_, group)) signIdentified_ = false;
         good_ = data_.bodies;
         drawn_ = data_.bodies;
         drawnX_ = x_;
@@ -112,115 +124,89 @@ public:
 
     /// Moves from the last good state to `target`; returns the outcome and the number of
     /// sub-steps tried. On failure the state is the last good one (at coordinates()).
+    ///
+    /// A path that fails at a region without assemblies (some sub-step from the last good
+    /// state cannot assemble: a gap, or a toggle at its edge) is followed by a restart: the
+    /// target is taken only as the continuation of the drawn configuration, the nearest way
+    /// round and then the other way round for angle coordinates. A path that fails
+    /// otherwise (a crossed singularity or change point, a branch jump) is not restarted:
+    /// the drawn assembly cannot be continued past it, the step is flagged. The first step
+    /// (the continuation from the drawing to the motion's start) also tries the other way
+    /// round after any failure.
     Outcome advance(const std::vector<double>& target, int& substeps)
     {
-        // Right after failed steps the path from the last good state probably crosses a
-        // region without solutions: do not retry it when the failure was cannot-assemble.
-        const bool skipPath = gap_ && lastFailure_ == StepStatus::cannotAssemble;
+        const bool first = !started_;
+        started_ = true;
+        // Right after a step that stopped at a region without assemblies the path from the
+        // last good state crosses it again: do not retry it.
+        const bool skipPath = gap_ && blocked_;
         Outcome outcome;
+        bool blocked = true;
         if (!skipPath) {
-            outcome = continueTo(target, substeps);
-            // From a good step only a path without assemblies is worth a restart: it may
-            // cross a gap narrower than the step, and the target is solved directly.
-            if (outcome.ok() || (!gap_ && outcome.status != StepStatus::cannotAssemble)) {
+            outcome = continueTo(target, substeps, blocked);
+            if (outcome.ok() || (!blocked && !first)) {
                 gap_ = !outcome.ok();
-                lastFailure_ = outcome.status;
+                blocked_ = false;
                 return outcome;
             }
         }
-        const Outcome restarted = restart(target, substeps);
+        // Past a gap a direct solve may be taken (by its signs); the first step's path that
+        // failed otherwise (e.g. at a change point) is only retried the other way round.
+        const Outcome restarted = restart(target, substeps, first, blocked);
         if (restarted.ok()) {
-            if (!gap_)
+            if (first)
+                logger()->info(
+                    "sweep: the continuation to the start failed ({}); the start is reached the other way round",
+                    describe(outcome));
+            else if (!gap_)
                 logger()->warn(
                     "sweep: the path to this step crosses configurations without an assembly ({}); "
-                    "the step itself is solved on the same branch",
+                    "the step is solved by continuation from the drawn configuration",
                     describe(outcome));
             gap_ = false;
+            blocked_ = false;
             return restarted;
         }
         if (skipPath) outcome = restarted;
         gap_ = true;
-        lastFailure_ = outcome.status;
+        blocked_ = blocked;
         return outcome;
     }
 
     /// The first step of a sweep on a plan with triad groups (algorithms.md §2 "Triads"):
-    /// the state must be the triad's drawn assembly at `target`. The drawn assembly at x is
-    /// the end of the continuation of the drawn configuration to x (`reached` ok), checked
-    /// against the list of all assemblies at x: the state must be one of them (within
-    /// 1e-6·L). When the continuation failed, the assembly is chosen from the list by the
-    /// drawing's signature instead: same sign of det(J_kk) as drawn, and nearest the drawn
-    /// configuration (groupDistance); the later groups are then solved from there.
-    Outcome startOnDrawnAssembly(const std::vector<double>& target, const Outcome& reached)
+    /// the state reached by the continuation from the drawing (`reached` ok) is checked
+    /// against the list of all the triad's assemblies at the start: it must be one of them
+    /// (within 1e-6·L), else a warning is logged. A start the continuation did not reach
+    /// either way round stays flagged: no assembly is guessed.
+    Outcome startOnDrawnAssembly(const Outcome& reached)
     {
-        std::vector<std::size_t> triads;
-        for (std::size_t g = 0; g < plan_.groups.size(); ++g)
-            if (plan_.groups[g].kind == GroupKind::triad) triads.push_back(g);
-        if (triads.empty()) return reached;
+        if (!reached.ok()) return reached;
         const double tolerance = 1e-6 * mechanism_.lengthScale();
-        if (reached.ok()) {
-            for (std::size_t g : triads) {
-                const Group& group = plan_.groups[g];
-                const Assemblies all = triadAssemblies(mechanism_, plan_, group, data_.bodies);
-                const int nearest = nearestAssembly(mechanism_, group, all, data_.bodies);
-                std::vector<BodyState> listed = data_.bodies;
-                if (nearest >= 0) applyAssembly(group, all.solutions[static_cast<std::size_t>(nearest)], listed);
-                const double d = nearest >= 0 ? groupDistance(mechanism_, group, listed, data_.bodies) : -1.0;
-                if (nearest < 0 || d > tolerance)
-                    logger()->warn("sweep: the start of {} is not one of its {} assemblies (distance {:.3g})",
-                                   group.label(mechanism_), all.solutions.size(), d);
-                else
-                    logger()->debug("sweep: {} starts on assembly {} of {}", group.label(mechanism_), nearest + 1,
-                                    all.solutions.size());
-            }
-            return reached;
-        }
-        // The continuation did not reach the start: pick each triad's assembly by the drawing.
-        data_.bodies = drawn_;
-        std::vector<bool> placed(plan_.groups.size(), false);
-        Outcome solved = solvePositions(mechanism_, plan_, data_, target);
-        while (!solved.ok()) {
-            std::size_t failed = plan_.groups.size();
-            for (std::size_t g : triads)
-                if (!placed[g] && solved.group == plan_.groups[g].label(mechanism_)) failed = g;
-            if (failed == plan_.groups.size()) break;
-            const Group& group = plan_.groups[failed];
-            placed[failed] = true;
-            for (LinkId link : group.links) data_.bodies[link.index()] = drawn_[link.index()];
+        for (const Group& group : plan_.groups) {
+            if (group.kind != GroupKind::triad) continue;
             const Assemblies all = triadAssemblies(mechanism_, plan_, group, data_.bodies);
-            int chosen = -1;
-            double best = 0.0;
-            for (std::size_t k = 0; k < all.solutions.size(); ++k) {
-                const Assembly& a = all.solutions[k];
-                if (a.singular || (drawnSigns_[failed] != 0 && a.determinantSign != drawnSigns_[failed])) continue;
-                std::vector<BodyState> trial = data_.bodies;
-                applyAssembly(group, a, trial);
-                const double d = groupDistance(mechanism_, group, trial, drawn_);
-                if (chosen < 0 || d < best) {
-                    chosen = static_cast<int>(k);
-                    best = d;
-                }
-            }
-            if (chosen < 0) break;
-            applyAssembly(group, all.solutions[static_cast<std::size_t>(chosen)], data_.bodies);
-            logger()->info("sweep: the continuation to the start failed ({}); {} starts on assembly {} of {}",
-                           describe(reached), group.label(mechanism_), chosen + 1, all.solutions.size());
-            solved = solvePositions(mechanism_, plan_, data_, target);
+            const int nearest = nearestAssembly(mechanism_, group, all, data_.bodies);
+            std::vector<BodyState> listed = data_.bodies;
+            if (nearest >= 0) applyAssembly(group, all.solutions[static_cast<std::size_t>(nearest)], listed);
+            const double d = nearest >= 0 ? groupDistance(mechanism_, group, listed, data_.bodies) : -1.0;
+            if (nearest < 0 || d > tolerance)
+                logger()->warn("sweep: the start of {} is not one of its {} assemblies (distance {:.3g})",
+                               group.label(mechanism_), all.solutions.size(), d);
+            else
+                logger()->debug("sweep: {} starts on assembly {} of {}", group.label(mechanism_), nearest + 1,
+                                all.solutions.size());
         }
-        if (!solved.ok()) {
-            restore();
-            return reached;
-        }
-        x_ = target;
-        good_ = data_.bodies;
-        recordDeterminants(detSigns_);
-        gap_ = false;
-        lastFailure_ = StepStatus::ok;
-        return solved;
+        return reached;
     }
 
 private:
-    Outcome continueTo(const std::vector<double>& target, int& substeps)
+    /// Continues from the last good state to `target` in sub-steps (halved on failure).
+    /// On failure `blocked` says whether the path runs into a region without assemblies: a
+    /// sub-step from the last good state could not be assembled (possibly with another one
+    /// landing exactly on the toggle at its edge), and none was rejected for a sign change
+    /// of det(J_kk) (then solutions exist beyond: a singularity or change point, not a gap,
+    /// even where a Newton solve stalled near it).
+    Outcome continueTo(const std::vector<double>& target, int& substeps, bool& blocked)
     {
         const std::vector<double> start = x_;
         double largest = 0.0;
@@ -232,6 +218,9 @@ private:
         double dt = full;
         std::vector<double> trial(target.size());
         Outcome last = Outcome::success();
+        bool unassembled = false;  // a sub-step from the current good state could not assemble
+        bool crossed = false;      // ... or was past a sign change of det(J_kk): solutions exist beyond
+        blocked = false;
         while (t < 1.0) {
             const double next = std::min(1.0, t + dt);
             for (std::size_t d = 0; d < target.size(); ++d)
@@ -242,19 +231,32 @@ private:
             if (last.ok()) {
                 t = next;
                 dt = std::min(full, 2.0 * dt);
+                unassembled = false;
+                crossed = false;
                 continue;
             }
+            if (last.status == StepStatus::cannotAssemble) unassembled = true;
+            if (last.measureName == kSignChange || last.measureName == kPredictedSignChange) crossed = true;
             restore();
             dt *= 0.5;
-            if (dt < smallest * 0.999999) return last;
+            if (dt < smallest * 0.999999) {
+                blocked = unassembled && !crossed;
+                return last;
+            }
         }
         return Outcome::success();
     }
 
-    /// After a gap: a direct solve at `target` from the last good state, else a
-    /// continuation from the drawn configuration (both ways round for angle coordinates),
-    /// keeping the branch (determinant signs).
-    Outcome restart(const std::vector<double>& target, int& substeps)
+    /// After a path that ran into a region without assemblies (`pastGap`), and at the first
+    /// step after any failure. A direct solve at the target, from the last good state and
+    /// from the drawing, is taken when `pastGap`, every group's assembly is identified by
+    /// the sign of its det(J_kk) (signIdentified_) and the signs are those of its start; otherwise it only
+    /// tells whether the target assembles at all, and the target is taken only as the
+    /// continuation of the drawn configuration, the nearest way round and then the other
+    /// way round for angle coordinates (`skipNearest`: the nearest way was the failed path
+    /// itself). On failure the state is the last good one and the outcome is the direct
+    /// solve's when it found no assembly, else the failure of the continuation.
+    Outcome restart(const std::vector<double>& target, int& substeps, bool skipNearest, bool pastGap)
     {
         const std::vector<double> savedX = x_;
         const std::vector<BodyState> savedGood = good_;
@@ -265,16 +267,15 @@ private:
             detSigns_ = savedSigns;
             restore();
         };
-        // Direct solves, from the last good state and from the drawing (each with its branch).
         ++substeps;
         data_.bodies = good_;
-        const Outcome fromGood = restartAt(target);
+        const Outcome fromGood = restartAt(target, pastGap);
         if (fromGood.ok()) return fromGood;
         ++substeps;
         good_ = drawn_;
         detSigns_ = drawnSigns_;
         data_.bodies = drawn_;
-        const Outcome fromDrawn = restartAt(target);
+        const Outcome fromDrawn = restartAt(target, pastGap);
         if (fromDrawn.ok()) return fromDrawn;
         backToSaved();
         // Both proved that the target has no solution (a closed form's negative discriminant;
@@ -284,7 +285,7 @@ private:
             return o.status == StepStatus::cannotAssemble && o.measureName != kNewtonResidual;
         };
         if (proven(fromGood) && proven(fromDrawn)) return fromGood;
-        const Outcome outcome = fromGood;
+        std::optional<Outcome> continued;
         std::vector<double> firstWay;
         for (int way = 0; way < 2; ++way) {
             std::vector<double> equivalent = target;
@@ -296,47 +297,61 @@ private:
             }
             if (way == 1 && equivalent == firstWay) break;
             firstWay = equivalent;
+            if (way == 0 && skipNearest) continue;
             x_ = drawnX_;
             good_ = drawn_;
             detSigns_ = drawnSigns_;
             restore();
-            const Outcome reached = continueTo(equivalent, substeps);
+            bool blocked = false;
+            const Outcome reached = continueTo(equivalent, substeps, blocked);
             if (reached.ok()) {
                 x_ = target;  // the same configuration: angle residuals are wrapped
                 return reached;
             }
+            if (!continued) continued = reached;
             backToSaved();
         }
-        return outcome;
+        if (fromGood.measureName != kNotIdentified) return fromGood;
+        return continued ? *continued : fromGood;
     }
 
-    /// A direct solve at `x` from the current state, accepted if it keeps the branch: the
-    /// determinant signs of the numeric groups (invariant along any regular path; elbow
-    /// orientations are not, in groups larger than a dyad).
-    Outcome restartAt(const std::vector<double>& x)
+    /// A direct solve at `x` from the current state, taken if `take` (past a gap), every
+    /// group's assembly is identified by its det sign and the signs are the current ones; else the solve's
+    /// failure, or branchJump (measure kNotIdentified: the solve found an assembly, but
+    /// which one it is, a sign cannot tell).
+    Outcome restartAt(const std::vector<double>& x, bool take)
     {
         const Outcome solved = solvePositions(mechanism_, plan_, data_, x);
         if (!solved.ok()) return solved;
-        std::vector<int> signs(plan_.groups.size(), 0);
-        recordDeterminants(signs);
-        for (std::size_t g = 0; g < signs.size(); ++g)
-            if (signs[g] != 0 && detSigns_[g] != 0 && signs[g] != detSigns_[g])
+        if (!take || !signIdentified_) return Outcome{StepStatus::branchJump, "sweep", "position", kNotIdentified, 0.0};
+        determinantSigns(data_.bodies, x, signs_, true);
+        for (std::size_t g = 0; g < signs_.size(); ++g)
+            if (signs_[g] != 0 && detSigns_[g] != 0 && signs_[g] != detSigns_[g])
                 return Outcome{StepStatus::branchJump, plan_.groups[g].label(mechanism_), "position",
-                               "determinant sign", static_cast<double>(signs[g])};
+                               "determinant sign", static_cast<double>(signs_[g])};
         x_ = x;
         good_ = data_.bodies;
-        detSigns_ = signs;
+        for (std::size_t g = 0; g < signs_.size(); ++g)
+            if (signs_[g] != 0) detSigns_[g] = signs_[g];
         return Outcome::success();
     }
 
-    void recordDeterminants(std::vector<int>& signs) const
+    /// The signs of det(J_kk) of every group in the state `bodies` (the scaled block,
+    /// sweep.hpp), 0 where it is not known: with `gated`, where the block's rcond is below
+    /// kSingularRcond; without, only where det is exactly 0. For a closed-form dyad this is
+    /// the sign of its transmission (the RRR's h, the 2×2 determinant of the other dyads).
+    void determinantSigns(std::span<const BodyState> bodies, const std::vector<double>& x, std::vector<int>& signs,
+                          bool gated)
     {
-        // Only numeric groups, and only where the sign is meaningful (not singular).
         for (std::size_t g = 0; g < plan_.groups.size(); ++g) {
-            const auto& lu = data_.groups[g].lu;
-            const bool known = plan_.groups[g].solver == SolverKind::numeric &&
-                               reciprocalCondition(lu, data_.groups[g].jacobian) >= kSingularRcond;
-            signs[g] = known ? sign(lu.determinant()) : 0;
+            GroupWorkspace& w = probes_[g];
+            signs[g] = 0;
+            if (w.jacobian.rows() != w.jacobian.cols() || w.jacobian.rows() == 0) continue;
+            assembleGroup(mechanism_, plan_, plan_.groups[g], bodies, x, w, true);
+            if (!w.jacobian.allFinite()) continue;
+            w.lu.compute(w.jacobian);
+            if (gated && !(reciprocalCondition(w.lu, w.jacobian) >= kSingularRcond)) continue;
+            signs[g] = sign(w.lu.determinant());
         }
     }
 
@@ -383,18 +398,27 @@ private:
             data_.bodies = good_;
         }
         predicted_ = data_.bodies;
+        determinantSigns(predicted_, x, predictedSigns_, false);
 
         Outcome outcome = solvePositions(mechanism_, plan_, data_, x);
         if (!outcome.ok()) return outcome;
 
-        // A numeric group's determinant changing sign: a singularity was crossed.
-        std::vector<int> signs(plan_.groups.size(), 0);
-        recordDeterminants(signs);
+        // A group's det(J_kk) changing sign, in the solved state or in the prediction (the
+        // tangent of the continuation): a singularity was crossed. A closed form keeps its
+        // σ, so its own sign never changes: past a change point it would be the other
+        // assembly, and only the prediction shows that the continuation crossed.
+        determinantSigns(data_.bodies, x, signs_, true);
         for (std::size_t g = 0; g < plan_.groups.size(); ++g) {
-            if (signs[g] != 0 && detSigns_[g] != 0 && signs[g] != detSigns_[g]) {
+            const int known = detSigns_[g];
+            if (known == 0) continue;
+            const bool solvedFlips = signs_[g] != 0 && signs_[g] != known;
+            const bool predictedFlips = predictedSigns_[g] != 0 && predictedSigns_[g] != known;
+            if (solvedFlips || predictedFlips) {
+                GroupWorkspace& w = probes_[g];
+                assembleGroup(mechanism_, plan_, plan_.groups[g], solvedFlips ? data_.bodies : predicted_, x, w, true);
+                w.lu.compute(w.jacobian);
                 return Outcome{StepStatus::singular, plan_.groups[g].label(mechanism_), "position",
-                               "determinant sign change",
-                               reciprocalCondition(data_.groups[g].lu, data_.groups[g].jacobian)};
+                               solvedFlips ? kSignChange : kPredictedSignChange, reciprocalCondition(w.lu, w.jacobian)};
             }
         }
         // An elbow flipping although the predictor kept it clearly on its side: branch jump.
@@ -423,7 +447,9 @@ private:
         }
         x_ = x;
         good_ = data_.bodies;
-        detSigns_ = signs;
+        // A sign that is not known here (rcond below the threshold) keeps the last known one.
+        for (std::size_t g = 0; g < signs_.size(); ++g)
+            if (signs_[g] != 0) detSigns_[g] = signs_[g];
         return Outcome::success();
     }
 
@@ -441,14 +467,21 @@ private:
     const SweepOptions& options_;
     Data data_;
     std::vector<std::vector<Elbow>> elbows_;
-    std::vector<int> detSigns_;
+    std::vector<GroupWorkspace> probes_;  ///< workspaces of the determinant signs (the solves keep data_'s)
+    std::vector<int> detSigns_;           ///< the last known sign of each group's det(J_kk), 0 if never known
+    std::vector<int> signs_, predictedSigns_;
+    /// Every group has at most two assemblies for given inputs, of opposite det(J_kk) sign
+    /// (the units and dyads that have a closed form, whichever method solves them): a sign
+    /// identifies the assembly. Not so for triads (up to six) and other numeric groups.
+    bool signIdentified_ = true;
     std::vector<double> x_;
     std::vector<double> maxStep_;
     std::vector<BodyState> good_, predicted_, drawn_;
     std::vector<double> drawnX_;
     std::vector<int> drawnSigns_;
-    bool gap_ = false;  ///< the previous step failed
-    StepStatus lastFailure_ = StepStatus::ok;
+    bool gap_ = false;      ///< the previous step failed
+    bool blocked_ = false;  ///< ... at a region without assemblies (its path is not retried)
+    bool started_ = false;  ///< a step was tried
 };
 
 void zeroRates(std::vector<BodyState>& bodies)
@@ -504,7 +537,7 @@ SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptio
             target[d] = step.x[d] + turns[d];
         }
         step.outcome = continuation.advance(target, step.substeps);
-        if (k == 0) step.outcome = continuation.startOnDrawnAssembly(target, step.outcome);
+        if (k == 0) step.outcome = continuation.startOnDrawnAssembly(step.outcome);
         const bool positioned = step.outcome.ok();
         step.reached = continuation.coordinates();
         for (std::size_t d = 0; d < drivers; ++d) step.reached[d] -= turns[d];

@@ -80,19 +80,36 @@ struct SweepResult {
 /// motion's drivers in their order (else std::invalid_argument). Starts at the drawn
 /// configuration, continues the coordinates to their start values (angle coordinates to
 /// the equivalent of `from` nearest the drawn value: whole turns are free) in sub-steps
-/// of at most maxAngleStep / maxLengthStep, then through every step. Each sub-step:
-/// predictor q + (dq/dx)Δx, corrector: the group solves; rejected (and halved) when the
-/// solve fails, when a numeric group's det(J_kk) changes sign (a singularity crossed),
-/// when an elbow of a numeric group flips against the predictor (branch jump) or when
-/// the correction exceeds half the predicted step. A step that still fails records its
-/// outcome and the sweep goes on from the last good state. Angles stay unwrapped.
+/// of at most maxAngleStep / maxLengthStep, then through every step. Angles stay unwrapped.
+///
+/// The branch rule: a step is `ok` only as the drawn assembly continued along a path.
+/// Each sub-step: predictor q + (dq/dx)Δx (the velocity solve at unit time), corrector:
+/// the group solves; rejected (and halved) when the solve fails, when the sign of a
+/// group's det(J_kk) (the scaled block, every group; for a closed-form dyad the sign of
+/// its transmission: the RRR's h, the 2×2 determinant of the others) differs from the
+/// last known one in the solved state or in the prediction (a singularity or change
+/// point crossed: `singular`), when an elbow of a numeric group flips against the
+/// predictor (`branchJump`) or when the correction exceeds half the predicted step. A
+/// closed form keeps its σ, so past a change point it would give the other assembly with
+/// its own sign unchanged: the predictor, which follows the continuation, shows the
+/// crossing to first order wherever the sub-steps land. A step that still fails records
+/// its outcome and the sweep goes on from the last good state; at a change point both
+/// branches continue the drawn assembly, so no branch is taken: the steps beyond it are
+/// flagged `singular` for as long as their path crosses it.
+///
+/// Gaps: when a sub-step of a failed path could not be assembled (a region without
+/// assemblies, or a toggle at its edge on which a sub-step landed), the target is taken
+/// only as the continuation of the drawn configuration to it, the nearest way round
+/// first, then the other way round for angle coordinates; the first step (the way to the
+/// motion's start) tries the other way round after any failure. A direct solve at the
+/// target only tells whether it assembles at all (its solution is never taken: a sign
+/// does not identify one of a triad's up to six assemblies). A step the drawn assembly
+/// cannot be continued to either way is flagged with the failure the continuation met.
 /// Triad groups (assembly.hpp) at the first step: the continued state is checked against
-/// the list of all the triad's assemblies at the start; if the continuation to the start
-/// failed, the start assembly is taken from that list instead: the one with the drawn
-/// sign of det(J_kk) nearest the drawn configuration. The per-step solves
-/// (solvePositions/Velocities/Accelerations, solveReactions) allocate nothing once the
-/// Data exists (tests/test_sweep.cpp counts allocations); the sweep's own bookkeeping
-/// (SweepStep, sub-step vectors) does allocate.
+/// the list of all the triad's assemblies at the start (a warning if it is none of them).
+/// The per-step solves (solvePositions/Velocities/Accelerations, solveReactions) allocate
+/// nothing once the Data exists (tests/test_sweep.cpp counts allocations); the sweep's own
+/// bookkeeping (SweepStep, sub-step vectors, the determinant signs) does allocate.
 SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptions& options = {});
 
 }  // namespace dyad
