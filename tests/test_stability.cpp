@@ -1074,6 +1074,7 @@ TEST_CASE("the parallelogram past its change point: flagged by every method, whe
             const LoopModel swept =
                 parallelogramModel(std::string("{by: motor, from: 60 deg, to: ") + to + ", steps: 2}");
             const JumpCount c = sweepAgainstReference(swept, method, ReferenceSet(swept, stepAngles(swept.mechanism)));
+            printJumps((std::string("parallelogram 60° → 240°, to: ") + to).c_str(), method, c);
             CHECK(c.jumps == 0);
             if (statuses.empty()) statuses = c.text;
             CHECK(c.text == statuses);
@@ -1164,20 +1165,24 @@ TEST_CASE("randomized coarse sweeps: every ok step is the drawn assembly continu
     const double triadDrawn = std::atan2(0.65, -1.3);
     for (int made = 0; made < 6; ++made) motion(triadDrawn, triadModel);
 
-    int ok = 0, flagged = 0, jumps = 0;
+    std::map<Method, JumpCount> total;
     for (const LoopModel& model : models) {
         CAPTURE(model.name);
         const ReferenceSet references(model, stepAngles(model.mechanism));
         for (Method method : kMethods) {
             CAPTURE(toString(method));
             const JumpCount count = sweepAgainstReference(model, method, references);
-            ok += count.ok;
-            flagged += count.flagged;
-            jumps += count.jumps;
+            total[method].ok += count.ok;
+            total[method].flagged += count.flagged;
+            total[method].jumps += count.jumps;
         }
     }
-    std::printf("stability | %-34s | all     | %d ok, %d flagged, %d silent jumps (%zu sweeps × 3 methods)\n",
-                "randomized coarse sweeps", ok, flagged, jumps, models.size());
-    CHECK(jumps == 0);
-    CHECK(ok > flagged);  // not vacuous: most steps are solved
+    for (Method method : kMethods) {
+        const JumpCount& t = total[method];
+        std::printf("stability | %-34s | %-7s | %d ok, %d flagged, %d silent jumps (%zu sweeps)\n",
+                    "randomized coarse sweeps", std::string(toString(method)).c_str(), t.ok, t.flagged, t.jumps,
+                    models.size());
+        CHECK(t.jumps == 0);
+        CHECK(t.ok > t.flagged);  // not vacuous: most steps are solved
+    }
 }

@@ -98,13 +98,18 @@ struct SweepResult {
 /// flagged `singular` for as long as their path crosses it.
 ///
 /// Gaps: when a sub-step of a failed path could not be assembled (a region without
-/// assemblies, or a toggle at its edge on which a sub-step landed), the target is taken
-/// only as the continuation of the drawn configuration to it, the nearest way round
-/// first, then the other way round for angle coordinates; the first step (the way to the
-/// motion's start) tries the other way round after any failure. A direct solve at the
-/// target only tells whether it assembles at all (its solution is never taken: a sign
-/// does not identify one of a triad's up to six assemblies). A step the drawn assembly
-/// cannot be continued to either way is flagged with the failure the continuation met.
+/// assemblies, or a toggle at its edge on which a sub-step landed) and none was rejected
+/// for a sign change, the step is restarted. A direct solve at the target (from the last
+/// good state, then from the drawing) is taken when every group of the plan is a unit or
+/// dyad with a closed-form pattern (whichever method solves it: at most two assemblies,
+/// of opposite det sign, so the sign identifies the assembly: the drawn branch's
+/// signature) and its signs are the drawn ones. Otherwise (a triad: up to six assemblies,
+/// several with one sign; any other numeric group; the global method's single group) it
+/// only tells whether the target assembles at all, and the target is taken only as the
+/// continuation of the drawn configuration to it, the nearest way round first, then the
+/// other way round for angle coordinates. The first step (the way to the motion's start)
+/// tries the other way round after any failure (never a direct solve). A step reached
+/// neither way is flagged with the failure met on the way (`reached` is where it stopped).
 /// Triad groups (assembly.hpp) at the first step: the continued state is checked against
 /// the list of all the triad's assemblies at the start (a warning if it is none of them).
 /// The per-step solves (solvePositions/Velocities/Accelerations, solveReactions) allocate
