@@ -126,13 +126,14 @@ public:
     /// sub-steps tried. On failure the state is the last good one (at coordinates()).
     ///
     /// A path that fails at a region without assemblies (some sub-step from the last good
-    /// state cannot assemble: a gap, or a toggle at its edge) is followed by a restart: the
-    /// target is taken only as the continuation of the drawn configuration, the nearest way
-    /// round and then the other way round for angle coordinates. A path that fails
-    /// otherwise (a crossed singularity or change point, a branch jump) is not restarted:
-    /// the drawn assembly cannot be continued past it, the step is flagged. The first step
-    /// (the continuation from the drawing to the motion's start) also tries the other way
-    /// round after any failure.
+    /// state cannot assemble: a gap, or a toggle at its edge) is followed by a restart
+    /// (restart(): a direct solve where signs identify the assemblies, else the
+    /// continuation of the drawn configuration, the nearest way round and then the other
+    /// way round for angle coordinates). A path that fails otherwise (a crossed
+    /// singularity or change point, a branch jump) is not restarted: the drawn assembly
+    /// cannot be continued past it, the step is flagged. The first step (the continuation
+    /// from the drawing to the motion's start) also tries the other way round after any
+    /// failure.
     Outcome advance(const std::vector<double>& target, int& substeps)
     {
         const bool first = !started_;
