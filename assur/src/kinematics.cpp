@@ -110,18 +110,17 @@ double stepSize(const Eigen::VectorXd& step, double length)
 /// Newton step is negligible or no longer shrinking (at a singular root Newton only
 /// converges linearly; iterating on brings the state within ~sqrt(eps) of the
 /// singularity, so that the rcond test below recognises an exact toggle).
-Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std::size_t g, Data& data,
-                              std::span<const double> x, double scale, const SolveOptions& options)
+Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std::size_t g, std::span<BodyState> bodies,
+                              GroupWorkspace& w, std::span<const double> x, double scale, const SolveOptions& options)
 {
     const Group& group = plan.groups[g];
-    GroupWorkspace& w = data.groups[g];
     const double length = mechanism.lengthScale();
     const double floor = 1e-13 * scale;  // the default rule's tolerance
     const bool custom = options.tolerance > 0.0 && options.tolerance * scale > floor;
     const double tolerance = custom ? options.tolerance * scale : floor;
     Eigen::VectorXd& base = w.rhs;  // the rhs buffer holds the Newton base point during the position solve
 
-    assembleGroup(mechanism, plan, group, data.bodies, x, w, true);
+    assembleGroup(mechanism, plan, group, bodies, x, w, true);
     double residualNorm = w.residual.norm();
     double minResidual = residualNorm;
     double previousStep = std::numeric_limits<double>::infinity();
@@ -153,13 +152,13 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
         recent[static_cast<std::size_t>(iteration % 4)] = minResidual;
         previousStep = size;
 
-        saveCoordinates(group, data.bodies, base);
+        saveCoordinates(group, bodies, base);
         bool accepted = false;
         if (finiteStep) {
             double lambda = 1.0;
             for (int h = 0; h <= kLineSearchHalvings && !accepted; ++h, lambda *= 0.5) {
-                setCoordinates(group, data.bodies, base, w.step, lambda);
-                assembleGroup(mechanism, plan, group, data.bodies, x, w, false);
+                setCoordinates(group, bodies, base, w.step, lambda);
+                assembleGroup(mechanism, plan, group, bodies, x, w, false);
                 const double trial = w.residual.norm();
                 if (std::isfinite(trial) && (trial <= (1.0 - 1e-4 * lambda) * residualNorm || trial <= tolerance)) {
                     residualNorm = trial;
@@ -169,8 +168,8 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
         }
         if (!accepted) {
             // Newton direction useless (numerically singular Jacobian): Levenberg–Marquardt.
-            setCoordinates(group, data.bodies, base, w.step, 0.0);
-            assembleGroup(mechanism, plan, group, data.bodies, x, w, true);
+            setCoordinates(group, bodies, base, w.step, 0.0);
+            assembleGroup(mechanism, plan, group, bodies, x, w, true);
             const Eigen::MatrixXd jacobian = w.jacobian;
             const Eigen::VectorXd residual = w.residual;
             double mu = 1e-8 * std::max(1.0, jacobian.squaredNorm());
@@ -178,8 +177,8 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
                 w.step = levenbergMarquardtStep(jacobian, residual, mu);
                 if (!allFinite(w.step)) continue;
                 unscaleColumns(w.step, length);
-                setCoordinates(group, data.bodies, base, w.step, 1.0);
-                assembleGroup(mechanism, plan, group, data.bodies, x, w, false);
+                setCoordinates(group, bodies, base, w.step, 1.0);
+                assembleGroup(mechanism, plan, group, bodies, x, w, false);
                 const double trial = w.residual.norm();
                 if (std::isfinite(trial) && trial < residualNorm) {
                     residualNorm = trial;
@@ -187,8 +186,8 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
                 }
             }
             if (!accepted) {
-                setCoordinates(group, data.bodies, base, w.step, 0.0);
-                assembleGroup(mechanism, plan, group, data.bodies, x, w, true);
+                setCoordinates(group, bodies, base, w.step, 0.0);
+                assembleGroup(mechanism, plan, group, bodies, x, w, true);
                 residualNorm = w.residual.norm();
                 if (residualNorm <= 1e-10 * scale) {  // stalled at the round-off floor: accept
                     w.lu.compute(w.jacobian);
@@ -199,10 +198,11 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
             }
         }
         minResidual = std::min(minResidual, residualNorm);
-        assembleGroup(mechanism, plan, group, data.bodies, x, w, true);
+        assembleGroup(mechanism, plan, group, bodies, x, w, true);
     }
 
-    const double rcond = reciprocalCondition(w.lu, w.jacobian);  // linear_algebra.hpp: lu.rcond() without allocating
+    const double rcond =
+        reciprocalCondition(w.lu, w.jacobian, w.scratch);  // linear_algebra.hpp: lu.rcond() without allocating
     if (!(rcond >= kSingularRcond)) return failure(StepStatus::singular, mechanism, group, "position", "rcond", rcond);
     return Outcome::success();
 }
@@ -234,20 +234,20 @@ void kinematicRhs(const Mechanism& mechanism, const Plan& plan, const Group& gro
     }
 }
 
-Outcome solveNumericRates(const Mechanism& mechanism, const Plan& plan, std::size_t g, Data& data,
-                          std::span<const double> rates, int order)
+Outcome solveNumericRates(const Mechanism& mechanism, const Plan& plan, std::size_t g, std::span<BodyState> bodies,
+                          GroupWorkspace& w, std::span<const double> rates, int order)
 {
     const Group& group = plan.groups[g];
-    GroupWorkspace& w = data.groups[g];
     const char* stage = order == 1 ? "velocity" : "acceleration";
-    const double rcond = reciprocalCondition(w.lu, w.jacobian);  // linear_algebra.hpp: lu.rcond() without allocating
+    const double rcond =
+        reciprocalCondition(w.lu, w.jacobian, w.scratch);  // linear_algebra.hpp: lu.rcond() without allocating
     if (!(rcond >= kSingularRcond)) return failure(StepStatus::singular, mechanism, group, stage, "rcond", rcond);
-    kinematicRhs(mechanism, plan, group, data.bodies, rates, order, w);
+    kinematicRhs(mechanism, plan, group, bodies, rates, order, w);
     w.step = w.lu.solve(w.rhs);
     if (!allFinite(w.step)) return failure(StepStatus::singular, mechanism, group, stage, "rcond", rcond);
     unscaleColumns(w.step, mechanism.lengthScale());
     for (std::size_t k = 0; k < group.links.size(); ++k) {
-        BodyState& b = data.bodies[group.links[k].index()];
+        BodyState& b = bodies[group.links[k].index()];
         const auto i = static_cast<Eigen::Index>(3 * k);
         if (order == 1) {
             b.v = Vec2(w.step[i], w.step[i + 1]);
@@ -266,15 +266,16 @@ using Stage = KinematicStage;
 constexpr std::size_t index(Stage stage) { return static_cast<std::size_t>(stage); }
 
 /// The numeric solve of one stage of group g.
-Outcome solveNumericStage(const Mechanism& mechanism, const Plan& plan, std::size_t g, Data& data,
-                          std::span<const double> values, Stage stage, double& scale, const SolveOptions& options)
+Outcome solveNumericStage(const Mechanism& mechanism, const Plan& plan, std::size_t g, std::span<BodyState> bodies,
+                          GroupWorkspace& w, std::span<const double> values, Stage stage, double& scale,
+                          const SolveOptions& options)
 {
     switch (stage) {
     case Stage::position:
         if (scale < 0.0) scale = positionScale(mechanism);  // computed once per call (it loops over every point)
-        return solveNumericPositions(mechanism, plan, g, data, values, scale, options);
-    case Stage::velocity: return solveNumericRates(mechanism, plan, g, data, values, 1);
-    case Stage::acceleration: return solveNumericRates(mechanism, plan, g, data, values, 2);
+        return solveNumericPositions(mechanism, plan, g, bodies, w, values, scale, options);
+    case Stage::velocity: return solveNumericRates(mechanism, plan, g, bodies, w, values, 1);
+    case Stage::acceleration: return solveNumericRates(mechanism, plan, g, bodies, w, values, 2);
     }
     return Outcome::success();
 }
@@ -293,43 +294,6 @@ Outcome solveNumericStage(const Mechanism& mechanism, const Plan& plan, std::siz
                           : failedStage == Stage::velocity
                               ? solveClosedFormVelocities(mechanism, plan, group, bodies, v)
                               : solveClosedFormAccelerations(mechanism, plan, group, bodies, v);
-        if (!outcome.ok()) return outcome;
-    }
-    return Outcome::success();
-}
-
-/// Stages `first` … `last` of group g, in order; stops at the first failure and sets
-/// `failedStage`.
-Outcome solveGroupStages(const Mechanism& mechanism, const Plan& plan, std::size_t g, Data& data,
-                         const std::array<std::span<const double>, 3>& values, Stage first, Stage last, double& scale,
-                         const SolveOptions& options, Stage& failedStage)
-{
-    const Group& group = plan.groups[g];
-    checkGroup(mechanism, group);
-    Stage numericFrom = first;
-    if (group.solver == SolverKind::closedForm) {
-        // The cached layout is passed straight on (no lookup per group and stage).
-        const bool cached = plan.closedForms.size() == plan.groups.size() && plan.closedForms[g];
-        Outcome outcome =
-            cached ? solveClosedFormStages(mechanism, plan, group, *plan.closedForms[g], data.bodies, values, first,
-                                           last, failedStage)
-                   : solveUncachedStages(mechanism, plan, group, data.bodies, values, first, last, failedStage);
-        if (outcome.ok()) return outcome;
-        if (outcome.status != StepStatus::noConvergence) return outcome;
-        // A closed form that does not handle this group: solve it numerically instead.
-        logger()->debug("closed form of {} unavailable ({}), solving it numerically", group.label(mechanism),
-                        describe(outcome));
-        numericFrom = failedStage;
-        if (numericFrom != Stage::position) {
-            // The numeric rates need the LU at the current positions.
-            const std::span<const double> x = first == Stage::position ? values[0] : std::span<const double>(data.x);
-            assembleGroup(mechanism, plan, group, data.bodies, x, data.groups[g], true);
-            data.groups[g].lu.compute(data.groups[g].jacobian);
-        }
-    }
-    for (std::size_t k = index(numericFrom); k <= index(last); ++k) {
-        failedStage = static_cast<Stage>(k);
-        Outcome outcome = solveNumericStage(mechanism, plan, g, data, values[k], failedStage, scale, options);
         if (!outcome.ok()) return outcome;
     }
     return Outcome::success();
@@ -356,7 +320,8 @@ Outcome solveStages(const Mechanism& mechanism, const Plan& plan, Data& data,
         if (failedAt <= index(first)) break;  // nothing left to solve in the later groups
         const Stage upTo = static_cast<Stage>(failedAt - 1);
         Stage failedStage = first;
-        Outcome outcome = solveGroupStages(mechanism, plan, g, data, values, first, upTo, scale, options, failedStage);
+        Outcome outcome = solveGroupKinematics(mechanism, plan, g, data.bodies, data.groups[g], values, first, upTo,
+                                               data.x, scale, options, failedStage);
         if (!outcome.ok()) {
             failedAt = index(failedStage);
             failure = std::move(outcome);
@@ -376,6 +341,43 @@ Outcome solveStage(const Mechanism& mechanism, const Plan& plan, Data& data, std
 }
 
 }  // namespace
+
+Outcome solveGroupKinematics(const Mechanism& mechanism, const Plan& plan, std::size_t g, std::span<BodyState> bodies,
+                             GroupWorkspace& workspace, const std::array<std::span<const double>, 3>& values,
+                             KinematicStage first, KinematicStage last, std::span<const double> positionsSolvedFor,
+                             double& scale, const SolveOptions& options, KinematicStage& failedStage)
+{
+    const Group& group = plan.groups[g];
+    checkGroup(mechanism, group);
+    Stage numericFrom = first;
+    if (group.solver == SolverKind::closedForm) {
+        // The cached layout is passed straight on (no lookup per group and stage).
+        const bool cached = plan.closedForms.size() == plan.groups.size() && plan.closedForms[g];
+        Outcome outcome = cached
+                              ? solveClosedFormStages(mechanism, plan, group, *plan.closedForms[g], bodies, values,
+                                                      first, last, failedStage)
+                              : solveUncachedStages(mechanism, plan, group, bodies, values, first, last, failedStage);
+        if (outcome.ok()) return outcome;
+        if (outcome.status != StepStatus::noConvergence) return outcome;
+        // A closed form that does not handle this group: solve it numerically instead.
+        logger()->debug("closed form of {} unavailable ({}), solving it numerically", group.label(mechanism),
+                        describe(outcome));
+        numericFrom = failedStage;
+        if (numericFrom != Stage::position) {
+            // The numeric rates need the LU at the current positions.
+            const std::span<const double> x = first == Stage::position ? values[0] : positionsSolvedFor;
+            assembleGroup(mechanism, plan, group, bodies, x, workspace, true);
+            workspace.lu.compute(workspace.jacobian);
+        }
+    }
+    for (std::size_t k = index(numericFrom); k <= index(last); ++k) {
+        failedStage = static_cast<Stage>(k);
+        Outcome outcome =
+            solveNumericStage(mechanism, plan, g, bodies, workspace, values[k], failedStage, scale, options);
+        if (!outcome.ok()) return outcome;
+    }
+    return Outcome::success();
+}
 
 int driverIndex(const Plan& plan, const Row& row)
 {

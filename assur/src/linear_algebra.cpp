@@ -8,28 +8,40 @@ namespace dyad {
 
 namespace {
 
-/// Work vectors of reciprocalCondition and solveWith, one set per matrix size, kept for
-/// the thread's lifetime (allocated at the first use of each size only).
-struct ConditionScratch {
-    Eigen::VectorXd v, w, sign, oldSign, y;
-};
-
-ConditionScratch& scratchFor(Eigen::Index n)
+/// The scratch resized for an n×n matrix (allocates only when the size changes).
+LinearScratch& sized(LinearScratch& s, Eigen::Index n)
 {
-    thread_local std::vector<ConditionScratch> bySize;
-    const auto index = static_cast<std::size_t>(n);
-    if (bySize.size() <= index) bySize.resize(index + 1);
-    ConditionScratch& s = bySize[index];
-    if (s.v.size() != n) {
+    if (s.v.size() != n || s.y.size() != n) {
         for (Eigen::VectorXd* vector : {&s.v, &s.w, &s.sign, &s.oldSign, &s.y}) vector->resize(n);
     }
     return s;
+}
+
+/// Work vectors of the overloads without a scratch, one set per matrix size, kept for the
+/// thread's lifetime (allocated at the first use of each size only).
+LinearScratch& scratchFor(Eigen::Index n)
+{
+    thread_local std::vector<LinearScratch> bySize;
+    const auto index = static_cast<std::size_t>(n);
+    if (bySize.size() <= index) bySize.resize(index + 1);
+    return sized(bySize[index], n);
 }
 
 }  // namespace
 
 void solveWith(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::VectorXd& b, Eigen::VectorXd& x,
                bool transposed)
+{
+    if (!transposed) {
+        LinearScratch unused;  // the direct solve needs no work vector
+        solveWith(lu, b, x, unused, false);
+        return;
+    }
+    solveWith(lu, b, x, scratchFor(b.size()), true);
+}
+
+void solveWith(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+               LinearScratch& scratch, bool transposed)
 {
     // A = P⁻¹ L U: A x = b ⇔ L U x = P b; Aᵀ x = b ⇔ Uᵀ Lᵀ (P x) = b.
     const auto& indices = lu.permutationP().indices();
@@ -40,7 +52,7 @@ void solveWith(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::Vect
         lu.matrixLU().triangularView<Eigen::Upper>().solveInPlace(x);
         return;
     }
-    Eigen::VectorXd& y = scratchFor(n).y;
+    Eigen::VectorXd& y = sized(scratch, n).y;
     y = b;
     lu.matrixLU().transpose().triangularView<Eigen::Lower>().solveInPlace(y);
     lu.matrixLU().transpose().triangularView<Eigen::UnitUpper>().solveInPlace(y);
@@ -49,6 +61,12 @@ void solveWith(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::Vect
 
 double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXd& matrix)
 {
+    return reciprocalCondition(lu, matrix, scratchFor(matrix.rows()));
+}
+
+double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXd& matrix,
+                           LinearScratch& outer)
+{
     // Eigen's rcond_estimate_helper / rcond_invmatrix_L1_norm_estimate, step by step, with
     // the work vectors kept.
     const Eigen::Index n = matrix.rows();
@@ -56,10 +74,10 @@ double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const
     double norm = 0.0;  // ‖A‖₁: the largest column sum
     for (Eigen::Index c = 0; c < n; ++c) norm = std::max(norm, matrix.col(c).cwiseAbs().sum());
     if (norm == 0.0) return 0.0;
-    ConditionScratch& scratch = scratchFor(n);
+    LinearScratch& scratch = sized(outer, n);
     Eigen::VectorXd &v = scratch.v, &w = scratch.w, &sign = scratch.sign, &oldSign = scratch.oldSign;
     w.setConstant(1.0 / static_cast<double>(n));
-    solveWith(lu, w, v);
+    solveWith(lu, w, v, scratch, false);
     double lower = v.lpNorm<1>();
     if (n == 1) return lower == 0.0 ? 0.0 : 1.0 / (lower * norm);
     const auto signs = [&](const Eigen::VectorXd& of, Eigen::VectorXd& into) {
@@ -70,12 +88,12 @@ double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const
     oldSign = sign;
     Eigen::Index index = -1, oldIndex = -1;
     for (int k = 0; k < 4; ++k) {
-        solveWith(lu, sign, v, true);
+        solveWith(lu, sign, v, scratch, true);
         v.cwiseAbs().maxCoeff(&index);
         if (index == oldIndex) break;
         w.setZero();
         w[index] = 1.0;
-        solveWith(lu, w, v);
+        solveWith(lu, w, v, scratch, false);
         lower = v.lpNorm<1>();
         if (lower <= oldLower) break;
         signs(v, sign);
@@ -90,7 +108,7 @@ double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const
         w[i] = alternating * (1.0 + static_cast<double>(i) / static_cast<double>(n - 1));
         alternating = -alternating;
     }
-    solveWith(lu, w, v);
+    solveWith(lu, w, v, scratch, false);
     const double alternate = 2.0 * v.lpNorm<1>() / (3.0 * static_cast<double>(n));
     const double estimate = std::max(lower, alternate);
     return estimate == 0.0 ? 0.0 : (1.0 / estimate) / norm;

@@ -17,6 +17,7 @@
 #include "dyad/core/log.hpp"
 #include "dyad/dynamics/closed_form_reactions.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
+#include "singular_groups.hpp"
 
 namespace dyad {
 
@@ -233,6 +234,16 @@ void addRowReaction(const Mechanism& mechanism, const Plan& plan, std::span<cons
     reaction.force += force;
     if (joint.type == JointType::prismatic) reaction.moment += momentAtPoint;
 }
+
+}  // namespace
+
+StepStatus classifySingularGroup(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                 std::span<const BodyState> bodies)
+{
+    return classifySingular(mechanism, plan, group, bodies);
+}
+
+namespace {
 
 void clear(ForceData& out)
 {

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <vector>
 
+#include "dyad/assur/linear_algebra.hpp"
 #include "dyad/assur/plan.hpp"
 #include "dyad/core/mechanism.hpp"
 
@@ -41,6 +42,7 @@ struct GroupWorkspace {
     Eigen::MatrixXd jacobian;  ///< rows × 3·bodies
     Eigen::VectorXd residual, step, rhs;
     Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+    LinearScratch scratch;  ///< work vectors of the condition estimate and transposed solves
 };
 
 class Data {

@@ -1,8 +1,10 @@
 // Forward execution of a plan: positions, velocities, accelerations, group by group.
 #pragma once
 
+#include <array>
 #include <span>
 
+#include "dyad/assur/closed_form.hpp"
 #include "dyad/assur/data.hpp"
 #include "dyad/core/status.hpp"
 
@@ -56,5 +58,18 @@ Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data
                         std::span<const double> xd, std::span<const double> xdd);
 Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
                         std::span<const double> xd, std::span<const double> xdd, const SolveOptions& options);
+
+/// The stages `first` … `last` of group g alone, in the state `bodies` (the earlier groups
+/// known), with the group's own workspace: its closed form (the plan's cached layout) or,
+/// where it has none, the local Newton solve — the building block of solveKinematics and of
+/// compiled programs (dyad/dynamics/program.hpp). `values[stage]` are the driver values of
+/// each stage; `positionsSolvedFor` the driver coordinates the current positions were solved
+/// for (needed when `first` is not the position stage and a numeric rate solve must factor
+/// the Jacobian first). `scale` is the position scale of the Newton tolerance (negative:
+/// computed here and stored). Stops at the first failure and sets `failedStage`.
+Outcome solveGroupKinematics(const Mechanism& mechanism, const Plan& plan, std::size_t g, std::span<BodyState> bodies,
+                             GroupWorkspace& workspace, const std::array<std::span<const double>, 3>& values,
+                             KinematicStage first, KinematicStage last, std::span<const double> positionsSolvedFor,
+                             double& scale, const SolveOptions& options, KinematicStage& failedStage);
 
 }  // namespace dyad

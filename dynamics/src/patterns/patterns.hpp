@@ -1,0 +1,101 @@
+// The catalogue of a compiled program's closed-form kernels (dyad/dynamics/program.hpp),
+// one unit per pattern:
+//
+//   pattern   unit        group                                     forward          backward
+//   crank     crank.cpp   one body: revolute + angle/orientation    one sincos       pin force, torque
+//   RRR       rrr.cpp     dyad: three revolutes                     one sqrt, two ÷  two moment balances
+//
+// Each unit has `match` (does the group's layout, read off its rows, fit the pattern),
+// `compile` (every term the kernel needs: body and joint indices, local vectors, lengths,
+// branch), `forward` (positions, velocities and accelerations in one pass, reusing the
+// direction cosines; the angle unwrapped only when asked) and `backward` (the group's
+// equilibrium from the wrenches on its bodies: its joint reactions, its effort, and the
+// reactions pushed onto the earlier bodies). The other closed-form patterns and the
+// numeric groups run through the plan's layouts and the local Newton solver
+// (program.cpp).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <span>
+
+#include "dyad/assur/closed_form.hpp"
+#include "dyad/assur/plan.hpp"
+#include "dyad/core/status.hpp"
+#include "dyad/dynamics/kinetostatics.hpp"
+
+namespace dyad::patterns {
+
+using Stage = KinematicStage;
+
+/// Rotates a body to the direction cosines (c, s) (unit), its angle unwrapped from its
+/// previous rotation when `keepAngle` (atan of the turn, as the closed forms do).
+inline void setRotation(BodyState& body, double c, double s, bool keepAngle)
+{
+    if (keepAngle) {
+        const double sine = s * body.c - c * body.s;
+        const double cosine = c * body.c + s * body.s;
+        body.phi += cosine > 0.0 ? std::atan(sine / cosine) : std::atan2(sine, cosine);
+    }
+    body.c = c;
+    body.s = s;
+}
+
+/// A kernel's forward result: ok, or the finding and the stage that failed.
+struct ForwardResult {
+    Finding finding;
+    Stage stage = Stage::position;
+};
+
+// ----- crank ------------------------------------------------------------------------------
+
+struct CrankTerms {
+    std::uint32_t body = 0;       ///< b
+    std::uint32_t known = 0;      ///< k: the other link of the revolute (0: ground)
+    std::uint32_t reference = 0;  ///< the body the angle is measured from (0: ground)
+    std::uint32_t driver = 0;     ///< index of the driver in x, xd, xdd (and the efforts)
+    std::uint32_t joint = 0;      ///< the revolute's JointId index
+    double sign = 1.0;            ///< phi_b = phi_reference + sign·(x − offset)
+    double offset = 0.0;
+    double reactionSign = 1.0;  ///< +1 if b is the joint's links[1] (reported force = force on b)
+    double effortSign = 1.0;    ///< +1 if b is the driver row's links[1] (effort = couple on b)
+    Vec2 pinOnKnown{0.0, 0.0};  ///< the pin in k's frame (ground: global)
+    Vec2 pinOnBody{0.0, 0.0};   ///< the pin in b's frame
+};
+
+bool matchCrank(const ClosedFormLayout& layout);
+CrankTerms compileCrank(const Mechanism& mechanism, const Plan& plan, const ClosedFormLayout& layout);
+/// Never fails. Stages up to `last`.
+void crankForward(const CrankTerms& t, std::span<BodyState> bodies, double x, double xd, double xdd, Stage last);
+void crankBackward(const CrankTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                   std::span<JointReaction> reactions, std::span<double> efforts);
+
+// ----- RRR --------------------------------------------------------------------------------
+
+struct RRRTerms {
+    std::uint32_t i = 0, j = 0;                         ///< the dyad's bodies: i carries A, j carries C, B between them
+    std::uint32_t a = 0, c = 0;                         ///< the known bodies at A and C (0: ground)
+    std::array<std::uint32_t, 3> joints{};              ///< JointId indices of A, B, C
+    std::array<double, 3> reactionSign{};               ///< +1 if the joint's links[1] is the dyad body it acts on
+    Vec2 pinAOnKnown{0.0, 0.0}, pinCOnKnown{0.0, 0.0};  ///< A in a's frame, C in c's frame
+    Vec2 pinAOnI{0.0, 0.0}, pinCOnJ{0.0, 0.0};          ///< A in i's frame, C in j's frame
+    Vec2 pinBOnI{0.0, 0.0};                             ///< B in i's frame
+    Vec2 unitAB{1.0, 0.0}, unitCB{1.0, 0.0};            ///< drawn unit directions A→B, C→B
+    Vec2 BtoA{0.0, 0.0}, BtoC{0.0, 0.0};                ///< drawn A − B (on i), C − B (on j)
+    double L1 = 1.0, L2 = 1.0;                          ///< |B−A|, |B−C|
+    double L1sq = 1.0, L2sq = 1.0, invL1 = 1.0, invL2 = 1.0, invL1sq = 1.0, invL1L2 = 1.0;
+    double degenerateSq = 0.0;  ///< |C−A|² at or below which the circles are concentric
+    double sigma = 1.0;         ///< branch
+    bool keepAngleI = true, keepAngleJ = true;
+};
+
+bool matchRRR(const ClosedFormLayout& layout);
+RRRTerms compileRRR(const Mechanism& mechanism, const Plan& plan, const Group& group, const ClosedFormLayout& layout);
+/// Stages up to `last`; stops at the first failure (positions untouched on cannotAssemble).
+ForwardResult rrrForward(const RRRTerms& t, std::span<BodyState> bodies, Stage last);
+/// False when the dyad's equilibrium is singular (the caller falls back to the numeric solve).
+bool rrrBackward(const RRRTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                 std::span<JointReaction> reactions);
+
+}  // namespace dyad::patterns

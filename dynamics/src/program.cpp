@@ -1,0 +1,670 @@
+// Compiled programs (dyad/dynamics/program.hpp): the plan's groups as a flat list of
+// kernels with resolved operands, a forward pass over the groups the outputs need and a
+// backward pass (reverse order) over the groups whose equilibrium they need.
+#include "dyad/dynamics/program.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <stdexcept>
+
+#include "dyad/assur/closed_form.hpp"
+#include "dyad/assur/constraints.hpp"
+#include "dyad/assur/equations.hpp"
+#include "dyad/assur/linear_algebra.hpp"
+#include "dyad/assur/sweep.hpp"
+#include "dyad/dynamics/closed_form_reactions.hpp"
+#include "patterns/patterns.hpp"
+#include "singular_groups.hpp"
+
+namespace dyad {
+
+namespace detail {
+
+struct ProgramData {
+    std::uint64_t id = 0;
+    std::string name;
+    Mechanism mechanism;
+    Plan plan;
+    Outputs outputs;
+    AnalysisMode mode = AnalysisMode::kinetostatic;
+    bool forces = false;
+    double positionScale = 1.0;
+    std::vector<std::string> labels;      ///< by group
+    std::vector<KernelKind> kinds;        ///< by group
+    std::vector<std::uint32_t> slot;      ///< by group: index into cranks / rrrs
+    std::vector<char> forwardNeeded;      ///< by group
+    std::vector<char> backwardNeeded;     ///< by group
+    std::vector<std::uint32_t> forward;   ///< groups of the forward pass, in solving order
+    std::vector<std::uint32_t> backward;  ///< groups of the backward pass, in reverse order
+    std::vector<patterns::CrankTerms> cranks;
+    std::vector<patterns::RRRTerms> rrrs;
+    std::vector<ForceData::MassTerm> masses;  ///< by group: masses[massBegin[g] .. massBegin[g + 1])
+    std::vector<std::uint32_t> massBegin;
+    std::vector<std::uint32_t> nonRevolute;  ///< by group: joints with a normal force, [normalBegin[g] ..)
+    std::vector<std::uint32_t> normalBegin;
+
+    ProgramData(const Mechanism& m, const Plan& p) : mechanism(m), plan(p) {}
+};
+
+}  // namespace detail
+
+const detail::ProgramData& programData(const Program& program)
+{
+    if (!program.data_) throw std::invalid_argument("a default Program holds no compiled plan");
+    return *program.data_;
+}
+
+/// The private parts of a state, for the passes below.
+struct StateAccess {
+    static std::vector<BodyState>& bodies(ProgramState& s) { return s.bodies_; }
+    static std::vector<double>& x(ProgramState& s) { return s.x_; }
+    static std::vector<double>& xd(ProgramState& s) { return s.xd_; }
+    static std::vector<double>& xdd(ProgramState& s) { return s.xdd_; }
+    static std::vector<GroupWorkspace>& workspaces(ProgramState& s) { return s.workspaces_; }
+    static Eigen::VectorXd& multipliers(ProgramState& s) { return s.multipliers_; }
+    static std::vector<Wrench>& effective(ProgramState& s) { return s.effective_; }
+    static std::vector<JointReaction>& reactions(ProgramState& s) { return s.reactions_; }
+    static std::vector<double>& efforts(ProgramState& s) { return s.efforts_; }
+};
+
+namespace {
+
+using Stage = KinematicStage;
+
+std::atomic<std::uint64_t> nextProgramId{1};
+
+const char* stageName(Stage stage)
+{
+    switch (stage) {
+    case Stage::position: return "position";
+    case Stage::velocity: return "velocity";
+    case Stage::acceleration: return "acceleration";
+    }
+    return "";
+}
+
+double positionScale(const Mechanism& mechanism)
+{
+    double scale = mechanism.lengthScale();
+    for (const Point& p : mechanism.points()) scale = std::max(scale, p.position.cwiseAbs().maxCoeff());
+    return scale;
+}
+
+bool sameRow(const Row& a, const Row& b)
+{
+    return a.kind == b.kind && a.links == b.links && a.joint == b.joint && a.actuator == b.actuator;
+}
+
+/// Throws unless `plan` was decomposed from `mechanism` (its rows are the mechanism's rows
+/// for its actuators, and its groups index them and the links consistently).
+void checkPlan(const Mechanism& mechanism, const Plan& plan)
+{
+    const std::vector<Row> rows = constraintRows(mechanism, plan.actuators);
+    const auto mismatch = [&](const std::string& why) {
+        return std::invalid_argument(
+            fmt::format("compile: the plan was not decomposed from mechanism '{}': {}", mechanism.name(), why));
+    };
+    if (rows.size() != plan.rows.size())
+        throw mismatch(
+            fmt::format("it has {} rows, the mechanism {} for the plan's actuators", plan.rows.size(), rows.size()));
+    for (std::size_t r = 0; r < rows.size(); ++r)
+        if (!sameRow(rows[r], plan.rows[r])) throw mismatch(fmt::format("row {} differs", r));
+    std::vector<int> owner(rows.size(), -1);
+    for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+        const Group& group = plan.groups[g];
+        if (group.links.empty() || group.rows.size() != 3 * group.links.size())
+            throw mismatch(fmt::format("group {} has {} rows for {} bodies", g, group.rows.size(), group.links.size()));
+        for (LinkId l : group.links)
+            if (l == kGround || l.index() >= mechanism.links().size())
+                throw mismatch(fmt::format("group {} names link {}", g, l.index()));
+        for (std::uint32_t r : group.rows) {
+            if (r >= rows.size() || owner[r] >= 0)
+                throw mismatch(fmt::format("group {} names row {} (out of range or in two groups)", g, r));
+            owner[r] = static_cast<int>(g);
+        }
+    }
+}
+
+std::string programName(std::uint64_t id, const Mechanism& mechanism, const Plan& plan)
+{
+    std::string actuators;
+    for (ActuatorId a : plan.actuators) actuators += (actuators.empty() ? "" : "+") + mechanism.actuator(a).name;
+    return fmt::format("program #{} ({}: {})", id, mechanism.name(), actuators.empty() ? "no actuator" : actuators);
+}
+
+/// Marks every group reachable from the marked ones along `arcs` (adjacency by group).
+void closeOver(std::vector<char>& marked, const std::vector<std::vector<std::uint32_t>>& arcs)
+{
+    std::vector<std::uint32_t> stack;
+    for (std::uint32_t g = 0; g < marked.size(); ++g)
+        if (marked[g]) stack.push_back(g);
+    while (!stack.empty()) {
+        const std::uint32_t g = stack.back();
+        stack.pop_back();
+        for (std::uint32_t h : arcs[g])
+            if (!marked[h]) {
+                marked[h] = 1;
+                stack.push_back(h);
+            }
+    }
+}
+
+void checkState(const detail::ProgramData& p, const ProgramState& state, const char* function)
+{
+    if (state.programId() != p.id)
+        throw std::invalid_argument(
+            fmt::format("{}: the state was built for {}, not for {}", function, state.programName(), p.name));
+}
+
+void checkDrivers(const detail::ProgramData& p, std::span<const double> values, const char* what)
+{
+    if (values.size() != p.plan.actuators.size())
+        throw std::invalid_argument(fmt::format("solveMotion: {} {} given for a plan with {} actuators", values.size(),
+                                                what, p.plan.actuators.size()));
+    for (std::size_t k = 0; k < values.size(); ++k)
+        if (!std::isfinite(values[k]))
+            throw std::invalid_argument(fmt::format("solveMotion: {} {} is not finite", what, k));
+}
+
+/// The group's reactions and efforts from its row multipliers (as solveReactions does):
+/// pin rows are the reaction's components, a driver row's −λ is its effort, the other
+/// joint rows' generalized forces −J_{r,b}ᵀλ are reduced to the joint's point.
+void rowReactions(const detail::ProgramData& p, const Group& group, std::span<const BodyState> bodies,
+                  const Eigen::VectorXd& lambda, std::span<JointReaction> reactions, std::span<double> efforts)
+{
+    const Mechanism& mechanism = p.mechanism;
+    for (std::uint32_t r : group.rows) {
+        const Row& row = p.plan.rows[r];
+        const double value = lambda[static_cast<Eigen::Index>(r)];
+        if (row.actuator) {
+            const int k = driverIndex(p.plan, row);
+            if (k >= 0) efforts[static_cast<std::size_t>(k)] = -value;
+            continue;
+        }
+        if (!row.joint) continue;
+        JointReaction& reaction = reactions[row.joint->index()];
+        if (row.kind == RowKind::pinX || row.kind == RowKind::pinY) {
+            reaction.force[row.kind == RowKind::pinX ? 0 : 1] += value;
+            continue;
+        }
+        const Joint& joint = mechanism.joint(*row.joint);
+        const RowTerms terms = evaluateRow(mechanism, row, bodies, 0.0);
+        const Vec2 at = bodies[joint.links[1].index()].position(mechanism.local(joint.links[1], joint.at));
+        Vec2 force;
+        double momentAtPoint;
+        if (joint.links[1] != kGround) {
+            const BodyState& b = bodies[joint.links[1].index()];
+            force = -value * Vec2(terms.d1[0], terms.d1[1]);
+            momentAtPoint = -value * terms.d1[2] - cross(at - b.r, force);
+        }
+        else {  // on ground: the opposite of the reaction on links[0]
+            const BodyState& b = bodies[joint.links[0].index()];
+            const Vec2 onFirst = -value * Vec2(terms.d0[0], terms.d0[1]);
+            force = -onFirst;
+            momentAtPoint = -(-value * terms.d0[2] - cross(at - b.r, onFirst));
+        }
+        reaction.force += force;
+        if (joint.type == JointType::prismatic) reaction.moment += momentAtPoint;
+    }
+}
+
+/// The equilibrium of group g through its row multipliers: its closed form by the plan's
+/// layout when `closedForm`, else (or when that fails) J_kkᵀλ = W on the scaled block with
+/// the group's own workspace. Pushes the rows' forces onto the earlier bodies.
+Outcome rowBackward(const detail::ProgramData& p, ProgramState& state, std::uint32_t g,
+                    std::span<const BodyState> bodies, bool closedForm)
+{
+    const Mechanism& mechanism = p.mechanism;
+    const Group& group = p.plan.groups[g];
+    std::vector<Wrench>& effective = StateAccess::effective(state);
+    Eigen::VectorXd& lambda = StateAccess::multipliers(state);
+    bool solved = false;
+    if (closedForm && p.plan.closedForms[g]) {
+        const Outcome outcome =
+            solveClosedFormMultipliers(mechanism, p.plan, group, *p.plan.closedForms[g], bodies, effective, lambda);
+        solved = outcome.ok();
+    }
+    if (!solved) {
+        GroupWorkspace& w = StateAccess::workspaces(state)[g];
+        const double length = mechanism.lengthScale();
+        assembleGroup(mechanism, p.plan, group, bodies, {}, w, true);
+        w.lu.compute(w.jacobian);
+        const double rcond = reciprocalCondition(w.lu, w.jacobian, w.scratch);
+        const auto singular = [&] {
+            return Outcome{classifySingularGroup(mechanism, p.plan, group, bodies), p.labels[g], "reactions", "rcond",
+                           rcond};
+        };
+        if (!(rcond >= kSingularRcond)) return singular();
+        for (std::size_t k = 0; k < group.links.size(); ++k) {
+            const Wrench& wrench = effective[group.links[k].index()];
+            w.rhs.segment<3>(static_cast<Eigen::Index>(3 * k)) << wrench.force.x(), wrench.force.y(),
+                wrench.moment / length;
+        }
+        solveWith(w.lu, w.rhs, w.step, w.scratch, true);
+        if (!w.step.allFinite()) return singular();
+        for (std::size_t i = 0; i < group.rows.size(); ++i)
+            lambda[group.rows[i]] = rowScale(p.plan.rows[group.rows[i]], length) * w.step[static_cast<Eigen::Index>(i)];
+    }
+    for (std::uint32_t r : group.rows)
+        if (!std::isfinite(lambda[r]))
+            return Outcome{StepStatus::singular, p.labels[g], "reactions", "multiplier", 0.0};
+    // The rows' forces on the earlier bodies they touch: −J_{r,b}ᵀλ_r.
+    for (std::uint32_t r : group.rows) {
+        const Row& row = p.plan.rows[r];
+        const auto earlier = [&](LinkId l) {
+            return l != kGround && std::find(group.links.begin(), group.links.end(), l) == group.links.end();
+        };
+        if (!earlier(row.links[0]) && !earlier(row.links[1])) continue;
+        const RowTerms terms = evaluateRow(mechanism, row, bodies, 0.0);
+        for (int side = 0; side < 2; ++side) {
+            if (!earlier(row.links[side])) continue;
+            const auto& d = side == 0 ? terms.d0 : terms.d1;
+            Wrench& w = effective[row.links[side].index()];
+            w.force -= lambda[r] * Vec2(d[0], d[1]);
+            w.moment -= lambda[r] * d[2];
+        }
+    }
+    std::vector<JointReaction>& reactions = StateAccess::reactions(state);
+    for (std::uint32_t r : group.rows)
+        if (p.plan.rows[r].joint) reactions[p.plan.rows[r].joint->index()] = JointReaction{};
+    rowReactions(p, group, bodies, lambda, reactions, StateAccess::efforts(state));
+    return Outcome::success();
+}
+
+void clearForces(ProgramState& state)
+{
+    for (JointReaction& r : StateAccess::reactions(state)) r = JointReaction{};
+    for (double& e : StateAccess::efforts(state)) e = 0.0;
+}
+
+Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::span<const BodyState> bodies)
+{
+    std::vector<Wrench>& effective = StateAccess::effective(state);
+    std::vector<JointReaction>& reactions = StateAccess::reactions(state);
+    std::vector<double>& efforts = StateAccess::efforts(state);
+    // The loads on every body (none in kinematic mode); each group's gravity and inertia
+    // when the pass reaches it.
+    bodyWrenches(p.mechanism, bodies, p.mode, std::span<const ForceData::MassTerm>{}, effective);
+    const Vec2 gravity = p.mechanism.gravity();
+    const bool weighed = p.mode != AnalysisMode::kinematic;
+    const bool inertial = p.mode == AnalysisMode::kinetostatic;
+    for (const std::uint32_t g : p.backward) {
+        if (weighed)
+            for (std::uint32_t k = p.massBegin[g]; k < p.massBegin[g + 1]; ++k) {
+                const ForceData::MassTerm& term = p.masses[k];
+                addMassWrench(term, bodies[term.link], gravity, inertial, effective[term.link]);
+            }
+        Outcome outcome;
+        switch (p.kinds[g]) {
+        case KernelKind::crank:
+            patterns::crankBackward(p.cranks[p.slot[g]], bodies, effective, reactions, efforts);
+            break;
+        case KernelKind::RRR:
+            if (!patterns::rrrBackward(p.rrrs[p.slot[g]], bodies, effective, reactions))
+                outcome = rowBackward(p, state, g, bodies, false);
+            break;
+        case KernelKind::closedForm: outcome = rowBackward(p, state, g, bodies, true); break;
+        case KernelKind::numeric: outcome = rowBackward(p, state, g, bodies, false); break;
+        }
+        if (!outcome.ok()) {
+            clearForces(state);
+            return outcome;
+        }
+        // Normal forces of the group's prismatic and slot joints, from their reactions.
+        for (std::uint32_t k = p.normalBegin[g]; k < p.normalBegin[g + 1]; ++k) {
+            const Joint& joint = p.mechanism.joints()[p.nonRevolute[k]];
+            const Vec2 normal = bodies[joint.links[0].index()].turn(perp(joint.axis));
+            reactions[p.nonRevolute[k]].normal = reactions[p.nonRevolute[k]].force.dot(normal);
+        }
+    }
+    return Outcome::success();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+
+Outputs Outputs::kinematics()
+{
+    Outputs o;
+    o.allReactions = false;
+    o.efforts = false;
+    return o;
+}
+
+Outputs Outputs::effortsOnly()
+{
+    Outputs o;
+    o.allMotion = false;
+    o.angles = false;
+    o.allReactions = false;
+    return o;
+}
+
+Outputs Outputs::reactions(std::vector<JointId> joints)
+{
+    Outputs o;
+    o.allMotion = false;
+    o.angles = false;
+    o.allReactions = false;
+    o.reactionsAt = std::move(joints);
+    o.efforts = false;
+    return o;
+}
+
+Outputs Outputs::motionOfPoints(const Mechanism& mechanism, std::span<const PointId> points)
+{
+    Outputs o;
+    o.allMotion = false;
+    o.angles = false;
+    o.allReactions = false;
+    o.efforts = false;
+    for (PointId p : points) {
+        if (p.index() >= mechanism.points().size())
+            throw std::invalid_argument(fmt::format("Outputs::motionOfPoints: point {} of a mechanism with {} points",
+                                                    p.index(), mechanism.points().size()));
+        for (std::uint32_t l = 1; l < mechanism.links().size(); ++l)
+            if (mechanism.links()[l].hasPoint(p)) {
+                o.motionOf.push_back(LinkId{l});
+                break;
+            }
+    }
+    return o;
+}
+
+std::string_view toString(KernelKind kind)
+{
+    switch (kind) {
+    case KernelKind::crank: return "crank";
+    case KernelKind::RRR: return "RRR";
+    case KernelKind::closedForm: return "closed form";
+    case KernelKind::numeric: return "numeric";
+    }
+    return "";
+}
+
+std::uint64_t Program::id() const { return programData(*this).id; }
+const std::string& Program::name() const { return programData(*this).name; }
+const Mechanism& Program::mechanism() const { return programData(*this).mechanism; }
+const Plan& Program::plan() const { return programData(*this).plan; }
+const Outputs& Program::outputs() const { return programData(*this).outputs; }
+KernelKind Program::kernel(std::size_t group) const { return programData(*this).kinds.at(group); }
+bool Program::runsForward(std::size_t group) const { return programData(*this).forwardNeeded.at(group) != 0; }
+bool Program::runsBackward(std::size_t group) const { return programData(*this).backwardNeeded.at(group) != 0; }
+bool Program::computesForces() const { return programData(*this).forces; }
+
+Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& outputs)
+{
+    checkPlan(mechanism, plan);
+    const std::size_t links = mechanism.links().size();
+    const std::size_t joints = mechanism.joints().size();
+    for (LinkId l : outputs.motionOf)
+        if (l.index() >= links)
+            throw std::invalid_argument(
+                fmt::format("compile: the outputs name link {}, the mechanism has {} links", l.index(), links));
+    for (JointId j : outputs.reactionsAt)
+        if (j.index() >= joints)
+            throw std::invalid_argument(
+                fmt::format("compile: the outputs name joint {}, the mechanism has {} joints", j.index(), joints));
+
+    auto p = std::make_shared<detail::ProgramData>(mechanism, plan);
+    p->id = nextProgramId.fetch_add(1);
+    p->name = programName(p->id, mechanism, plan);
+    p->outputs = outputs;
+    p->mode = outputs.mode.value_or(mechanism.analysis());
+    p->positionScale = positionScale(mechanism);
+    Plan& own = p->plan;
+    if (own.closedForms.size() != own.groups.size()) cacheClosedFormLayouts(p->mechanism, own);
+    const std::size_t groups = own.groups.size();
+
+    // Which group owns each body and row; which groups use which (a row of h touching a
+    // body of g: h depends on g).
+    std::vector<int> groupOfLink(links, -1);
+    for (std::uint32_t g = 0; g < groups; ++g)
+        for (LinkId l : own.groups[g].links) groupOfLink[l.index()] = static_cast<int>(g);
+    std::vector<int> groupOfJoint(joints, -1);
+    std::vector<std::vector<std::uint32_t>> uses(groups), usedBy(groups);
+    for (std::uint32_t g = 0; g < groups; ++g)
+        for (std::uint32_t r : own.groups[g].rows) {
+            const Row& row = own.rows[r];
+            if (row.joint) groupOfJoint[row.joint->index()] = static_cast<int>(g);
+            for (LinkId l : row.links) {
+                const int h = groupOfLink[l.index()];
+                if (h < 0 || h == static_cast<int>(g)) continue;
+                if (std::find(uses[g].begin(), uses[g].end(), static_cast<std::uint32_t>(h)) == uses[g].end()) {
+                    uses[g].push_back(static_cast<std::uint32_t>(h));
+                    usedBy[static_cast<std::size_t>(h)].push_back(g);
+                }
+            }
+        }
+
+    // Backward: the groups holding a requested reaction or effort and every group that
+    // pushes its reactions onto them (the groups using them, transitively).
+    p->forces =
+        p->mode != AnalysisMode::kinematic && (outputs.efforts || outputs.allReactions || !outputs.reactionsAt.empty());
+    std::vector<char> backward(groups, 0);
+    if (p->forces) {
+        for (std::uint32_t g = 0; g < groups; ++g) {
+            if (outputs.allReactions) backward[g] = 1;
+            if (outputs.efforts)
+                for (std::uint32_t r : own.groups[g].rows)
+                    if (own.rows[r].actuator) backward[g] = 1;
+        }
+        for (JointId j : outputs.reactionsAt)
+            if (groupOfJoint[j.index()] >= 0) backward[static_cast<std::size_t>(groupOfJoint[j.index()])] = 1;
+        closeOver(backward, usedBy);
+    }
+    // Forward: the groups of the requested motion, of the backward pass and of the bodies
+    // a spring ties to those, with every group they use, transitively.
+    std::vector<char> forward = backward;
+    for (std::uint32_t g = 0; g < groups; ++g)
+        if (outputs.allMotion) forward[g] = 1;
+    for (LinkId l : outputs.motionOf)
+        if (groupOfLink[l.index()] >= 0) forward[static_cast<std::size_t>(groupOfLink[l.index()])] = 1;
+    if (p->forces)
+        for (const Load& load : mechanism.loads()) {
+            if (load.type != LoadType::spring) continue;
+            const int g0 = groupOfLink[load.links[0].index()];
+            const int g1 = groupOfLink[load.links[1].index()];
+            const bool touches0 = g0 >= 0 && backward[static_cast<std::size_t>(g0)];
+            const bool touches1 = g1 >= 0 && backward[static_cast<std::size_t>(g1)];
+            if ((touches0 || touches1) && g0 >= 0) forward[static_cast<std::size_t>(g0)] = 1;
+            if ((touches0 || touches1) && g1 >= 0) forward[static_cast<std::size_t>(g1)] = 1;
+        }
+    closeOver(forward, uses);
+    p->forwardNeeded = forward;
+    p->backwardNeeded = backward;
+    for (std::uint32_t g = 0; g < groups; ++g)
+        if (forward[g]) p->forward.push_back(g);
+    for (std::uint32_t g = static_cast<std::uint32_t>(groups); g-- > 0;)
+        if (backward[g]) p->backward.push_back(g);
+
+    // The bodies whose unwrapped angle is kept: the requested ones, the references of the
+    // crank drivers, and every body a row of a group solved through its rows touches (their
+    // residuals and Newton iterations read the angle).
+    std::vector<char> keepAngle(links, 0);
+    if (outputs.angles) {
+        if (outputs.allMotion) std::fill(keepAngle.begin(), keepAngle.end(), 1);
+        for (LinkId l : outputs.motionOf) keepAngle[l.index()] = 1;
+    }
+
+    // Kernels.
+    p->kinds.assign(groups, KernelKind::numeric);
+    p->slot.assign(groups, 0);
+    for (std::uint32_t g = 0; g < groups; ++g) {
+        const Group& group = own.groups[g];
+        p->labels.push_back(group.label(mechanism));
+        const std::optional<ClosedFormLayout>& layout = own.closedForms[g];
+        if (group.solver != SolverKind::closedForm || !layout) continue;
+        if (patterns::matchCrank(*layout)) {
+            p->kinds[g] = KernelKind::crank;
+            p->slot[g] = static_cast<std::uint32_t>(p->cranks.size());
+            p->cranks.push_back(patterns::compileCrank(mechanism, own, *layout));
+            keepAngle[p->cranks.back().reference] = 1;
+        }
+        else if (patterns::matchRRR(*layout)) {
+            p->kinds[g] = KernelKind::RRR;
+            p->slot[g] = static_cast<std::uint32_t>(p->rrrs.size());
+            p->rrrs.push_back(patterns::compileRRR(mechanism, own, group, *layout));
+        }
+        else {
+            p->kinds[g] = KernelKind::closedForm;
+        }
+    }
+    for (std::uint32_t g = 0; g < groups; ++g) {
+        if (p->kinds[g] == KernelKind::crank || p->kinds[g] == KernelKind::RRR) continue;
+        for (std::uint32_t r : own.groups[g].rows)
+            for (LinkId l : own.rows[r].links) keepAngle[l.index()] = 1;
+    }
+    keepAngle[0] = 1;
+    for (patterns::RRRTerms& t : p->rrrs) {
+        t.keepAngleI = keepAngle[t.i] != 0;
+        t.keepAngleJ = keepAngle[t.j] != 0;
+    }
+
+    // Masses by group, and the joints with a normal force.
+    p->massBegin.assign(1, 0);
+    p->normalBegin.assign(1, 0);
+    for (std::uint32_t g = 0; g < groups; ++g) {
+        for (LinkId l : own.groups[g].links) {
+            const Link& link = mechanism.links()[l.index()];
+            if (link.mass)
+                p->masses.push_back({l.index(), link.mass->mass, link.mass->com - link.origin, link.mass->inertia});
+        }
+        p->massBegin.push_back(static_cast<std::uint32_t>(p->masses.size()));
+        for (std::uint32_t j = 0; j < joints; ++j)
+            if (groupOfJoint[j] == static_cast<int>(g) && mechanism.joints()[j].type != JointType::revolute)
+                p->nonRevolute.push_back(j);
+        p->normalBegin.push_back(static_cast<std::uint32_t>(p->nonRevolute.size()));
+    }
+
+    Program program;
+    program.data_ = std::move(p);
+    return program;
+}
+
+// ---------------------------------------------------------------------------------------
+
+ProgramState::ProgramState(const Program& program)
+{
+    const detail::ProgramData& p = programData(program);
+    const Mechanism& mechanism = p.mechanism;
+    programId_ = p.id;
+    programName_ = p.name;
+    drawn_.resize(mechanism.links().size());
+    for (std::size_t l = 0; l < drawn_.size(); ++l) drawn_[l].r = mechanism.links()[l].origin;
+    bodies_ = drawn_;
+    const std::size_t actuators = p.plan.actuators.size();
+    x_.resize(actuators);
+    for (std::size_t k = 0; k < actuators; ++k) x_[k] = drawnCoordinate(mechanism, p.plan.actuators[k]);
+    xd_.assign(actuators, 0.0);
+    xdd_.assign(actuators, 0.0);
+    workspaces_.resize(p.plan.groups.size());
+    for (std::size_t g = 0; g < p.plan.groups.size(); ++g) {
+        const auto rows = static_cast<Eigen::Index>(p.plan.groups[g].rows.size());
+        GroupWorkspace& w = workspaces_[g];
+        w.jacobian.setZero(rows, rows);
+        w.residual.setZero(rows);
+        w.step.setZero(rows);
+        w.rhs.setZero(rows);
+        w.lu = Eigen::PartialPivLU<Eigen::MatrixXd>(rows);
+        assembleGroup(mechanism, p.plan, p.plan.groups[g], bodies_, x_, w, true);
+        w.lu.compute(w.jacobian);
+    }
+    multipliers_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(p.plan.rows.size()));
+    effective_.resize(mechanism.links().size());
+    reactions_.resize(mechanism.joints().size());
+    efforts_.assign(actuators, 0.0);
+}
+
+void ProgramState::reset()
+{
+    bodies_ = drawn_;
+    for (JointReaction& r : reactions_) r = JointReaction{};
+    for (double& e : efforts_) e = 0.0;
+}
+
+Outcome solveMotion(const Program& program, ProgramState& state, std::span<const double> x, std::span<const double> xd,
+                    std::span<const double> xdd)
+{
+    const detail::ProgramData& p = programData(program);
+    checkState(p, state, "solveMotion");
+    checkDrivers(p, x, "driver coordinates");
+    checkDrivers(p, xd, "driver rates");
+    checkDrivers(p, xdd, "driver accelerations");
+    std::span<BodyState> bodies = StateAccess::bodies(state);
+    const std::array<std::span<const double>, 3> values{x, xd, xdd};
+    Outcome failure;
+    std::size_t failedAt = 3;  // the first stage that failed in some group
+    double scale = p.positionScale;
+    for (const std::uint32_t g : p.forward) {
+        if (failedAt == 0) break;  // nothing left to solve in the later groups
+        const auto last = static_cast<Stage>(failedAt - 1);
+        switch (p.kinds[g]) {
+        case KernelKind::crank: {
+            const patterns::CrankTerms& t = p.cranks[p.slot[g]];
+            patterns::crankForward(t, bodies, x[t.driver], xd[t.driver], xdd[t.driver], last);
+            break;
+        }
+        case KernelKind::RRR: {
+            const patterns::ForwardResult result = patterns::rrrForward(p.rrrs[p.slot[g]], bodies, last);
+            if (!result.finding.ok()) {
+                failedAt = static_cast<std::size_t>(result.stage);
+                failure = named(result.finding, p.labels[g], stageName(result.stage));
+            }
+            break;
+        }
+        case KernelKind::closedForm:
+        case KernelKind::numeric: {
+            Stage failedStage = Stage::position;
+            Outcome outcome =
+                solveGroupKinematics(p.mechanism, p.plan, g, bodies, StateAccess::workspaces(state)[g], values,
+                                     Stage::position, last, StateAccess::x(state), scale, SolveOptions{}, failedStage);
+            if (!outcome.ok()) {
+                failedAt = static_cast<std::size_t>(failedStage);
+                failure = std::move(outcome);
+            }
+            break;
+        }
+        }
+    }
+    std::vector<double>* stored[] = {&StateAccess::x(state), &StateAccess::xd(state), &StateAccess::xdd(state)};
+    for (std::size_t k = 0; k < failedAt; ++k) stored[k]->assign(values[k].begin(), values[k].end());
+    return failure;
+}
+
+Outcome solveForces(const Program& program, ProgramState& state)
+{
+    const detail::ProgramData& p = programData(program);
+    checkState(p, state, "solveForces");
+    clearForces(state);
+    if (!p.forces) return Outcome::success();
+    return backwardPass(p, state, StateAccess::bodies(state));
+}
+
+Outcome solveForces(const Program& program, ProgramState& state, std::span<const BodyState> motion)
+{
+    const detail::ProgramData& p = programData(program);
+    checkState(p, state, "solveForces");
+    if (motion.size() != p.mechanism.links().size())
+        throw std::invalid_argument(
+            fmt::format("solveForces: {} body states for {} links", motion.size(), p.mechanism.links().size()));
+    clearForces(state);
+    if (!p.forces) return Outcome::success();
+    return backwardPass(p, state, motion);
+}
+
+Outcome evaluate(const Program& program, ProgramState& state, std::span<const double> x, std::span<const double> xd,
+                 std::span<const double> xdd)
+{
+    Outcome outcome = solveMotion(program, state, x, xd, xdd);
+    const detail::ProgramData& p = programData(program);
+    clearForces(state);
+    if (!outcome.ok() || !p.forces) return outcome;
+    return backwardPass(p, state, StateAccess::bodies(state));
+}
+
+}  // namespace dyad
