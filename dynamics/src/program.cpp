@@ -31,6 +31,7 @@ struct ProgramData {
     Outputs outputs;
     AnalysisMode mode = AnalysisMode::kinetostatic;
     bool forces = false;
+    bool loads = false;  ///< the mechanism has loads (else the wrenches start at zero)
     double positionScale = 1.0;
     std::vector<std::string> labels;      ///< by group
     std::vector<KernelKind> kinds;        ///< by group
@@ -280,6 +281,8 @@ void clearForces(ProgramState& state)
     for (double& e : StateAccess::efforts(state)) e = 0.0;
 }
 
+/// Every backward group writes all of its joints' reactions and its efforts (the others
+/// stay zero), so a pass needs no clearing first; a failure clears everything.
 Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::span<const BodyState> bodies)
 {
     std::vector<Wrench>& effective = StateAccess::effective(state);
@@ -287,7 +290,10 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
     std::vector<double>& efforts = StateAccess::efforts(state);
     // The loads on every body (none in kinematic mode); each group's gravity and inertia
     // when the pass reaches it.
-    bodyWrenches(p.mechanism, bodies, p.mode, std::span<const ForceData::MassTerm>{}, effective);
+    if (p.loads)
+        bodyWrenches(p.mechanism, bodies, p.mode, std::span<const ForceData::MassTerm>{}, effective);
+    else
+        std::fill(effective.begin(), effective.end(), Wrench{});
     const Vec2 gravity = p.mechanism.gravity();
     const bool weighed = p.mode != AnalysisMode::kinematic;
     const bool inertial = p.mode == AnalysisMode::kinetostatic;
@@ -297,21 +303,23 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
                 const ForceData::MassTerm& term = p.masses[k];
                 addMassWrench(term, bodies[term.link], gravity, inertial, effective[term.link]);
             }
-        Outcome outcome;
+        // The closed-form kernels' singular cases fall back to the numeric equilibrium
+        // (which tells a dead point from a singularity of the motion).
+        bool solved = true;
         switch (p.kinds[g]) {
         case KernelKind::crank:
             patterns::crankBackward(p.cranks[p.slot[g]], bodies, effective, reactions, efforts);
             break;
-        case KernelKind::RRR:
-            if (!patterns::rrrBackward(p.rrrs[p.slot[g]], bodies, effective, reactions))
-                outcome = rowBackward(p, state, g, bodies, false);
-            break;
-        case KernelKind::closedForm: outcome = rowBackward(p, state, g, bodies, true); break;
-        case KernelKind::numeric: outcome = rowBackward(p, state, g, bodies, false); break;
+        case KernelKind::RRR: solved = patterns::rrrBackward(p.rrrs[p.slot[g]], bodies, effective, reactions); break;
+        case KernelKind::closedForm:
+        case KernelKind::numeric: solved = false; break;
         }
-        if (!outcome.ok()) {
-            clearForces(state);
-            return outcome;
+        if (!solved) {
+            Outcome outcome = rowBackward(p, state, g, bodies, p.kinds[g] == KernelKind::closedForm);
+            if (!outcome.ok()) {
+                clearForces(state);
+                return outcome;
+            }
         }
         // Normal forces of the group's prismatic and slot joints, from their reactions.
         for (std::uint32_t k = p.normalBegin[g]; k < p.normalBegin[g + 1]; ++k) {
@@ -416,6 +424,7 @@ Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& out
     p->outputs = outputs;
     p->mode = outputs.mode.value_or(mechanism.analysis());
     p->positionScale = positionScale(mechanism);
+    p->loads = !mechanism.loads().empty();
     Plan& own = p->plan;
     if (own.closedForms.size() != own.groups.size()) cacheClosedFormLayouts(p->mechanism, own);
     const std::size_t groups = own.groups.size();
@@ -632,7 +641,7 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
         }
     }
     std::vector<double>* stored[] = {&StateAccess::x(state), &StateAccess::xd(state), &StateAccess::xdd(state)};
-    for (std::size_t k = 0; k < failedAt; ++k) stored[k]->assign(values[k].begin(), values[k].end());
+    for (std::size_t k = 0; k < failedAt; ++k) std::copy(values[k].begin(), values[k].end(), stored[k]->begin());
     return failure;
 }
 
@@ -640,7 +649,6 @@ Outcome solveForces(const Program& program, ProgramState& state)
 {
     const detail::ProgramData& p = programData(program);
     checkState(p, state, "solveForces");
-    clearForces(state);
     if (!p.forces) return Outcome::success();
     return backwardPass(p, state, StateAccess::bodies(state));
 }
@@ -652,7 +660,6 @@ Outcome solveForces(const Program& program, ProgramState& state, std::span<const
     if (motion.size() != p.mechanism.links().size())
         throw std::invalid_argument(
             fmt::format("solveForces: {} body states for {} links", motion.size(), p.mechanism.links().size()));
-    clearForces(state);
     if (!p.forces) return Outcome::success();
     return backwardPass(p, state, motion);
 }
@@ -662,7 +669,7 @@ Outcome evaluate(const Program& program, ProgramState& state, std::span<const do
 {
     Outcome outcome = solveMotion(program, state, x, xd, xdd);
     const detail::ProgramData& p = programData(program);
-    clearForces(state);
+    if (!outcome.ok()) clearForces(state);
     if (!outcome.ok() || !p.forces) return outcome;
     return backwardPass(p, state, StateAccess::bodies(state));
 }

@@ -16,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <memory>
 #include <numbers>
@@ -24,6 +25,7 @@
 #include <string>
 
 #include "bench_support.hpp"
+#include "dyad/dynamics/program.hpp"
 #include "mechanisms.hpp"
 
 using namespace dyad;
@@ -215,6 +217,60 @@ struct HandFourBar {
     }
 };
 
+/// The four-bar as lean as hand code gets: direction cosines, one sincos, one square root,
+/// two divisions (1/|d|² for the circle intersection, 1/det for Cramer's rule, reused by the
+/// statics), the coupler–rocker pin force from the two links' moment balances, then the
+/// crank. Outputs: the crank torque, the four pin forces, ω and α of coupler and rocker.
+struct LeanFourBar {
+    HandFourBar base;
+    double bb = 0, cc = 0;
+    LeanFourBar()
+    {
+        bb = base.b * base.b;
+        cc = base.c * base.c;
+    }
+    struct Out {
+        double omega2, omega3, alpha2, alpha3;
+        Vec2 FO, FP, FQ, FR;  // exerted by: ground on crank, crank on coupler, coupler on rocker, ground on rocker
+        double torque;
+    };
+    void solve(double theta, double omega, double alpha, Out& o) const
+    {
+        const HandFourBar& h = base;
+        const Vec2 OP = h.a * Vec2(std::cos(theta), std::sin(theta));  // O at the origin
+        const Vec2 d = h.R - OP;
+        const double inverseSq = 1.0 / d.squaredNorm();
+        const double along = 0.5 * (bb - cc + d.squaredNorm()) * inverseSq;
+        const double height = std::sqrt(std::max(bb * inverseSq - along * along, 0.0));
+        const Vec2 PQ = along * d + (h.sigma * height) * perp(d);  // Q − P
+        const Vec2 RQ = OP + PQ - h.R;                             // Q − R
+        const double inverseDet = 1.0 / cross(PQ, RQ);
+        // ω2 (Q−P)⊥ − ω3 (Q−R)⊥ = −v_P
+        const Vec2 vP = omega * perp(OP);
+        const double w2 = -vP.dot(RQ) * inverseDet, w3 = -vP.dot(PQ) * inverseDet;
+        const Vec2 aP = alpha * perp(OP) - (omega * omega) * OP;
+        const Vec2 e = (w2 * w2) * PQ - (w3 * w3) * RQ - aP;
+        const double al2 = e.dot(RQ) * inverseDet, al3 = e.dot(PQ) * inverseDet;
+        // gravity and d'Alembert forces at the centres of mass (midway along each bar)
+        const Vec2 W2 = h.m2 * (h.g - aP - 0.5 * (al2 * perp(PQ) - (w2 * w2) * PQ));
+        const Vec2 W3 = h.m3 * (h.g - 0.5 * (al3 * perp(RQ) - (w3 * w3) * RQ));
+        // F of the coupler on the rocker at Q: rocker about R, (Q−R)×F = −(½(Q−R)×W3 − I3α3);
+        // coupler about P, (Q−P)×F = ½(Q−P)×W2 − I2α2 (Cramer with the same 1/det)
+        const double k3 = h.I3 * al3 - 0.5 * cross(RQ, W3), k2 = 0.5 * cross(PQ, W2) - h.I2 * al2;
+        const Vec2 F = (k2 * RQ - k3 * PQ) * inverseDet;
+        const Vec2 W1 = h.m1 * (h.g - 0.5 * (alpha * perp(OP) - (omega * omega) * OP));
+        o.omega2 = w2;
+        o.omega3 = w3;
+        o.alpha2 = al2;
+        o.alpha3 = al3;
+        o.FQ = F;
+        o.FP = F - W2;
+        o.FR = -F - W3;
+        o.FO = o.FP - W1;
+        o.torque = cross(OP, o.FP) - 0.5 * cross(OP, W1) + h.I1 * alpha;
+    }
+};
+
 /// The same four-bar written by hand with the plan's outputs and checks (the "equal
 /// outputs" row of docs/benchmarks.md): every body frame's full state (r, unwrapped φ by
 /// one atan2 per turned body as the plan does, c, s, v, ω, a, α), the body wrenches at the
@@ -395,6 +451,108 @@ void runHand(benchmark::State& state)
     report(state, s, e, 0.0);
 }
 
+/// The errors of a lean four-bar's outputs against the subject's reference.
+Errors leanErrors(const Subject& s, const std::function<void(std::size_t, LeanFourBar::Out&)>& solve)
+{
+    Errors e;
+    const Mechanism& m = *s.mechanism;
+    const JointId O = m.jointId("O"), P = m.jointId("P"), Q = m.jointId("Q"), R = m.jointId("R");
+    const LinkId coupler = m.linkId("coupler"), rocker = m.linkId("rocker");
+    for (std::size_t k = 0; k < s.pass.size(); ++k) {
+        LeanFourBar::Out out{};
+        solve(k, out);
+        const BodyState& c = s.bodies[k][coupler.index()];
+        const BodyState& r = s.bodies[k][rocker.index()];
+        e.position = std::max({e.position, std::abs(out.omega2 - c.omega) / (1.0 + std::abs(c.omega)),
+                               std::abs(out.omega3 - r.omega) / (1.0 + std::abs(r.omega)),
+                               std::abs(out.alpha2 - c.alpha) / (1.0 + std::abs(c.alpha)),
+                               std::abs(out.alpha3 - r.alpha) / (1.0 + std::abs(r.alpha))});
+        const auto& ref = s.reactions[k];
+        for (auto [joint, force] : {std::pair{O, out.FO}, {P, out.FP}, {Q, out.FQ}, {R, out.FR}})
+            e.reaction = std::max(e.reaction, (force - ref[joint.index()].force).norm() / s.reactionScale);
+    }
+    return e;
+}
+
+void runLean(benchmark::State& state)
+{
+    Subject& s = subjects()[0];
+    const LeanFourBar lean;
+    Errors e = leanErrors(s, [&](std::size_t k, LeanFourBar::Out& out) {
+        lean.solve(s.pass.x[k][0], s.pass.xd[k][0], s.pass.xdd[k][0], out);
+    });
+    // The torque against the plan's (the global reference keeps no efforts).
+    Runner plan(*s.mechanism, Method::plan);
+    for (std::size_t k = 0; k < s.pass.size(); ++k) {
+        LeanFourBar::Out out{};
+        lean.solve(s.pass.x[k][0], s.pass.xd[k][0], s.pass.xdd[k][0], out);
+        (void)plan.step(s.pass.x[k], s.pass.xd[k], s.pass.xdd[k]);
+        e.reaction = std::max(
+            e.reaction, std::abs(out.torque - plan.force.efforts[0]) / (s.reactionScale * s.mechanism->lengthScale()));
+    }
+    if (!(e.position < 1e-9 && e.reaction < 1e-9))
+        state.SkipWithError("the lean four-bar disagrees with the reference");
+    LeanFourBar::Out out{};
+    timeHand(state, s, lean, out);
+    report(state, s, e, 0.0);
+}
+
+/// The compiled program on the four-bar: `lean` asks for the lean form's outputs only
+/// (efforts, the four reactions, the motion of coupler and rocker without angles), else
+/// everything analyze writes.
+void runProgram(benchmark::State& state, bool lean)
+{
+    Subject& s = subjects()[0];
+    const Mechanism& m = *s.mechanism;
+    const Plan plan = decompose(m, bench::motionActuators(m));
+    Outputs outputs;
+    if (lean) {
+        outputs.allMotion = false;
+        outputs.motionOf = {m.linkId("coupler"), m.linkId("rocker")};
+        outputs.angles = false;
+    }
+    const Program program = compile(m, plan, outputs);
+    ProgramState st(program);
+    Errors e;
+    for (std::size_t k = 0; k < s.pass.size(); ++k) {
+        if (!evaluate(program, st, s.pass.x[k], s.pass.xd[k], s.pass.xdd[k]).ok()) ++e.failures;
+        std::vector<BodyState> bodies(st.bodies().begin(), st.bodies().end());
+        if (lean)  // only the requested bodies' rates are compared (the rest is not asked for)
+            for (std::size_t l = 0; l < bodies.size(); ++l) bodies[l].phi = s.bodies[k][l].phi;
+        accumulate(e, s, k, bodies, st.reactions());
+    }
+    if (!(e.position < 1e-9 && e.reaction < 1e-9)) state.SkipWithError("the program disagrees with the reference");
+    for (auto _ : state) {
+        for (std::size_t k = 0; k < s.pass.size(); ++k) {
+            Outcome o = evaluate(program, st, s.pass.x[k], s.pass.xd[k], s.pass.xdd[k]);
+            benchmark::DoNotOptimize(o);
+        }
+        benchmark::ClobberMemory();
+    }
+    report(state, s, e, 0.0);
+}
+
+/// The compiled program (everything) of any subject.
+void runProgramOf(benchmark::State& state, std::size_t subject)
+{
+    Subject& s = subjects()[subject];
+    const Program program = compile(*s.mechanism, decompose(*s.mechanism, bench::motionActuators(*s.mechanism)));
+    ProgramState st(program);
+    Errors e;
+    for (std::size_t k = 0; k < s.pass.size(); ++k) {
+        if (!evaluate(program, st, s.pass.x[k], s.pass.xd[k], s.pass.xdd[k]).ok()) ++e.failures;
+        accumulate(e, s, k, st.bodies(), st.reactions());
+    }
+    for (auto _ : state) {
+        for (std::size_t k = 0; k < s.pass.size(); ++k) {
+            Outcome o = evaluate(program, st, s.pass.x[k], s.pass.xd[k], s.pass.xdd[k]);
+            benchmark::DoNotOptimize(o);
+        }
+        benchmark::ClobberMemory();
+    }
+    report(state, s, e, 0.0);
+}
+
 /// Collects every run's time per configuration for the ratio table.
 /// With --benchmark_repetitions the median of the repetitions is used (with
 /// --benchmark_enable_random_interleaving=true the repetitions of all benchmarks are
@@ -443,6 +601,9 @@ int main(int argc, char** argv)
             }
         if (i == 0) benchmark::RegisterBenchmark("kinematics/fourbar/hand", runHand);
         if (i == 0) benchmark::RegisterBenchmark("kinematics/fourbar/hand-full", runHandFull);
+        if (i == 0) benchmark::RegisterBenchmark("kinematics/fourbar/lean", runLean);
+        if (i == 0) benchmark::RegisterBenchmark("kinematics/fourbar/program-lean", runProgram, true);
+        benchmark::RegisterBenchmark((base + "program").c_str(), runProgramOf, i);
         names.push_back(subjects()[i].name);
     }
     RatioReporter reporter;
@@ -488,6 +649,24 @@ int main(int argc, char** argv)
     if (handFull && plan)
         std::printf("four-bar: hand-written with the plan's outputs and checks %s ns: plan/hand-full = %s\n",
                     cell(handFull, 1e9, "%.0f").c_str(), cell(ratio(plan, handFull), 1.0, "%.2f").c_str());
+    const auto lean = get("kinematics/fourbar/lean"), programLean = get("kinematics/fourbar/program-lean"),
+               program = get("kinematics/fourbar/program"), global = get("kinematics/fourbar/global");
+    if (lean && programLean)
+        std::printf("four-bar: lean hand form %s ns, program with its outputs %s ns: program-lean/lean = %s\n",
+                    cell(lean, 1e9, "%.1f").c_str(), cell(programLean, 1e9, "%.1f").c_str(),
+                    cell(ratio(programLean, lean), 1.0, "%.2f").c_str());
+    if (handFull && program)
+        std::printf(
+            "four-bar: program (everything analyze writes) %s ns: program/hand-full = %s, plan/program = %s, "
+            "global/program = %s\n",
+            cell(program, 1e9, "%.1f").c_str(), cell(ratio(program, handFull), 1.0, "%.2f").c_str(),
+            cell(ratio(plan, program), 1.0, "%.2f").c_str(), cell(ratio(global, program), 1.0, "%.1f").c_str());
+    for (const std::string& n : names) {
+        const auto p = get("kinematics/" + n + "/program"), p4 = get("kinematics/fourbar/program");
+        if (p && p4)
+            std::printf("%-14s program %8s ns, /four-bar program = %s\n", n.c_str(), cell(p, 1e9, "%.0f").c_str(),
+                        cell(ratio(p, p4), 1.0, "%.2f").c_str());
+    }
     benchmark::Shutdown();
     return 0;
 }

@@ -14,10 +14,10 @@
 namespace dyad {
 
 struct RowTerms {
-    double residual = 0.0;       ///< Φ(q) − x (drivers) or Φ(q); angle rows wrapped to (−π, π]
-    std::array<double, 3> d0{};  ///< ∂Φ/∂(x, y, phi) of links[0] (zeros for ground)
-    std::array<double, 3> d1{};  ///< ∂Φ/∂(x, y, phi) of links[1]
-    double quadratic = 0.0;      ///< c in Φ̈ = J·q̈ + c (velocity products, no q̈)
+    double residual = 0.0;            ///< Φ(q) − x (drivers) or Φ(q); angle rows wrapped to (−π, π]
+    std::array<double, 3> d0{};       ///< ∂Φ/∂(x, y, phi) of links[0] (zeros for ground)
+    std::array<double, 3> d1{};       ///< ∂Φ/∂(x, y, phi) of links[1]
+    double quadratic = 0.0;           ///< c in Φ̈ = J·q̈ + c (velocity products, no q̈)
 };
 
 /// Evaluates `row` in the state `bodies` (indexed by LinkId). `x` is the row's driver
