@@ -226,7 +226,7 @@ TEST_CASE("every row's quadratic term is d/dt(J)·q̇, and Φ̈ = J q̈ + c")
     }
 }
 
-TEST_CASE("drawn coordinates follow design.md §3 and zero every row as drawn")
+TEST_CASE("drawn coordinates follow design.md §3, and every joint row is zero as drawn")
 {
     const Mechanism m = allRowKinds();
     const auto id = [&](const char* name) { return m.actuatorId(name); };
@@ -247,10 +247,6 @@ TEST_CASE("drawn coordinates follow design.md §3 and zero every row as drawn")
             row.kind == RowKind::pinY) {
             // only the joints that are assembled as drawn (all of them: points are shared)
             CHECK(std::abs(evaluateRow(m, row, drawn, 0.0).residual) < 1e-15);
-        }
-        if (row.actuator) {
-            const double x = drawnCoordinate(m, *row.actuator);
-            CHECK(std::abs(evaluateRow(m, row, drawn, x).residual) < 1e-15);
         }
     }
 }

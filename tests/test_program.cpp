@@ -3,6 +3,8 @@
 // program; threads; output subsets bitwise equal to the full program; the kernels chosen.
 #include <doctest/doctest.h>
 #include <fmt/format.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
@@ -132,6 +134,27 @@ Comparison compareWithPlan(const Mechanism& m, const Plan& forcePlan, const std:
 /// RRR{crank, l3}: two groups each.
 Mechanism triadSixBar() { return mech::triadMechanism().build(); }
 
+/// A slider-crank whose crank–rod group is at top dead centre for the crank angle 0.
+Mechanism deadCentreSliderCrank()
+{
+    return test::MechanismBuilder("slider-crank")
+        .point("O", 0, 0)
+        .point("A", 0.1, 0.15)
+        .point("B", 0.1 + std::sqrt(0.16 - 0.0225), 0)
+        .ground({"O"})
+        .link("crank", {"O", "A"}, 1.0)
+        .link("rod", {"A", "B"}, 1.0)
+        .link("slider", {"B"}, 1.0)
+        .revolute("O", "ground", "crank")
+        .revolute("A", "crank", "rod")
+        .revolute("B", "rod", "slider")
+        .prismatic("guide", "ground", "slider", "B", 1, 0)
+        .angle("motor", "O")
+        .slide("piston", "guide")
+        .drive("motor", 0, 1, 2)
+        .build();
+}
+
 /// Bitwise equality of two body states' motion (and the angle when `angle`).
 bool sameBits(const BodyState& a, const BodyState& b, bool angle)
 {
@@ -223,22 +246,7 @@ TEST_CASE("failures: cannot assemble, toggle and dead point as the plan reports 
 
     // A piston-driven slider-crank's crank–rod group at top dead centre under the crank's
     // motion: the piston's dead point, as the plan reports it.
-    const Mechanism slider = test::MechanismBuilder("slider-crank")
-                                 .point("O", 0, 0)
-                                 .point("A", 0.1, 0.15)
-                                 .point("B", 0.1 + std::sqrt(0.16 - 0.0225), 0)
-                                 .ground({"O"})
-                                 .link("crank", {"O", "A"}, 1.0)
-                                 .link("rod", {"A", "B"}, 1.0)
-                                 .link("slider", {"B"}, 1.0)
-                                 .revolute("O", "ground", "crank")
-                                 .revolute("A", "crank", "rod")
-                                 .revolute("B", "rod", "slider")
-                                 .prismatic("guide", "ground", "slider", "B", 1, 0)
-                                 .angle("motor", "O")
-                                 .slide("piston", "guide")
-                                 .drive("motor", 0, 1, 2)
-                                 .build();
+    const Mechanism slider = deadCentreSliderCrank();
     const Plan motor = decompose(slider, ids(slider, {"motor"}));
     const Plan piston = decompose(slider, ids(slider, {"piston"}));
     Data data(slider, motor);
@@ -519,4 +527,66 @@ TEST_CASE("the kernels: closed forms where the plan has them, the local Newton s
     CHECK(kernels(mech::sliderCrank().build(), {"motor"}) == V{"crank", "closed form"});
     CHECK(kernels(mech::triadMechanism().build(), {"motor"}) == V{"crank", "numeric"});
     CHECK(toString(KernelKind::closedForm) == "closed form");
+}
+
+TEST_CASE("the closed forms run where the plan has them: no group falls back to the Newton solve")
+{
+    // The plan's passes log every closed form that hands a group to the numeric solver; on
+    // the regular steps of every test mechanism none does, and the program runs the
+    // closed-form kernel of every crank and RRR group.
+    const auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
+    const auto log = std::make_shared<spdlog::logger>("dyad", sink);
+    log->set_level(spdlog::level::debug);
+    spdlog::register_logger(log);
+    int closedFormGroups = 0;
+    for (const mech::Case& c : mech::cases()) {
+        const Mechanism m = c.make().build();
+        if (m.motion().drivers.empty()) continue;
+        CAPTURE(c.name);
+        const Plan motionPlan = decompose(m, motionDrivers(m));
+        const Plan forcePlan = decompose(m, ids(m, c.actuators));
+        const Program program = compile(m, forcePlan);
+        for (std::size_t g = 0; g < forcePlan.groups.size(); ++g) {
+            const GroupKind kind = forcePlan.groups[g].kind;
+            if (forcePlan.groups[g].solver != SolverKind::closedForm) continue;
+            ++closedFormGroups;
+            CHECK(toString(program.kernel(g)) != "numeric");
+            if (kind == GroupKind::RRR) CHECK(toString(program.kernel(g)) == "RRR");
+        }
+        Data data(m, motionPlan);
+        ForceData forces(m, forcePlan);
+        for (int k = 0; k < m.motion().steps; ++k) {
+            std::vector<double> x, xd, xdd;
+            for (std::size_t d = 0; d < m.motion().drivers.size(); ++d) {
+                x.push_back(m.motion().coordinate(d, k));
+                xd.push_back(1.0);
+                xdd.push_back(0.5);
+            }
+            if (!solveKinematics(m, motionPlan, data, x, xd, xdd).ok()) continue;
+            (void)solveReactions(m, forcePlan, data.bodies, m.analysis(), forces);
+        }
+    }
+    const auto fallbacks = [&] {
+        int count = 0;
+        for (const std::string& line : sink->last_formatted())
+            if (line.find("solving it numerically") != std::string::npos ||
+                line.find("solving numerically") != std::string::npos) {
+                MESSAGE(line);
+                ++count;
+            }
+        return count;
+    };
+    CHECK(closedFormGroups > 40);
+    CHECK(fallbacks() == 0);
+    // The log does show a fallback: the piston's dead point hands RRR{crank, rod} over.
+    const Mechanism slider = deadCentreSliderCrank();
+    const Plan motor = decompose(slider, ids(slider, {"motor"}));
+    const Plan piston = decompose(slider, ids(slider, {"piston"}));
+    Data data(slider, motor);
+    ForceData forces(slider, piston);
+    const double x[] = {0.0}, xd[] = {2.0}, xdd[] = {0.0};
+    REQUIRE(solveKinematics(slider, motor, data, x, xd, xdd).ok());
+    CHECK(toString(solveReactions(slider, piston, data.bodies, slider.analysis(), forces).status) == "dead-point");
+    spdlog::drop("dyad");
+    CHECK(fallbacks() == 1);
 }
