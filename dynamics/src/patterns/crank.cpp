@@ -56,17 +56,18 @@ void crankForward(const CrankTerms& t, std::span<BodyState> bodies, double x, do
     b.phi = phi;
     b.c = std::cos(phi);
     b.s = std::sin(phi);
-    const Vec2 onKnown = k.turn(t.pinOnKnown);  // O − r_k
-    const Vec2 onBody = b.turn(t.pinOnBody);    // O − r_b
-    b.r = k.r + onKnown - onBody;
+    const bool onGround = t.known == 0;                                   // the pin fixed: O as drawn, at rest
+    const Vec2 onKnown = onGround ? t.pinOnKnown : k.turn(t.pinOnKnown);  // O − r_k
+    const Vec2 onBody = b.turn(t.pinOnBody);                              // O − r_b
+    b.r = (onGround ? onKnown : Vec2(k.r + onKnown)) - onBody;
     if (last == Stage::position) return;
     const double omega = ref.omega + t.sign * xd;
-    const Vec2 vO = k.v + k.omega * perp(onKnown);
+    const Vec2 vO = onGround ? Vec2(0.0, 0.0) : Vec2(k.v + k.omega * perp(onKnown));
     b.omega = omega;
     b.v = vO - omega * perp(onBody);
     if (last == Stage::velocity) return;
     const double alpha = ref.alpha + t.sign * xdd;
-    const Vec2 aO = k.a + k.alpha * perp(onKnown) - (k.omega * k.omega) * onKnown;
+    const Vec2 aO = onGround ? Vec2(0.0, 0.0) : Vec2(k.a + k.alpha * perp(onKnown) - (k.omega * k.omega) * onKnown);
     b.alpha = alpha;
     b.a = aO - alpha * perp(onBody) + (omega * omega) * onBody;
 }

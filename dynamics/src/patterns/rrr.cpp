@@ -65,10 +65,11 @@ ForwardResult rrrForward(const RRRTerms& t, std::span<BodyState> bodies, Stage l
 {
     const BodyState& ka = bodies[t.a];
     const BodyState& kc = bodies[t.c];
-    const Vec2 armA = ka.turn(t.pinAOnKnown);  // A − r_a
-    const Vec2 armC = kc.turn(t.pinCOnKnown);  // C − r_c
-    const Vec2 A = ka.r + armA;
-    const Vec2 C = kc.r + armC;
+    const bool aGround = t.a == 0, cGround = t.c == 0;                   // a pin on ground: as drawn, at rest
+    const Vec2 armA = aGround ? t.pinAOnKnown : ka.turn(t.pinAOnKnown);  // A − r_a
+    const Vec2 armC = cGround ? t.pinCOnKnown : kc.turn(t.pinCOnKnown);  // C − r_c
+    const Vec2 A = aGround ? armA : Vec2(ka.r + armA);
+    const Vec2 C = cGround ? armC : Vec2(kc.r + armC);
     const Vec2 d = C - A;
     const double distanceSq = d.squaredNorm();
     if (!(distanceSq > t.degenerateSq)) {  // concentric circles: no single point
@@ -109,8 +110,8 @@ ForwardResult rrrForward(const RRRTerms& t, std::span<BodyState> bodies, Stage l
         return fail(StepStatus::singular, "transmission sine", sine, Stage::velocity);
     // ω_i r1⊥ − ω_j r2⊥ = v_C − v_A (Cramer)
     const double inverseDet = 1.0 / det;
-    const Vec2 vA = ka.v + ka.omega * perp(armA);
-    const Vec2 vC = kc.v + kc.omega * perp(armC);
+    const Vec2 vA = aGround ? Vec2(0.0, 0.0) : Vec2(ka.v + ka.omega * perp(armA));
+    const Vec2 vC = cGround ? Vec2(0.0, 0.0) : Vec2(kc.v + kc.omega * perp(armC));
     const Vec2 b = vC - vA;
     const double wi = b.dot(r2) * inverseDet;
     const double wj = b.dot(r1) * inverseDet;
@@ -119,8 +120,8 @@ ForwardResult rrrForward(const RRRTerms& t, std::span<BodyState> bodies, Stage l
     bi.v = vA - wi * perp(armI);
     bj.v = vC - wj * perp(armJ);
     if (last == Stage::velocity) return {};
-    const Vec2 aA = ka.a + ka.alpha * perp(armA) - (ka.omega * ka.omega) * armA;
-    const Vec2 aC = kc.a + kc.alpha * perp(armC) - (kc.omega * kc.omega) * armC;
+    const Vec2 aA = aGround ? Vec2(0.0, 0.0) : Vec2(ka.a + ka.alpha * perp(armA) - (ka.omega * ka.omega) * armA);
+    const Vec2 aC = cGround ? Vec2(0.0, 0.0) : Vec2(kc.a + kc.alpha * perp(armC) - (kc.omega * kc.omega) * armC);
     const Vec2 e = (aC - (wj * wj) * r2) - (aA - (wi * wi) * r1);
     const double ai = e.dot(r2) * inverseDet;
     const double aj = e.dot(r1) * inverseDet;
