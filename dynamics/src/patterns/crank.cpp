@@ -1,5 +1,5 @@
 // The crank kernel: one body on a revolute to a known body, turned by an angle or
-// orientation driver (algorithms.md §2 "driver units", §3).
+// orientation driver (docs/numerics.md, "Closed forms" and "Reactions").
 #include "patterns.hpp"
 
 #include "dyad/assur/equations.hpp"

@@ -1,4 +1,4 @@
-// The RRR dyad kernel (algorithms.md §2 "RRR", §3): B on the circles about A and C, the
+// The RRR dyad kernel (docs/numerics.md): B on the circles about A and C, the
 // rates by Cramer's rule on the 2×2 system of the two links, the pin forces from the
 // moment balances of both links about B.
 #include "patterns.hpp"
