@@ -348,7 +348,7 @@ TEST_CASE("the tool: report lists the dead points between steps, located by inte
     CHECK(contains(text.out, "  effort: -171.2 … 355.7 N·m, no dead points\n"));
     CHECK(contains(text.err, "0 of 73 steps not solved, 0 dead-point step(s), 2 dead point(s) between steps"));
 
-    const ToolRun json = runTool("report --json " + model.quoted());
+    const ToolRun json = runTool("report " + model.quoted() + " --json -");
     CHECK(json.exitCode == 1);
     const nlohmann::json doc = nlohmann::json::parse(json.out);
     const nlohmann::json& dead = doc["efforts"]["ram"]["dead_points"];
@@ -438,7 +438,7 @@ TEST_CASE("the tool: a pair over no solved step reads 'not compared', with nulls
     CHECK_FALSE(contains(text.out, "conditioning but equal"));
     CHECK_FALSE(contains(text.out, "virtual power residual"));
 
-    const ToolRun json = runTool("report --json " + model);
+    const ToolRun json = runTool("report " + model + " --json -");
     const nlohmann::json doc = nlohmann::json::parse(json.out);
     const nlohmann::json& pair = doc["comparison"]["pairs"]["cylinder~motor"];
     CHECK(pair["steps_compared"] == 0);
@@ -469,13 +469,13 @@ TEST_CASE("the tool: wording per actuator and per pair, groups named by class")
     CHECK(contains(text.out, "    predicted to differ (conditioning for the pair): O\n"));
     CHECK(contains(text.out, "    predicted the same (invariant for the pair):     P, Q, R\n"));
     CHECK_FALSE(contains(text.out, "non-conditioning"));
-    const nlohmann::json doc = nlohmann::json::parse(runTool("report --json " + fourbar).out);
+    const nlohmann::json doc = nlohmann::json::parse(runTool("report " + fourbar + " --json -").out);
     CHECK(doc["comparison"]["pairs"]["motor~cylinder"]["predicted_invariant"] ==
           nlohmann::json::array({"P", "Q", "R"}));
 
     const std::string triad = std::string("'") + DYAD_SAMPLES_DIR + "/triad.yaml'";
     CHECK(contains(runTool("report " + triad).out, ". class-III triad{"));
-    const nlohmann::json triadJson = nlohmann::json::parse(runTool("report --json " + triad).out);
+    const nlohmann::json triadJson = nlohmann::json::parse(runTool("report " + triad + " --json -").out);
     bool found = false;
     for (const auto& group : triadJson["plans"]["motor"]) {
         if (group["kind"] != "triad") continue;
@@ -486,7 +486,7 @@ TEST_CASE("the tool: wording per actuator and per pair, groups named by class")
     CHECK(found);
     // A group holding its driver is no Assur group: no class (null, never 0).
     const std::string coupler = std::string("'") + DYAD_SAMPLES_DIR + "/fourbar-coupler.yaml'";
-    const nlohmann::json couplerJson = nlohmann::json::parse(runTool("report --json " + coupler).out);
+    const nlohmann::json couplerJson = nlohmann::json::parse(runTool("report " + coupler + " --json -").out);
     CHECK(couplerJson["plans"]["tilt"][0]["name"] == "driven group");
     CHECK(couplerJson["plans"]["tilt"][0]["class"].is_null());
     const ToolRun drawn = runTool("draw " + triad + " --svg -");
