@@ -12,6 +12,7 @@
 #include "dyad/core/load.hpp"
 #include "dyad/dynamics/analysis.hpp"
 #include "support/mechanisms.hpp"
+#include "support/model_texts.hpp"
 
 using namespace dyad;
 namespace mech = dyad::test::mechanisms;
@@ -562,34 +563,6 @@ loads:
   - {type: force, link: piston, at: B, value: [-1000, 0]}
 )";
 
-/// A quick-return (crank 0.18 m about O2, slotted lever about O4 0.3 m below) with a force
-/// on the ram along its guide: the ram turns back where the lever does, where the crank
-/// stands at right angles to the lever (crank angles −90° ± acos(0.18/0.3)).
-const char* const kQuickReturnRam = R"(
-name: quick-return with a ram force
-points: {O4: [0, 0], O2: [0, 0.3], A: [0.15, 0.4], C: [0.33, 0.88], D: [0.8, 0.9]}
-links:
-  ground: {points: [O2, O4]}
-  crank: {points: [O2, A], mass: 0.5}
-  lever: {points: [O4, C], mass: 1.0}
-  rod: {points: [C, D], mass: 0.5}
-  ram: {points: [D], mass: 3.0}
-joints:
-  O2: {type: revolute, links: [ground, crank]}
-  O4: {type: revolute, links: [ground, lever]}
-  slot: {type: slot, links: [lever, crank], at: A, axis: [0.15, 0.4]}
-  C: {type: revolute, links: [lever, rod]}
-  D: {type: revolute, links: [rod, ram]}
-  guide: {type: prismatic, links: [ground, ram], at: D, axis: [1, 0]}
-actuators:
-  motor: {type: angle, joint: O2}
-  ram: {type: slide, joint: guide}
-motion: {by: motor, from: 33.69 deg, to: 393.69 deg, steps: 73, speed: 5 rad/s}
-analysis: kinetostatic
-loads:
-  - {type: force, link: ram, at: D, value: [-100, 0]}
-)";
-
 std::vector<const DeadPoint*> deadPointsOf(const Analysis& a, std::size_t set)
 {
     std::vector<const DeadPoint*> found;
@@ -652,7 +625,7 @@ TEST_CASE("dead points between steps: the offset slider-crank's piston force, lo
 
 TEST_CASE("dead points between steps: a quick-return's ram force turns back with the lever")
 {
-    const Mechanism m = loadMechanismFromString(kQuickReturnRam, "quick-return.yaml");
+    const Mechanism m = loadMechanismFromString(dyad::test::kQuickReturnRam, "quick-return.yaml");
     const Analysis a = analyze(m);
     requireAllStepsSolved(a);
     const std::size_t ram = setIndex(m, a, "ram");

@@ -20,6 +20,7 @@
 
 #include "dyad/core/load.hpp"
 #include "dyad/dynamics/analysis.hpp"
+#include "support/model_texts.hpp"
 
 using namespace dyad;
 namespace fs = std::filesystem;
@@ -267,33 +268,6 @@ struct ModelFile {
     [[nodiscard]] std::string quoted() const { return "'" + path.string() + "'"; }
 };
 
-/// The quick-return of samples/quick-return.yaml with a force on the ram along its guide
-/// instead of the lever's motor: the ram turns back between steps 36/37 and 57/58.
-const char* const kQuickReturnRam = R"(
-name: quick-return with a ram force
-points: {O4: [0, 0], O2: [0, 0.3], A: [0.15, 0.4], C: [0.33, 0.88], D: [0.8, 0.9]}
-links:
-  ground: {points: [O2, O4]}
-  crank: {points: [O2, A], mass: 0.5}
-  lever: {points: [O4, C], mass: 1.0}
-  rod: {points: [C, D], mass: 0.5}
-  ram: {points: [D], mass: 3.0}
-joints:
-  O2: {type: revolute, links: [ground, crank]}
-  O4: {type: revolute, links: [ground, lever]}
-  slot: {type: slot, links: [lever, crank], at: A, axis: [0.15, 0.4]}
-  C: {type: revolute, links: [lever, rod]}
-  D: {type: revolute, links: [rod, ram]}
-  guide: {type: prismatic, links: [ground, ram], at: D, axis: [1, 0]}
-actuators:
-  motor: {type: angle, joint: O2}
-  ram: {type: slide, joint: guide}
-motion: {by: motor, from: 33.69 deg, to: 393.69 deg, steps: 73, speed: 5 rad/s}
-analysis: kinetostatic
-loads:
-  - {type: force, link: ram, at: D, value: [-100, 0]}
-)";
-
 std::vector<std::vector<std::string>> csvRows(const std::string& text)
 {
     std::vector<std::vector<std::string>> rows;
@@ -339,7 +313,7 @@ std::size_t count(const std::string& text, const std::string& part)
 
 TEST_CASE("the tool: report lists the dead points between steps, located by interpolation, and exits 1")
 {
-    const ModelFile model("quick-return-ram.yaml", kQuickReturnRam);
+    const ModelFile model("quick-return-ram.yaml", dyad::test::kQuickReturnRam);
     const ToolRun text = runTool("report " + model.quoted());
     CHECK(text.exitCode == 1);
     CHECK(contains(text.out,
@@ -368,7 +342,7 @@ TEST_CASE("the tool: report lists the dead points between steps, located by inte
 
 TEST_CASE("the tool: analyze flags the dead points per step (CSV, JSON) and lists them (JSON)")
 {
-    const ModelFile model("quick-return-ram.yaml", kQuickReturnRam);
+    const ModelFile model("quick-return-ram.yaml", dyad::test::kQuickReturnRam);
     const ToolRun csv = runTool("analyze " + model.quoted() + " --csv -");
     CHECK(csv.exitCode == 1);
     CHECK(contains(csv.err, "dyad: between steps 36 and 37: actuator ram: dead point (at motor ≈ 216.82°)\n"));
