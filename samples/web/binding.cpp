@@ -98,8 +98,10 @@ val planValue(const Mechanism& m, const Plan& plan)
     for (const Group& g : plan.groups) {
         val group = val::object();
         group.set("kind", std::string(toString(g.kind)));
-        group.set("label", g.label(m));
-        group.set("assurClass", g.assurClass);
+        group.set("name", groupName(g));
+        group.set("label", groupLabel(m, g));
+        // As the tool's JSON: null for a group that holds a driver (no Assur class).
+        group.set("assurClass", g.assurClass > 0 ? val(g.assurClass) : val::null());
         group.set("solver", std::string(toString(g.solver)));
         group.set("branch", g.branch);
         group.set("links", indexArray(g.links));

@@ -308,7 +308,7 @@ function renderLegend(plan, set, other, pair) {
   const legend = $("legend");
   legend.replaceChildren();
   const add = (html) => { const span = document.createElement("span"); span.innerHTML = html; legend.appendChild(span); };
-  plan.groups.forEach((g, i) => add(`<span class="swatch" style="background:${DyadDrawing.GROUP_COLOURS[i % DyadDrawing.GROUP_COLOURS.length]}"></span>${i + 1}. ${DyadDrawing.KIND_NAMES[g.kind] ?? g.kind} ${g.label.slice(g.label.indexOf("{"))} (${g.solver === "closed-form" ? "closed form" : "Newton"})`));
+  plan.groups.forEach((g, i) => add(`<span class="swatch" style="background:${DyadDrawing.GROUP_COLOURS[i % DyadDrawing.GROUP_COLOURS.length]}"></span>${i + 1}. ${g.name} ${g.label.slice(g.label.indexOf("{"))} (${g.solver === "closed-form" ? "closed form" : "Newton"})`));
   if (pair) {
     add(`<span class="swatch" style="background:#d32f2f"></span>may differ between ${set.name} and ${other.name} (pair rule)`);
     add(`<span class="swatch" style="border:2px solid #2e7d32;background:#fff"></span>invariant for the pair`);

@@ -8,9 +8,6 @@
 const DyadDrawing = (() => {
   const NS = "http://www.w3.org/2000/svg";
   const GROUP_COLOURS = ["#1565c0", "#ef6c00", "#2e7d32", "#6a1b9a", "#00838f", "#ad1457", "#5d4037", "#9e9d24"];
-  const KIND_NAMES = { crank: "crank", slider: "slider", unit: "driver unit", RRR: "RRR dyad", RRP: "RRP dyad",
-    PRR: "PRR dyad", RPR: "RPR dyad", PRP: "PRP dyad", RPP: "RPP dyad", PPR: "PPR dyad", triad: "triad",
-    generic: "generic group" };
   const CHOSEN = "#c2185b", OTHER = "#9e9e9e", REACTION = "#e65100";
 
   function element(parent, name, attributes = {}, text = undefined) {
@@ -131,7 +128,7 @@ const DyadDrawing = (() => {
       const colour = GROUP_COLOURS[i % GROUP_COLOURS.length];
       element(top, "circle", { cx, cy: cy - 18, r: 10, fill: colour });
       element(top, "text", { x: cx, y: cy - 14, "text-anchor": "middle", fill: "#fff", "font-size": 12, "font-weight": 700 }, String(i + 1));
-      element(top, "text", { x: cx + 14, y: cy - 14, fill: colour, "font-size": 12, "font-weight": 600 }, KIND_NAMES[g.kind] ?? g.kind);
+      element(top, "text", { x: cx + 14, y: cy - 14, fill: colour, "font-size": 12, "font-weight": 600 }, g.name);
     });
 
     // Actuators: the chosen one (and the compared one) in colour, the others grey.
@@ -215,5 +212,5 @@ const DyadDrawing = (() => {
     });
   }
 
-  return { draw, GROUP_COLOURS, KIND_NAMES };
+  return { draw, GROUP_COLOURS };
 })();

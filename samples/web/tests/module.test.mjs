@@ -112,6 +112,7 @@ for (const file of samplePaths(samplesDir)) {
         const n = nativePlan[i];
         assert.equal(g.kind, n.kind);
         assert.equal(g.assurClass, n.class);
+        assert.equal(g.name, n.name);
         assert.deepEqual(names(structure, "links", g.links), n.links);
         assert.deepEqual(names(structure, "joints", g.internalJoints), n.internal_joints);
         assert.deepEqual(names(structure, "joints", g.externalJoints), n.external_joints);
