@@ -46,10 +46,7 @@ TEST_CASE("ids compare and hash by index within their kind")
 
 namespace {
 
-Mechanism yaml(const std::string& text)
-{
-    return loadMechanismFromString(text, "m.yaml");
-}
+Mechanism yaml(const std::string& text) { return loadMechanismFromString(text, "m.yaml"); }
 
 }  // namespace
 

@@ -257,8 +257,7 @@ void writeJson(std::ostream& out, const Mechanism& m, const Analysis& analysis)
     for (const ActuatorSet& s : analysis.sets) sets.push_back(s.name);
     out << "{\n \"model\": " << ordered_json(m.name()).dump() << ",\n \"file\": " << ordered_json(m.sourceFile()).dump()
         << ",\n \"analysis\": " << ordered_json(std::string(toString(m.analysis()))).dump()
-        << ",\n \"warnings\": " << warningsJson(m).dump() << ",\n \"actuators\": " << sets.dump()
-        << ",\n \"steps\": [";
+        << ",\n \"warnings\": " << warningsJson(m).dump() << ",\n \"actuators\": " << sets.dump() << ",\n \"steps\": [";
     for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
         const AnalysisStep& step = analysis.steps[k];
         ordered_json s;
