@@ -35,12 +35,12 @@ if(NOT DYAD_BUILD_TESTS)
   return()
 endif()
 
-# pytest (python3-pytest): the module, its error paths, threads, the CLI's JSON, the study.
+# pytest (python3-pytest): the module, its error paths, threads, compiled programs, the CLI's JSON, the study.
 set(python_env "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "DYAD_TOOL=$<TARGET_FILE:dyad>"
                "DYAD_SAMPLES=${PROJECT_SOURCE_DIR}/samples")
 execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, numpy, pandas, distributed"
                 RESULT_VARIABLE pytest_missing OUTPUT_QUIET ERROR_QUIET)
-foreach(unit IN ITEMS module errors threads cli_json study)
+foreach(unit IN ITEMS module errors threads program cli_json study)
   if(pytest_missing)
     add_test(NAME python-${unit}
              COMMAND sh -c "echo 'python tests: need python3-pytest, python3-numpy, python3-pandas, python3-distributed'; exit 77")

@@ -10,6 +10,7 @@ reactions depend on the actuator, and analyse the motion; results are NumPy colu
     df = pandas.DataFrame(a.columns())
     df[["motor.effort", "cylinder.effort"]].abs().max()
 
+``plan.compile(...)`` turns a plan into a ``dyad.Program`` for chosen outputs;
 ``dyad.study(...)`` maps a design function over a table of designs on Dask. See docs/python.md.
 """
 
@@ -22,7 +23,9 @@ from ._dyad import (
     ModelError,
     PairComparison,
     Plan,
+    Program,
     Table,
+    compile,
     conditioning,
     decompose,
     load,
@@ -40,7 +43,9 @@ __all__ = [
     "ModelError",
     "PairComparison",
     "Plan",
+    "Program",
     "Table",
+    "compile",
     "conditioning",
     "decompose",
     "load",

@@ -1,7 +1,7 @@
 // The Python module `dyad._dyad` (re-exported by the package `dyad`): the library's API
 // for Python — load a model, make variants of it, decompose, conditioning, sweeps, the
-// batched evaluation of a plan and the whole analysis, with results as NumPy columns
-// (zero-copy views of the C++ tables). Misuse raises a Python exception; evaluation runs
+// batched evaluation of a plan or of its compiled program and the whole analysis, with
+// results as NumPy columns (zero-copy views of the C++ tables). Misuse raises a Python exception; evaluation runs
 // without the GIL.
 #include <fmt/format.h>
 #include <pybind11/numpy.h>
@@ -19,6 +19,7 @@
 #include "dyad/core/load.hpp"
 #include "dyad/core/variant.hpp"
 #include "dyad/dynamics/analysis.hpp"
+#include "dyad/dynamics/program.hpp"
 #include "table.hpp"
 
 namespace py = pybind11;
@@ -43,6 +44,15 @@ struct PyMechanism {
 struct PyPlan {
     PyMechanism mechanism;
     std::shared_ptr<const Plan> plan;
+};
+
+/// A compiled plan: immutable, evaluated by any number of threads (each call has its own state).
+struct PyProgram {
+    PyPlan plan;
+    std::shared_ptr<const Program> program;
+    std::string outputs;          ///< everything, kinematics, efforts or selected
+    std::vector<PointId> points;  ///< the points whose motion was asked for (outputs selected)
+    std::vector<std::string> pointNames, jointNames;
 };
 
 struct PyGroup {
@@ -94,6 +104,12 @@ std::vector<std::string> namesOf(const Range& elements)
     std::vector<std::string> names;
     for (const auto& e : elements) names.push_back(e.name);
     return names;
+}
+
+JointId jointNamed(const Mechanism& m, const std::string& name)
+{
+    return byName<JointId>(m, "joint", name, namesOf(m.joints()),
+                           [](const Mechanism& x, const std::string& n) { return x.jointId(n); });
 }
 
 PointId pointNamed(const Mechanism& m, const std::string& name)
@@ -332,10 +348,16 @@ std::size_t configurations(const Doubles& x, std::size_t dof, const std::string&
     return static_cast<std::size_t>(x.shape(0));
 }
 
-PyTable evaluatePython(const PyPlan& self, const py::object& xIn, const py::object& xdIn, const py::object& xddIn)
+/// The configurations of a batched evaluation, copied (with the GIL held: another thread
+/// may write to the caller's arrays while the engine runs without it).
+struct Configurations {
+    std::size_t rows = 0;
+    std::vector<double> positions, rates1, rates2;
+};
+
+Configurations configurationsOf(const Mechanism& m, const Plan& plan, const py::object& xIn, const py::object& xdIn,
+                                const py::object& xddIn)
 {
-    const Mechanism& m = *self.mechanism.m;
-    const Plan& plan = *self.plan;
     std::string names;
     for (ActuatorId a : plan.actuators) {
         const Actuator& actuator = m.actuator(a);
@@ -362,15 +384,106 @@ PyTable evaluatePython(const PyPlan& self, const py::object& xIn, const py::obje
     Doubles xd = rates(xdIn, "xd"), xdd = rates(xddIn, "xdd");
     if (xdIn.is_none()) std::fill_n(xd.mutable_data(), xd.size(), 0.0);
     if (xddIn.is_none()) std::fill_n(xdd.mutable_data(), xdd.size(), 0.0);
-    // Copies, taken with the GIL held: another thread may write to the caller's arrays
-    // while the engine runs without it.
     const std::size_t n = rows * dof;
-    const std::vector<double> positions(x.data(), x.data() + n), rates1(xd.data(), xd.data() + n),
-        rates2(xdd.data(), xdd.data() + n);
+    return {rows, std::vector<double>(x.data(), x.data() + n), std::vector<double>(xd.data(), xd.data() + n),
+            std::vector<double>(xdd.data(), xdd.data() + n)};
+}
+
+PyTable evaluatePython(const PyPlan& self, const py::object& xIn, const py::object& xdIn, const py::object& xddIn)
+{
+    const Configurations c = configurationsOf(*self.mechanism.m, *self.plan, xIn, xdIn, xddIn);
     auto table = std::make_shared<Table>();
     {
         py::gil_scoped_release release;
-        *table = evaluateTable(m, plan, positions, rates1, rates2, rows);
+        *table = evaluateTable(*self.mechanism.m, *self.plan, c.positions, c.rates1, c.rates2, c.rows);
+    }
+    return {std::move(table)};
+}
+
+/// A list of names (a str alone is one name) of joints or points.
+std::vector<std::string> namesGiven(const py::object& given, const char* what)
+{
+    if (py::isinstance<py::str>(given)) return {given.cast<std::string>()};
+    if (!py::isinstance<py::sequence>(given))
+        throw py::type_error(fmt::format("compile: {} expects a name or a list of names, got {}", what,
+                                         py::str(given.get_type().attr("__name__")).cast<std::string>()));
+    std::vector<std::string> names;
+    for (const py::handle item : given) {
+        if (!py::isinstance<py::str>(item))
+            throw py::type_error(fmt::format("compile: {} expects names, got {}", what,
+                                             py::str(item.get_type().attr("__name__")).cast<std::string>()));
+        names.push_back(item.cast<std::string>());
+    }
+    if (names.empty()) throw py::value_error(fmt::format("compile: {} names nothing", what));
+    return names;
+}
+
+PyProgram compilePython(const PyPlan& self, const py::object& outputs, const py::object& reactions,
+                        const py::object& points)
+{
+    const Mechanism& m = *self.mechanism.m;
+    PyProgram result;
+    result.plan = self;
+    Outputs chosen;
+    const bool selected = !reactions.is_none() || !points.is_none();
+    if (selected) {
+        if (!outputs.is_none())
+            throw py::value_error("compile: give outputs= or the selection reactions=, points=, not both");
+        result.outputs = "selected";
+        chosen = Outputs::reactions({});
+        if (!reactions.is_none())
+            for (const std::string& name : namesGiven(reactions, "reactions")) {
+                chosen.reactionsAt.push_back(jointNamed(m, name));
+                result.jointNames.push_back(name);
+            }
+        if (!points.is_none()) {
+            for (const std::string& name : namesGiven(points, "points")) {
+                result.points.push_back(pointNamed(m, name));
+                result.pointNames.push_back(name);
+            }
+            chosen.motionOf = Outputs::motionOfPoints(m, result.points).motionOf;
+        }
+    }
+    else {
+        if (!outputs.is_none() && !py::isinstance<py::str>(outputs))
+            throw py::type_error(fmt::format("compile: outputs is a str, got {}",
+                                             py::str(outputs.get_type().attr("__name__")).cast<std::string>()));
+        result.outputs = outputs.is_none() ? "everything" : outputs.cast<std::string>();
+        if (result.outputs == "everything")
+            chosen = Outputs::everything();
+        else if (result.outputs == "kinematics")
+            chosen = Outputs::kinematics();
+        else if (result.outputs == "efforts")
+            chosen = Outputs::effortsOnly();
+        else {
+            const std::string hint = didYouMean(result.outputs, {"everything", "kinematics", "efforts"});
+            throw py::value_error(
+                fmt::format("compile: unknown outputs '{}'{} (expected everything, kinematics or "
+                            "efforts; or reactions=, points=)",
+                            result.outputs, hint.empty() ? "" : fmt::format(" (did you mean '{}'?)", hint)));
+        }
+    }
+    {
+        py::gil_scoped_release release;
+        result.program = std::make_shared<const Program>(compile(m, *self.plan, chosen));
+    }
+    return result;
+}
+
+PyProgram compileFunction(const PyMechanism& mechanism, const PyPlan& plan, const py::object& outputs,
+                          const py::object& reactions, const py::object& points)
+{
+    requireSame(mechanism, plan.mechanism, "compile");
+    return compilePython(plan, outputs, reactions, points);
+}
+
+PyTable evaluateProgram(const PyProgram& self, const py::object& xIn, const py::object& xdIn, const py::object& xddIn)
+{
+    const Configurations c = configurationsOf(*self.plan.mechanism.m, *self.plan.plan, xIn, xdIn, xddIn);
+    auto table = std::make_shared<Table>();
+    {
+        py::gil_scoped_release release;
+        *table = programTable(*self.program, self.points, c.positions, c.rates1, c.rates2, c.rows);
     }
     return {std::move(table)};
 }
@@ -574,11 +687,49 @@ PYBIND11_MODULE(_dyad, module)
              "solution). Returns a Table: index, status, problem, coordinates, links, points and, unless the "
              "model is kinematic, A.effort per plan actuator and J.fx, J.fy (J.fn, J.m) per joint. Runs "
              "without the GIL.")
+        .def("compile", &compilePython, py::kw_only(), "outputs"_a = py::none(), "reactions"_a = py::none(),
+             "points"_a = py::none(),
+             "Compile the plan into a Program computing `outputs`: 'everything' (default: what evaluate "
+             "returns), 'kinematics' (links and points, no forces) or 'efforts' (the plan's actuators' "
+             "efforts); or only reactions=[joint names] and/or the motion of points=[point names].")
         .def("__repr__", [](const PyPlan& p) {
             std::vector<std::string> labels;
             for (const Group& g : p.plan->groups) labels.push_back(g.label(*p.mechanism.m));
             return fmt::format("<dyad.Plan {}>", fmt::join(labels, " → "));
         });
+
+    py::class_<PyProgram>(module, "Program",
+                          "A plan compiled once into per-group kernels for chosen outputs (Plan.compile). Immutable; "
+                          "threads may evaluate it at the same time.")
+        .def_property_readonly(
+            "plan", [](const PyProgram& p) { return p.plan; }, "the plan it was compiled from")
+        .def_property_readonly(
+            "name", [](const PyProgram& p) { return p.program->name(); }, "e.g. 'program #7 (four-bar: motor)'")
+        .def_property_readonly(
+            "outputs", [](const PyProgram& p) { return p.outputs; }, "everything, kinematics, efforts or selected")
+        .def_property_readonly(
+            "reactions", [](const PyProgram& p) { return p.jointNames; }, "the joints selected by reactions=")
+        .def_property_readonly(
+            "points", [](const PyProgram& p) { return p.pointNames; }, "the points selected by points=")
+        .def_property_readonly(
+            "computes_forces", [](const PyProgram& p) { return p.program->computesForces(); },
+            "whether an output needs forces and the analysis is not kinematic")
+        .def_property_readonly(
+            "kernels",
+            [](const PyProgram& p) {
+                std::vector<std::string> kinds;
+                for (std::size_t g = 0; g < p.plan.plan->groups.size(); ++g)
+                    kinds.emplace_back(toString(p.program->kernel(g)));
+                return kinds;
+            },
+            "by plan group: crank, RRR, closed form or numeric")
+        .def("evaluate", &evaluateProgram, "x"_a, "xd"_a = py::none(), "xdd"_a = py::none(),
+             "Evaluate the program at configurations x (n,) or (n, dof) with rates xd, xdd (same shape; default 0), "
+             "as Plan.evaluate, with its own state for the call. Returns a Table of the columns the outputs "
+             "compute (index, status, problem and the coordinates always; the others absent, not zero). Runs "
+             "without the GIL.")
+        .def("__repr__",
+             [](const PyProgram& p) { return fmt::format("<dyad.Program {}: {}>", p.program->name(), p.outputs); });
 
     py::class_<PyAnalysis, PyTable>(module, "Analysis",
                                     "The whole analysis: a Table of every step's quantities (see docs/python.md) "
@@ -690,6 +841,9 @@ PYBIND11_MODULE(_dyad, module)
                "Mechanism.decompose as a function.");
     module.def("conditioning", &conditioningPython, "plan"_a, "acted"_a = py::none(),
                "Plan.conditioning as a function.");
+    module.def("compile", &compileFunction, "mechanism"_a, "plan"_a, py::kw_only(), "outputs"_a = py::none(),
+               "reactions"_a = py::none(), "points"_a = py::none(),
+               "Plan.compile as a function; the plan must have been decomposed from `mechanism`.");
     module.def("pair_conditioning", &pairConditioningPython, "plan_a"_a, "plan_b"_a,
                "Joints predicted to differ between the actuator sets of two plans of one mechanism.");
 }

@@ -53,12 +53,18 @@ private:
 /// The link and point columns, written row by row from a step's bodies.
 class Kinematics {
 public:
-    Kinematics(const Mechanism& m, Builder& builder) : m_(m)
+    /// Every link (L.theta only with `angles`) and point; with `links` false and `points`
+    /// given, only the points marked there (by PointId).
+    explicit Kinematics(const Mechanism& m, Builder& builder, bool links = true, bool angles = true,
+                        const std::vector<bool>* points = nullptr)
+        : m_(m), links_(links), angles_(angles)
     {
-        for (std::uint32_t l = 1; l < m.links().size(); ++l)
+        for (std::uint32_t l = 1; links && l < m.links().size(); ++l)
             for (const char* q : {"x", "y", "theta", "vx", "vy", "omega", "ax", "ay", "alpha"})
-                indices_.push_back(builder.number(m.links()[l].name + "." + q));
+                if (angles || std::string_view(q) != "theta")
+                    indices_.push_back(builder.number(m.links()[l].name + "." + q));
         for (std::uint32_t p = 0; p < m.points().size(); ++p) {
+            if (points != nullptr && !(*points)[p]) continue;
             const std::string& name = m.points()[p].name;
             for (const char* q : {"p_", "v_", "a_"}) {
                 indices_.push_back(builder.number(q + name + ".x"));
@@ -76,14 +82,17 @@ public:
     /// Row `k` from `bodies` (by LinkId); nothing (NaN stays) when it is null.
     void write(std::size_t k, const std::vector<BodyState>* bodies)
     {
-        if (bodies == nullptr) return;
+        if (bodies != nullptr) write(k, std::span<const BodyState>(*bodies));
+    }
+    void write(std::size_t k, std::span<const BodyState> bodies)
+    {
         std::size_t c = 0;
         const auto put = [&](double v) { columns_[c++][k] = cell(v); };
-        for (std::uint32_t l = 1; l < m_.links().size(); ++l) {
-            const BodyState& b = (*bodies)[l];
+        for (std::uint32_t l = 1; links_ && l < m_.links().size(); ++l) {
+            const BodyState& b = bodies[l];
             put(b.r.x());
             put(b.r.y());
-            put(m_.links()[l].theta0 + b.phi);
+            if (angles_) put(m_.links()[l].theta0 + b.phi);
             put(b.v.x());
             put(b.v.y());
             put(b.omega);
@@ -98,7 +107,7 @@ public:
                 for (int i = 0; i < 4; ++i) put(0.0);
                 continue;
             }
-            const BodyState& b = (*bodies)[p.on->index()];
+            const BodyState& b = bodies[p.on->index()];
             const Vec2 r = b.position(p.local), v = b.velocity(p.local), a = b.acceleration(p.local);
             put(r.x());
             put(r.y());
@@ -115,6 +124,7 @@ private:
         Vec2 local;                ///< local coordinates on it (a ground point: its position)
     };
     const Mechanism& m_;
+    bool links_ = true, angles_ = true;
     std::vector<std::size_t> indices_;
     std::vector<double*> columns_;
     std::vector<PointColumns> points_;
@@ -129,10 +139,13 @@ const Outcome* firstProblem(const AnalysisStep& step)
     return nullptr;
 }
 
+/// J.fx, J.fy (J.fn, J.m) per joint, or only the joints marked in `joints` (by JointId).
 void addReactionColumns(const Mechanism& m, const std::string& prefix, Builder& builder,
-                        std::vector<std::size_t>& indices)
+                        std::vector<std::size_t>& indices, const std::vector<bool>* joints = nullptr)
 {
-    for (const Joint& joint : m.joints()) {
+    for (std::size_t j = 0; j < m.joints().size(); ++j) {
+        if (joints != nullptr && !(*joints)[j]) continue;
+        const Joint& joint = m.joints()[j];
         indices.push_back(builder.number(prefix + joint.name + ".fx"));
         indices.push_back(builder.number(prefix + joint.name + ".fy"));
         if (joint.type != JointType::revolute) indices.push_back(builder.number(prefix + joint.name + ".fn"));
@@ -141,10 +154,11 @@ void addReactionColumns(const Mechanism& m, const std::string& prefix, Builder& 
 }
 
 void writeReactions(const Mechanism& m, std::span<const JointReaction> reactions, std::span<double* const> columns,
-                    std::size_t k)
+                    std::size_t k, const std::vector<bool>* joints = nullptr)
 {
     std::size_t c = 0;
     for (std::size_t j = 0; j < m.joints().size(); ++j) {
+        if (joints != nullptr && !(*joints)[j]) continue;
         const JointReaction& r = reactions[j];
         columns[c++][k] = cell(r.force.x());
         columns[c++][k] = cell(r.force.y());
@@ -158,6 +172,25 @@ std::vector<double*> storage(Builder& builder, std::span<const std::size_t> indi
     std::vector<double*> columns;
     for (std::size_t i : indices) columns.push_back(builder.numbers(i));
     return columns;
+}
+
+/// The configurations of a batched evaluation: rows × dof values each, finite.
+void checkInputs(std::span<const double> x, std::span<const double> xd, std::span<const double> xdd, std::size_t rows,
+                 std::size_t dof)
+{
+    for (const auto& [values, name] : {std::pair{x, "x"}, std::pair{xd, "xd"}, std::pair{xdd, "xdd"}}) {
+        if (values.size() != rows * dof)
+            throw std::invalid_argument(
+                fmt::format("evaluate: {} holds {} values, expected {} configurations × {} "
+                            "coordinates = {}",
+                            name, values.size(), rows, dof, rows * dof));
+        for (std::size_t i = 0; i < values.size(); ++i)
+            if (!std::isfinite(values[i]))
+                throw std::invalid_argument(
+                    fmt::format("evaluate: {}[{}, {}] is {}: coordinates and their rates must "
+                                "be finite",
+                                name, i / dof, i % dof, values[i]));
+    }
 }
 
 }  // namespace
@@ -271,19 +304,7 @@ Table evaluateTable(const Mechanism& m, const Plan& plan, std::span<const double
                     std::span<const double> xdd, std::size_t rows)
 {
     const std::size_t dof = plan.actuators.size();
-    for (const auto& [values, name] : {std::pair{x, "x"}, std::pair{xd, "xd"}, std::pair{xdd, "xdd"}}) {
-        if (values.size() != rows * dof)
-            throw std::invalid_argument(
-                fmt::format("evaluate: {} holds {} values, expected {} configurations × {} "
-                            "coordinates = {}",
-                            name, values.size(), rows, dof, rows * dof));
-        for (std::size_t i = 0; i < values.size(); ++i)
-            if (!std::isfinite(values[i]))
-                throw std::invalid_argument(
-                    fmt::format("evaluate: {}[{}, {}] is {}: coordinates and their rates must "
-                                "be finite",
-                                name, i / dof, i % dof, values[i]));
-    }
+    checkInputs(x, xd, xdd, rows, dof);
     Builder builder(rows);
     const std::size_t index = builder.number("index");
     const std::size_t status = builder.text("status");
@@ -333,6 +354,76 @@ Table evaluateTable(const Mechanism& m, const Plan& plan, std::span<const double
             }
             for (std::size_t a = 0; a < efforts.size(); ++a) effortColumns[a][k] = cell(forceData.efforts[a]);
             writeReactions(m, forceData.reactions, reactionColumns, k);
+        }
+        else
+            statusColumn[k] = "ok";
+    }
+    return builder.take();
+}
+
+Table programTable(const Program& program, std::span<const PointId> points, std::span<const double> x,
+                   std::span<const double> xd, std::span<const double> xdd, std::size_t rows)
+{
+    const Mechanism& m = program.mechanism();
+    const Plan& plan = program.plan();
+    const Outputs& outputs = program.outputs();
+    const std::size_t dof = plan.actuators.size();
+    checkInputs(x, xd, xdd, rows, dof);
+    Builder builder(rows);
+    const std::size_t index = builder.number("index");
+    const std::size_t status = builder.text("status");
+    const std::size_t problem = builder.text("problem");
+    std::vector<std::size_t> coordinates;
+    for (ActuatorId a : plan.actuators) coordinates.push_back(builder.number(m.actuator(a).name));
+    std::vector<bool> pointsWanted(m.points().size(), false);
+    for (PointId p : points) pointsWanted.at(p.index()) = true;
+    Kinematics kinematics(m, builder, outputs.allMotion, outputs.angles, outputs.allMotion ? nullptr : &pointsWanted);
+    const bool forces = program.computesForces();
+    std::vector<bool> jointsWanted(m.joints().size(), outputs.allReactions);
+    for (JointId j : outputs.reactionsAt) jointsWanted.at(j.index()) = true;
+    std::vector<std::size_t> efforts, reactions;
+    if (forces) {
+        if (outputs.efforts)
+            for (ActuatorId a : plan.actuators) efforts.push_back(builder.number(m.actuator(a).name + ".effort"));
+        addReactionColumns(m, "", builder, reactions, &jointsWanted);
+    }
+    kinematics.bind(builder);
+    const std::vector<double*> effortColumns = storage(builder, efforts);
+    const std::vector<double*> reactionColumns = storage(builder, reactions);
+    double* indexColumn = builder.numbers(index);
+    std::string* statusColumn = builder.texts(status);
+    std::string* problemColumn = builder.texts(problem);
+
+    ProgramState state(program);
+    // As evaluateTable: after a failure, a numeric group starts the next configuration
+    // from the last one solved.
+    bool numeric = false;
+    for (std::size_t g = 0; g < plan.groups.size(); ++g)
+        numeric = numeric || (program.runsForward(g) && program.kernel(g) == KernelKind::numeric);
+    std::optional<ProgramState> lastGood;
+    if (numeric) lastGood = state;
+    for (std::size_t k = 0; k < rows; ++k) {
+        indexColumn[k] = static_cast<double>(k);
+        for (std::size_t d = 0; d < dof; ++d) builder.numbers(coordinates[d])[k] = x[k * dof + d];
+        Outcome outcome =
+            solveMotion(program, state, x.subspan(k * dof, dof), xd.subspan(k * dof, dof), xdd.subspan(k * dof, dof));
+        if (!outcome.ok()) {
+            statusColumn[k] = std::string(toString(outcome.status));
+            problemColumn[k] = describe(outcome);
+            if (numeric) state = *lastGood;
+            continue;
+        }
+        if (numeric) *lastGood = state;
+        kinematics.write(k, state.bodies());
+        if (forces) {
+            outcome = solveForces(program, state);
+            statusColumn[k] = std::string(toString(outcome.status));
+            if (!outcome.ok()) {
+                problemColumn[k] = describe(outcome);
+                continue;
+            }
+            for (std::size_t a = 0; a < efforts.size(); ++a) effortColumns[a][k] = cell(state.efforts()[a]);
+            writeReactions(m, state.reactions(), reactionColumns, k, &jointsWanted);
         }
         else
             statusColumn[k] = "ok";

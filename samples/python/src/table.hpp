@@ -15,6 +15,7 @@
 
 #include "dyad/assur/sweep.hpp"
 #include "dyad/dynamics/analysis.hpp"
+#include "dyad/dynamics/program.hpp"
 
 namespace dyad::python {
 
@@ -58,6 +59,16 @@ Table sweepTable(const Mechanism& mechanism, const Plan& plan, const SweepResult
 /// (J.fn, J.m) per joint.
 Table evaluateTable(const Mechanism& mechanism, const Plan& plan, std::span<const double> x, std::span<const double> xd,
                     std::span<const double> xdd, std::size_t rows);
+
+/// Configurations evaluated one by one by a compiled program, one ProgramState for the call
+/// (numeric groups start from the previous configuration solved, as evaluateTable): the
+/// columns of evaluateTable for what the program's outputs compute, the others absent.
+/// index, status, problem and the coordinates always; every link and point with
+/// Outputs::allMotion (L.theta only with angles); else the motion of `points` only; with
+/// forces, A.effort when Outputs::efforts and J.fx, J.fy (J.fn, J.m) for every joint with
+/// allReactions, else for Outputs::reactionsAt (in the mechanism's order).
+Table programTable(const Program& program, std::span<const PointId> points, std::span<const double> x,
+                   std::span<const double> xd, std::span<const double> xdd, std::size_t rows);
 
 /// A pair of actuator sets compared over the sweep (dyad::PairComparison by names).
 struct PairRow {

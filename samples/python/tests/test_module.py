@@ -207,8 +207,9 @@ def test_the_type_stub_matches_the_module():
 
 
 def test_docstrings():
-    for name in ["load", "loads", "decompose", "conditioning", "pair_conditioning"]:
+    for name in ["load", "loads", "decompose", "compile", "conditioning", "pair_conditioning"]:
         assert getattr(dyad, name).__doc__
-    for method in [dyad.Mechanism.with_points, dyad.Mechanism.analyze, dyad.Plan.evaluate, dyad.Table.columns]:
+    for method in [dyad.Mechanism.with_points, dyad.Mechanism.analyze, dyad.Plan.evaluate, dyad.Table.columns, dyad.Plan.compile, dyad.Program.evaluate]:
         assert method.__doc__ and len(method.__doc__) > 40
+    assert dyad.Program.__doc__ and "outputs" in dyad.Plan.compile.__doc__
     assert "where" in dyad.ModelError.__doc__ and dyad.study.__doc__

@@ -1,10 +1,12 @@
 """The GIL is released while the engine evaluates: Python threads run sweeps and batched
-evaluations at the same time, and each gets what it gets alone."""
+evaluations (of plans and compiled programs) at the same time, and each gets what it gets
+alone."""
 
 import threading
 import time
 
 import numpy as np
+import pytest
 
 import dyad
 
@@ -53,18 +55,20 @@ def test_two_threads_sweep_and_analyze_as_one(fourbar, samples):
     assert same(results[0], serial[0]) and same(results[1], serial[1])
 
 
-def test_python_runs_while_the_engine_evaluates(fourbar):
+@pytest.mark.parametrize("compiled", [False, True], ids=["plan", "program"])
+def test_python_runs_while_the_engine_evaluates(fourbar, compiled):
     # The main thread notes the time (at most once a millisecond) while another thread
-    # evaluates. With the GIL held through the C++ call, no note could fall inside the
-    # call's middle 80 % (the interpreter hands the GIL over only between bytecodes, every
-    # 5 ms); released, the main thread keeps running all along.
+    # evaluates (Plan.evaluate, Program.evaluate). With the GIL held through the C++ call,
+    # no note could fall inside the call's middle 80 % (the interpreter hands the GIL over
+    # only between bytecodes, every 5 ms); released, the main thread keeps running all along.
     plan = fourbar.decompose()
+    evaluator = plan.compile() if compiled else plan
     x = np.linspace(0.3, 2.4, 400_000)
     span = {}
 
     def run():
         span["start"] = time.perf_counter()
-        plan.evaluate(x)
+        evaluator.evaluate(x)
         span["end"] = time.perf_counter()
 
     notes, last = [], 0.0
