@@ -1,8 +1,8 @@
 // The Python module `dyad._dyad` (re-exported by the package `dyad`): the library's API
 // for Python — load a model, make variants of it, decompose, conditioning, sweeps, the
 // batched evaluation of a plan or of its compiled program and the whole analysis, with
-// results as NumPy columns (zero-copy views of the C++ tables). Misuse raises a Python exception; evaluation runs
-// without the GIL.
+// results as NumPy columns (zero-copy views of the C++ tables). Misuse raises a Python
+// exception; evaluation runs without the GIL.
 #include <fmt/format.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
