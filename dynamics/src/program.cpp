@@ -17,6 +17,7 @@
 #include "dyad/assur/sweep.hpp"
 #include "dyad/dynamics/closed_form_reactions.hpp"
 #include "patterns/patterns.hpp"
+#include "row_reaction.hpp"
 #include "singular_groups.hpp"
 
 namespace dyad {
@@ -191,24 +192,8 @@ void rowReactions(const detail::ProgramData& p, const Group& group, std::span<co
             reaction.force[row.kind == RowKind::pinX ? 0 : 1] += value;
             continue;
         }
-        const Joint& joint = mechanism.joint(*row.joint);
-        const RowTerms terms = evaluateRow(mechanism, row, bodies, 0.0);
-        const Vec2 at = bodies[joint.links[1].index()].position(mechanism.local(joint.links[1], joint.at));
-        Vec2 force;
-        double momentAtPoint;
-        if (joint.links[1] != kGround) {
-            const BodyState& b = bodies[joint.links[1].index()];
-            force = -value * Vec2(terms.d1[0], terms.d1[1]);
-            momentAtPoint = -value * terms.d1[2] - cross(at - b.r, force);
-        }
-        else {  // on ground: the opposite of the reaction on links[0]
-            const BodyState& b = bodies[joint.links[0].index()];
-            const Vec2 onFirst = -value * Vec2(terms.d0[0], terms.d0[1]);
-            force = -onFirst;
-            momentAtPoint = -(-value * terms.d0[2] - cross(at - b.r, onFirst));
-        }
-        reaction.force += force;
-        if (joint.type == JointType::prismatic) reaction.moment += momentAtPoint;
+        addJointRowReaction(mechanism, mechanism.joint(*row.joint), evaluateRow(mechanism, row, bodies, 0.0), bodies,
+                            value, reaction);
     }
 }
 

@@ -17,6 +17,7 @@
 #include "dyad/core/log.hpp"
 #include "dyad/dynamics/closed_form_reactions.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
+#include "row_reaction.hpp"
 #include "singular_groups.hpp"
 
 namespace dyad {
@@ -214,25 +215,8 @@ void addRowReaction(const Mechanism& mechanism, const Plan& plan, std::span<cons
     }
     if (!row.joint) return;
     JointReaction& reaction = out.reactions[row.joint->index()];
-    const Joint& joint = mechanism.joint(*row.joint);
     if (!out.rowEvaluated[r]) out.rowTerms[r] = evaluateRow(mechanism, row, bodies, 0.0);
-    const RowTerms& terms = out.rowTerms[r];
-    const Vec2 at = bodies[joint.links[1].index()].position(mechanism.local(joint.links[1], joint.at));
-    Vec2 force;
-    double momentAtPoint;
-    if (joint.links[1] != kGround) {
-        const BodyState& b = bodies[joint.links[1].index()];
-        force = -lambda * Vec2(terms.d1[0], terms.d1[1]);
-        momentAtPoint = -lambda * terms.d1[2] - cross(at - b.r, force);
-    }
-    else {  // on ground: the opposite of the reaction on links[0]
-        const BodyState& b = bodies[joint.links[0].index()];
-        const Vec2 onFirst = -lambda * Vec2(terms.d0[0], terms.d0[1]);
-        force = -onFirst;
-        momentAtPoint = -(-lambda * terms.d0[2] - cross(at - b.r, onFirst));
-    }
-    reaction.force += force;
-    if (joint.type == JointType::prismatic) reaction.moment += momentAtPoint;
+    addJointRowReaction(mechanism, mechanism.joint(*row.joint), out.rowTerms[r], bodies, lambda, reaction);
 }
 
 }  // namespace
