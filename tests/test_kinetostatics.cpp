@@ -439,24 +439,7 @@ TEST_CASE("dead points of a force plan are reported, never NaN")
 
     // A piston-driven slider-crank at top dead centre: the crank–rod group is singular
     // while the motion (by the crank) is regular: the piston's dead point.
-    const auto sliderCrank = [](const char* by) {
-        return test::MechanismBuilder("slider-crank")
-            .point("O", 0, 0)
-            .point("A", 0.1, 0.15)
-            .point("B", 0.1 + std::sqrt(0.16 - 0.0225), 0)
-            .ground({"O"})
-            .link("crank", {"O", "A"}, 1.0)
-            .link("rod", {"A", "B"}, 1.0)
-            .link("slider", {"B"}, 1.0)
-            .revolute("O", "ground", "crank")
-            .revolute("A", "crank", "rod")
-            .revolute("B", "rod", "slider")
-            .prismatic("guide", "ground", "slider", "B", 1, 0)
-            .angle("motor", "O")
-            .slide("piston", "guide")
-            .drive(by, 0, 1, 2)
-            .build();
-    };
+    const auto sliderCrank = [](const char* by) { return mech::deadCentreSliderCrank(by).build(); };
     const Mechanism sc = sliderCrank("motor");
     const Plan scMotor = handPlan(sc, {"motor"}, {{"crank"}, {"rod", "slider"}});
     const Plan scPiston = handPlan(sc, {"piston"}, {{"slider"}, {"crank", "rod"}});

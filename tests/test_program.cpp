@@ -134,27 +134,6 @@ Comparison compareWithPlan(const Mechanism& m, const Plan& forcePlan, const std:
 /// RRR{crank, l3}: two groups each.
 Mechanism triadSixBar() { return mech::triadMechanism().build(); }
 
-/// A slider-crank whose crank–rod group is at top dead centre for the crank angle 0.
-Mechanism deadCentreSliderCrank()
-{
-    return test::MechanismBuilder("slider-crank")
-        .point("O", 0, 0)
-        .point("A", 0.1, 0.15)
-        .point("B", 0.1 + std::sqrt(0.16 - 0.0225), 0)
-        .ground({"O"})
-        .link("crank", {"O", "A"}, 1.0)
-        .link("rod", {"A", "B"}, 1.0)
-        .link("slider", {"B"}, 1.0)
-        .revolute("O", "ground", "crank")
-        .revolute("A", "crank", "rod")
-        .revolute("B", "rod", "slider")
-        .prismatic("guide", "ground", "slider", "B", 1, 0)
-        .angle("motor", "O")
-        .slide("piston", "guide")
-        .drive("motor", 0, 1, 2)
-        .build();
-}
-
 /// Bitwise equality of two body states' motion (and the angle when `angle`).
 bool sameBits(const BodyState& a, const BodyState& b, bool angle)
 {
@@ -246,7 +225,7 @@ TEST_CASE("failures: cannot assemble, toggle and dead point as the plan reports 
 
     // A piston-driven slider-crank's crank–rod group at top dead centre under the crank's
     // motion: the piston's dead point, as the plan reports it.
-    const Mechanism slider = deadCentreSliderCrank();
+    const Mechanism slider = mech::deadCentreSliderCrank("motor").build();
     const Plan motor = decompose(slider, ids(slider, {"motor"}));
     const Plan piston = decompose(slider, ids(slider, {"piston"}));
     Data data(slider, motor);
@@ -579,7 +558,7 @@ TEST_CASE("the closed forms run where the plan has them: no group falls back to 
     CHECK(closedFormGroups > 40);
     CHECK(fallbacks() == 0);
     // The log does show a fallback: the piston's dead point hands RRR{crank, rod} over.
-    const Mechanism slider = deadCentreSliderCrank();
+    const Mechanism slider = mech::deadCentreSliderCrank("motor").build();
     const Plan motor = decompose(slider, ids(slider, {"motor"}));
     const Plan piston = decompose(slider, ids(slider, {"piston"}));
     Data data(slider, motor);

@@ -196,6 +196,22 @@ inline MechanismBuilder sliderCrank()
     return b;
 }
 
+/// A slider-crank whose crank–rod group is at top dead centre as drawn (crank angle 0 of
+/// the motion `by`, "motor" or "piston"): under the piston the crank–rod group is singular
+/// while the motion by the crank is regular (the piston's dead point).
+inline MechanismBuilder deadCentreSliderCrank(const char* by)
+{
+    MechanismBuilder b("slider-crank");
+    b.point("O", 0, 0).point("A", 0.1, 0.15).point("B", 0.1 + std::sqrt(0.16 - 0.0225), 0);
+    b.ground({"O"});
+    b.link("crank", {"O", "A"}, 1.0).link("rod", {"A", "B"}, 1.0).link("slider", {"B"}, 1.0);
+    b.revolute("O", "ground", "crank").revolute("A", "crank", "rod").revolute("B", "rod", "slider");
+    b.prismatic("guide", "ground", "slider", "B", 1, 0);
+    b.angle("motor", "O").slide("piston", "guide");
+    b.drive(by, 0, 1, 2);
+    return b;
+}
+
 /// Stephenson III: four-bar O2-A-B-O4 (crank, coupler ternary with C, rocker) and the dyad
 /// link5 (C–D), link6 (O6–D, with point E) on the coupler and ground.
 /// Joints: O2, A, B, O4, C, D, O6 (revolute). Ground points O2, O4, O6, G. Actuators:
