@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <span>
 #include <stdexcept>
 #include <string_view>
 
@@ -49,6 +50,23 @@ public:
 private:
     Table table_;
 };
+
+/// The columns every table starts with: the row's number (`first`: "step" or "index"), its
+/// status and problem, and one column per driver coordinate (named by its actuator).
+struct LeadColumns {
+    std::size_t number = 0, status = 0, problem = 0;
+    std::vector<std::size_t> coordinates;
+};
+
+LeadColumns leadColumns(Builder& builder, const Mechanism& m, std::span<const ActuatorId> drivers, const char* first)
+{
+    LeadColumns lead;
+    lead.number = builder.number(first);
+    lead.status = builder.text("status");
+    lead.problem = builder.text("problem");
+    for (ActuatorId a : drivers) lead.coordinates.push_back(builder.number(m.actuator(a).name));
+    return lead;
+}
 
 /// The link and point columns, written row by row from a step's bodies.
 class Kinematics {
@@ -200,11 +218,9 @@ Table analysisTable(const Mechanism& m, const Analysis& analysis)
     const std::size_t rows = analysis.steps.size();
     const std::size_t dof = m.motion().drivers.size();
     Builder builder(rows);
-    const std::size_t step = builder.number("step");
-    const std::size_t status = builder.text("status");
-    const std::size_t problem = builder.text("problem");
-    std::vector<std::size_t> coordinates;
-    for (const Driver& d : m.motion().drivers) coordinates.push_back(builder.number(m.actuator(d.actuator).name));
+    std::vector<ActuatorId> drivers;
+    for (const Driver& d : m.motion().drivers) drivers.push_back(d.actuator);
+    const auto [step, status, problem, coordinates] = leadColumns(builder, m, drivers, "step");
     Kinematics kinematics(m, builder);
 
     // Per actuator set: its columns, in the order documented in table.hpp.
@@ -280,11 +296,7 @@ Table sweepTable(const Mechanism& m, const Plan& plan, const SweepResult& sweep)
 {
     const std::size_t rows = sweep.steps.size();
     Builder builder(rows);
-    const std::size_t step = builder.number("step");
-    const std::size_t status = builder.text("status");
-    const std::size_t problem = builder.text("problem");
-    std::vector<std::size_t> coordinates;
-    for (ActuatorId a : plan.actuators) coordinates.push_back(builder.number(m.actuator(a).name));
+    const auto [step, status, problem, coordinates] = leadColumns(builder, m, plan.actuators, "step");
     Kinematics kinematics(m, builder);
     kinematics.bind(builder);
     for (std::size_t k = 0; k < rows; ++k) {
@@ -306,11 +318,7 @@ Table evaluateTable(const Mechanism& m, const Plan& plan, std::span<const double
     const std::size_t dof = plan.actuators.size();
     checkInputs(x, xd, xdd, rows, dof);
     Builder builder(rows);
-    const std::size_t index = builder.number("index");
-    const std::size_t status = builder.text("status");
-    const std::size_t problem = builder.text("problem");
-    std::vector<std::size_t> coordinates;
-    for (ActuatorId a : plan.actuators) coordinates.push_back(builder.number(m.actuator(a).name));
+    const auto [index, status, problem, coordinates] = leadColumns(builder, m, plan.actuators, "index");
     Kinematics kinematics(m, builder);
     const bool forces = m.analysis() != AnalysisMode::kinematic;
     std::vector<std::size_t> efforts, reactions;
@@ -370,11 +378,7 @@ Table programTable(const Program& program, std::span<const PointId> points, std:
     const std::size_t dof = plan.actuators.size();
     checkInputs(x, xd, xdd, rows, dof);
     Builder builder(rows);
-    const std::size_t index = builder.number("index");
-    const std::size_t status = builder.text("status");
-    const std::size_t problem = builder.text("problem");
-    std::vector<std::size_t> coordinates;
-    for (ActuatorId a : plan.actuators) coordinates.push_back(builder.number(m.actuator(a).name));
+    const auto [index, status, problem, coordinates] = leadColumns(builder, m, plan.actuators, "index");
     std::vector<bool> pointsWanted(m.points().size(), false);
     for (PointId p : points) pointsWanted.at(p.index()) = true;
     Kinematics kinematics(m, builder, outputs.allMotion, outputs.angles, outputs.allMotion ? nullptr : &pointsWanted);
