@@ -1191,7 +1191,7 @@ int runDraw(const Options& options)
             "for actuator {}</text>\n",
             lx, ly, escape(actuatorSet.name));
         line(24);
-        entry("#d62728", "conditioning (reaction depends on", "the actuator chosen)");
+        entry("#d62728", "conditioning (reaction may depend", "on the actuator chosen)");
         entry("white", "not conditioned by this actuator", "(invariance is per pair: --pair)");
     }
     std::string symbols = "○ revolute";
