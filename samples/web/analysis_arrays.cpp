@@ -35,10 +35,9 @@ void appendLinks(const Mechanism& m, bool ok, std::span<const BodyState> bodies,
     }
 }
 
-void appendPoints(const Mechanism& m, const std::vector<std::optional<LinkId>>& carriers, const AnalysisStep& step,
-                  std::vector<double>& out)
+void appendPoints(const Mechanism& m, const std::vector<std::optional<LinkId>>& carriers, bool ok,
+                  std::span<const BodyState> bodies, std::vector<double>& out)
 {
-    const bool ok = step.kinematics.ok();
     for (std::uint32_t p = 0; p < m.points().size(); ++p) {
         if (!ok) {
             out.insert(out.end(), kPointValues, kNotComputed);
@@ -49,7 +48,7 @@ void appendPoints(const Mechanism& m, const std::vector<std::optional<LinkId>>& 
             for (double v : {fixed.x(), fixed.y(), 0.0, 0.0, 0.0, 0.0}) out.push_back(v);
             continue;
         }
-        const BodyState& b = step.bodies[carriers[p]->index()];
+        const BodyState& b = bodies[carriers[p]->index()];
         const Vec2 local = m.local(*carriers[p], PointId{p});
         const Vec2 position = b.position(local), velocity = b.velocity(local), acceleration = b.acceleration(local);
         for (double v : {position.x(), position.y(), velocity.x(), velocity.y(), acceleration.x(), acceleration.y()})
@@ -90,6 +89,13 @@ void appendForces(const Mechanism& m, const AnalysisStep& step, std::size_t set,
     out.virtualPowerResidual.push_back(converted ? valueOr(f.virtualPowerResidual) : kNotComputed);
 }
 
+std::vector<std::optional<LinkId>> pointCarriers(const Mechanism& m)
+{
+    std::vector<std::optional<LinkId>> carriers;
+    for (std::uint32_t p = 0; p < m.points().size(); ++p) carriers.push_back(carrier(m, PointId{p}));
+    return carriers;
+}
+
 }  // namespace
 
 AnalysisArrays toArrays(const Mechanism& m, const Analysis& analysis)
@@ -100,8 +106,7 @@ AnalysisArrays toArrays(const Mechanism& m, const Analysis& analysis)
     a.links = m.links().size();
     a.points = m.points().size();
     a.joints = m.joints().size();
-    std::vector<std::optional<LinkId>> carriers;
-    for (std::uint32_t p = 0; p < a.points; ++p) carriers.push_back(carrier(m, PointId{p}));
+    const std::vector<std::optional<LinkId>> carriers = pointCarriers(m);
     for (std::size_t s = 0; s < analysis.sets.size(); ++s) {
         SetArrays set;
         set.name = analysis.sets[s].name;
@@ -115,7 +120,7 @@ AnalysisArrays toArrays(const Mechanism& m, const Analysis& analysis)
         a.kinematicStatus.push_back(static_cast<std::int32_t>(step.kinematics.status));
         a.kinematicProblems.push_back(step.kinematics.ok() ? std::string() : describe(step.kinematics));
         appendLinks(m, step.kinematics.ok(), step.bodies, a.linkValues);
-        appendPoints(m, carriers, step, a.pointValues);
+        appendPoints(m, carriers, step.kinematics.ok(), step.bodies, a.pointValues);
         for (std::size_t s = 0; s < a.sets.size(); ++s) appendForces(m, step, s, a.sets[s]);
     }
     for (const PairComparison& p : analysis.pairs) {
@@ -141,6 +146,36 @@ SweepArrays toArrays(const Mechanism& m, const SweepResult& sweep)
         appendLinks(m, step.outcome.ok(), step.bodies, a.linkValues);
     }
     return a;
+}
+
+void toArrays(const Program& program, const ProgramState& state, const Outcome& motion, const Outcome& forces,
+              ProgramArrays& out)
+{
+    const Mechanism& m = program.mechanism();
+    const Outputs& outputs = program.outputs();
+    const bool moved = motion.ok();
+    out.linkValues.clear();
+    out.pointValues.clear();
+    out.reactions.clear();
+    out.efforts.clear();
+    // Every body's motion is reported only when the program computes it (a reduced
+    // program leaves the others at their last values).
+    appendLinks(m, moved && outputs.allMotion, state.bodies(), out.linkValues);
+    if (!outputs.angles)
+        for (std::size_t l = 1; l < m.links().size(); ++l) out.linkValues[l * kLinkValues + 2] = kNotComputed;
+    appendPoints(m, pointCarriers(m), moved && outputs.allMotion, state.bodies(), out.pointValues);
+    const bool solved = moved && forces.ok() && program.computesForces();
+    for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
+        bool wanted = outputs.allReactions;
+        for (JointId asked : outputs.reactionsAt) wanted = wanted || asked.index() == j;
+        if (!solved || !wanted) {
+            out.reactions.insert(out.reactions.end(), kReactionValues, kNotComputed);
+            continue;
+        }
+        const JointReaction& r = state.reaction(JointId{j});
+        for (double v : {r.force.x(), r.force.y(), r.normal, r.moment}) out.reactions.push_back(valueOr(v));
+    }
+    for (double e : state.efforts()) out.efforts.push_back(solved && outputs.efforts ? valueOr(e) : kNotComputed);
 }
 
 }  // namespace dyad::web

@@ -11,6 +11,7 @@
 
 #include "dyad/assur/sweep.hpp"
 #include "dyad/dynamics/analysis.hpp"
+#include "dyad/dynamics/program.hpp"
 
 namespace dyad::web {
 
@@ -57,9 +58,24 @@ struct SweepArrays {
     std::vector<double> linkValues;    ///< steps × links × kLinkValues (NaN where the step failed)
 };
 
+/// One evaluation of a compiled program, laid out as one step of the analysis arrays.
+/// NaN where the value was not computed: every body when the motion failed or the program
+/// computes only some bodies' motion, the angles when it unwraps none, the reactions and
+/// efforts when it computes no forces, the forces failed or a joint's reaction was not asked.
+struct ProgramArrays {
+    std::vector<double> linkValues;  ///< links (ground = 0 included) × kLinkValues
+    std::vector<double> pointValues; ///< points × kPointValues
+    std::vector<double> reactions;   ///< joints × kReactionValues
+    std::vector<double> efforts;     ///< by plan actuator
+};
+
 /// Flattens an analysis of `mechanism`. Points are reported on the first moving link that
 /// lists them (a point of ground only stays where it is drawn), as `dyad analyze` does.
 AnalysisArrays toArrays(const Mechanism& mechanism, const Analysis& analysis);
 SweepArrays toArrays(const Mechanism& mechanism, const SweepResult& sweep);
+/// Flattens the state of `program` after its motion (`motion`) and forces (`forces`) were
+/// solved, reusing the vectors of `out`.
+void toArrays(const Program& program, const ProgramState& state, const Outcome& motion, const Outcome& forces,
+              ProgramArrays& out);
 
 }  // namespace dyad::web

@@ -1,5 +1,6 @@
 // The JavaScript binding of the engine (embind): load a model, decompose it, its
-// conditioning joints and the pair rule, the motion's sweep and the whole analysis. Numbers
+// conditioning joints and the pair rule, the motion's sweep, the whole analysis and the
+// compiled program (one configuration at a time, continuing from the last one). Numbers
 // come back as typed arrays (Float64Array, Int32Array; NaN where a value was not computed),
 // structure as plain objects of names and indices. Bad input is a value
 // ({ok: false, error: {message, file, line, column, element, problem}}), never an
@@ -11,6 +12,7 @@
 
 #include <cstdint>
 #include <exception>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,6 +22,7 @@
 #include "dyad/assur/sweep.hpp"
 #include "dyad/core/load.hpp"
 #include "dyad/dynamics/analysis.hpp"
+#include "dyad/dynamics/program.hpp"
 
 namespace dyad::web {
 
@@ -172,7 +175,158 @@ val statusNames()
     return names;
 }
 
+/// Driver values from JavaScript: a number, an array or a typed array of numbers. Their
+/// count and finiteness are checked by the library (its message becomes the exception's).
+std::vector<double> driverValues(const val& given, const char* what)
+{
+    const auto wrong = [&] {
+        throwJs("TypeError", fmt::format("evaluate: {}: expected a number or an array of numbers", what));
+    };
+    if (given.isNumber()) return {given.as<double>()};
+    if (!given.isArray() && !val::global("ArrayBuffer").call<bool>("isView", given)) wrong();
+    const auto n = given["length"].as<unsigned>();
+    std::vector<double> values;
+    for (unsigned k = 0; k < n; ++k) {
+        const val item = given[k];
+        if (!item.isNumber()) wrong();
+        values.push_back(item.as<double>());
+    }
+    return values;
+}
+
 }  // namespace
+
+/// The evaluation state of one program (its bodies start at the drawn configuration) and
+/// the last evaluation's outcomes. After a configuration that cannot be assembled, a program
+/// with a numeric group goes back to the last configuration solved, so that the next one
+/// starts from there (as Program.evaluate of the Python module does).
+class StateHandle {
+public:
+    StateHandle(const Program& program, bool numeric) : state(program)
+    {
+        if (numeric) lastGood = state;
+    }
+    [[nodiscard]] std::string programName() const { return state.programName(); }
+    void reset()
+    {
+        state.reset();
+        if (lastGood) *lastGood = state;
+        motion = forces = Outcome::success();
+        evaluated = false;
+    }
+
+    ProgramState state;
+    std::optional<ProgramState> lastGood;
+    Outcome motion, forces;
+    bool evaluated = false;
+};
+
+/// A compiled program (Model.compile) with its own state: evaluate(x, xd, xdd) continues
+/// from the configuration it solved last.
+class ProgramHandle {
+public:
+    ProgramHandle(std::uint64_t model, Program program, std::string outputs)
+        : model_(model), program_(std::move(program)), outputs_(std::move(outputs)), numeric_(hasNumericGroup(program_)),
+          own_(program_, numeric_)
+    {
+    }
+
+    [[nodiscard]] std::string name() const { return program_.name(); }
+    [[nodiscard]] std::string outputs() const { return outputs_; }
+    [[nodiscard]] std::size_t dof() const { return program_.plan().actuators.size(); }
+    [[nodiscard]] val actuators() const { return indexArray(program_.plan().actuators); }
+    [[nodiscard]] bool computesForces() const { return program_.computesForces(); }
+    [[nodiscard]] val kernels() const
+    {
+        val kinds = val::array();
+        for (std::size_t g = 0; g < program_.plan().groups.size(); ++g)
+            kinds.call<void>("push", std::string(toString(program_.kernel(g))));
+        return kinds;
+    }
+    [[nodiscard]] StateHandle newState() const { return StateHandle(program_, numeric_); }
+    void reset() { own_.reset(); }
+
+    val evaluate(const val& x, const val& xd, const val& xdd, StateHandle& state)
+    {
+        const std::vector<double> xs = driverValues(x, "x");
+        const std::vector<double> rates = xd.isUndefined() ? std::vector<double>(xs.size(), 0.0) : driverValues(xd, "xd");
+        const std::vector<double> accelerations =
+            xdd.isUndefined() ? std::vector<double>(xs.size(), 0.0) : driverValues(xdd, "xdd");
+        return guarded([&] {
+            state.motion = solveMotion(program_, state.state, xs, rates, accelerations);
+            state.forces = state.motion.ok() ? solveForces(program_, state.state) : state.motion;
+            state.evaluated = true;
+            val result = resultValue(state);
+            if (state.lastGood) {
+                if (state.motion.ok())
+                    *state.lastGood = state.state;
+                else
+                    state.state = *state.lastGood;
+            }
+            return result;
+        });
+    }
+    val evaluateOwn(const val& x, const val& xd, const val& xdd) { return evaluate(x, xd, xdd, own_); }
+
+    /// The forces of this program's plan in the configuration `motion` solved last (its
+    /// own state): e.g. the reactions under another actuator for the same motion.
+    val forces(const ProgramHandle& motion)
+    {
+        if (motion.model_ != model_)
+            throwJs("Error", fmt::format("forces: {} was compiled from another model than {}", motion.program_.name(),
+                                         program_.name()));
+        if (!motion.own_.evaluated)
+            throwJs("Error", fmt::format("forces: {} has not been evaluated yet", motion.program_.name()));
+        return guarded([&] {
+            own_.motion = motion.own_.motion;
+            own_.forces = own_.motion.ok() ? solveForces(program_, own_.state, motion.own_.state.bodies()) : own_.motion;
+            own_.evaluated = true;
+            // The bodies reported are the motion's.
+            ProgramArrays arrays;
+            toArrays(program_, own_.state, own_.motion, own_.forces, arrays);
+            ProgramArrays motionArrays;
+            toArrays(motion.program_, motion.own_.state, motion.own_.motion, motion.own_.forces, motionArrays);
+            return resultValue(own_, motionArrays.linkValues, motionArrays.pointValues, arrays.reactions, arrays.efforts);
+        });
+    }
+
+private:
+    static bool hasNumericGroup(const Program& program)
+    {
+        for (std::size_t g = 0; g < program.plan().groups.size(); ++g)
+            if (program.runsForward(g) && program.kernel(g) == KernelKind::numeric) return true;
+        return false;
+    }
+
+    val resultValue(const StateHandle& state)
+    {
+        toArrays(program_, state.state, state.motion, state.forces, arrays_);
+        return resultValue(state, arrays_.linkValues, arrays_.pointValues, arrays_.reactions, arrays_.efforts);
+    }
+
+    static val resultValue(const StateHandle& state, const std::vector<double>& links, const std::vector<double>& points,
+                           const std::vector<double>& reactions, const std::vector<double>& efforts)
+    {
+        const Outcome& failed = !state.motion.ok() ? state.motion : state.forces;
+        val result = val::object();
+        result.set("ok", failed.ok());
+        result.set("status", static_cast<int>(failed.status));
+        result.set("problem", failed.ok() ? std::string() : describe(failed));
+        result.set("assembled", state.motion.ok());
+        result.set("linkValues", typedArray(links));
+        result.set("pointValues", typedArray(points));
+        result.set("reactions", typedArray(reactions));
+        result.set("efforts", typedArray(efforts));
+        return result;
+    }
+
+    std::uint64_t model_;
+    Program program_;
+    std::string outputs_;
+    bool numeric_;
+    StateHandle own_;
+    ProgramArrays arrays_;
+};
 
 /// The result of Model.analyze(): the analysis and its flat arrays.
 class AnalysisResult {
@@ -249,7 +403,7 @@ private:
 /// A loaded model (immutable).
 class Model {
 public:
-    explicit Model(Mechanism mechanism) : mechanism_(std::move(mechanism)) {}
+    explicit Model(Mechanism mechanism) : mechanism_(std::move(mechanism)), serial_(++models_) {}
 
     /// Names, drawn geometry and topology: everything a drawing needs besides the motion.
     [[nodiscard]] val structure() const
@@ -406,8 +560,39 @@ public:
         return guarded([&] { return success("analysis", val(AnalysisResult(mechanism_, dyad::analyze(mechanism_)))); });
     }
 
+    /// {ok, program}: the plan of the given actuators (default: the motion's drivers)
+    /// compiled for "everything" (default), "kinematics" or "efforts".
+    [[nodiscard]] val compile(const val& actuators, const val& outputs) const
+    {
+        std::vector<ActuatorId> ids;
+        if (actuators.isUndefined() || actuators.isNull())
+            for (const Driver& d : mechanism_.motion().drivers) ids.push_back(d.actuator);
+        else
+            ids = actuatorList(mechanism_, actuators);
+        std::string chosen = "everything";
+        if (!outputs.isUndefined()) {
+            if (!outputs.isString())
+                throwJs("TypeError", "compile: outputs: expected \"everything\", \"kinematics\" or \"efforts\"");
+            chosen = outputs.as<std::string>();
+        }
+        Outputs wanted;
+        if (chosen == "kinematics")
+            wanted = Outputs::kinematics();
+        else if (chosen == "efforts")
+            wanted = Outputs::effortsOnly();
+        else if (chosen != "everything")
+            throwJs("RangeError",
+                    fmt::format("compile: unknown outputs '{}' (expected everything, kinematics or efforts)", chosen));
+        return guarded([&] {
+            const Plan plan = dyad::decompose(mechanism_, ids);
+            return success("program", val(ProgramHandle(serial_, dyad::compile(mechanism_, plan, wanted), chosen)));
+        });
+    }
+
 private:
+    static inline std::uint64_t models_ = 0;
     Mechanism mechanism_;
+    std::uint64_t serial_;
 };
 
 /// {ok, model} or {ok: false, error}.
@@ -433,7 +618,29 @@ EMSCRIPTEN_BINDINGS(dyad)
         .function("conditioning", &Model::conditioning)
         .function("pairConditioning", &Model::pairConditioning)
         .function("sweep", &Model::sweep)
-        .function("analyze", &Model::analyze);
+        .function("analyze", &Model::analyze)
+        .function("compile", optional_override([](const Model& m) { return m.compile(val::undefined(), val::undefined()); }))
+        .function("compile", optional_override([](const Model& m, const val& a) { return m.compile(a, val::undefined()); }))
+        .function("compile", &Model::compile);
+    class_<StateHandle>("ProgramState").function("programName", &StateHandle::programName).function("reset", &StateHandle::reset);
+    class_<ProgramHandle>("Program")
+        .function("name", &ProgramHandle::name)
+        .function("outputs", &ProgramHandle::outputs)
+        .function("dof", &ProgramHandle::dof)
+        .function("actuators", &ProgramHandle::actuators)
+        .function("computesForces", &ProgramHandle::computesForces)
+        .function("kernels", &ProgramHandle::kernels)
+        .function("newState", &ProgramHandle::newState)
+        .function("reset", &ProgramHandle::reset)
+        .function("evaluate", optional_override([](ProgramHandle& p, const val& x) {
+                      return p.evaluateOwn(x, val::undefined(), val::undefined());
+                  }))
+        .function("evaluate", optional_override([](ProgramHandle& p, const val& x, const val& xd) {
+                      return p.evaluateOwn(x, xd, val::undefined());
+                  }))
+        .function("evaluate", &ProgramHandle::evaluateOwn)
+        .function("evaluate", &ProgramHandle::evaluate)
+        .function("forces", &ProgramHandle::forces);
     class_<AnalysisResult>("Analysis")
         .function("steps", &AnalysisResult::steps)
         .function("dof", &AnalysisResult::dof)

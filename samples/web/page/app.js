@@ -1,7 +1,10 @@
 // The page: a model (a sample or the editor's text, also carried in the URL fragment) is
-// analysed once by the engine in WebAssembly (every actuator under the same motion); the
-// slider, play/pause, the actuator and comparison choices and the charts then only read
-// the stored steps, so a drag redraws without recomputing.
+// analysed once by the engine in WebAssembly (every actuator under the same motion): the
+// charts, the trace and the comparison read its stored steps. The slider and play/pause
+// move the motion coordinate continuously: the motion's compiled program is evaluated at
+// the slider's exact coordinate (continuing from the previous one), and each shown
+// actuator's program gives the forces in that configuration — the drawing, the reaction
+// arrows and the table show them.
 "use strict";
 
 const $ = (id) => document.getElementById(id);
@@ -10,8 +13,11 @@ const TOLERANCE = 1e-9;  // two reactions count as equal below 1e-9 of the large
 
 const state = {
   dyad: null, model: null, analysis: null, data: null, structure: null, sampleId: null,
-  step: 0, set: 0, compare: -1, joint: 0, component: "magnitude", trace: -1, playing: null, direction: 1,
+  step: 0, position: 0, set: 0, compare: -1, joint: 0, component: "magnitude", trace: -1, playing: null, direction: 1,
   generation: 0, analysisMs: 0, drawMs: 0,
+  // The compiled programs of the model: the motion's (kinematics) and one per actuator set
+  // (forces), the position they last solved, and the evaluation at the slider's coordinate.
+  programs: null, current: null, evaluateMs: 0, evaluateTimes: [],
 };
 
 // ---------------------------------------------------------------------------------------
@@ -49,9 +55,76 @@ function updateFragment() {
 // Analysis.
 
 function release() {
+  releasePrograms();
   if (state.analysis) state.analysis.delete();
   if (state.model) state.model.delete();
   state.analysis = state.model = null;
+}
+
+function releasePrograms() {
+  if (state.programs) {
+    state.programs.motion.delete();
+    for (const p of state.programs.sets) if (p) p.delete();
+  }
+  state.programs = state.current = null;
+}
+
+/// Compiles the motion's program (kinematics only) and one program per actuator set.
+function compilePrograms() {
+  releasePrograms();
+  const motion = state.model.compile(undefined, "kinematics");
+  if (!motion.ok) return;
+  const sets = state.data.sets.map((set) => {
+    const compiled = state.model.compile(set.actuators);
+    return compiled.ok ? compiled.program : null;
+  });
+  const drivers = state.structure.motion.drivers;
+  state.programs = {
+    motion: motion.program, sets, position: null,
+    speeds: drivers.map((d) => d.speed), accelerations: drivers.map((d) => d.acceleration),
+  };
+}
+
+/// The motion's coordinates at a position along the sweep (a fractional step): each
+/// driver's value interpolated between the two steps around it (the motion moves every
+/// driver linearly from step to step).
+function coordinatesAt(position) {
+  const d = state.data, k = Math.min(Math.floor(position), d.steps - 1), t = position - k;
+  return Float64Array.from({ length: d.dof }, (_, i) => {
+    const a = d.coordinates[k * d.dof + i];
+    return t === 0 ? a : a + t * (d.coordinates[(k + 1) * d.dof + i] - a);
+  });
+}
+
+/// Evaluates the motion's program at `position`, walking from the position it solved last
+/// through the steps in between (at most one step at a time, so that a numeric group's
+/// Newton iteration starts next to its answer, as in the sweep).
+function evaluateAt(position) {
+  const p = state.programs;
+  if (!p) return;
+  const started = performance.now();
+  let from = p.position ?? 0;
+  if (p.position === null) p.motion.evaluate(coordinatesAt(0), p.speeds, p.accelerations);
+  const direction = position > from ? 1 : -1;
+  for (let k = direction > 0 ? Math.floor(from) + 1 : Math.ceil(from) - 1; direction * (position - k) > 0; k += direction)
+    p.motion.evaluate(coordinatesAt(k), p.speeds, p.accelerations);
+  const x = coordinatesAt(position);
+  const motion = p.motion.evaluate(x, p.speeds, p.accelerations);
+  p.position = position;
+  state.current = { position, x, motion, forces: new Map() };
+  state.evaluateMs = performance.now() - started;
+}
+
+/// The forces of actuator set s in the configuration evaluated last (computed once).
+function forcesOf(s) {
+  const c = state.current;
+  if (!c || s < 0 || !state.programs.sets[s]) return null;
+  if (!c.forces.has(s)) {
+    const started = performance.now();
+    c.forces.set(s, state.programs.sets[s].forces(state.programs.motion));
+    state.evaluateMs += performance.now() - started;
+  }
+  return c.forces.get(s);
 }
 
 /// Reads everything the page shows out of the analysis, once.
@@ -104,6 +177,7 @@ function analyse() {
   state.analysis = analysed.analysis;
   state.structure = state.model.structure();
   state.data = readAnalysis(state.structure, state.analysis);
+  compilePrograms();
   showModel();
   document.body.dataset.state = "ready";
   document.body.dataset.generation = String(state.generation);
@@ -186,8 +260,10 @@ function showModel() {
   $("editor-state").className = "editor-state good";
   const driver = s.actuators[s.motion.drivers[0].actuator];
   $("slider").max = String(Math.max(0, d.steps - 1));
-  state.step = Math.min(state.step, d.steps - 1);
-  $("slider").value = String(state.step);
+  state.position = Math.min(state.position, d.steps - 1);
+  state.step = Math.round(state.position);
+  $("slider").value = String(state.position);
+  evaluateAt(state.position);
   // Actuator choices: keep the previous choice by name where it still exists.
   const keep = (select, names, fallback) => {
     const previous = select.selectedOptions[0]?.textContent;
@@ -281,12 +357,24 @@ function render() {
   const s = state.structure, k = state.step, J = s.joints.length;
   const set = d.sets[state.set], other = state.compare >= 0 ? d.sets[state.compare] : null;
   const pair = other ? pairOf(state.set, state.compare) : null;
-  $("coordinate").textContent = coordinateText(d.coordinates[k * d.dof]);
-  $("coordinate").dataset.value = String(d.coordinates[k * d.dof]);
+  // The numbers shown: the programs' at the slider's coordinate, else the sweep's step.
+  const c = state.current;
+  const forces = c ? forcesOf(state.set) : null, otherForces = c && other ? forcesOf(state.compare) : null;
+  const shown = {
+    x: c ? c.x[0] : d.coordinates[k * d.dof],
+    efforts: forces ? forces.efforts : set ? set.efforts.subarray(k * set.actuators.length, (k + 1) * set.actuators.length) : null,
+    reactions: forces ? forces.reactions : set ? set.reactions.subarray(k * J * 4, (k + 1) * J * 4) : null,
+    otherReactions: otherForces ? otherForces.reactions : other ? other.reactions.subarray(k * J * 4, (k + 1) * J * 4) : null,
+  };
+  $("coordinate").textContent = coordinateText(shown.x);
+  $("coordinate").dataset.value = String(shown.x);
   $("coordinate").dataset.step = String(k);
-  const status = DYAD_STATUS[d.kinematicStatus[k]];
-  const forceStatus = set && set.status[k] > 0 ? DYAD_STATUS[set.status[k]] : "";
-  $("stepstatus").textContent = status !== "ok" ? `step ${k}: ${status}` : forceStatus ? `step ${k}: ${set.name} ${forceStatus}` : `step ${k}`;
+  $("coordinate").dataset.position = String(c ? c.position : k);
+  const where = c && c.position !== k ? `between steps ${Math.floor(c.position)} and ${Math.ceil(c.position)}` : `step ${k}`;
+  const status = c ? DYAD_STATUS[c.motion.status] : DYAD_STATUS[d.kinematicStatus[k]];
+  const forceStatus = forces ? (forces.ok || !c.motion.ok ? "" : DYAD_STATUS[forces.status]) : set && set.status[k] > 0 ? DYAD_STATUS[set.status[k]] : "";
+  $("stepstatus").textContent = status !== "ok" ? `${where}: ${status}` : forceStatus ? `${where}: ${set.name} ${forceStatus}` : where;
+  $("stepstatus").dataset.status = status;
   $("stepstatus").style.color = status !== "ok" || forceStatus ? "#b71c1c" : "#555";
 
   DyadDrawing.draw($("drawing"), {
@@ -297,10 +385,12 @@ function render() {
     bounds: d.bounds, reactions: set ? set.reactions : null, size: state.size,
     forceScale: set && set.largestReaction > 0 ? (0.28 * Math.max(d.bounds.w, d.bounds.h)) / set.largestReaction : 0,
     largestReaction: set ? set.largestReaction : 0,
+    current: c ? { ok: c.motion.assembled, pointValues: c.motion.pointValues, linkValues: c.motion.linkValues,
+                   reactions: forces ? forces.reactions : null } : null,
   });
   renderLegend(set ? set.plan : d.motionPlan, set, other, pair);
-  renderCharts(set, other);
-  renderReadout(set, other, pair, k, J);
+  renderCharts(set, other, c ? shown : null, otherForces);
+  renderReadout(set, other, pair, shown, J);
   state.drawMs = performance.now() - started;
 }
 
@@ -336,19 +426,21 @@ function deadMarks(set, x) {
   return { marks, breaks };
 }
 
-function renderCharts(set, other) {
+/// The charts: the sweep's curves, the cursor at the slider's coordinate with the values
+/// evaluated there (`shown`, null without programs: the cursor at the step).
+function renderCharts(set, other, shown, otherForces) {
   const d = state.data, s = state.structure, J = s.joints.length;
   const driver = s.actuators[s.motion.drivers[0].actuator];
   const angular = driver.coordinateUnit === "rad";
   const x = Float64Array.from({ length: d.steps }, (_, k) => d.coordinates[k * d.dof] * (angular ? DEG : 1));
   const failed = Array.from(d.kinematicStatus, (v) => v !== 0);
   const xLabel = `${driver.name} [${angular ? "°" : "m"}]`;
-  const shown = [set, other].filter(Boolean);
+  const shownSets = [set, other].filter(Boolean);
   const colours = ["#c2185b", "#00897b"];
   const series = [], marks = [];
   const unitOf = (st) => st.actuators.map((a) => s.actuators[a].effortUnit).join();
   // Efforts share an axis only when their units agree (a torque and a force do not).
-  shown.filter((st) => unitOf(st) === unitOf(set)).forEach((st, i) => {
+  shownSets.filter((st) => unitOf(st) === unitOf(set)).forEach((st, i) => {
     const dm = deadMarks(st, x);
     marks.push(...dm.marks);
     st.actuators.forEach((a, j) => {
@@ -361,9 +453,16 @@ function renderCharts(set, other) {
   });
   const pick = (canvas, chart) => {
     const find = DyadCharts.draw(canvas, chart);
-    canvas.onclick = (e) => { if (find) setStep(find(e.offsetX)); };
+    canvas.onclick = (e) => { if (find) setPosition(find(e.offsetX)); };
   };
-  pick($("effort-chart"), { x, series, step: state.step, failed, deadMarks: marks, yLabel: "effort", xLabel });
+  const cursorX = shown ? shown.x * (angular ? DEG : 1) : undefined;
+  // The cursor's values, series by series (the efforts of the shown sets, in order).
+  const effortsAt = [];
+  shown && [set, other].filter(Boolean).filter((st) => unitOf(st) === unitOf(set)).forEach((st) => {
+    const e = st === set ? shown.efforts : otherForces ? otherForces.efforts : [];
+    st.actuators.forEach((_, j) => effortsAt.push(e[j]));
+  });
+  pick($("effort-chart"), { x, series, step: state.step, cursor: shown ? { x: cursorX, values: effortsAt } : undefined, failed, deadMarks: marks, yLabel: "effort", xLabel });
   // What the charts mark, for the tests: dead points (coordinate) and unassemblable steps.
   $("effort-chart").dataset.deadPoints = JSON.stringify(deadMarks(set, x).marks);
   $("effort-chart").dataset.failedSteps = JSON.stringify(failed.flatMap((f, k) => (f ? [k] : [])));
@@ -372,15 +471,17 @@ function renderCharts(set, other) {
     const b = (k * J + j) * 4;
     return component === "magnitude" ? Math.hypot(r[b], r[b + 1]) : r[b + { fx: 0, fy: 1, fn: 2, m: 3 }[component]];
   };
-  const reactionSeries = shown.map((st, i) => ({
+  const reactionSeries = shownSets.map((st, i) => ({
     values: Float64Array.from({ length: d.steps }, (_, k) => value(st.reactions, k)), colour: colours[i], dash: i ? [6, 3] : [],
     label: `under ${st.name}`, breaks: deadMarks(st, x).breaks,
   }));
   $("reaction-title").textContent = `[${component === "m" ? "N·m" : "N"}]`;
-  pick($("reaction-chart"), { x, series: reactionSeries, step: state.step, failed, deadMarks: marks, yLabel: `${s.joints[j].name} ${component === "magnitude" ? "|F|" : component}`, xLabel });
+  const reactionsAt = shown ? [value(shown.reactions, 0), ...(other ? [otherForces ? value(otherForces.reactions, 0) : NaN] : [])] : [];
+  pick($("reaction-chart"), { x, series: reactionSeries, step: state.step, cursor: shown ? { x: cursorX, values: reactionsAt } : undefined, failed, deadMarks: marks, yLabel: `${s.joints[j].name} ${component === "magnitude" ? "|F|" : component}`, xLabel });
 }
 
-function renderReadout(set, other, pair, k, J) {
+/// The table: the effort and every joint's reaction of `shown` (one configuration).
+function renderReadout(set, other, pair, shown, J) {
   const s = state.structure, table = $("readout");
   const head = table.tHead, body = table.tBodies[0];
   head.replaceChildren();
@@ -399,7 +500,7 @@ function renderReadout(set, other, pair, k, J) {
     row.dataset.effort = s.actuators[a].name;
     cell(row, `effort of ${s.actuators[a].name}`);
     cell(row, "");
-    const v = set.efforts[k * n + i];
+    const v = shown.efforts[i];
     const e = cell(row, numberText(v, s.actuators[a].effortUnit), v);
     e.colSpan = 2 + (extra ? 2 : 0) + 1;
     e.dataset.quantity = "effort";
@@ -413,14 +514,14 @@ function renderReadout(set, other, pair, k, J) {
     const conditioning = set.conditioningSet.has(i);
     if (predicted) cell(row, predicted.has(i) ? "may differ (pair)" : "invariant (pair)", undefined, predicted.has(i) ? "conditioning" : "invariant");
     else cell(row, conditioning ? "conditioning" : "not conditioned", undefined, conditioning ? "conditioning" : "invariant");
-    const b = (k * J + i) * 4, r = set.reactions;
+    const b = i * 4, r = shown.reactions;
     const quantities = [["fx", r[b]], ["fy", r[b + 1]], ...(extra ? [["fn", j.type === "revolute" ? NaN : r[b + 2]], ["m", j.type === "prismatic" ? r[b + 3] : NaN]] : [])];
     for (const [q, v] of quantities) {
       const td = cell(row, numberText(v), v);
       td.dataset.quantity = q;
     }
     cell(row, numberText(Math.hypot(r[b], r[b + 1])));
-    if (other) cell(row, numberText(Math.hypot(other.reactions[b], other.reactions[b + 1])));
+    if (other) cell(row, numberText(Math.hypot(shown.otherReactions[b], shown.otherReactions[b + 1])));
   });
   renderPair(set, other, pair);
 }
@@ -468,10 +569,19 @@ function measure() {
   state.size = { width: $("drawing").clientWidth || 800, height: $("drawing").clientHeight || 470 };
 }
 
-function setStep(k) {
-  state.step = Math.max(0, Math.min(k, state.data ? state.data.steps - 1 : 0));
-  $("slider").value = String(state.step);
+/// Moves the motion to `position` (a fractional step: the slider's value) and evaluates
+/// the mechanism there.
+function setPosition(position) {
+  state.position = Math.max(0, Math.min(position, state.data ? state.data.steps - 1 : 0));
+  state.step = Math.round(state.position);
+  $("slider").value = String(state.position);
+  if (!state.data) return;
+  evaluateAt(state.position);
   render();
+  state.evaluateTimes.push(state.evaluateMs);
+  if (state.evaluateTimes.length > 40) state.evaluateTimes.shift();
+  const sorted = state.evaluateTimes.slice().sort((a, b) => a - b);
+  $("evaluate-timing").textContent = `· evaluate ${(sorted[sorted.length >> 1] * 1000).toFixed(0)} µs, redraw ${state.drawMs.toFixed(1)} ms`;
 }
 
 function togglePlay() {
@@ -486,10 +596,11 @@ function togglePlay() {
   $("play").setAttribute("aria-label", "pause");
   state.playing = setInterval(() => {
     if (!state.data) return;
-    const last = state.data.steps - 1;
-    if (state.step + state.direction > last || state.step + state.direction < 0) state.direction = -state.direction;
-    setStep(state.step + state.direction);
-  }, 60);
+    // A quarter of a step per frame, through the coordinates between the steps.
+    const last = state.data.steps - 1, stride = 0.25 * state.direction;
+    if (state.position + stride > last || state.position + stride < 0) state.direction = -state.direction;
+    setPosition(Math.max(0, Math.min(last, state.position + 0.25 * state.direction)));
+  }, 40);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -512,7 +623,7 @@ async function start() {
     const sample = DYAD_SAMPLES.find((s) => s.id === $("sample").value);
     if (!sample) return;
     state.sampleId = sample.id;
-    state.step = 0;
+    state.step = state.position = 0;
     $("model").value = sample.text;
     $("actuator").replaceChildren();
     $("compare").replaceChildren();
@@ -528,7 +639,7 @@ async function start() {
     pending = setTimeout(() => { analyse(); updateFragment(); }, 250);
   });
   $("model").addEventListener("scroll", syncGutter);
-  $("slider").addEventListener("input", () => setStep(Number($("slider").value)));
+  $("slider").addEventListener("input", () => setPosition(Number($("slider").value)));
   $("play").addEventListener("click", togglePlay);
   $("actuator").addEventListener("change", () => {
     state.set = Number($("actuator").value);

@@ -1,5 +1,5 @@
 // A line chart against the motion coordinate on a <canvas>, linked to the slider: a cursor
-// at the current step, dead points (a red dashed line: where the force analysis reports a
+// at the slider's coordinate, dead points (a red dashed line: where the force analysis reports a
 // dead point, or between two steps where the actuator's rate ratio changes sign, at the
 // interpolated zero) and the steps that could not be assembled (grey bands). Curves are
 // broken at values that were not computed (NaN) and across a dead point.
@@ -15,7 +15,7 @@ const DyadCharts = (() => {
   }
 
   /// chart: {x (Float64Array of the coordinate, display units), series: [{values, colour,
-  /// dash, label}], step, failed (bool per step), deadMarks (x positions), yLabel, xLabel}
+  /// dash, label}], step, cursor ({x, values} or undefined), failed (bool per step), deadMarks (x positions), yLabel, xLabel}
   function draw(canvas, chart) {
     // The CSS size is read once (reading it at every redraw would force a layout).
     const ratio = window.devicePixelRatio || 1;
@@ -87,18 +87,24 @@ const DyadCharts = (() => {
       g.fillStyle = "#333"; g.textAlign = "left"; g.fillText(s.label, lx + 18, top + 11);
       lx += 26 + g.measureText(s.label).width;
     }
-    // Cursor at the current step.
+    // Cursor at the slider's coordinate (chart.cursor: {x, values by series}, the values
+    // evaluated there), else at the current step.
+    const cursorX = chart.cursor ? chart.cursor.x : xs[chart.step];
     g.strokeStyle = "#000"; g.lineWidth = 1.5;
-    g.beginPath(); g.moveTo(X(xs[chart.step]), top); g.lineTo(X(xs[chart.step]), height - bottom); g.stroke();
-    for (const s of chart.series) {
-      const v = s.values[chart.step];
-      if (Number.isFinite(v)) { g.fillStyle = s.colour; g.beginPath(); g.arc(X(xs[chart.step]), Y(v), 4, 0, 2 * Math.PI); g.fill(); }
-    }
-    // The step under a screen x (for clicks on the chart).
+    g.beginPath(); g.moveTo(X(cursorX), top); g.lineTo(X(cursorX), height - bottom); g.stroke();
+    chart.series.forEach((s, i) => {
+      const v = chart.cursor ? chart.cursor.values[i] : s.values[chart.step];
+      if (Number.isFinite(v)) { g.fillStyle = s.colour; g.beginPath(); g.arc(X(cursorX), Y(v), 4, 0, 2 * Math.PI); g.fill(); }
+    });
+    // The position (a fractional step, between the two steps around it) under a screen x,
+    // for clicks on the chart.
     return (px) => {
-      let best = 0;
-      for (let i = 1; i < n; i++) if (Math.abs(X(xs[i]) - px) < Math.abs(X(xs[best]) - px)) best = i;
-      return best;
+      if (n === 1) return 0;
+      for (let i = 0; i + 1 < n; i++) {
+        const a = X(xs[i]), b = X(xs[i + 1]);
+        if ((px - a) * (px - b) <= 0) return a === b ? i : i + (px - a) / (b - a);
+      }
+      return Math.abs(px - X(xs[0])) < Math.abs(px - X(xs[n - 1])) ? 0 : n - 1;
     };
   }
 

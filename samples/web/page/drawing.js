@@ -61,7 +61,8 @@ const DyadDrawing = (() => {
   }
 
   /// Draws `view` into the <svg>. view: {structure, data (arrays), step, set, compare,
-  /// plan, conditioning (Set of joints), pairConditioning (Set or null), trace, bounds, forceScale}.
+  /// plan, conditioning (Set of joints), pairConditioning (Set or null), trace, bounds, forceScale,
+  /// current: null or {ok, pointValues, linkValues, reactions} of one configuration}.
   function draw(svg, view) {
     const { width, height } = view.size;
     svg.setAttribute("viewBox", `0 0 ${width} ${height}`);
@@ -69,12 +70,17 @@ const DyadDrawing = (() => {
     const s = view.structure, d = view.data, k = view.step;
     const f = frame(view, width, height);
     const P = s.points.length, L = s.links.length, J = s.joints.length;
-    const ok = d.kinematicStatus[k] === 0;
+    // The configuration drawn: the program's evaluation at the slider's coordinate
+    // (view.current: one step's arrays) or the sweep's step k.
+    const cur = view.current;
+    const ok = cur ? cur.ok : d.kinematicStatus[k] === 0;
+    const points = cur ? cur.pointValues : d.pointValues, links = cur ? cur.linkValues : d.linkValues;
+    const at = cur ? 0 : k;
     const pointAt = (p) => {
-      const base = (k * P + p) * 6;
-      return ok ? [d.pointValues[base], d.pointValues[base + 1]] : s.points[p].position;
+      const base = (at * P + p) * 6;
+      return ok ? [points[base], points[base + 1]] : s.points[p].position;
     };
-    const phiOf = (l) => (l === 0 || !ok ? 0 : d.linkValues[(k * L + l) * 9 + 2] - s.links[l].theta0);
+    const phiOf = (l) => (l === 0 || !ok ? 0 : links[(at * L + l) * 9 + 2] - s.links[l].theta0);
     const screen = (p) => [f.x(p[0]), f.y(p[1])];
 
     // Group of each link in the chosen plan.
@@ -84,7 +90,8 @@ const DyadDrawing = (() => {
 
     const back = element(svg, "g"), linksLayer = element(svg, "g"), top = element(svg, "g");
     if (!ok) element(svg, "text", { x: 12, y: 22, fill: "#b71c1c", "font-size": 14, "font-weight": 600 },
-      "this step cannot be solved: the last drawn configuration is shown");
+      cur ? "cannot be assembled at this coordinate: the drawn configuration is shown"
+          : "this step cannot be solved: the drawn configuration is shown");
 
     // Trace of the chosen point over the sweep (broken where a step failed).
     if (view.trace >= 0) {
@@ -173,7 +180,7 @@ const DyadDrawing = (() => {
 
     // Reaction arrows (one scale for the whole sweep: the largest reaction is 28 % of the
     // view) with a scale bar, and the joints on top.
-    const reactions = view.reactions;
+    const reactions = cur ? cur.reactions : view.reactions;
     if (reactions && view.largestReaction > 0) {
       const magnitude = 10 ** Math.floor(Math.log10(view.largestReaction / 2));
       const bar = [1, 2, 5].map((m) => m * magnitude).filter((v) => v <= view.largestReaction / 2).pop() ?? magnitude;
@@ -184,7 +191,7 @@ const DyadDrawing = (() => {
     s.joints.forEach((j, i) => {
       const [x, y] = screen(pointAt(j.at));
       if (reactions) {
-        const b = (k * J + i) * 4, fx = reactions[b], fy = reactions[b + 1];
+        const b = (at * J + i) * 4, fx = reactions[b], fy = reactions[b + 1];
         if (Number.isFinite(fx) && Number.isFinite(fy)) {
           const len = Math.hypot(fx, fy) * view.forceScale * f.k;
           if (len > 2) arrow(top, x, y, x + (fx / Math.hypot(fx, fy)) * len, y - (fy / Math.hypot(fx, fy)) * len, REACTION, 2.5);

@@ -3,7 +3,8 @@
 // loads build/web/page from a local static server (python3 -m http.server on 127.0.0.1,
 // started here). Checks: the default sample's numbers on the page (coordinate, efforts,
 // every joint's reaction at every step of the slider, for both actuators; the pair table's
-// measured differences) against the native tool's JSON to 1e-12; a model with an error
+// measured differences) against the native tool's JSON to 1e-12; the slider between two
+// steps against the compiled programs of the module run here under Node; a model with an error
 // shows the native message at its line; a shared link (#model=…) opens the same model; no
 // console error or exception; a screenshot of the page.
 // Usage: node browser.test.mjs PAGE_DIR NATIVE_DYAD SAMPLES_DIR CHROMIUM SCREENSHOT.png
@@ -13,7 +14,7 @@ import fs from "node:fs";
 import os from "node:os";
 import path from "node:path";
 
-import { Comparison, nativeError, nativeJson } from "./common.mjs";
+import { Comparison, loadModule, nativeError, nativeJson } from "./common.mjs";
 
 const [pageDir, tool, samplesDir, chromium, screenshot] = process.argv.slice(2);
 const DEADLINE_MS = 120_000;
@@ -191,6 +192,74 @@ test("the default sample: every step's numbers on the page agree with the native
   console.log(`     ${comparison.count} numbers compared, largest difference ${comparison.worst.toExponential(2)} of the quantity's scale`);
 });
 
+/// The page's coordinate, efforts and reactions (the readout's cells) after moving the slider to `position`.
+const readPage = (position) => `(() => {
+  const slider = document.getElementById("slider");
+  slider.value = String(${position});
+  slider.dispatchEvent(new Event("input"));
+  const c = document.getElementById("coordinate");
+  const reading = { position: Number(c.dataset.position), coordinate: Number(c.dataset.value), step: Number(c.dataset.step),
+                    status: document.getElementById("stepstatus").textContent, efforts: {}, joints: {} };
+  for (const row of document.querySelectorAll("#readout tr[data-effort]"))
+    reading.efforts[row.dataset.effort] = Number(row.querySelector("[data-quantity=effort]").dataset.value);
+  for (const row of document.querySelectorAll("#readout tr[data-joint]")) {
+    reading.joints[row.dataset.joint] = {};
+    for (const td of row.querySelectorAll("[data-quantity]")) reading.joints[row.dataset.joint][td.dataset.quantity] = Number(td.dataset.value);
+  }
+  return reading;
+})()`;
+
+test("the slider between two steps: the page's numbers are the compiled programs' at that coordinate", async () => {
+  // The module under Node: the four-bar's motion program walked to step 17, then to the
+  // coordinate 37 % of the way to step 18; each actuator's forces in that configuration.
+  const dyad = await loadModule(pageDir)();
+  const model = dyad.load(fs.readFileSync(fourbar, "utf8"), "fourbar.yaml").model;
+  const analysis = model.analyze().analysis, structure = model.structure();
+  const x = analysis.coordinates(), driver = structure.motion.drivers[0];
+  const position = 17.37, coordinate = x[17] + (position - 17) * (x[18] - x[17]);
+  const motion = model.compile(undefined, "kinematics").program;
+  for (let k = 0; k <= 17; k++) motion.evaluate(x[k], driver.speed, driver.acceleration);
+  assert.equal(motion.evaluate(coordinate, driver.speed, driver.acceleration).ok, true);
+  const expected = {};
+  for (let s = 0; s < analysis.setCount(); s++) {
+    const program = model.compile(Array.from(analysis.setActuators(s))).program;
+    expected[analysis.setName(s)] = program.forces(motion);
+    program.delete();
+  }
+  const readings = [];
+  for (let s = 0; s < analysis.setCount(); s++) {
+    await evaluate(`(() => { const a = document.getElementById("actuator"); a.value = "${s}"; a.dispatchEvent(new Event("change")); })()`);
+    // Arrive from both sides: from step 0 and from the last step.
+    for (const from of [0, analysis.steps() - 1]) {
+      await evaluate(readPage(from));
+      readings.push({ set: analysis.setName(s), ...(await evaluate(readPage(position))) });
+    }
+  }
+  const comparison = new Comparison();
+  for (const r of readings) {
+    assert.equal(r.position, position);
+    assert.equal(r.status, "between steps 17 and 18");
+    comparison.add("coordinate", "coordinate", r.coordinate, coordinate);
+    const e = expected[r.set];
+    assert.equal(e.ok, true);
+    comparison.add(`${r.set} effort`, `${r.set}.effort`, r.efforts[r.set], e.efforts[0]);
+    structure.joints.forEach((j, i) => {
+      for (const [q, v] of Object.entries(r.joints[j.name])) {
+        const component = { fx: 0, fy: 1, fn: 2, m: 3 }[q];
+        comparison.add(`${r.set} reactions`, `${r.set}.${j.name}.${q}`, v, e.reactions[i * 4 + component]);
+      }
+    });
+  }
+  assert.deepEqual(comparison.check().slice(0, 10), []);
+  // The effort between the steps is not the value of either step (the slider is not rounded).
+  const efforts = analysis.efforts(0);
+  assert.ok(readings[0].efforts.motor !== efforts[17] && readings[0].efforts.motor !== efforts[18]);
+  console.log(`     ${comparison.count} numbers at ${(coordinate * 180 / Math.PI).toFixed(3)}° compared, largest difference ${comparison.worst.toExponential(2)} of the quantity's scale`);
+  motion.delete();
+  analysis.delete();
+  model.delete();
+});
+
 test("comparing the two actuators: the pair rule's joints and the measured differences agree with `dyad report`", async () => {
   const report = nativeJson(tool, fourbar).report;
   const rows = await evaluate(`(() => {
@@ -212,7 +281,8 @@ test("comparing the two actuators: the pair rule's joints and the measured diffe
 });
 
 test("the screenshot of the default sample, comparing motor and cylinder", async () => {
-  await evaluate(`(() => { const s = document.getElementById("slider"); s.value = "18"; s.dispatchEvent(new Event("input")); })()`);
+  // 66°: 40 % of the way from step 18 to step 19.
+  await evaluate(`(() => { const s = document.getElementById("slider"); s.value = "18.4"; s.dispatchEvent(new Event("input")); })()`);
   const { data } = await page("Page.captureScreenshot", { format: "png" });
   fs.writeFileSync(screenshot, Buffer.from(data, "base64"));
   assert.ok(fs.statSync(screenshot).size > 20_000);
@@ -274,18 +344,19 @@ test("the sample picker opens a sample by its fragment, and the page reports its
         analyses.push(performance.now() - t0);
         a.analysis.delete(); m.model.delete();
       }
-      const slider = document.getElementById("slider");
-      for (let k = 0; k <= Number(slider.max); k++) {
+      const slider = document.getElementById("slider"), evaluations = [];
+      for (let u = 0; u <= Number(slider.max); u += 0.37) {
         const t0 = performance.now();
-        slider.value = String(k); slider.dispatchEvent(new Event("input"));
+        slider.value = String(u); slider.dispatchEvent(new Event("input"));
         drags.push(performance.now() - t0);
+        evaluations.push(window.dyadPage.state.evaluateMs);
       }
-      out[s.id] = { first: analyses[0], analyze: median(analyses.slice(10)), draw: median(drags), steps: Number(slider.max) + 1 };
+      out[s.id] = { first: analyses[0], analyze: median(analyses.slice(10)), draw: median(drags), evaluate: median(evaluations.slice(5)), steps: Number(slider.max) + 1 };
     }
     return out;
   })()`);
   for (const [id, t] of Object.entries(times))
-    console.log(`     ${id}: whole analysis (${t.steps} steps, every actuator) ${t.analyze.toFixed(2)} ms (median; first run ${t.first.toFixed(1)} ms), redraw per slider step ${t.draw.toFixed(2)} ms`);
+    console.log(`     ${id}: whole analysis (${t.steps} steps, every actuator) ${t.analyze.toFixed(2)} ms (median; first run ${t.first.toFixed(1)} ms), slider move: evaluate ${(t.evaluate * 1000).toFixed(0)} µs, evaluate and redraw ${t.draw.toFixed(2)} ms`);
 });
 
 test("the charts mark the native tool's dead points and the steps that cannot be assembled", async () => {
@@ -314,6 +385,25 @@ test("the charts mark the native tool's dead points and the steps that cannot be
   assert.deepEqual(failed, nativeFailed);
   const warnings = await evaluate(`Array.from(document.querySelectorAll("#errors li.warning"), (li) => li.textContent)`);
   assert.equal(warnings[0], `step ${nativeFailed[0]}: ${native.steps[nativeFailed[0]].problem}`);
+  // The slider between two steps that cannot be assembled: shown as such, no numbers.
+  const k = nativeFailed.find((f) => nativeFailed.includes(f + 1));
+  const inside = await evaluate(`(() => {
+    const slider = document.getElementById("slider");
+    slider.value = "${k + 0.5}"; slider.dispatchEvent(new Event("input"));
+    return { status: document.getElementById("stepstatus").textContent,
+             drawing: document.getElementById("drawing").textContent,
+             efforts: Array.from(document.querySelectorAll("#readout [data-quantity=effort]"), (td) => td.dataset.value) };
+  })()`);
+  assert.equal(inside.status, `between steps ${k} and ${k + 1}: cannot-assemble`);
+  assert.match(inside.drawing, /cannot be assembled at this coordinate/);
+  assert.deepEqual(inside.efforts, ["NaN"]);
+  // Back at an assembled step: the native numbers again.
+  const good = native.steps.findIndex((st) => st.status === "ok");
+  const back = await evaluate(readPage(good));
+  assert.equal(back.status, `step ${good}`);
+  const comparison = new Comparison();
+  comparison.add("effort", "motor effort", back.efforts.motor, native.steps[good].actuators.motor.effort);
+  assert.deepEqual(comparison.check(), []);
 });
 
 test("no console error, warning or exception on the way", async () => {

@@ -1,6 +1,6 @@
 // The WebAssembly module alone, under Node: every sample against the native tool's JSON
-// (structure, plans, conditioning, pair rule, every number of every step to 1e-12),
-// model errors as values with the native messages, misuse as exact exceptions.
+// (structure, plans, conditioning, pair rule, every number of every step to 1e-12; the
+// compiled programs through the same coordinates), model errors as values with the native messages, misuse as exact exceptions.
 // Usage: node --no-experimental-fetch module.test.mjs PAGE_DIR NATIVE_DYAD SAMPLES_DIR
 import assert from "node:assert/strict";
 import fs from "node:fs";
@@ -164,6 +164,184 @@ for (const file of samplePaths(samplesDir)) {
     model.delete();
   });
 }
+
+/// The compiled programs walked through the sweep's coordinates (the motion's program,
+/// continuing from the last configuration; each actuator set's program for its forces in
+/// that motion) against `dyad analyze --json`, every number of every step.
+function compareProgram(model, structure, native, comparison, setNames) {
+  const drivers = structure.motion.drivers;
+  const motion = model.compile(undefined, "kinematics");
+  assert.equal(motion.ok, true);
+  const program = motion.program;
+  assert.equal(program.dof(), drivers.length);
+  assert.deepEqual(Array.from(program.actuators()), drivers.map((d) => d.actuator));
+  assert.equal(program.computesForces(), false);
+  const sets = setNames.map((name) => {
+    const actuators = name.split("+").map((n) => structure.actuators.findIndex((a) => a.name === n));
+    const compiled = model.compile(actuators);
+    assert.equal(compiled.ok, true);
+    return { name, program: compiled.program, n: actuators.length };
+  });
+  const L = structure.links.length, P = structure.points.length, J = structure.joints.length;
+  const linkKeys = ["x", "y", "theta", "vx", "vy", "omega", "ax", "ay", "alpha"];
+  const speeds = drivers.map((d) => d.speed), accelerations = drivers.map((d) => d.acceleration);
+  for (const n of native.steps) {
+    const k = n.step;
+    const r = program.evaluate(Float64Array.from(n.coordinates), speeds, accelerations);
+    assert.equal(r.assembled, n.status === "ok" || n.actuators !== undefined, `step ${k}: assembled`);
+    if (n.actuators === undefined) {
+      assert.equal(statusNames[r.status], n.status, `step ${k} status`);
+      assert.ok(r.linkValues.slice(9).every(Number.isNaN), `step ${k}: no motion where it cannot be assembled`);
+    }
+    assert.ok(r.efforts.every(Number.isNaN) && r.reactions.every(Number.isNaN), "a kinematics program computes no forces");
+    for (let l = 1; l < L; l++)
+      linkKeys.forEach((key, i) =>
+        comparison.add(`link ${key}`, `step ${k} ${structure.links[l].name}.${key}`, r.linkValues[l * 9 + i], n.links[structure.links[l].name][key]));
+    for (let p = 0; p < P; p++) {
+      const np = n.points[structure.points[p].name];
+      ["p", "v", "a"].forEach((key, i) => {
+        for (let c = 0; c < 2; c++)
+          comparison.add(`point ${key}`, `step ${k} ${structure.points[p].name}.${key}[${c}]`, r.pointValues[p * 6 + 2 * i + c], np[key] === null ? null : np[key][c]);
+      });
+    }
+    for (const set of sets) {
+      const f = set.program.forces(program);
+      if (n.actuators === undefined) {
+        assert.equal(f.ok, false);
+        assert.ok(f.reactions.every(Number.isNaN));
+        continue;
+      }
+      const a = n.actuators[set.name];
+      assert.equal(statusNames[f.status], a.status, `step ${k} ${set.name} status`);
+      assert.equal(f.linkValues.length, L * 9);
+      const efforts = set.n === 1 ? [a.effort] : a.effort;
+      for (let i = 0; i < set.n; i++) comparison.add(`${set.name} effort ${i}`, `step ${k} ${set.name}.effort[${i}]`, f.efforts[i], efforts[i]);
+      for (let j = 0; j < J; j++) {
+        const nr = a.reactions[structure.joints[j].name];
+        ["fx", "fy", "fn", "m"].forEach((key, i) => {
+          if (key in nr) comparison.add(`${set.name} reactions`, `step ${k} ${set.name}.${structure.joints[j].name}.${key}`, f.reactions[j * 4 + i], nr[key]);
+        });
+      }
+      // The set's own program evaluated at its own coordinates gives the same (the motion's set).
+      if (set.n === drivers.length && set.program.actuators().every((id, i) => id === drivers[i].actuator)) {
+        const own = set.program.evaluate(Float64Array.from(n.coordinates), speeds, accelerations);
+        assert.equal(statusNames[own.status], a.status);
+        for (let i = 0; i < set.n; i++) comparison.add(`${set.name} effort ${i}`, `step ${k} ${set.name}.effort[${i}] (own)`, own.efforts[i], efforts[i]);
+        for (let j = 0; j < J; j++) {
+          const nr = a.reactions[structure.joints[j].name];
+          if ("fx" in nr) comparison.add(`${set.name} reactions`, `step ${k} ${set.name}.${structure.joints[j].name}.fx (own)`, own.reactions[j * 4], nr.fx);
+        }
+      }
+    }
+  }
+  for (const set of sets) set.program.delete();
+  program.delete();
+}
+
+for (const file of samplePaths(samplesDir)) {
+  test(`${path.basename(file)}: the compiled programs through the sweep's coordinates agree with the native tool`, () => {
+    const native = nativeJson(tool, file).analyze;
+    const model = loadOk(fs.readFileSync(file, "utf8"), file);
+    const structure = model.structure();
+    const comparison = new Comparison(LOOSER[path.basename(file)]);
+    compareProgram(model, structure, native, comparison, structure.analysis === "kinematic" ? [] : native.actuators);
+    assert.deepEqual(comparison.check().slice(0, 10), []);
+    assert.ok(comparison.count > 100, `compared ${comparison.count} values`);
+    model.delete();
+  });
+}
+
+test("a program evaluated between two steps continues from the last configuration and is exact at each step", () => {
+  const model = loadOk(fs.readFileSync(path.join(samplesDir, "fourbar.yaml"), "utf8"), "fourbar.yaml");
+  const a = model.analyze().analysis;
+  const program = model.compile([0]).program;
+  assert.deepEqual(program.kernels(), ["crank", "RRR"]);
+  const x = a.coordinates(), links = a.linkValues(), efforts = a.efforts(0);
+  const speed = model.structure().motion.drivers[0].speed;
+  // Forth and back through half steps: at every whole step the sweep's numbers again.
+  const path_ = [];
+  for (let u = 0; u <= 48; u += 0.5) path_.push(u);
+  for (let u = 48; u >= 0; u -= 0.5) path_.push(u);
+  for (const u of path_) {
+    const k = Math.floor(u), t = u - k;
+    const xu = t === 0 ? x[k] : x[k] + t * (x[k + 1] - x[k]);
+    const r = program.evaluate(xu, speed, 0);
+    assert.equal(r.ok, true, `u = ${u}: ${r.problem}`);
+    if (t !== 0) continue;
+    for (let i = 0; i < 4 * 9; i++)
+      assert.ok(Math.abs(r.linkValues[i] - links[k * 4 * 9 + i]) <= 1e-12 * (1 + Math.abs(links[k * 4 * 9 + i])), `step ${k} link value ${i}`);
+    assert.ok(Math.abs(r.efforts[0] - efforts[k]) <= 1e-12 * Math.max(...efforts.map(Math.abs)), `step ${k} effort`);
+  }
+  // A second state of the same program starts from the drawn configuration, the first
+  // keeps its own.
+  const second = program.newState();
+  assert.equal(second.programName(), program.name());
+  const r = program.evaluate([x[3]], [speed], [0], second);
+  assert.ok(Math.abs(r.efforts[0] - efforts[3]) <= 1e-12 * Math.max(...efforts.map(Math.abs)));
+  second.delete();
+  program.delete();
+  a.delete();
+  model.delete();
+});
+
+test("a program at a configuration that cannot be assembled reports it and continues from the last one solved", () => {
+  // The non-Grashof four-bar of the test below: the crank cannot pass where the coupler and rocker do not reach.
+  const text = fs.readFileSync(path.join(samplesDir, "fourbar.yaml"), "utf8").replace("to: 140 deg", "to: 380 deg").replace("R: [1.0, 0]", "R: [1.3, 0]");
+  const model = loadOk(text, "gap.yaml");
+  const a = model.analyze().analysis;
+  const status = a.kinematicStatus(), x = a.coordinates(), links = a.linkValues();
+  const k = status.findIndex((s) => s !== 0);
+  assert.ok(k > 0);
+  const program = model.compile().program;
+  for (let i = 0; i < k; i++) assert.equal(program.evaluate(x[i]).ok, true);
+  const r = program.evaluate(x[k]);
+  assert.equal(r.ok, false);
+  assert.equal(r.assembled, false);
+  assert.equal(statusNames[r.status], statusNames[status[k]]);
+  assert.ok(r.problem.length > 0);
+  assert.ok(r.linkValues.slice(9).every(Number.isNaN) && r.efforts.every(Number.isNaN) && r.reactions.every(Number.isNaN));
+  // Back to the last step solved: the same numbers as before the failure.
+  const back = program.evaluate(x[k - 1]);
+  assert.equal(back.ok, true);
+  for (let i = 9; i < 4 * 9; i++) assert.ok(Math.abs(back.linkValues[i] - links[(k - 1) * 4 * 9 + i]) <= 1e-12 * (1 + Math.abs(links[(k - 1) * 4 * 9 + i])));
+  program.delete();
+  a.delete();
+  model.delete();
+});
+
+test("program misuse throws the library's exact messages", () => {
+  const model = loadOk(base, "fourbar.yaml");
+  const program = model.compile([0]).program, other = model.compile([1]).program;
+  assert.match(program.name(), /^program #\d+ \(four-bar: motor\)$/);
+  assert.equal(program.outputs(), "everything");
+  assert.throws(() => program.evaluate([0.5, 0.6]), { name: "Error", message: "solveMotion: 2 driver coordinates given for a plan with 1 actuators" });
+  assert.throws(() => program.evaluate(NaN), { name: "Error", message: "solveMotion: driver coordinates 0 is not finite" });
+  assert.throws(() => program.evaluate(0.5, Infinity), { name: "Error", message: "solveMotion: driver rates 0 is not finite" });
+  assert.throws(() => program.evaluate(0.5, 1, [1, 2]), { name: "Error", message: "solveMotion: 2 driver accelerations given for a plan with 1 actuators" });
+  assert.throws(() => program.evaluate("0.5"), { name: "TypeError", message: "evaluate: x: expected a number or an array of numbers" });
+  assert.throws(() => program.evaluate([0.5], ["1"]), { name: "TypeError", message: "evaluate: xd: expected a number or an array of numbers" });
+  const foreign = other.newState();
+  assert.throws(() => program.evaluate(0.5, 0, 0, foreign), { name: "Error", message: `solveMotion: the state was built for ${other.name()}, not for ${program.name()}` });
+  assert.throws(() => program.forces(other), { name: "Error", message: `forces: ${other.name()} has not been evaluated yet` });
+  const elsewhere = loadOk(base, "fourbar.yaml"), stranger = elsewhere.compile([0]).program;
+  stranger.evaluate(0.5);
+  assert.throws(() => program.forces(stranger), { name: "Error", message: `forces: ${stranger.name()} was compiled from another model than ${program.name()}` });
+  assert.throws(() => model.compile([5]), { name: "RangeError", message: "actuator index 5 out of range (the model has 2 actuators)" });
+  assert.throws(() => model.compile([0], "all"), { name: "RangeError", message: "compile: unknown outputs 'all' (expected everything, kinematics or efforts)" });
+  assert.throws(() => model.compile([0], 3), { name: "TypeError", message: 'compile: outputs: expected "everything", "kinematics" or "efforts"' });
+  const structural = model.compile([0, 1]);  // motor and cylinder both locked: one too many
+  assert.equal(structural.ok, false);
+  assert.match(structural.error.message, /^fourbar\.yaml:\d+:\d+: /);
+  // After the misuse the program still evaluates.
+  assert.equal(program.evaluate(0.5).ok, true);
+  const efforts = model.compile([0], "efforts").program;
+  const e = efforts.evaluate(0.5, 1, 0);
+  assert.ok(Number.isFinite(e.efforts[0]) && e.reactions.every(Number.isNaN));
+  foreign.delete();
+  for (const p of [program, other, stranger, efforts]) p.delete();
+  elsewhere.delete();
+  model.delete();
+});
 
 test("typed arrays have the documented layout", () => {
   const model = loadOk(fs.readFileSync(path.join(samplesDir, "fourbar.yaml"), "utf8"), "fourbar.yaml");
