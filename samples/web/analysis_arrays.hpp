@@ -63,10 +63,10 @@ struct SweepArrays {
 /// computes only some bodies' motion, the angles when it unwraps none, the reactions and
 /// efforts when it computes no forces, the forces failed or a joint's reaction was not asked.
 struct ProgramArrays {
-    std::vector<double> linkValues;  ///< links (ground = 0 included) × kLinkValues
-    std::vector<double> pointValues; ///< points × kPointValues
-    std::vector<double> reactions;   ///< joints × kReactionValues
-    std::vector<double> efforts;     ///< by plan actuator
+    std::vector<double> linkValues;   ///< links (ground = 0 included) × kLinkValues
+    std::vector<double> pointValues;  ///< points × kPointValues
+    std::vector<double> reactions;    ///< joints × kReactionValues
+    std::vector<double> efforts;      ///< by plan actuator
 };
 
 /// Flattens an analysis of `mechanism`. Points are reported on the first moving link that

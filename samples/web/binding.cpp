@@ -226,7 +226,10 @@ public:
 class ProgramHandle {
 public:
     ProgramHandle(std::uint64_t model, Program program, std::string outputs)
-        : model_(model), program_(std::move(program)), outputs_(std::move(outputs)), numeric_(hasNumericGroup(program_)),
+        : model_(model),
+          program_(std::move(program)),
+          outputs_(std::move(outputs)),
+          numeric_(hasNumericGroup(program_)),
           own_(program_, numeric_)
     {
     }
@@ -249,7 +252,8 @@ public:
     val evaluate(const val& x, const val& xd, const val& xdd, StateHandle& state)
     {
         const std::vector<double> xs = driverValues(x, "x");
-        const std::vector<double> rates = xd.isUndefined() ? std::vector<double>(xs.size(), 0.0) : driverValues(xd, "xd");
+        const std::vector<double> rates =
+            xd.isUndefined() ? std::vector<double>(xs.size(), 0.0) : driverValues(xd, "xd");
         const std::vector<double> accelerations =
             xdd.isUndefined() ? std::vector<double>(xs.size(), 0.0) : driverValues(xdd, "xdd");
         return guarded([&] {
@@ -279,14 +283,16 @@ public:
             throwJs("Error", fmt::format("forces: {} has not been evaluated yet", motion.program_.name()));
         return guarded([&] {
             own_.motion = motion.own_.motion;
-            own_.forces = own_.motion.ok() ? solveForces(program_, own_.state, motion.own_.state.bodies()) : own_.motion;
+            own_.forces =
+                own_.motion.ok() ? solveForces(program_, own_.state, motion.own_.state.bodies()) : own_.motion;
             own_.evaluated = true;
             // The bodies reported are the motion's.
             ProgramArrays arrays;
             toArrays(program_, own_.state, own_.motion, own_.forces, arrays);
             ProgramArrays motionArrays;
             toArrays(motion.program_, motion.own_.state, motion.own_.motion, motion.own_.forces, motionArrays);
-            return resultValue(own_, motionArrays.linkValues, motionArrays.pointValues, arrays.reactions, arrays.efforts);
+            return resultValue(own_, motionArrays.linkValues, motionArrays.pointValues, arrays.reactions,
+                               arrays.efforts);
         });
     }
 
@@ -304,8 +310,9 @@ private:
         return resultValue(state, arrays_.linkValues, arrays_.pointValues, arrays_.reactions, arrays_.efforts);
     }
 
-    static val resultValue(const StateHandle& state, const std::vector<double>& links, const std::vector<double>& points,
-                           const std::vector<double>& reactions, const std::vector<double>& efforts)
+    static val resultValue(const StateHandle& state, const std::vector<double>& links,
+                           const std::vector<double>& points, const std::vector<double>& reactions,
+                           const std::vector<double>& efforts)
     {
         const Outcome& failed = !state.motion.ok() ? state.motion : state.forces;
         val result = val::object();
@@ -619,10 +626,14 @@ EMSCRIPTEN_BINDINGS(dyad)
         .function("pairConditioning", &Model::pairConditioning)
         .function("sweep", &Model::sweep)
         .function("analyze", &Model::analyze)
-        .function("compile", optional_override([](const Model& m) { return m.compile(val::undefined(), val::undefined()); }))
-        .function("compile", optional_override([](const Model& m, const val& a) { return m.compile(a, val::undefined()); }))
+        .function("compile",
+                  optional_override([](const Model& m) { return m.compile(val::undefined(), val::undefined()); }))
+        .function("compile",
+                  optional_override([](const Model& m, const val& a) { return m.compile(a, val::undefined()); }))
         .function("compile", &Model::compile);
-    class_<StateHandle>("ProgramState").function("programName", &StateHandle::programName).function("reset", &StateHandle::reset);
+    class_<StateHandle>("ProgramState")
+        .function("programName", &StateHandle::programName)
+        .function("reset", &StateHandle::reset);
     class_<ProgramHandle>("Program")
         .function("name", &ProgramHandle::name)
         .function("outputs", &ProgramHandle::outputs)

@@ -17,6 +17,10 @@ const statusNames = dyad.statusNames();
 // swept to 1° before its dead point, where the rounding of sin/cos (the browser's C
 // library is musl, the native one glibc) moves Newton's converged answer by ~2e-12.
 const LOOSER = { "shelf-alias.yaml": 1e-11 };
+// The compiled program solves that group's equilibrium by its own kernel (the scaled block
+// J_kkᵀλ = W), not the analysis's reactions solve: near the dead point, where the effort is
+// ill-conditioned, the two differ by up to 1.4e-11 of the effort's scale (aliasMotor, step 2).
+const LOOSER_PROGRAM = { "shelf-alias.yaml": 1e-10 };
 
 const tests = [];
 const test = (name, body) => tests.push({ name, body });
@@ -243,7 +247,7 @@ for (const file of samplePaths(samplesDir)) {
     const native = nativeJson(tool, file).analyze;
     const model = loadOk(fs.readFileSync(file, "utf8"), file);
     const structure = model.structure();
-    const comparison = new Comparison(LOOSER[path.basename(file)]);
+    const comparison = new Comparison(LOOSER_PROGRAM[path.basename(file)]);
     compareProgram(model, structure, native, comparison, structure.analysis === "kinematic" ? [] : native.actuators);
     assert.deepEqual(comparison.check().slice(0, 10), []);
     assert.ok(comparison.count > 100, `compared ${comparison.count} values`);
@@ -293,15 +297,16 @@ test("a program at a configuration that cannot be assembled reports it and conti
   const k = status.findIndex((s) => s !== 0);
   assert.ok(k > 0);
   const program = model.compile().program;
-  for (let i = 0; i < k; i++) assert.equal(program.evaluate(x[i]).ok, true);
-  const r = program.evaluate(x[k]);
+  const { speed, acceleration } = model.structure().motion.drivers[0];
+  for (let i = 0; i < k; i++) assert.equal(program.evaluate(x[i], speed, acceleration).ok, true);
+  const r = program.evaluate(x[k], speed, acceleration);
   assert.equal(r.ok, false);
   assert.equal(r.assembled, false);
   assert.equal(statusNames[r.status], statusNames[status[k]]);
   assert.ok(r.problem.length > 0);
   assert.ok(r.linkValues.slice(9).every(Number.isNaN) && r.efforts.every(Number.isNaN) && r.reactions.every(Number.isNaN));
   // Back to the last step solved: the same numbers as before the failure.
-  const back = program.evaluate(x[k - 1]);
+  const back = program.evaluate(x[k - 1], speed, acceleration);
   assert.equal(back.ok, true);
   for (let i = 9; i < 4 * 9; i++) assert.ok(Math.abs(back.linkValues[i] - links[(k - 1) * 4 * 9 + i]) <= 1e-12 * (1 + Math.abs(links[(k - 1) * 4 * 9 + i])));
   program.delete();
@@ -312,7 +317,7 @@ test("a program at a configuration that cannot be assembled reports it and conti
 test("program misuse throws the library's exact messages", () => {
   const model = loadOk(base, "fourbar.yaml");
   const program = model.compile([0]).program, other = model.compile([1]).program;
-  assert.match(program.name(), /^program #\d+ \(four-bar: motor\)$/);
+  assert.match(program.name(), /^program #\d+ \(Four-bar driven at the crank \(paper Fig\. 2\): motor\)$/);
   assert.equal(program.outputs(), "everything");
   assert.throws(() => program.evaluate([0.5, 0.6]), { name: "Error", message: "solveMotion: 2 driver coordinates given for a plan with 1 actuators" });
   assert.throws(() => program.evaluate(NaN), { name: "Error", message: "solveMotion: driver coordinates 0 is not finite" });
