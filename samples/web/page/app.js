@@ -581,7 +581,7 @@ function setPosition(position) {
   state.evaluateTimes.push(state.evaluateMs);
   if (state.evaluateTimes.length > 40) state.evaluateTimes.shift();
   const sorted = state.evaluateTimes.slice().sort((a, b) => a - b);
-  $("evaluate-timing").textContent = `· evaluate ${(sorted[sorted.length >> 1] * 1000).toFixed(0)} µs, redraw ${state.drawMs.toFixed(1)} ms`;
+  $("evaluate-timing").textContent = `· slider: evaluate ${sorted[sorted.length >> 1].toFixed(2)} ms, redraw ${state.drawMs.toFixed(1)} ms`;
 }
 
 function togglePlay() {
@@ -677,5 +677,5 @@ async function start() {
   analyse();
 }
 
-window.dyadPage = { state };
+window.dyadPage = { state, evaluateAt, forcesOf };
 start();

@@ -344,19 +344,41 @@ test("the sample picker opens a sample by its fragment, and the page reports its
         analyses.push(performance.now() - t0);
         a.analysis.delete(); m.model.delete();
       }
-      const slider = document.getElementById("slider"), evaluations = [];
+      const slider = document.getElementById("slider");
       for (let u = 0; u <= Number(slider.max); u += 0.37) {
         const t0 = performance.now();
         slider.value = String(u); slider.dispatchEvent(new Event("input"));
         drags.push(performance.now() - t0);
-        evaluations.push(window.dyadPage.state.evaluateMs);
       }
-      out[s.id] = { first: analyses[0], analyze: median(analyses.slice(10)), draw: median(drags), evaluate: median(evaluations.slice(5)), steps: Number(slider.max) + 1 };
+      // The evaluation alone, many moves per timer reading (the browser's clock has a
+      // coarse resolution): the motion's program walked to the next position, 0.37 of a
+      // step further, and the chosen and the compared actuator's forces there.
+      const page = window.dyadPage, last = Number(slider.max);
+      const compare = document.getElementById("compare");
+      if (compare.options.length > 2) { compare.value = "1"; compare.dispatchEvent(new Event("change")); }
+      // Median of 80 batches of 25 moves (a batch preempted by the machine's other work
+      // does not count, as for the analyses' median).
+      let u = 0, direction = 1;
+      const batches = [];
+      for (let batch = 0; batch < 80; batch++) {
+        const t0 = performance.now();
+        for (let move = 0; move < 25; move++) {
+          if (u + 0.37 * direction > last || u + 0.37 * direction < 0) direction = -direction;
+          u += 0.37 * direction;
+          page.evaluateAt(u);
+          page.forcesOf(page.state.set);
+          if (page.state.compare >= 0) page.forcesOf(page.state.compare);
+        }
+        batches.push((performance.now() - t0) / 25);
+      }
+      const perMove = median(batches.slice(10));
+      out[s.id] = { first: analyses[0], analyze: median(analyses.slice(10)), draw: median(drags), evaluate: perMove,
+                    compared: page.state.compare >= 0, steps: Number(slider.max) + 1 };
     }
     return out;
   })()`);
   for (const [id, t] of Object.entries(times))
-    console.log(`     ${id}: whole analysis (${t.steps} steps, every actuator) ${t.analyze.toFixed(2)} ms (median; first run ${t.first.toFixed(1)} ms), slider move: evaluate ${(t.evaluate * 1000).toFixed(0)} µs, evaluate and redraw ${t.draw.toFixed(2)} ms`);
+    console.log(`     ${id}: whole analysis (${t.steps} steps, every actuator) ${t.analyze.toFixed(2)} ms (median; first run ${t.first.toFixed(1)} ms), slider move: evaluate ${(t.evaluate * 1000).toFixed(1)} µs (median of batches${t.compared ? ", two actuators' forces" : ""}), evaluate and redraw ${t.draw.toFixed(2)} ms (median)`);
 });
 
 test("the charts mark the native tool's dead points and the steps that cannot be assembled", async () => {
