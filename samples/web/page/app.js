@@ -103,7 +103,7 @@ function evaluateAt(position) {
   const p = state.programs;
   if (!p) return;
   const started = performance.now();
-  let from = p.position ?? 0;
+  const from = p.position ?? 0;
   if (p.position === null) p.motion.evaluate(coordinatesAt(0), p.speeds, p.accelerations);
   const direction = position > from ? 1 : -1;
   for (let k = direction > 0 ? Math.floor(from) + 1 : Math.ceil(from) - 1; direction * (position - k) > 0; k += direction)
