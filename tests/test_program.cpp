@@ -502,10 +502,11 @@ TEST_CASE("the kernels: closed forms where the plan has them, the local Newton s
     };
     using V = std::vector<std::string>;
     CHECK(kernels(mech::fourBar().build(), {"motor"}) == V{"crank", "RRR"});
-    CHECK(kernels(mech::fourBar().build(), {"cylinder"}) == V{"closed form", "RRR"});
-    CHECK(kernels(mech::sliderCrank().build(), {"motor"}) == V{"crank", "closed form"});
+    CHECK(kernels(mech::fourBar().build(), {"cylinder"}) == V{"revoluteDistance", "RRR"});
+    CHECK(kernels(mech::sliderCrank().build(), {"motor"}) == V{"crank", "RRP"});
+    CHECK(kernels(mech::sliderCrank().build(), {"piston"}) == V{"slider", "RRR"});
     CHECK(kernels(mech::triadMechanism().build(), {"motor"}) == V{"crank", "numeric"});
-    CHECK(toString(KernelKind::closedForm) == "closed form");
+    CHECK(toString(KernelKind::numeric) == "numeric");
 }
 
 TEST_CASE("the closed forms run where the plan has them: no group falls back to the Newton solve")

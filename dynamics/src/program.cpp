@@ -15,7 +15,6 @@
 #include "dyad/assur/equations.hpp"
 #include "dyad/assur/linear_algebra.hpp"
 #include "dyad/assur/sweep.hpp"
-#include "dyad/dynamics/closed_form_reactions.hpp"
 #include "patterns/patterns.hpp"
 #include "row_reaction.hpp"
 #include "singular_groups.hpp"
@@ -36,13 +35,12 @@ struct ProgramData {
     double positionScale = 1.0;
     std::vector<std::string> labels;      ///< by group
     std::vector<KernelKind> kinds;        ///< by group
-    std::vector<std::uint32_t> slot;      ///< by group: index into cranks / rrrs
+    std::vector<std::uint32_t> slot;      ///< by group: index into its kernel's terms
     std::vector<char> forwardNeeded;      ///< by group
     std::vector<char> backwardNeeded;     ///< by group
     std::vector<std::uint32_t> forward;   ///< groups of the forward pass, in solving order
     std::vector<std::uint32_t> backward;  ///< groups of the backward pass, in reverse order
-    std::vector<patterns::CrankTerms> cranks;
-    std::vector<patterns::RRRTerms> rrrs;
+    patterns::TermStore terms;
     std::vector<ForceData::MassTerm> masses;  ///< by group: masses[massBegin[g] .. massBegin[g + 1])
     std::vector<std::uint32_t> massBegin;
     std::vector<std::uint32_t> nonRevolute;  ///< by group: joints with a normal force, [normalBegin[g] ..)
@@ -77,6 +75,122 @@ namespace {
 using Stage = KinematicStage;
 
 std::atomic<std::uint64_t> nextProgramId{1};
+
+// ----- the kernel table --------------------------------------------------------------------
+
+/// Which bodies' unwrapped angles a kernel reads (for the bodies whose angle it sets).
+enum class AngleUse {
+    none,            ///< it sets its bodies' rotations from positions
+    driverRow,       ///< the driver's reference (the crank: φ = φ_ref ± (x − offset))
+    copiedWhenKept,  ///< it copies rotations from the bodies its rows touch
+    allRows,         ///< the numeric solve: every body its rows touch
+};
+
+/// One kernel of the catalogue (dynamics/src/patterns/), its terms stored in ProgramData::terms.
+struct KernelEntry {
+    std::string_view name;
+    AngleUse angles = AngleUse::allRows;
+    bool (*match)(const ClosedFormLayout&) = nullptr;
+    /// Appends the group's terms, returns their index.
+    std::uint32_t (*compile)(detail::ProgramData&, const Group&, const ClosedFormLayout&,
+                             std::span<const char> keepAngle) = nullptr;
+    patterns::ForwardResult (*forward)(const detail::ProgramData&, std::uint32_t slot, std::span<BodyState>,
+                                       const patterns::Drivers&, Stage last) = nullptr;
+    /// False at a singular equilibrium (the caller solves the group's rows instead).
+    bool (*backward)(const detail::ProgramData&, std::uint32_t slot, std::span<const BodyState>, std::span<Wrench>,
+                     std::span<JointReaction>, std::span<double> efforts) = nullptr;
+};
+
+template <class Terms, Terms (*Compile)(const Mechanism&, const Plan&, const Group&, const ClosedFormLayout&,
+                                        std::span<const char>),
+          patterns::ForwardResult (*Forward)(const Terms&, std::span<BodyState>, const patterns::Drivers&, Stage),
+          bool (*Backward)(const Terms&, std::span<const BodyState>, std::span<Wrench>, std::span<JointReaction>,
+                           std::span<double>)>
+constexpr KernelEntry entry(std::string_view name, AngleUse angles, bool (*match)(const ClosedFormLayout&))
+{
+    return {
+        name,
+        angles,
+        match,
+        [](detail::ProgramData& p, const Group& group, const ClosedFormLayout& layout, std::span<const char> keep) {
+            auto& terms = std::get<std::vector<Terms>>(p.terms);
+            terms.push_back(Compile(p.mechanism, p.plan, group, layout, keep));
+            return static_cast<std::uint32_t>(terms.size() - 1);
+        },
+        [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies,
+           const patterns::Drivers& drivers, Stage last) {
+            return Forward(std::get<std::vector<Terms>>(p.terms)[slot], bodies, drivers, last);
+        },
+        [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies,
+           std::span<Wrench> effective, std::span<JointReaction> reactions, std::span<double> efforts) {
+            return Backward(std::get<std::vector<Terms>>(p.terms)[slot], bodies, effective, reactions, efforts);
+        },
+    };
+}
+
+// The crank's and the RRR dyad's units, in the catalogue's shape.
+patterns::CrankTerms compileCrank(const Mechanism& m, const Plan& plan, const Group&, const ClosedFormLayout& layout,
+                                  std::span<const char>)
+{
+    return patterns::compileCrank(m, plan, layout);
+}
+patterns::ForwardResult crankForward(const patterns::CrankTerms& t, std::span<BodyState> bodies,
+                                     const patterns::Drivers& d, Stage last)
+{
+    patterns::crankForward(t, bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last);
+    return {};
+}
+bool crankBackward(const patterns::CrankTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                   std::span<JointReaction> reactions, std::span<double> efforts)
+{
+    patterns::crankBackward(t, bodies, effective, reactions, efforts);
+    return true;
+}
+patterns::RRRTerms compileRRR(const Mechanism& m, const Plan& plan, const Group& group, const ClosedFormLayout& layout,
+                              std::span<const char> keepAngle)
+{
+    patterns::RRRTerms t = patterns::compileRRR(m, plan, group, layout);
+    t.keepAngleI = keepAngle[t.i] != 0;
+    t.keepAngleJ = keepAngle[t.j] != 0;
+    return t;
+}
+patterns::ForwardResult rrrForward(const patterns::RRRTerms& t, std::span<BodyState> bodies, const patterns::Drivers&,
+                                   Stage last)
+{
+    return patterns::rrrForward(t, bodies, last);
+}
+bool rrrBackward(const patterns::RRRTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                 std::span<JointReaction> reactions, std::span<double>)
+{
+    return patterns::rrrBackward(t, bodies, effective, reactions);
+}
+
+/// Indexed by KernelKind.
+constexpr std::array<KernelEntry, 11> kKernels{
+    entry<patterns::CrankTerms, compileCrank, crankForward, crankBackward>("crank", AngleUse::driverRow,
+                                                                         patterns::matchCrank),
+    entry<patterns::SliderTerms, patterns::compileSlider, patterns::sliderForward, patterns::sliderBackward>(
+        "slider", AngleUse::copiedWhenKept, patterns::matchSlider),
+    entry<patterns::RevoluteDistanceTerms, patterns::compileRevoluteDistance, patterns::revoluteDistanceForward,
+          patterns::revoluteDistanceBackward>("revoluteDistance", AngleUse::none, patterns::matchRevoluteDistance),
+    entry<patterns::RevoluteSlotTerms, patterns::compileRevoluteSlot, patterns::revoluteSlotForward,
+          patterns::revoluteSlotBackward>("revoluteSlot", AngleUse::none, patterns::matchRevoluteSlot),
+    entry<patterns::PrismaticSlotTerms, patterns::compilePrismaticSlot, patterns::prismaticSlotForward,
+          patterns::prismaticSlotBackward>("prismaticSlot", AngleUse::copiedWhenKept, patterns::matchPrismaticSlot),
+    entry<patterns::RRRTerms, compileRRR, rrrForward, rrrBackward>("RRR", AngleUse::none, patterns::matchRRR),
+    entry<patterns::RRPTerms, patterns::compileRRP, patterns::rrpForward, patterns::rrpBackward>(
+        "RRP", AngleUse::copiedWhenKept, patterns::matchRRP),
+    entry<patterns::RPRTerms, patterns::compileRPR, patterns::rprForward, patterns::rprBackward>(
+        "RPR", AngleUse::none, patterns::matchRPR),
+    entry<patterns::PRPTerms, patterns::compilePRP, patterns::prpForward, patterns::prpBackward>(
+        "PRP", AngleUse::copiedWhenKept, patterns::matchPRP),
+    entry<patterns::RPPTerms, patterns::compileRPP, patterns::rppForward, patterns::rppBackward>(
+        "RPP", AngleUse::copiedWhenKept, patterns::matchRPP),
+    KernelEntry{"numeric", AngleUse::allRows},
+};
+static_assert(kKernels.size() == static_cast<std::size_t>(KernelKind::numeric) + 1);
+
+const KernelEntry& kernelOf(KernelKind kind) { return kKernels[static_cast<std::size_t>(kind)]; }
 
 const char* stageName(Stage stage)
 {
@@ -197,23 +311,16 @@ void rowReactions(const detail::ProgramData& p, const Group& group, std::span<co
     }
 }
 
-/// The equilibrium of group g through its row multipliers: its closed form by the plan's
-/// layout when `closedForm`, else (or when that fails) J_kkᵀλ = W on the scaled block with
-/// the group's own workspace. Pushes the rows' forces onto the earlier bodies.
+/// The equilibrium of group g through its row multipliers: J_kkᵀλ = W on the scaled block
+/// with the group's own workspace. Pushes the rows' forces onto the earlier bodies.
 Outcome rowBackward(const detail::ProgramData& p, ProgramState& state, std::uint32_t g,
-                    std::span<const BodyState> bodies, bool closedForm)
+                    std::span<const BodyState> bodies)
 {
     const Mechanism& mechanism = p.mechanism;
     const Group& group = p.plan.groups[g];
     std::vector<Wrench>& effective = StateAccess::effective(state);
     Eigen::VectorXd& lambda = StateAccess::multipliers(state);
-    bool solved = false;
-    if (closedForm && p.plan.closedForms[g]) {
-        const Outcome outcome =
-            solveClosedFormMultipliers(mechanism, p.plan, group, *p.plan.closedForms[g], bodies, effective, lambda);
-        solved = outcome.ok();
-    }
-    if (!solved) {
+    {
         GroupWorkspace& w = StateAccess::workspaces(state)[g];
         const double length = mechanism.lengthScale();
         assembleGroup(mechanism, p.plan, group, bodies, {}, w, true);
@@ -290,17 +397,9 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
             }
         // The closed-form kernels' singular cases fall back to the numeric equilibrium
         // (which tells a dead point from a singularity of the motion).
-        bool solved = true;
-        switch (p.kinds[g]) {
-        case KernelKind::crank:
-            patterns::crankBackward(p.cranks[p.slot[g]], bodies, effective, reactions, efforts);
-            break;
-        case KernelKind::RRR: solved = patterns::rrrBackward(p.rrrs[p.slot[g]], bodies, effective, reactions); break;
-        case KernelKind::closedForm:
-        case KernelKind::numeric: solved = false; break;
-        }
-        if (!solved) {
-            Outcome outcome = rowBackward(p, state, g, bodies, p.kinds[g] == KernelKind::closedForm);
+        const KernelEntry& kernel = kernelOf(p.kinds[g]);
+        if (!kernel.backward || !kernel.backward(p, p.slot[g], bodies, effective, reactions, efforts)) {
+            Outcome outcome = rowBackward(p, state, g, bodies);
             if (!outcome.ok()) {
                 clearForces(state);
                 return outcome;
@@ -370,13 +469,8 @@ Outputs Outputs::motionOfPoints(const Mechanism& mechanism, std::span<const Poin
 
 std::string_view toString(KernelKind kind)
 {
-    switch (kind) {
-    case KernelKind::crank: return "crank";
-    case KernelKind::RRR: return "RRR";
-    case KernelKind::closedForm: return "closed form";
-    case KernelKind::numeric: return "numeric";
-    }
-    return "";
+    const auto k = static_cast<std::size_t>(kind);
+    return k < kKernels.size() ? kKernels[k].name : "";
 }
 
 std::uint64_t Program::id() const { return programData(*this).id; }
@@ -485,38 +579,40 @@ Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& out
         for (LinkId l : outputs.motionOf) keepAngle[l.index()] = 1;
     }
 
-    // Kernels.
+    // Kernels: the first of the catalogue whose pattern the group's layout fits.
     p->kinds.assign(groups, KernelKind::numeric);
     p->slot.assign(groups, 0);
     for (std::uint32_t g = 0; g < groups; ++g) {
-        const Group& group = own.groups[g];
-        p->labels.push_back(group.label(mechanism));
+        p->labels.push_back(own.groups[g].label(mechanism));
         const std::optional<ClosedFormLayout>& layout = own.closedForms[g];
-        if (group.solver != SolverKind::closedForm || !layout) continue;
-        if (patterns::matchCrank(*layout)) {
-            p->kinds[g] = KernelKind::crank;
-            p->slot[g] = static_cast<std::uint32_t>(p->cranks.size());
-            p->cranks.push_back(patterns::compileCrank(mechanism, own, *layout));
-            keepAngle[p->cranks.back().reference] = 1;
-        }
-        else if (patterns::matchRRR(*layout)) {
-            p->kinds[g] = KernelKind::RRR;
-            p->slot[g] = static_cast<std::uint32_t>(p->rrrs.size());
-            p->rrrs.push_back(patterns::compileRRR(mechanism, own, group, *layout));
-        }
-        else {
-            p->kinds[g] = KernelKind::closedForm;
-        }
+        if (own.groups[g].solver != SolverKind::closedForm || !layout) continue;
+        for (std::size_t k = 0; k < kKernels.size(); ++k)
+            if (kKernels[k].match && kKernels[k].match(*layout)) {
+                p->kinds[g] = static_cast<KernelKind>(k);
+                break;
+            }
     }
-    for (std::uint32_t g = 0; g < groups; ++g) {
-        if (p->kinds[g] == KernelKind::crank || p->kinds[g] == KernelKind::RRR) continue;
-        for (std::uint32_t r : own.groups[g].rows)
-            for (LinkId l : own.rows[r].links) keepAngle[l.index()] = 1;
+    // A kernel reads the angle only of the bodies its rows touch: a crank that of its
+    // driver's reference always, the other kernels only to copy it onto a body whose angle
+    // is kept; the numeric solves read every angle of their rows. Later groups first, so
+    // that what a group needs reaches the groups before it.
+    for (std::uint32_t g = static_cast<std::uint32_t>(groups); g-- > 0;) {
+        const Group& group = own.groups[g];
+        const bool kept = std::any_of(group.links.begin(), group.links.end(),
+                                      [&](LinkId l) { return keepAngle[l.index()] != 0; });
+        for (std::uint32_t r : group.rows) {
+            const Row& row = own.rows[r];
+            const AngleUse use = kernelOf(p->kinds[g]).angles;
+            const bool reads = use == AngleUse::allRows || (use == AngleUse::driverRow && row.actuator) ||
+                               (use == AngleUse::copiedWhenKept && kept);
+            if (reads)
+                for (LinkId l : row.links) keepAngle[l.index()] = 1;
+        }
     }
     keepAngle[0] = 1;
-    for (patterns::RRRTerms& t : p->rrrs) {
-        t.keepAngleI = keepAngle[t.i] != 0;
-        t.keepAngleJ = keepAngle[t.j] != 0;
+    for (std::uint32_t g = 0; g < groups; ++g) {
+        const KernelEntry& kernel = kernelOf(p->kinds[g]);
+        if (kernel.compile) p->slot[g] = kernel.compile(*p, own.groups[g], *own.closedForms[g], keepAngle);
     }
 
     // Masses by group, and the joints with a normal force.
@@ -591,28 +687,22 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
     checkDrivers(p, xdd, "driver accelerations");
     std::span<BodyState> bodies = StateAccess::bodies(state);
     const std::array<std::span<const double>, 3> values{x, xd, xdd};
+    const patterns::Drivers drivers{x, xd, xdd};
     Outcome failure;
     std::size_t failedAt = 3;  // the first stage that failed in some group
     double scale = p.positionScale;
     for (const std::uint32_t g : p.forward) {
         if (failedAt == 0) break;  // nothing left to solve in the later groups
         const auto last = static_cast<Stage>(failedAt - 1);
-        switch (p.kinds[g]) {
-        case KernelKind::crank: {
-            const patterns::CrankTerms& t = p.cranks[p.slot[g]];
-            patterns::crankForward(t, bodies, x[t.driver], xd[t.driver], xdd[t.driver], last);
-            break;
-        }
-        case KernelKind::RRR: {
-            const patterns::ForwardResult result = patterns::rrrForward(p.rrrs[p.slot[g]], bodies, last);
+        const KernelEntry& kernel = kernelOf(p.kinds[g]);
+        if (kernel.forward) {
+            const patterns::ForwardResult result = kernel.forward(p, p.slot[g], bodies, drivers, last);
             if (!result.finding.ok()) {
                 failedAt = static_cast<std::size_t>(result.stage);
                 failure = named(result.finding, p.labels[g], stageName(result.stage));
             }
-            break;
         }
-        case KernelKind::closedForm:
-        case KernelKind::numeric: {
+        else {
             Stage failedStage = Stage::position;
             Outcome outcome =
                 solveGroupKinematics(p.mechanism, p.plan, g, bodies, StateAccess::workspaces(state)[g], values,
@@ -621,8 +711,6 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
                 failedAt = static_cast<std::size_t>(failedStage);
                 failure = std::move(outcome);
             }
-            break;
-        }
         }
     }
     std::vector<double>* stored[] = {&StateAccess::x(state), &StateAccess::xd(state), &StateAccess::xdd(state)};

@@ -1,24 +1,35 @@
 // The catalogue of a compiled program's closed-form kernels (dyad/dynamics/program.hpp),
 // one unit per pattern:
 //
-//   pattern   unit        group                                     forward          backward
-//   crank     crank.cpp   one body: revolute + angle/orientation    one sincos       pin force, torque
-//   RRR       rrr.cpp     dyad: three revolutes                     one sqrt, two ÷  two moment balances
+//   pattern           unit                   group                                  forward                backward
+//   crank             crank.cpp              R + angle/orientation driver           one sincos             pin force, torque
+//   slider            slider.cpp             P + slide driver                       one shift              normal, couple, force
+//   revoluteDistance  revolute_distance.cpp  R + distance driver                    circle ∩ circle        moments about the pivot
+//   revoluteSlot      revolute_slot.cpp      R + slot (pin on the body or slotted)  circle ∩ line / lever  moments about the pivot
+//   prismaticSlot     prismatic_slot.cpp     P + slot                               two slides             two normals from the force
+//   RRR               rrr.cpp                dyad: three revolutes                  one sqrt, two ÷        two moment balances
+//   RRP               rrp.cpp                dyad R–R–P (also PRR)                  circle ∩ line          along the guide, about B
+//   RPR               rpr.cpp                dyad R–P–R                             lever through a point  about C, along the axis
+//   PRP               prp.cpp                dyad P–R–P                             two slides             two normals, couples about B
+//   RPP               rpp.cpp                dyad R–P–P (also PPR)                  two slides             two normals, couples about Z
 //
 // Each unit has `match` (does the group's layout, read off its rows, fit the pattern),
 // `compile` (every term the kernel needs: body and joint indices, local vectors, lengths,
 // branch), `forward` (positions, velocities and accelerations in one pass, reusing the
 // direction cosines; the angle unwrapped only when asked) and `backward` (the group's
 // equilibrium from the wrenches on its bodies: its joint reactions, its effort, and the
-// reactions pushed onto the earlier bodies). The other closed-form patterns and the
-// numeric groups run through the plan's layouts and the local Newton solver
-// (program.cpp).
+// reactions pushed onto the earlier bodies). The math is that of the plan's closed forms
+// (dyad/assur/closed_form.hpp, dynamics/src/closed_form_reactions.cpp), with the same
+// branch σ, failure statuses and measures. The numeric groups run through the local
+// Newton solver (program.cpp).
 #pragma once
 
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <tuple>
+#include <vector>
 
 #include "dyad/assur/closed_form.hpp"
 #include "dyad/assur/plan.hpp"
@@ -97,5 +108,319 @@ ForwardResult rrrForward(const RRRTerms& t, std::span<BodyState> bodies, Stage l
 /// False when the dyad's equilibrium is singular (the caller falls back to the numeric solve).
 bool rrrBackward(const RRRTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
                  std::span<JointReaction> reactions);
+
+// ----- shared by the kernels below ---------------------------------------------------------
+
+/// The driver values of one evaluation (by plan actuator).
+struct Drivers {
+    std::span<const double> x, xd, xdd;
+};
+
+inline Vec2 velocityAt(const BodyState& body, const Vec2& point) { return body.v + body.omega * perp(point - body.r); }
+
+inline Vec2 accelerationAt(const BodyState& body, const Vec2& point)
+{
+    const Vec2 d = point - body.r;
+    return body.a + body.alpha * perp(d) - (body.omega * body.omega) * d;
+}
+
+inline void copyRotation(BodyState& body, const BodyState& like)
+{
+    body.phi = like.phi;
+    body.c = like.c;
+    body.s = like.s;
+}
+
+/// Rotates a body by the turn taking the drawn vector `from` onto the current `to` (both non-zero).
+inline void setRotationBetween(BodyState& body, const Vec2& from, const Vec2& to, bool keepAngle)
+{
+    const double c = from.dot(to);
+    const double s = cross(from, to);
+    const double norm = std::sqrt(c * c + s * s);
+    setRotation(body, c / norm, s / norm, keepAngle);
+}
+
+/// A body turning about `point` with the rate ω (its rotation and position set).
+inline void moveAbout(BodyState& body, const Vec2& point, const Vec2& pointVelocity, double omega)
+{
+    body.omega = omega;
+    body.v = pointVelocity + omega * perp(body.r - point);
+}
+
+inline void accelerateAbout(BodyState& body, const Vec2& point, const Vec2& pointAcceleration, double alpha)
+{
+    const Vec2 d = body.r - point;
+    body.alpha = alpha;
+    body.a = pointAcceleration + alpha * perp(d) - (body.omega * body.omega) * d;
+}
+
+/// A body that turns with `frame` and translates relative to it at `rate` (behind a prismatic joint).
+inline void moveShifted(BodyState& body, const BodyState& frame, const Vec2& rate)
+{
+    body.omega = frame.omega;
+    body.v = velocityAt(frame, body.r) + rate;
+}
+
+inline void accelerateShifted(BodyState& body, const BodyState& frame, const Vec2& rate, const Vec2& acceleration)
+{
+    body.alpha = frame.alpha;
+    body.a = accelerationAt(frame, body.r) + acceleration + (2.0 * frame.omega) * perp(rate);
+}
+
+inline double ratioOrZero(double numerator, double denominator)
+{
+    return denominator > 0.0 ? numerator / denominator : 0.0;
+}
+
+inline bool singularSine(double sine) { return !(std::abs(sine) > kClosedFormSingularSine); }
+
+inline ForwardResult cannotAssemble(double relative, Stage stage = Stage::position)
+{
+    return {Finding{StepStatus::cannotAssemble, "discriminant h²/L²", relative}, stage};
+}
+
+inline ForwardResult singularAt(double sine, Stage stage)
+{
+    return {Finding{StepStatus::singular, "transmission sine", sine}, stage};
+}
+
+/// One joint of a group as its kernel reports the reaction (exerted by links[0] on links[1]).
+struct JointTerm {
+    std::uint32_t index = 0;              ///< JointId index
+    std::uint32_t first = 0, second = 0;  ///< links[0], links[1]
+    double sign = 1.0;                    ///< +1 if links[1] is the body the kernel takes the force on
+    Vec2 axis{1.0, 0.0};                  ///< prismatic/slot axis, in links[0]'s frame
+    Vec2 atOnSecond{0.0, 0.0};            ///< the joint's point in links[1]'s frame
+};
+
+/// The term of the layout's joint k with the force taken on `body`.
+JointTerm jointTerm(const Mechanism& mechanism, const ClosedFormLayout& layout, int k, std::uint32_t body);
+/// The other link of the layout's joint k than `body`.
+std::uint32_t otherBody(const ClosedFormLayout& layout, int k, std::uint32_t body);
+/// A drawn point in link l's frame.
+Vec2 localPoint(const Mechanism& mechanism, std::uint32_t l, const Vec2& drawn);
+
+/// Current normal n = R_links[0]·axis⊥ and axis u of a prismatic/slot joint.
+inline Vec2 normalOf(const JointTerm& j, std::span<const BodyState> bodies)
+{
+    return bodies[j.first].turn(perp(j.axis));
+}
+inline Vec2 axisOf(const JointTerm& j, std::span<const BodyState> bodies) { return bodies[j.first].turn(j.axis); }
+/// Current position of the joint's point on links[1] (where a line joint's force acts).
+inline Vec2 linePoint(const JointTerm& j, std::span<const BodyState> bodies)
+{
+    return bodies[j.second].position(j.atOnSecond);
+}
+
+/// A revolute or slot exerting `force` on the kernel's body.
+inline void writeForce(std::span<JointReaction> reactions, const JointTerm& j, const Vec2& force)
+{
+    reactions[j.index] = JointReaction{j.sign * force, 0.0, 0.0};
+}
+
+/// A prismatic exerting on the kernel's body the force `force` and the moment `moment` about X;
+/// the reported couple is about the joint's point on links[1].
+inline void writePrismatic(std::span<JointReaction> reactions, std::span<const BodyState> bodies, const JointTerm& j,
+                           const Vec2& force, double moment, const Vec2& X)
+{
+    const double couple = moment + cross(X - linePoint(j, bodies), force);
+    reactions[j.index] = JointReaction{j.sign * force, 0.0, j.sign * couple};
+}
+
+/// The opposite of a wrench on the kernel's body (the force at X, the moment about X) onto
+/// the earlier body k (nothing for ground).
+inline void push(std::span<Wrench> effective, std::span<const BodyState> bodies, std::uint32_t k, const Vec2& force,
+                 double moment, const Vec2& X)
+{
+    if (k == 0) return;
+    Wrench& w = effective[k];
+    w.force -= force;
+    w.moment -= moment + cross(X - bodies[k].r, force);
+}
+
+/// Moment of W about the point X, W acting on `body`.
+inline double momentAbout(const Wrench& w, const BodyState& body, const Vec2& X)
+{
+    return w.moment + cross(body.r - X, w.force);
+}
+
+/// The current axis u of a body's line at the signed offset e from its pivot O through the
+/// known point P (slotted lever, RPR): P − O = ρu + e·u⊥, ρ of the branch's sign.
+struct LeverPosition {
+    ForwardResult failure;  ///< cannot assemble, or no direction (P on O): the body is not placed
+    ForwardResult toggle;   ///< ok, or singular (ρ ≈ 0: the body is placed, then this is reported)
+    Vec2 axis{1.0, 0.0};
+};
+LeverPosition leverPosition(double offset, const Vec2& O, const Vec2& P, int sigma);
+
+// Every kernel below has the same shape:
+//   bool matchP(const ClosedFormLayout&);
+//   PTerms compileP(const Mechanism&, const Plan&, const Group&, const ClosedFormLayout&,
+//                   std::span<const char> keepAngle);      // keepAngle by LinkId
+//   ForwardResult pForward(const PTerms&, std::span<BodyState>, const Drivers&, Stage last);
+//   bool pBackward(const PTerms&, std::span<const BodyState>, std::span<Wrench> effective,
+//                  std::span<JointReaction>, std::span<double> efforts);  // false: singular
+
+// ----- slider: b on a prismatic to k, driven along it --------------------------------------
+
+struct SliderTerms {
+    std::uint32_t body = 0, known = 0, driver = 0;
+    JointTerm joint;
+    double sign = 1.0;          ///< the slide of b along the axis is sign·x
+    double effortSign = 1.0;    ///< +1 if b is the driver row's links[1]
+    Vec2 originOnKnown{0, 0};   ///< b's frame origin as drawn, in k's frame
+};
+
+bool matchSlider(const ClosedFormLayout& layout);
+SliderTerms compileSlider(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                          const ClosedFormLayout& layout, std::span<const char> keepAngle);
+ForwardResult sliderForward(const SliderTerms& t, std::span<BodyState> bodies, const Drivers& d, Stage last);
+bool sliderBackward(const SliderTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                    std::span<JointReaction> reactions, std::span<double> efforts);
+
+// ----- revoluteDistance: b pinned at O to k, its point E at the distance x from F on f ----
+
+struct RevoluteDistanceTerms {
+    std::uint32_t body = 0, known = 0, far = 0, driver = 0;
+    JointTerm pin;
+    Vec2 pivotOnKnown{0, 0}, pivotOnBody{0, 0};  ///< O in k's and b's frames
+    Vec2 drivenOnBody{0, 0}, farOnFar{0, 0};     ///< E in b's frame, F in f's frame
+    Vec2 drawnArm{1, 0};                         ///< E − O as drawn
+    double L1 = 1.0, invL1sq = 1.0;              ///< |E − O|
+    double effortSign = 1.0;
+    int sigma = 1;
+    bool keepAngle = true;
+};
+
+bool matchRevoluteDistance(const ClosedFormLayout& layout);
+RevoluteDistanceTerms compileRevoluteDistance(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                              const ClosedFormLayout& layout, std::span<const char> keepAngle);
+ForwardResult revoluteDistanceForward(const RevoluteDistanceTerms& t, std::span<BodyState> bodies, const Drivers& d,
+                                      Stage last);
+bool revoluteDistanceBackward(const RevoluteDistanceTerms& t, std::span<const BodyState> bodies,
+                              std::span<Wrench> effective, std::span<JointReaction> reactions,
+                              std::span<double> efforts);
+
+// ----- revoluteSlot: b pinned at O to k, a slot between b and m ------------------------------
+
+struct RevoluteSlotTerms {
+    std::uint32_t body = 0, known = 0, other = 0;  ///< b, k, m
+    JointTerm pin, slot;
+    bool pinOnBody = true;                          ///< b carries the pin P (the line is in m); else the slot is in b
+    Vec2 pivotOnKnown{0, 0}, pivotOnBody{0, 0};     ///< O in k's and b's frames
+    Vec2 slotPointOnBody{0, 0}, slotPointOnOther{0, 0};  ///< P in b's and m's frames
+    Vec2 drawnArm{1, 0};                            ///< P − O as drawn
+    double L1 = 1.0, invL1 = 1.0;                   ///< |P − O| (pin on the body)
+    double offset = 0.0;                            ///< signed offset of the slot's line from O (slot in b)
+    int sigma = 1;
+    bool keepAngle = true;
+};
+
+bool matchRevoluteSlot(const ClosedFormLayout& layout);
+RevoluteSlotTerms compileRevoluteSlot(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                      const ClosedFormLayout& layout, std::span<const char> keepAngle);
+ForwardResult revoluteSlotForward(const RevoluteSlotTerms& t, std::span<BodyState> bodies, const Drivers& d,
+                                  Stage last);
+bool revoluteSlotBackward(const RevoluteSlotTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                          std::span<JointReaction> reactions, std::span<double> efforts);
+
+// ----- prismaticSlot: b on a prismatic to k, a slot between b and m --------------------------
+
+struct PrismaticSlotTerms {
+    std::uint32_t body = 0, known = 0, other = 0;  ///< b, k, m
+    JointTerm guide, slot;
+    bool pinOnBody = true;
+    Vec2 guideAxis{1, 0};                               ///< the prismatic's axis (turns with k)
+    Vec2 slotAxis{1, 0};                                ///< the slot's axis (in its links[0]'s frame)
+    Vec2 originOnKnown{0, 0};                           ///< b's origin as drawn, in k's frame
+    Vec2 slotPointOnKnown{0, 0}, slotPointOnOther{0, 0}, slotPointOnBody{0, 0};  ///< P
+};
+
+bool matchPrismaticSlot(const ClosedFormLayout& layout);
+PrismaticSlotTerms compilePrismaticSlot(const Mechanism& mechanism, const Plan& plan, const Group& group,
+                                        const ClosedFormLayout& layout, std::span<const char> keepAngle);
+ForwardResult prismaticSlotForward(const PrismaticSlotTerms& t, std::span<BodyState> bodies, const Drivers& d,
+                                   Stage last);
+bool prismaticSlotBackward(const PrismaticSlotTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                           std::span<JointReaction> reactions, std::span<double> efforts);
+
+// ----- RRP: crank k pinned at A to m, B to the slider s, s on a prismatic to g ------------
+
+struct RRPTerms {
+    std::uint32_t crank = 0, slider = 0, a = 0, guide = 0;  ///< k, s, m, g
+    std::array<JointTerm, 3> joints;                        ///< A, B (forces on k), P (on s)
+    Vec2 axis{1, 0};                                        ///< the prismatic's axis (turns with g)
+    Vec2 pinAOnKnown{0, 0}, pinAOnCrank{0, 0}, pinBOnCrank{0, 0}, pinBOnGuide{0, 0};
+    Vec2 sliderOnGuide{0, 0};  ///< s's origin as drawn, in g's frame
+    Vec2 drawnArm{1, 0};       ///< B − A as drawn
+    double L1 = 1.0, invL1 = 1.0, invL1sq = 1.0;
+    int sigma = 1;
+    bool keepAngle = true;
+};
+
+bool matchRRP(const ClosedFormLayout& layout);
+RRPTerms compileRRP(const Mechanism& mechanism, const Plan& plan, const Group& group, const ClosedFormLayout& layout,
+                    std::span<const char> keepAngle);
+ForwardResult rrpForward(const RRPTerms& t, std::span<BodyState> bodies, const Drivers& d, Stage last);
+bool rrpBackward(const RRPTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                 std::span<JointReaction> reactions, std::span<double> efforts);
+
+// ----- RPR: i pinned at A to a, j pinned at C to c, a prismatic between i and j -----------
+
+struct RPRTerms {
+    std::uint32_t i = 0, j = 0, a = 0, c = 0;
+    std::array<JointTerm, 3> joints;  ///< A (force on i), P (on j), C (on j)
+    Vec2 axis{1, 0};                  ///< the prismatic's drawn axis
+    Vec2 pinAOnKnown{0, 0}, pinCOnKnown{0, 0}, pinAOnI{0, 0}, pinCOnJ{0, 0};
+    double offset = 0.0;  ///< signed offset of C's line from A: axis × (C − A) as drawn
+    int sigma = 1;
+    bool keepAngle = true;  ///< of i (j copies i's rotation)
+};
+
+bool matchRPR(const ClosedFormLayout& layout);
+RPRTerms compileRPR(const Mechanism& mechanism, const Plan& plan, const Group& group, const ClosedFormLayout& layout,
+                    std::span<const char> keepAngle);
+ForwardResult rprForward(const RPRTerms& t, std::span<BodyState> bodies, const Drivers& d, Stage last);
+bool rprBackward(const RPRTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                 std::span<JointReaction> reactions, std::span<double> efforts);
+
+// ----- PRP: i slides on a, j slides on c, pinned together at B -----------------------------
+
+struct PRPTerms {
+    std::uint32_t i = 0, j = 0, a = 0, c = 0;
+    std::array<JointTerm, 3> joints;  ///< P1 (force on i), B (on j), P2 (on j)
+    Vec2 axis1{1, 0}, axis2{1, 0};    ///< turn with a, with c
+    Vec2 pinBOnA{0, 0}, pinBOnC{0, 0}, pinBOnI{0, 0};
+    Vec2 originIOnA{0, 0}, originJOnC{0, 0};
+};
+
+bool matchPRP(const ClosedFormLayout& layout);
+PRPTerms compilePRP(const Mechanism& mechanism, const Plan& plan, const Group& group, const ClosedFormLayout& layout,
+                    std::span<const char> keepAngle);
+ForwardResult prpForward(const PRPTerms& t, std::span<BodyState> bodies, const Drivers& d, Stage last);
+bool prpBackward(const PRPTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                 std::span<JointReaction> reactions, std::span<double> efforts);
+
+// ----- RPP: X pinned at Z to m, slides on Y, Y slides on K ---------------------------------
+
+struct RPPTerms {
+    std::uint32_t X = 0, Y = 0, m = 0, K = 0;
+    std::array<JointTerm, 3> joints;   ///< R at Z (force on X), P X–Y (on X), P Y–K (on Y)
+    Vec2 axisXY{1, 0}, axisYK{1, 0};   ///< both turn with K
+    Vec2 pinOnKnown{0, 0}, pinOnK{0, 0}, pinOnX{0, 0};  ///< Z in m's, K's and X's frames
+    Vec2 originXOnK{0, 0}, originYOnK{0, 0};
+};
+
+bool matchRPP(const ClosedFormLayout& layout);
+RPPTerms compileRPP(const Mechanism& mechanism, const Plan& plan, const Group& group, const ClosedFormLayout& layout,
+                    std::span<const char> keepAngle);
+ForwardResult rppForward(const RPPTerms& t, std::span<BodyState> bodies, const Drivers& d, Stage last);
+bool rppBackward(const RPPTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                 std::span<JointReaction> reactions, std::span<double> efforts);
+
+/// A program's compiled terms, one vector per kernel.
+using TermStore = std::tuple<std::vector<CrankTerms>, std::vector<SliderTerms>, std::vector<RevoluteDistanceTerms>,
+                             std::vector<RevoluteSlotTerms>, std::vector<PrismaticSlotTerms>, std::vector<RRRTerms>,
+                             std::vector<RRPTerms>, std::vector<RPRTerms>, std::vector<PRPTerms>, std::vector<RPPTerms>>;
 
 }  // namespace dyad::patterns

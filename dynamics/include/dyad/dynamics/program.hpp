@@ -52,13 +52,22 @@ struct Outputs {
     static Outputs motionOfPoints(const Mechanism& mechanism, std::span<const PointId> points);
 };
 
-/// The kernel a group runs in a program.
+/// The kernel a group runs in a program: one closed-form kernel per pattern (fused forward
+/// and backward passes, docs/program.md), else the local Newton solve.
 enum class KernelKind {
-    crank,       ///< closed form: revolute + angle/orientation driver (fused forward, backward)
-    RRR,         ///< closed form: the RRR dyad (fused forward, backward)
-    closedForm,  ///< another closed-form pattern, by the plan's closed-form layout
-    numeric,     ///< local Newton solve (triads, generic groups)
+    crank,             ///< revolute + angle/orientation driver
+    slider,            ///< prismatic + slide driver
+    revoluteDistance,  ///< revolute + distance driver
+    revoluteSlot,      ///< revolute + slot
+    prismaticSlot,     ///< prismatic + slot
+    RRR,               ///< dyads by their joints (RRP also PRR, RPP also PPR)
+    RRP,
+    RPR,
+    PRP,
+    RPP,
+    numeric,  ///< local Newton solve (triads, generic groups)
 };
+/// The pattern's name ("crank", "revoluteSlot", "RRP", ...) or "numeric".
 std::string_view toString(KernelKind kind);
 
 namespace detail {
