@@ -101,8 +101,8 @@ struct KernelEntry {
                      std::span<JointReaction>, std::span<double> efforts) = nullptr;
 };
 
-template <class Terms, Terms (*Compile)(const Mechanism&, const Plan&, const Group&, const ClosedFormLayout&,
-                                        std::span<const char>),
+template <class Terms,
+          Terms (*Compile)(const Mechanism&, const Plan&, const Group&, const ClosedFormLayout&, std::span<const char>),
           patterns::ForwardResult (*Forward)(const Terms&, std::span<BodyState>, const patterns::Drivers&, Stage),
           bool (*Backward)(const Terms&, std::span<const BodyState>, std::span<Wrench>, std::span<JointReaction>,
                            std::span<double>)>
@@ -118,9 +118,8 @@ constexpr KernelEntry entry(std::string_view name, AngleUse angles, bool (*match
             return static_cast<std::uint32_t>(terms.size() - 1);
         },
         [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies,
-           const patterns::Drivers& drivers, Stage last) {
-            return Forward(std::get<std::vector<Terms>>(p.terms)[slot], bodies, drivers, last);
-        },
+           const patterns::Drivers& drivers,
+           Stage last) { return Forward(std::get<std::vector<Terms>>(p.terms)[slot], bodies, drivers, last); },
         [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies,
            std::span<Wrench> effective, std::span<JointReaction> reactions, std::span<double> efforts) {
             return Backward(std::get<std::vector<Terms>>(p.terms)[slot], bodies, effective, reactions, efforts);
@@ -168,7 +167,7 @@ bool rrrBackward(const patterns::RRRTerms& t, std::span<const BodyState> bodies,
 /// Indexed by KernelKind.
 constexpr std::array<KernelEntry, 11> kKernels{
     entry<patterns::CrankTerms, compileCrank, crankForward, crankBackward>("crank", AngleUse::driverRow,
-                                                                         patterns::matchCrank),
+                                                                           patterns::matchCrank),
     entry<patterns::SliderTerms, patterns::compileSlider, patterns::sliderForward, patterns::sliderBackward>(
         "slider", AngleUse::copiedWhenKept, patterns::matchSlider),
     entry<patterns::RevoluteDistanceTerms, patterns::compileRevoluteDistance, patterns::revoluteDistanceForward,
@@ -180,8 +179,8 @@ constexpr std::array<KernelEntry, 11> kKernels{
     entry<patterns::RRRTerms, compileRRR, rrrForward, rrrBackward>("RRR", AngleUse::none, patterns::matchRRR),
     entry<patterns::RRPTerms, patterns::compileRRP, patterns::rrpForward, patterns::rrpBackward>(
         "RRP", AngleUse::copiedWhenKept, patterns::matchRRP),
-    entry<patterns::RPRTerms, patterns::compileRPR, patterns::rprForward, patterns::rprBackward>(
-        "RPR", AngleUse::none, patterns::matchRPR),
+    entry<patterns::RPRTerms, patterns::compileRPR, patterns::rprForward, patterns::rprBackward>("RPR", AngleUse::none,
+                                                                                                 patterns::matchRPR),
     entry<patterns::PRPTerms, patterns::compilePRP, patterns::prpForward, patterns::prpBackward>(
         "PRP", AngleUse::copiedWhenKept, patterns::matchPRP),
     entry<patterns::RPPTerms, patterns::compileRPP, patterns::rppForward, patterns::rppBackward>(
@@ -598,8 +597,8 @@ Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& out
     // that what a group needs reaches the groups before it.
     for (std::uint32_t g = static_cast<std::uint32_t>(groups); g-- > 0;) {
         const Group& group = own.groups[g];
-        const bool kept = std::any_of(group.links.begin(), group.links.end(),
-                                      [&](LinkId l) { return keepAngle[l.index()] != 0; });
+        const bool kept =
+            std::any_of(group.links.begin(), group.links.end(), [&](LinkId l) { return keepAngle[l.index()] != 0; });
         for (std::uint32_t r : group.rows) {
             const Row& row = own.rows[r];
             const AngleUse use = kernelOf(p->kinds[g]).angles;

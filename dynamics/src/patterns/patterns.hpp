@@ -2,16 +2,17 @@
 // one unit per pattern:
 //
 //   pattern           unit                   group                                  forward                backward
-//   crank             crank.cpp              R + angle/orientation driver           one sincos             pin force, torque
-//   slider            slider.cpp             P + slide driver                       one shift              normal, couple, force
-//   revoluteDistance  revolute_distance.cpp  R + distance driver                    circle ∩ circle        moments about the pivot
-//   revoluteSlot      revolute_slot.cpp      R + slot (pin on the body or slotted)  circle ∩ line / lever  moments about the pivot
-//   prismaticSlot     prismatic_slot.cpp     P + slot                               two slides             two normals from the force
-//   RRR               rrr.cpp                dyad: three revolutes                  one sqrt, two ÷        two moment balances
-//   RRP               rrp.cpp                dyad R–R–P (also PRR)                  circle ∩ line          along the guide, about B
-//   RPR               rpr.cpp                dyad R–P–R                             lever through a point  about C, along the axis
-//   PRP               prp.cpp                dyad P–R–P                             two slides             two normals, couples about B
-//   RPP               rpp.cpp                dyad R–P–P (also PPR)                  two slides             two normals, couples about Z
+//   crank             crank.cpp              R + angle/orientation driver           one sincos             pin force,
+//   torque slider            slider.cpp             P + slide driver                       one shift normal, couple,
+//   force revoluteDistance  revolute_distance.cpp  R + distance driver                    circle ∩ circle moments about
+//   the pivot revoluteSlot      revolute_slot.cpp      R + slot (pin on the body or slotted)  circle ∩ line / lever
+//   moments about the pivot prismaticSlot     prismatic_slot.cpp     P + slot                               two slides
+//   two normals from the force RRR               rrr.cpp                dyad: three revolutes                  one
+//   sqrt, two ÷        two moment balances RRP               rrp.cpp                dyad R–R–P (also PRR) circle ∩ line
+//   along the guide, about B RPR               rpr.cpp                dyad R–P–R                             lever
+//   through a point  about C, along the axis PRP               prp.cpp                dyad P–R–P two slides two
+//   normals, couples about B RPP               rpp.cpp                dyad R–P–P (also PPR)                  two slides
+//   two normals, couples about Z
 //
 // Each unit has `match` (does the group's layout, read off its rows, fit the pattern),
 // `compile` (every term the kernel needs: body and joint indices, local vectors, lengths,
@@ -266,9 +267,9 @@ LeverPosition leverPosition(double offset, const Vec2& O, const Vec2& P, int sig
 struct SliderTerms {
     std::uint32_t body = 0, known = 0, driver = 0;
     JointTerm joint;
-    double sign = 1.0;          ///< the slide of b along the axis is sign·x
-    double effortSign = 1.0;    ///< +1 if b is the driver row's links[1]
-    Vec2 originOnKnown{0, 0};   ///< b's frame origin as drawn, in k's frame
+    double sign = 1.0;         ///< the slide of b along the axis is sign·x
+    double effortSign = 1.0;   ///< +1 if b is the driver row's links[1]
+    Vec2 originOnKnown{0, 0};  ///< b's frame origin as drawn, in k's frame
 };
 
 bool matchSlider(const ClosedFormLayout& layout);
@@ -306,12 +307,12 @@ bool revoluteDistanceBackward(const RevoluteDistanceTerms& t, std::span<const Bo
 struct RevoluteSlotTerms {
     std::uint32_t body = 0, known = 0, other = 0;  ///< b, k, m
     JointTerm pin, slot;
-    bool pinOnBody = true;                          ///< b carries the pin P (the line is in m); else the slot is in b
-    Vec2 pivotOnKnown{0, 0}, pivotOnBody{0, 0};     ///< O in k's and b's frames
+    bool pinOnBody = true;                       ///< b carries the pin P (the line is in m); else the slot is in b
+    Vec2 pivotOnKnown{0, 0}, pivotOnBody{0, 0};  ///< O in k's and b's frames
     Vec2 slotPointOnBody{0, 0}, slotPointOnOther{0, 0};  ///< P in b's and m's frames
-    Vec2 drawnArm{1, 0};                            ///< P − O as drawn
-    double L1 = 1.0, invL1 = 1.0;                   ///< |P − O| (pin on the body)
-    double offset = 0.0;                            ///< signed offset of the slot's line from O (slot in b)
+    Vec2 drawnArm{1, 0};                                 ///< P − O as drawn
+    double L1 = 1.0, invL1 = 1.0;                        ///< |P − O| (pin on the body)
+    double offset = 0.0;                                 ///< signed offset of the slot's line from O (slot in b)
     int sigma = 1;
     bool keepAngle = true;
 };
@@ -330,9 +331,9 @@ struct PrismaticSlotTerms {
     std::uint32_t body = 0, known = 0, other = 0;  ///< b, k, m
     JointTerm guide, slot;
     bool pinOnBody = true;
-    Vec2 guideAxis{1, 0};                               ///< the prismatic's axis (turns with k)
-    Vec2 slotAxis{1, 0};                                ///< the slot's axis (in its links[0]'s frame)
-    Vec2 originOnKnown{0, 0};                           ///< b's origin as drawn, in k's frame
+    Vec2 guideAxis{1, 0};      ///< the prismatic's axis (turns with k)
+    Vec2 slotAxis{1, 0};       ///< the slot's axis (in its links[0]'s frame)
+    Vec2 originOnKnown{0, 0};  ///< b's origin as drawn, in k's frame
     Vec2 slotPointOnKnown{0, 0}, slotPointOnOther{0, 0}, slotPointOnBody{0, 0};  ///< P
 };
 
@@ -405,8 +406,8 @@ bool prpBackward(const PRPTerms& t, std::span<const BodyState> bodies, std::span
 
 struct RPPTerms {
     std::uint32_t X = 0, Y = 0, m = 0, K = 0;
-    std::array<JointTerm, 3> joints;   ///< R at Z (force on X), P X–Y (on X), P Y–K (on Y)
-    Vec2 axisXY{1, 0}, axisYK{1, 0};   ///< both turn with K
+    std::array<JointTerm, 3> joints;                    ///< R at Z (force on X), P X–Y (on X), P Y–K (on Y)
+    Vec2 axisXY{1, 0}, axisYK{1, 0};                    ///< both turn with K
     Vec2 pinOnKnown{0, 0}, pinOnK{0, 0}, pinOnX{0, 0};  ///< Z in m's, K's and X's frames
     Vec2 originXOnK{0, 0}, originYOnK{0, 0};
 };
@@ -419,8 +420,9 @@ bool rppBackward(const RPPTerms& t, std::span<const BodyState> bodies, std::span
                  std::span<JointReaction> reactions, std::span<double> efforts);
 
 /// A program's compiled terms, one vector per kernel.
-using TermStore = std::tuple<std::vector<CrankTerms>, std::vector<SliderTerms>, std::vector<RevoluteDistanceTerms>,
-                             std::vector<RevoluteSlotTerms>, std::vector<PrismaticSlotTerms>, std::vector<RRRTerms>,
-                             std::vector<RRPTerms>, std::vector<RPRTerms>, std::vector<PRPTerms>, std::vector<RPPTerms>>;
+using TermStore =
+    std::tuple<std::vector<CrankTerms>, std::vector<SliderTerms>, std::vector<RevoluteDistanceTerms>,
+               std::vector<RevoluteSlotTerms>, std::vector<PrismaticSlotTerms>, std::vector<RRRTerms>,
+               std::vector<RRPTerms>, std::vector<RPRTerms>, std::vector<PRPTerms>, std::vector<RPPTerms>>;
 
 }  // namespace dyad::patterns

@@ -28,14 +28,13 @@ PrismaticSlotTerms compilePrismaticSlot(const Mechanism& mechanism, const Plan&,
     return t;
 }
 
-ForwardResult prismaticSlotForward(const PrismaticSlotTerms& t, std::span<BodyState> bodies, const Drivers&,
-                                   Stage last)
+ForwardResult prismaticSlotForward(const PrismaticSlotTerms& t, std::span<BodyState> bodies, const Drivers&, Stage last)
 {
     BodyState& b = bodies[t.body];
     const BodyState& k = bodies[t.known];
     const BodyState& m = bodies[t.other];
     const Vec2 uJ = k.turn(t.guideAxis);
-    const Vec2 pinAtRest = k.position(t.slotPointOnKnown);  // where b's point P would be at zero slide
+    const Vec2 pinAtRest = k.position(t.slotPointOnKnown);   // where b's point P would be at zero slide
     const Vec2 uS = (t.pinOnBody ? m : k).turn(t.slotAxis);  // a slot in b turns with k
     const Vec2 nS = perp(uS);
     double slide = 0.0;

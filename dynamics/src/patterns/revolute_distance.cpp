@@ -48,7 +48,8 @@ ForwardResult revoluteDistanceForward(const RevoluteDistanceTerms& t, std::span<
     const Vec2 F = f.position(t.farOnFar);
     const CircleCircle cc = rrrPosition(O, t.L1, F, x, t.sigma);
     const double relative = cc.discriminant * t.invL1sq;
-    if (cc.degenerate) return relative < -kClosedFormEpsilon ? cannotAssemble(relative) : singularAt(0.0, Stage::position);
+    if (cc.degenerate)
+        return relative < -kClosedFormEpsilon ? cannotAssemble(relative) : singularAt(0.0, Stage::position);
     if (relative < -kClosedFormEpsilon) return cannotAssemble(relative);
     setRotationBetween(b, t.drawnArm, cc.point - O, t.keepAngle);
     b.r = O - b.turn(t.pivotOnBody);
@@ -74,8 +75,8 @@ ForwardResult revoluteDistanceForward(const RevoluteDistanceTerms& t, std::span<
     const double along = e.dot(deltaRate);
     const Vec2 aO = accelerationAt(k, O);
     const Vec2 aF = accelerationAt(f, F);
-    const double rhs = d.xdd[t.driver] - (deltaRate.squaredNorm() - along * along) / length -
-                       e.dot(aO - (omega * omega) * arm - aF);
+    const double rhs =
+        d.xdd[t.driver] - (deltaRate.squaredNorm() - along * along) / length - e.dot(aO - (omega * omega) * arm - aF);
     accelerateAbout(b, O, aO, rhs / den);
     return {};
 }
