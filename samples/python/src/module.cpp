@@ -722,7 +722,7 @@ PYBIND11_MODULE(_dyad, module)
                     kinds.emplace_back(toString(p.program->kernel(g)));
                 return kinds;
             },
-            "by plan group: crank, RRR, closed form or numeric")
+            "by plan group: the closed-form pattern's kernel (crank, slider, RRR, RRP, ...) or numeric")
         .def("evaluate", &evaluateProgram, "x"_a, "xd"_a = py::none(), "xdd"_a = py::none(),
              "Evaluate the program at configurations x (n,) or (n, dof) with rates xd, xdd (same shape; default 0), "
              "as Plan.evaluate, with its own state for the call. Returns a Table of the columns the outputs "
