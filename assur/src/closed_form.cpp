@@ -96,11 +96,9 @@ bool isDyadKind(GroupKind kind)
     switch (kind) {
     case GroupKind::RRR:
     case GroupKind::RRP:
-    case GroupKind::PRR:
     case GroupKind::RPR:
     case GroupKind::PRP:
-    case GroupKind::RPP:
-    case GroupKind::PPR: return true;
+    case GroupKind::RPP: return true;
     default: return false;
     }
 }
@@ -317,7 +315,7 @@ std::optional<ClosedFormLayout> dyadLayout(const Mechanism& mechanism, const Pla
     }
 
     ClosedFormLayout layout;
-    std::array<int, 3> order{ei, internal, ej};
+    const std::array<int, 3> order{ei, internal, ej};
     if (kind == "RRR") {
         layout.pattern = ClosedFormPattern::RRR;
         layout.bodies = {i, j};
@@ -325,11 +323,6 @@ std::optional<ClosedFormLayout> dyadLayout(const Mechanism& mechanism, const Pla
     else if (kind == "RRP") {
         layout.pattern = ClosedFormPattern::RRP;
         layout.bodies = {i, j};
-    }
-    else if (kind == "PRR") {
-        layout.pattern = ClosedFormPattern::RRP;
-        layout.bodies = {j, i};
-        order = {ej, internal, ei};
     }
     else if (kind == "RPR") {
         layout.pattern = ClosedFormPattern::RPR;
@@ -342,11 +335,6 @@ std::optional<ClosedFormLayout> dyadLayout(const Mechanism& mechanism, const Pla
     else if (kind == "RPP") {
         layout.pattern = ClosedFormPattern::RPP;
         layout.bodies = {i, j};
-    }
-    else if (kind == "PPR") {
-        layout.pattern = ClosedFormPattern::RPP;
-        layout.bodies = {j, i};
-        order = {ej, internal, ei};
     }
     else {
         return std::nullopt;

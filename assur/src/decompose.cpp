@@ -443,9 +443,12 @@ void classifyKind(const Mechanism& m, const std::vector<Row>& rows, Group& g)
         }
         const auto letter = [&](JointId joint) { return m.joint(joint).type == JointType::revolute ? 'R' : 'P'; };
         const std::string name{letter(onFirst), letter(g.internalJoints[0]), letter(onSecond)};
-        static const std::map<std::string, GroupKind> kinds{
-            {"RRR", GroupKind::RRR}, {"RRP", GroupKind::RRP}, {"PRR", GroupKind::PRR}, {"RPR", GroupKind::RPR},
-            {"PRP", GroupKind::PRP}, {"RPP", GroupKind::RPP}, {"PPR", GroupKind::PPR}};
+        // (i carries the revolute external joint when one is: never PRR or PPR)
+        static const std::map<std::string, GroupKind> kinds{{"RRR", GroupKind::RRR},
+                                                            {"RRP", GroupKind::RRP},
+                                                            {"RPR", GroupKind::RPR},
+                                                            {"PRP", GroupKind::PRP},
+                                                            {"RPP", GroupKind::RPP}};
         const auto found = kinds.find(name);
         if (found == kinds.end()) return;
         g.kind = found->second;

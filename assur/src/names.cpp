@@ -12,11 +12,9 @@ std::string_view toString(GroupKind kind)
     case GroupKind::unit: return "unit";
     case GroupKind::RRR: return "RRR";
     case GroupKind::RRP: return "RRP";
-    case GroupKind::PRR: return "PRR";
     case GroupKind::RPR: return "RPR";
     case GroupKind::PRP: return "PRP";
     case GroupKind::RPP: return "RPP";
-    case GroupKind::PPR: return "PPR";
     case GroupKind::triad: return "triad";
     case GroupKind::generic: return "generic";
     }

@@ -209,7 +209,8 @@ inline Case rrrCase(Rng& rng)
         });
 }
 
-/// RRP: crank i (A to a), B, slider j on c. `mirrored`: the same group given as PRR {j, i}.
+/// RRP: crank i (A to a), B, slider j on c. `mirrored`: the same group with its links in the
+/// other order, {j, i} (read as PRR, solved as RRP).
 inline Case rrpCase(Rng& rng, bool mirrored)
 {
     MechanismBuilder b(mirrored ? "PRR" : "RRP");
@@ -229,8 +230,7 @@ inline Case rrpCase(Rng& rng, bool mirrored)
         return std::pair{Vec2(pointOn(m, q, "i", "B") - pointOn(m, q, a, "A")), axisNow(m, q, "P")};
     };
     return makeCase(
-        b, mirrored ? GroupKind::PRR : GroupKind::RRP,
-        mirrored ? std::vector<std::string>{"j", "i"} : std::vector<std::string>{"i", "j"}, {},
+        b, GroupKind::RRP, mirrored ? std::vector<std::string>{"j", "i"} : std::vector<std::string>{"i", "j"}, {},
         [terms](const Mechanism& m, StateView q) {
             const auto [r1, u] = terms(m, q);
             return signOf(r1.dot(u));
@@ -295,7 +295,8 @@ inline Case prpCase(Rng& rng)
     });
 }
 
-/// RPP: i pinned to a at A, slides on j (P2), j slides on c (P3). `mirrored`: PPR {j, i}.
+/// RPP: i pinned to a at A, slides on j (P2), j slides on c (P3). `mirrored`: the links in
+/// the other order, {j, i} (read as PPR, solved as RPP).
 inline Case rppCase(Rng& rng, bool mirrored)
 {
     MechanismBuilder b(mirrored ? "PPR" : "RPP");
@@ -316,8 +317,7 @@ inline Case rppCase(Rng& rng, bool mirrored)
     else
         b.prismatic("P3", c, "j", rng.coin() ? "Pj" : "Qj", u3.x(), u3.y());
     return makeCase(
-        b, mirrored ? GroupKind::PPR : GroupKind::RPP,
-        mirrored ? std::vector<std::string>{"j", "i"} : std::vector<std::string>{"i", "j"}, {}, one,
+        b, GroupKind::RPP, mirrored ? std::vector<std::string>{"j", "i"} : std::vector<std::string>{"i", "j"}, {}, one,
         [](const Mechanism& m, StateView q) { return std::abs(cross(axisNow(m, q, "P2"), axisNow(m, q, "P3"))); });
 }
 

@@ -21,11 +21,9 @@ enum class GroupKind {
     unit,    ///< any other one-body group (e.g. R + slot, R + distance driver)
     RRR,
     RRP,
-    PRR,
     RPR,
     PRP,
     RPP,
-    PPR,
     triad,    ///< class III: one ternary + three binary links, three external joints
     generic,  ///< anything else (solved by the local Newton solver)
 };
@@ -41,7 +39,7 @@ std::string_view toString(SolverKind kind);
 ///   drivers in row order; except:
 /// - dyads (assurClass 2): links = {i, j} as in closed_form.hpp; i carries the first letter's
 ///   external joint, and is the body whose external joint is revolute when exactly one is
-///   (so PRR and PPR never occur: they come out as RRP and RPP), else the smaller LinkId;
+///   (so a dyad is never PRR or PPR: it comes out as RRP or RPP), else the smaller LinkId;
 ///   externalJoints = {on i, on j}, internalJoints = {i–j}.
 /// - triads (assurClass 3): links = {ternary, b1, b2, b3} with the binaries ascending;
 ///   internalJoints = {ternary–b1, ternary–b2, ternary–b3}, externalJoints = {on b1, b2, b3}.
