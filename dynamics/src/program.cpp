@@ -15,6 +15,7 @@
 #include "dyad/assur/equations.hpp"
 #include "dyad/assur/linear_algebra.hpp"
 #include "dyad/assur/sweep.hpp"
+#include "dyad/core/log.hpp"
 #include "dyad/dynamics/closed_form_reactions.hpp"
 #include "patterns/patterns.hpp"
 #include "row_reaction.hpp"
@@ -43,6 +44,7 @@ struct ProgramData {
     std::vector<std::uint32_t> backward;  ///< groups of the backward pass, in reverse order
     std::vector<patterns::CrankTerms> cranks;
     std::vector<patterns::RRRTerms> rrrs;
+    std::vector<patterns::TriadTerms> triads;
     std::vector<ForceData::MassTerm> masses;  ///< by group: masses[massBegin[g] .. massBegin[g + 1])
     std::vector<std::uint32_t> massBegin;
     std::vector<std::uint32_t> nonRevolute;  ///< by group: joints with a normal force, [normalBegin[g] ..)
@@ -296,6 +298,11 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
             patterns::crankBackward(p.cranks[p.slot[g]], bodies, effective, reactions, efforts);
             break;
         case KernelKind::RRR: solved = patterns::rrrBackward(p.rrrs[p.slot[g]], bodies, effective, reactions); break;
+        case KernelKind::triad:
+            solved = patterns::triadBackward(p.triads[p.slot[g]], bodies, effective, reactions);
+            if (!solved)
+                logger()->debug("triad kernel of {}: equilibrium near singular, solving it numerically", p.labels[g]);
+            break;
         case KernelKind::closedForm:
         case KernelKind::numeric: solved = false; break;
         }
@@ -373,6 +380,7 @@ std::string_view toString(KernelKind kind)
     switch (kind) {
     case KernelKind::crank: return "crank";
     case KernelKind::RRR: return "RRR";
+    case KernelKind::triad: return "triad";
     case KernelKind::closedForm: return "closed form";
     case KernelKind::numeric: return "numeric";
     }
@@ -492,6 +500,12 @@ Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& out
         const Group& group = own.groups[g];
         p->labels.push_back(group.label(mechanism));
         const std::optional<ClosedFormLayout>& layout = own.closedForms[g];
+        if (patterns::matchTriad(mechanism, own, group)) {
+            p->kinds[g] = KernelKind::triad;
+            p->slot[g] = static_cast<std::uint32_t>(p->triads.size());
+            p->triads.push_back(patterns::compileTriad(mechanism, group));
+            continue;
+        }
         if (group.solver != SolverKind::closedForm || !layout) continue;
         if (patterns::matchCrank(*layout)) {
             p->kinds[g] = KernelKind::crank;
@@ -611,6 +625,14 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
             }
             break;
         }
+        case KernelKind::triad:
+            // Off the warm start's basin or near a singularity: the numeric solve decides.
+            if (patterns::triadForward(p.triads[p.slot[g]], bodies, last)) break;
+            logger()->debug(
+                "triad kernel of {}: no warm-started root on its branch away from a singularity, "
+                "solving it numerically",
+                p.labels[g]);
+            [[fallthrough]];
         case KernelKind::closedForm:
         case KernelKind::numeric: {
             Stage failedStage = Stage::position;

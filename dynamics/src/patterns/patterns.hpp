@@ -4,6 +4,8 @@
 //   pattern   unit        group                                     forward          backward
 //   crank     crank.cpp   one body: revolute + angle/orientation    one sincos       pin force, torque
 //   RRR       rrr.cpp     dyad: three revolutes                     one sqrt, two ÷  two moment balances
+//   triad     triad.cpp   class III: ternary + three binaries, all  Newton on f(θ1), three moment balances,
+//                         revolute                                  rates by a 2×2   a 3×3 on the ternary
 //
 // Each unit has `match` (does the group's layout, read off its rows, fit the pattern),
 // `compile` (every term the kernel needs: body and joint indices, local vectors, lengths,
@@ -97,5 +99,45 @@ ForwardResult rrrForward(const RRRTerms& t, std::span<BodyState> bodies, Stage l
 /// False when the dyad's equilibrium is singular (the caller falls back to the numeric solve).
 bool rrrBackward(const RRRTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
                  std::span<JointReaction> reactions);
+
+// ----- triad -----------------------------------------------------------------------------
+
+/// One way to open the triad: binary `first`'s direction as the unknown, `second` closing
+/// the circles with the ternary's side t_second − t_first, `third` the closure.
+struct TriadOrder {
+    std::uint32_t first = 0, second = 1, third = 2;
+    Vec2 side{1.0, 0.0}, diagonal{1.0, 0.0};   ///< t_second − t_first, t_third − t_first (T's frame)
+    double sideSq = 1.0, inverseSideSq = 1.0;  ///< |t_second − t_first|²
+    double closureTolerance = 0.0;             ///< on |f| = ||B_third − A_third|² − L_third²|
+};
+
+struct TriadTerms {
+    std::uint32_t ternary = 0;                ///< T, with the pins B1, B2, B3
+    std::array<std::uint32_t, 3> binary{};    ///< binary k joins A_k (on known[k]) to B_k (on T)
+    std::array<std::uint32_t, 3> known{};     ///< 0: ground
+    std::array<std::uint32_t, 3> internal{};  ///< JointId index of B_k
+    std::array<std::uint32_t, 3> external{};  ///< JointId index of A_k
+    std::array<double, 3> internalSign{};     ///< +1 if B_k's links[1] is the binary
+    std::array<double, 3> externalSign{};     ///< +1 if A_k's links[1] is the binary
+    std::array<Vec2, 3> pinOnKnown{};         ///< A_k in its known body's frame (ground: global)
+    std::array<Vec2, 3> pinAOnBinary{};       ///< A_k in the binary's frame
+    std::array<Vec2, 3> pinBOnTernary{};      ///< B_k in T's frame (t_k)
+    std::array<Vec2, 3> unitAB{};             ///< drawn unit directions A_k → B_k
+    std::array<double, 3> L{}, Lsq{};         ///< |B_k − A_k|
+    std::array<TriadOrder, 3> orders{};       ///< first = 0, 1, 2
+    double size = 1.0;                        ///< the ternary's largest side
+    double transmissionScale = 1.0;           ///< 1 / (L1·L2·L3·size)
+};
+
+/// A triad group (GroupKind::triad) of revolutes whose rows are its twelve pin rows.
+bool matchTriad(const Mechanism& mechanism, const Plan& plan, const Group& group);
+TriadTerms compileTriad(const Mechanism& mechanism, const Group& group);
+/// Stages up to `last` from the previous configuration in `bodies`. False (bodies
+/// untouched) when the warm-started Newton does not converge on the previous branch or the
+/// configuration is near a singularity: the caller runs the numeric solve instead.
+bool triadForward(const TriadTerms& t, std::span<BodyState> bodies, Stage last);
+/// False when the triad's equilibrium is near singular (the caller falls back to the numeric solve).
+bool triadBackward(const TriadTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                   std::span<JointReaction> reactions);
 
 }  // namespace dyad::patterns

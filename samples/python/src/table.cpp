@@ -403,7 +403,8 @@ Table programTable(const Program& program, std::span<const PointId> points, std:
     // from the last one solved.
     bool numeric = false;
     for (std::size_t g = 0; g < plan.groups.size(); ++g)
-        numeric = numeric || (program.runsForward(g) && program.kernel(g) == KernelKind::numeric);
+        numeric = numeric || (program.runsForward(g) &&
+                              (program.kernel(g) == KernelKind::numeric || program.kernel(g) == KernelKind::triad));
     std::optional<ProgramState> lastGood;
     if (numeric) lastGood = state;
     for (std::size_t k = 0; k < rows; ++k) {
