@@ -504,7 +504,7 @@ TEST_CASE("the kernels: closed forms where the plan has them, the local Newton s
     CHECK(kernels(mech::fourBar().build(), {"motor"}) == V{"crank", "RRR"});
     CHECK(kernels(mech::fourBar().build(), {"cylinder"}) == V{"closed form", "RRR"});
     CHECK(kernels(mech::sliderCrank().build(), {"motor"}) == V{"crank", "closed form"});
-    CHECK(kernels(mech::triadMechanism().build(), {"motor"}) == V{"crank", "numeric"});
+    CHECK(kernels(mech::triadMechanism().build(), {"motor"}) == V{"crank", "triad"});
     CHECK(toString(KernelKind::closedForm) == "closed form");
 }
 

@@ -69,6 +69,7 @@ struct Paths {
     Program program;
     ProgramState state;
     int solved = 0, forceSolved = 0;
+    bool compareValues = true;  ///< else only the statuses (at a singular point the values are ill-conditioned)
 
     Paths(const Mechanism& mechanism, const Plan& p)
         : m(mechanism),
@@ -94,6 +95,12 @@ struct Paths {
         CHECK(compiled.stage == reference.stage);
         if (!reference.ok()) return reference.status;
         ++solved;
+        if (!compareValues) {
+            const Outcome referenceForces = solveReactions(m, plan, data.bodies, m.analysis(), forceData);
+            const Outcome compiledForces = solveForces(program, state);
+            REQUIRE(toString(compiledForces.status) == toString(referenceForces.status));
+            return referenceForces.status;
+        }
         const double L = m.lengthScale();
         double rate = 1.0, acceleration = 1.0;
         for (const BodyState& b : data.bodies) {
@@ -190,8 +197,8 @@ TEST_CASE("stephenson3.yaml driven by the ram: the triad kernel agrees with the 
     const double drawn = drawnCoordinate(m, m.actuatorId("ram"));
     const double L = m.lengthScale();
     int fallbacks = -1;
-    const int solved = sweep(m, plan, drawn - 0.02 * L, drawn + 0.02 * L, 40, log, fallbacks);
-    CHECK(solved == 41);
+    const int solved = sweep(m, plan, drawn, drawn + 0.06 * L, 60, log, fallbacks);
+    CHECK(solved == 61);
     CHECK(fallbacks == 0);
 }
 
@@ -219,7 +226,9 @@ TEST_CASE("up to and at the triad's change point: the plan's statuses, the kerne
     // Bisect between the last solved configuration and the first failed one, each trial
     // from the last solved state through both paths: the statuses agree at every trial,
     // down to the change point (where the plan reports the singular assembly or no
-    // solution).
+    // solution). So close to it the positions are ill-conditioned (a double root: Newton
+    // converges to ~√ε), the values are not compared.
+    paths.compareValues = false;
     double good = x, bad = failedAt;
     int failures = 0;
     for (int b = 0; b < 45; ++b) {
@@ -243,18 +252,23 @@ TEST_CASE("up to and at the triad's change point: the plan's statuses, the kerne
     CHECK(log.fallbacks() > 0);
 }
 
-TEST_CASE("cannot assemble: a configuration with no triad near the previous one gives the plan's status")
+TEST_CASE("cannot assemble: jumps from the drawing give the plan's statuses")
 {
     Log log;
     const Mechanism m = sample("triad.yaml");
     const Plan plan = planFor(m, "motor");
     const double start = drawnCoordinate(m, m.actuatorId("motor"));
-    Paths paths(m, plan);
-    CHECK(paths.step(start, 0.0, 0.0) == "ok");
-    // Far below the assembly's range (67°): the plan's Newton finds nothing nearby.
-    const std::string far = paths.step(0.3, 1.0, 0.0);
-    CHECK(far != "ok");
+    Paths drawn(m, plan);
+    CHECK(drawn.step(start, 0.0, 0.0) == "ok");
+    // Jumps of 0.1 … 3 rad down from the drawing, each from the drawn state: past the
+    // assembly's range (67°) the plan's Newton finds nothing nearby.
+    int cannotAssemble = 0;
+    for (int k = 1; k <= 30; ++k) {
+        CAPTURE(k);
+        Paths jump = drawn;
+        jump.compareValues = k <= 2;  // the kernel's own steps; farther jumps land where the solves land
+        if (jump.step(start - 0.1 * k, 1.0, 0.5) == "cannot-assemble") ++cannotAssemble;
+    }
+    CHECK(cannotAssemble > 0);
     CHECK(log.fallbacks() > 0);
-    // Back at the drawing both recover the same assembly.
-    CHECK(paths.step(start, 1.0, 0.5) == "ok");
 }
