@@ -45,6 +45,7 @@ struct ProgramData {
     std::vector<patterns::CrankTerms> cranks;
     std::vector<patterns::RRRTerms> rrrs;
     std::vector<patterns::TriadTerms> triads;
+    std::vector<patterns::DrivenDyadTerms> drivenDyads;
     std::vector<ForceData::MassTerm> masses;  ///< by group: masses[massBegin[g] .. massBegin[g + 1])
     std::vector<std::uint32_t> massBegin;
     std::vector<std::uint32_t> nonRevolute;  ///< by group: joints with a normal force, [normalBegin[g] ..)
@@ -298,6 +299,9 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
             patterns::crankBackward(p.cranks[p.slot[g]], bodies, effective, reactions, efforts);
             break;
         case KernelKind::RRR: solved = patterns::rrrBackward(p.rrrs[p.slot[g]], bodies, effective, reactions); break;
+        case KernelKind::drivenDyad:
+            solved = patterns::drivenDyadBackward(p.drivenDyads[p.slot[g]], bodies, effective, reactions, efforts);
+            break;
         case KernelKind::triad:
             solved = patterns::triadBackward(p.triads[p.slot[g]], bodies, effective, reactions);
             if (!solved)
@@ -381,6 +385,7 @@ std::string_view toString(KernelKind kind)
     case KernelKind::crank: return "crank";
     case KernelKind::RRR: return "RRR";
     case KernelKind::triad: return "triad";
+    case KernelKind::drivenDyad: return "driven dyad";
     case KernelKind::closedForm: return "closed form";
     case KernelKind::numeric: return "numeric";
     }
@@ -506,7 +511,15 @@ Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& out
             p->triads.push_back(patterns::compileTriad(mechanism, group));
             continue;
         }
-        if (group.solver != SolverKind::closedForm || !layout) continue;
+        if (group.solver != SolverKind::closedForm || !layout) {
+            if (std::optional<patterns::DrivenDyadTerms> terms = patterns::matchDrivenDyad(mechanism, own, group)) {
+                p->kinds[g] = KernelKind::drivenDyad;
+                p->slot[g] = static_cast<std::uint32_t>(p->drivenDyads.size());
+                p->drivenDyads.push_back(*terms);
+                keepAngle[terms->reference] = 1;
+            }
+            continue;
+        }
         if (patterns::matchCrank(*layout)) {
             p->kinds[g] = KernelKind::crank;
             p->slot[g] = static_cast<std::uint32_t>(p->cranks.size());
@@ -611,6 +624,7 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
     for (const std::uint32_t g : p.forward) {
         if (failedAt == 0) break;  // nothing left to solve in the later groups
         const auto last = static_cast<Stage>(failedAt - 1);
+        bool solveNumerically = false;  // the group, or a kernel's borderline configuration
         switch (p.kinds[g]) {
         case KernelKind::crank: {
             const patterns::CrankTerms& t = p.cranks[p.slot[g]];
@@ -625,16 +639,28 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
             }
             break;
         }
+        case KernelKind::drivenDyad: {
+            const patterns::DrivenDyadTerms& t = p.drivenDyads[p.slot[g]];
+            solveNumerically = !patterns::drivenDyadForward(t, bodies, x[t.driver], xd[t.driver], xdd[t.driver], last);
+            if (solveNumerically)
+                logger()->debug(
+                    "driven dyad kernel of {}: near its singularity or out of reach, solving it numerically",
+                    p.labels[g]);
+            break;
+        }
         case KernelKind::triad:
             // Off the warm start's basin or near a singularity: the numeric solve decides.
-            if (patterns::triadForward(p.triads[p.slot[g]], bodies, last)) break;
-            logger()->debug(
-                "triad kernel of {}: no warm-started root on its branch away from a singularity, "
-                "solving it numerically",
-                p.labels[g]);
-            [[fallthrough]];
+            solveNumerically = !patterns::triadForward(p.triads[p.slot[g]], bodies, last);
+            if (solveNumerically)
+                logger()->debug(
+                    "triad kernel of {}: no warm-started root on its branch away from a singularity, "
+                    "solving it numerically",
+                    p.labels[g]);
+            break;
         case KernelKind::closedForm:
-        case KernelKind::numeric: {
+        case KernelKind::numeric: solveNumerically = true; break;
+        }
+        if (solveNumerically) {
             Stage failedStage = Stage::position;
             Outcome outcome =
                 solveGroupKinematics(p.mechanism, p.plan, g, bodies, StateAccess::workspaces(state)[g], values,
@@ -643,8 +669,6 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
                 failedAt = static_cast<std::size_t>(failedStage);
                 failure = std::move(outcome);
             }
-            break;
-        }
         }
     }
     std::vector<double>* stored[] = {&StateAccess::x(state), &StateAccess::xd(state), &StateAccess::xdd(state)};

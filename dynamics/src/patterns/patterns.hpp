@@ -6,6 +6,9 @@
 //   RRR       rrr.cpp     dyad: three revolutes                     one sqrt, two ÷  two moment balances
 //   triad     triad.cpp   class III: ternary + three binaries, all  Newton on f(θ1), three moment balances,
 //                         revolute                                  rates by a 2×2   a 3×3 on the ternary
+//   driven    driven_     two bodies holding a driver's row: q's    one sqrt, two ÷  slot force, pins,
+//   dyad      dyad.cpp    orientation driven, p on R–R, q's pin in                   driver's couple
+//                         a slot of a known body (ping-pong wing)
 //
 // Each unit has `match` (does the group's layout, read off its rows, fit the pattern),
 // `compile` (every term the kernel needs: body and joint indices, local vectors, lengths,
@@ -20,6 +23,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <span>
 
 #include "dyad/assur/closed_form.hpp"
@@ -139,5 +143,38 @@ bool triadForward(const TriadTerms& t, std::span<BodyState> bodies, Stage last);
 /// False when the triad's equilibrium is near singular (the caller falls back to the numeric solve).
 bool triadBackward(const TriadTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
                    std::span<JointReaction> reactions);
+
+// ----- driven dyad ------------------------------------------------------------------------
+
+struct DrivenDyadTerms {
+    std::uint32_t p = 0, q = 0;    ///< the binary on A and R, the driven body (R and the slot's pin Q)
+    std::uint32_t knownA = 0;      ///< the known body at A (0: ground)
+    std::uint32_t slotHolder = 0;  ///< the known body holding the slot (0: ground)
+    std::uint32_t reference = 0;   ///< the body q's angle is measured from (0: ground)
+    std::uint32_t driver = 0;      ///< index of the driver in x, xd, xdd (and the efforts)
+    double sign = 1.0;             ///< phi_q = phi_reference + sign·(x − offset)
+    double offset = 0.0;
+    double effortSign = 1.0;                           ///< +1 if q is the driver row's links[1]
+    std::uint32_t jointA = 0, jointR = 0, jointQ = 0;  ///< JointId indices
+    double signA = 1.0, signR = 1.0;                   ///< +1 if the joint's links[1] is p
+    Vec2 pinAOnKnown{0.0, 0.0};                        ///< A in knownA's frame (ground: global)
+    Vec2 pinAOnP{0.0, 0.0};                            ///< A in p's frame
+    Vec2 pinROnQ{0.0, 0.0};                            ///< R in q's frame
+    Vec2 RtoQ{0.0, 0.0};                               ///< Q − R as drawn (q's frame)
+    Vec2 slotPoint{0.0, 0.0};                          ///< the slot's point in its holder's frame
+    Vec2 normal{0.0, 1.0};                             ///< the slot's unit normal in its holder's frame
+    Vec2 unitAR{1.0, 0.0};                             ///< drawn unit direction A → R
+    double L = 1.0;                                    ///< |R − A|
+};
+
+/// The group's terms when it fits the pattern (read off its rows), else nothing.
+std::optional<DrivenDyadTerms> matchDrivenDyad(const Mechanism& mechanism, const Plan& plan, const Group& group);
+/// Stages up to `last`. False (bodies untouched) where p's transmission nearly vanishes or
+/// the slot's line is out of reach: the caller runs the numeric solve instead.
+bool drivenDyadForward(const DrivenDyadTerms& t, std::span<BodyState> bodies, double x, double xd, double xdd,
+                       Stage last);
+/// False when the equilibrium is near singular (the caller falls back to the numeric solve).
+bool drivenDyadBackward(const DrivenDyadTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                        std::span<JointReaction> reactions, std::span<double> efforts);
 
 }  // namespace dyad::patterns

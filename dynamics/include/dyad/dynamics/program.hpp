@@ -56,6 +56,7 @@ struct Outputs {
 enum class KernelKind {
     crank,       ///< closed form: revolute + angle/orientation driver (fused forward, backward)
     RRR,         ///< closed form: the RRR dyad (fused forward, backward)
+    drivenDyad,  ///< closed form: two bodies holding a driver's row (q's orientation driven, R–R + slot)
     triad,       ///< class III triad: warm-started Newton on its closure f(θ1), structured rates and equilibrium
     closedForm,  ///< another closed-form pattern, by the plan's closed-form layout
     numeric,     ///< local Newton solve (triads, generic groups)
