@@ -42,7 +42,7 @@ TEST_CASE("ping-pong by tilt, out to where the wing cannot follow: the plan's st
     const Mechanism m = sample("pingpong.yaml");
     const Plan plan = planFor(m, "tilt");
     const double drawn = drawnCoordinate(m, m.actuatorId("tilt"));
-    {  // opening the wing: the bar comes to lie along the slot's normal
+    {  // opening the wing, until the plan reports a failure
         const double direction = -1.0;
         Paths paths(m, plan);
         // Near the singularity the plan's values are ill-conditioned: only the statuses.

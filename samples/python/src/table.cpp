@@ -399,12 +399,14 @@ Table programTable(const Program& program, std::span<const PointId> points, std:
     std::string* problemColumn = builder.texts(problem);
 
     ProgramState state(program);
-    // As evaluateTable: after a failure, a numeric group starts the next configuration
-    // from the last one solved.
+    // As evaluateTable: after a failure, a numeric group (or a kernel that may hand its
+    // configuration to the numeric solve) starts the next configuration from the last one
+    // solved.
     bool numeric = false;
     for (std::size_t g = 0; g < plan.groups.size(); ++g)
         numeric = numeric || (program.runsForward(g) &&
-                              (program.kernel(g) == KernelKind::numeric || program.kernel(g) == KernelKind::triad));
+                              (program.kernel(g) == KernelKind::numeric || program.kernel(g) == KernelKind::triad ||
+                               program.kernel(g) == KernelKind::drivenDyad));
     std::optional<ProgramState> lastGood;
     if (numeric) lastGood = state;
     for (std::size_t k = 0; k < rows; ++k) {
