@@ -20,6 +20,9 @@ namespace {
 /// vanishes) the kernel hands the configuration to the numeric solve, which tells a
 /// singular configuration from a regular one exactly as the plan does.
 constexpr double kFallbackSineSq = 1e-2;
+/// rad: a larger turn of p or q from the previous configuration is a jump the numeric solve
+/// (warm-started from there) may not follow; it decides (as the triad kernel's limit).
+constexpr double kMaxTurn = 0.25;
 
 bool inGroup(const Group& group, LinkId link)
 {
@@ -141,8 +144,10 @@ bool drivenDyadForward(const DrivenDyadTerms& t, std::span<BodyState> bodies, do
     const double sineSq = 1.0 - kappa * kappa;
     if (!(sineSq > kFallbackSineSq)) return false;
     const Vec2 along = perp(n);
-    const double sigma = along.dot(bodies[t.p].turn(t.unitAR)) >= 0.0 ? 1.0 : -1.0;
+    const Vec2 previous = bodies[t.p].turn(t.unitAR);  // p's previous direction A → R
+    const double sigma = along.dot(previous) >= 0.0 ? 1.0 : -1.0;
     const Vec2 e = kappa * n + (sigma * std::sqrt(sineSq)) * along;
+    if (!(e.dot(previous) > std::cos(kMaxTurn)) || !(std::abs(phi - bodies[t.q].phi) < kMaxTurn)) return false;
     const Vec2 r = t.L * e;  // R − A
     const Vec2 R = A + r;
 

@@ -15,10 +15,16 @@ SAMPLE_FILES = sorted(SAMPLES.glob("*.yaml"))
 # values are off by up to 2e-7 (OQ.alpha is -2.00000018 for a driver acceleration of -2 at
 # the last step, 1e-9 off elsewhere) and the program's numeric kernel and Plan.evaluate
 # differ by up to 5e-9 there. Its acceleration columns are compared to 1e-8, everything
-# else to 1e-12.
+# else to 1e-12. The triad's program kernel (Newton on its scalar closure, rates by a 2×2)
+# and the plan's Newton solve on the 12×12 block agree to ~2e-11 in the accelerations and
+# reactions at the rates used here (13 rad/s): those columns to 1e-10.
 def tolerance(sample, column):
     accelerations = column.endswith((".ax", ".ay", ".alpha")) or column.startswith("a_")
-    return 1e-8 if sample == "shelf-alias" and accelerations else 1e-12
+    if sample == "shelf-alias" and accelerations:
+        return 1e-8
+    if sample == "triad" and (accelerations or column.endswith((".fx", ".fy"))):
+        return 1e-10
+    return 1e-12
 
 
 def configurations(m):
