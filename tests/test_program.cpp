@@ -505,8 +505,12 @@ TEST_CASE("the kernels: closed forms where the plan has them, the local Newton s
     CHECK(kernels(mech::fourBar().build(), {"cylinder"}) == V{"revoluteDistance", "RRR"});
     CHECK(kernels(mech::sliderCrank().build(), {"motor"}) == V{"crank", "RRP"});
     CHECK(kernels(mech::sliderCrank().build(), {"piston"}) == V{"slider", "RRR"});
-    CHECK(kernels(mech::triadMechanism().build(), {"motor"}) == V{"crank", "numeric"});
+    CHECK(kernels(mech::triadMechanism().build(), {"motor"}) == V{"crank", "triad"});
     CHECK(toString(KernelKind::numeric) == "numeric");
+    // The numeric method's plan solves every group by the local Newton solve.
+    const Mechanism triad = mech::triadMechanism().build();
+    const Program numeric = compile(triad, decompose(triad, ids(triad, {"motor"}), Method::numeric));
+    for (std::size_t g = 0; g < numeric.plan().groups.size(); ++g) CHECK(std::string(toString(numeric.kernel(g))) == "numeric");
 }
 
 TEST_CASE("the closed forms run where the plan has them: no group falls back to the Newton solve")

@@ -15,6 +15,7 @@
 #include "dyad/assur/equations.hpp"
 #include "dyad/assur/linear_algebra.hpp"
 #include "dyad/assur/sweep.hpp"
+#include "dyad/core/log.hpp"
 #include "patterns/patterns.hpp"
 #include "row_reaction.hpp"
 #include "singular_groups.hpp"
@@ -90,9 +91,12 @@ enum class AngleUse {
 struct KernelEntry {
     std::string_view name;
     AngleUse angles = AngleUse::allRows;
+    /// Does the group's closed-form layout fit the pattern (kernels of closed-form groups).
     bool (*match)(const ClosedFormLayout&) = nullptr;
-    /// Appends the group's terms, returns their index.
-    std::uint32_t (*compile)(detail::ProgramData&, const Group&, const ClosedFormLayout&,
+    /// Do the group's rows fit the pattern (kernels of groups the plan solves numerically).
+    bool (*matchGroup)(const Mechanism&, const Plan&, const Group&) = nullptr;
+    /// Appends the group's terms, returns their index (`layout`: null for matchGroup's kernels).
+    std::uint32_t (*compile)(detail::ProgramData&, const Group&, const ClosedFormLayout* layout,
                              std::span<const char> keepAngle) = nullptr;
     patterns::ForwardResult (*forward)(const detail::ProgramData&, std::uint32_t slot, std::span<BodyState>,
                                        const patterns::Drivers&, Stage last) = nullptr;
@@ -112,9 +116,10 @@ constexpr KernelEntry entry(std::string_view name, AngleUse angles, bool (*match
         name,
         angles,
         match,
-        [](detail::ProgramData& p, const Group& group, const ClosedFormLayout& layout, std::span<const char> keep) {
+        nullptr,
+        [](detail::ProgramData& p, const Group& group, const ClosedFormLayout* layout, std::span<const char> keep) {
             auto& terms = std::get<std::vector<Terms>>(p.terms);
-            terms.push_back(Compile(p.mechanism, p.plan, group, layout, keep));
+            terms.push_back(Compile(p.mechanism, p.plan, group, *layout, keep));
             return static_cast<std::uint32_t>(terms.size() - 1);
         },
         [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies,
@@ -164,8 +169,73 @@ bool rrrBackward(const patterns::RRRTerms& t, std::span<const BodyState> bodies,
     return patterns::rrrBackward(t, bodies, effective, reactions);
 }
 
+// The triad's and the driven dyad's units: matched from the group's rows (the plan solves
+// these groups numerically); a configuration they decline is handed to the numeric solve.
+bool matchTriad(const Mechanism& m, const Plan& plan, const Group& group)
+{
+    return plan.method == Method::plan && patterns::matchTriad(m, plan, group);
+}
+bool matchDrivenDyad(const Mechanism& m, const Plan& plan, const Group& group)
+{
+    return plan.method == Method::plan && patterns::matchDrivenDyad(m, plan, group).has_value();
+}
+template <class Terms>
+std::uint32_t store(detail::ProgramData& p, Terms terms)
+{
+    auto& all = std::get<std::vector<Terms>>(p.terms);
+    all.push_back(std::move(terms));
+    return static_cast<std::uint32_t>(all.size() - 1);
+}
+template <class Terms>
+const Terms& termsOf(const detail::ProgramData& p, std::uint32_t slot)
+{
+    return std::get<std::vector<Terms>>(p.terms)[slot];
+}
+constexpr patterns::ForwardResult handOver{Finding{}, Stage::position, true};
+
+constexpr KernelEntry kTriad{
+    "triad",
+    AngleUse::allRows,
+    nullptr,
+    matchTriad,
+    [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
+        return store(p, patterns::compileTriad(p.mechanism, group));
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies, const patterns::Drivers&,
+       Stage last) {
+        return patterns::triadForward(termsOf<patterns::TriadTerms>(p, slot), bodies, last) ? patterns::ForwardResult{}
+                                                                                            : handOver;
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies, std::span<Wrench> effective,
+       std::span<JointReaction> reactions, std::span<double>) {
+        return patterns::triadBackward(termsOf<patterns::TriadTerms>(p, slot), bodies, effective, reactions);
+    },
+};
+
+constexpr KernelEntry kDrivenDyad{
+    "drivenDyad",
+    AngleUse::allRows,
+    nullptr,
+    matchDrivenDyad,
+    [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
+        return store(p, *patterns::matchDrivenDyad(p.mechanism, p.plan, group));
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies, const patterns::Drivers& d,
+       Stage last) {
+        const patterns::DrivenDyadTerms& t = termsOf<patterns::DrivenDyadTerms>(p, slot);
+        return patterns::drivenDyadForward(t, bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last)
+                   ? patterns::ForwardResult{}
+                   : handOver;
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies, std::span<Wrench> effective,
+       std::span<JointReaction> reactions, std::span<double> efforts) {
+        return patterns::drivenDyadBackward(termsOf<patterns::DrivenDyadTerms>(p, slot), bodies, effective, reactions,
+                                            efforts);
+    },
+};
+
 /// Indexed by KernelKind.
-constexpr std::array<KernelEntry, 11> kKernels{
+constexpr std::array<KernelEntry, 13> kKernels{
     entry<patterns::CrankTerms, compileCrank, crankForward, crankBackward>("crank", AngleUse::driverRow,
                                                                            patterns::matchCrank),
     entry<patterns::SliderTerms, patterns::compileSlider, patterns::sliderForward, patterns::sliderBackward>(
@@ -185,6 +255,8 @@ constexpr std::array<KernelEntry, 11> kKernels{
         "PRP", AngleUse::copiedWhenKept, patterns::matchPRP),
     entry<patterns::RPPTerms, patterns::compileRPP, patterns::rppForward, patterns::rppBackward>(
         "RPP", AngleUse::copiedWhenKept, patterns::matchRPP),
+    kTriad,
+    kDrivenDyad,
     KernelEntry{"numeric", AngleUse::allRows},
 };
 static_assert(kKernels.size() == static_cast<std::size_t>(KernelKind::numeric) + 1);
@@ -584,9 +656,10 @@ Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& out
     for (std::uint32_t g = 0; g < groups; ++g) {
         p->labels.push_back(own.groups[g].label(mechanism));
         const std::optional<ClosedFormLayout>& layout = own.closedForms[g];
-        if (own.groups[g].solver != SolverKind::closedForm || !layout) continue;
+        const bool closedForm = own.groups[g].solver == SolverKind::closedForm && layout;
         for (std::size_t k = 0; k < kKernels.size(); ++k)
-            if (kKernels[k].match && kKernels[k].match(*layout)) {
+            if (closedForm ? kKernels[k].match && kKernels[k].match(*layout)
+                           : kKernels[k].matchGroup && kKernels[k].matchGroup(mechanism, own, own.groups[g])) {
                 p->kinds[g] = static_cast<KernelKind>(k);
                 break;
             }
@@ -611,7 +684,9 @@ Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& out
     keepAngle[0] = 1;
     for (std::uint32_t g = 0; g < groups; ++g) {
         const KernelEntry& kernel = kernelOf(p->kinds[g]);
-        if (kernel.compile) p->slot[g] = kernel.compile(*p, own.groups[g], *own.closedForms[g], keepAngle);
+        if (kernel.compile)
+            p->slot[g] =
+                kernel.compile(*p, own.groups[g], own.closedForms[g] ? &*own.closedForms[g] : nullptr, keepAngle);
     }
 
     // Masses by group, and the joints with a normal force.
@@ -694,14 +769,20 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
         if (failedAt == 0) break;  // nothing left to solve in the later groups
         const auto last = static_cast<Stage>(failedAt - 1);
         const KernelEntry& kernel = kernelOf(p.kinds[g]);
+        bool numeric = !kernel.forward;
         if (kernel.forward) {
             const patterns::ForwardResult result = kernel.forward(p, p.slot[g], bodies, drivers, last);
-            if (!result.finding.ok()) {
+            if (result.handOver) {
+                numeric = true;
+                logger()->debug("{} kernel of {}: not clearly regular here, solving it numerically", kernel.name,
+                                p.labels[g]);
+            }
+            else if (!result.finding.ok()) {
                 failedAt = static_cast<std::size_t>(result.stage);
                 failure = named(result.finding, p.labels[g], stageName(result.stage));
             }
         }
-        else {
+        if (numeric) {
             Stage failedStage = Stage::position;
             Outcome outcome =
                 solveGroupKinematics(p.mechanism, p.plan, g, bodies, StateAccess::workspaces(state)[g], values,

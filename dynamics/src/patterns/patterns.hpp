@@ -1,18 +1,24 @@
 // The catalogue of a compiled program's closed-form kernels (dyad/dynamics/program.hpp),
 // one unit per pattern:
 //
-//   pattern           unit                   group                                  forward                backward
-//   crank             crank.cpp              R + angle/orientation driver           one sincos             pin force,
-//   torque slider            slider.cpp             P + slide driver                       one shift normal, couple,
-//   force revoluteDistance  revolute_distance.cpp  R + distance driver                    circle ∩ circle moments about
-//   the pivot revoluteSlot      revolute_slot.cpp      R + slot (pin on the body or slotted)  circle ∩ line / lever
-//   moments about the pivot prismaticSlot     prismatic_slot.cpp     P + slot                               two slides
-//   two normals from the force RRR               rrr.cpp                dyad: three revolutes                  one
-//   sqrt, two ÷        two moment balances RRP               rrp.cpp                dyad R–R–P (also PRR) circle ∩ line
-//   along the guide, about B RPR               rpr.cpp                dyad R–P–R                             lever
-//   through a point  about C, along the axis PRP               prp.cpp                dyad P–R–P two slides two
-//   normals, couples about B RPP               rpp.cpp                dyad R–P–P (also PPR)                  two slides
-//   two normals, couples about Z
+// clang-format off
+//   pattern           unit                   group                                  forward / backward
+//   crank             crank.cpp              R + angle/orientation driver           one sincos / pin force, torque
+//   slider            slider.cpp             P + slide driver                       one shift / normal, couple, force
+//   revoluteDistance  revolute_distance.cpp  R + distance driver                    circle ∩ circle / moments about the pivot
+//   revoluteSlot      revolute_slot.cpp      R + slot (pin on the body or slotted)  circle ∩ line, lever / moments about the pivot
+//   prismaticSlot     prismatic_slot.cpp     P + slot                               two slides / two normals from the force
+//   RRR               rrr.cpp                dyad: three revolutes                  one sqrt, two ÷ / two moment balances
+//   RRP               rrp.cpp                dyad R–R–P (also PRR)                  circle ∩ line / along the guide, about B
+//   RPR               rpr.cpp                dyad R–P–R                             lever through a point / about C, along the axis
+//   PRP               prp.cpp                dyad P–R–P                             two slides / two normals, couples about B
+//   RPP               rpp.cpp                dyad R–P–P (also PPR)                  two slides / two normals, couples about Z
+//   triad             triad.cpp              class III: ternary + three binaries    Newton on f(θ1), rates by a 2×2 /
+//                                            (all revolute)                         three moment balances, a 3×3 on the ternary
+//   drivenDyad        driven_dyad.cpp        two bodies holding a driver's row      one sqrt, two ÷ / slot force, pins,
+//                                            (q's orientation driven, p on R–R,     the driver's couple
+//                                            q's pin in a known slot: ping-pong)
+// clang-format on
 //
 // Each unit has `match` (does the group's layout, read off its rows, fit the pattern),
 // `compile` (every term the kernel needs: body and joint indices, local vectors, lengths,
@@ -28,6 +34,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <tuple>
 #include <vector>
@@ -54,10 +61,13 @@ inline void setRotation(BodyState& body, double c, double s, bool keepAngle)
     body.s = s;
 }
 
-/// A kernel's forward result: ok, or the finding and the stage that failed.
+/// A kernel's forward result: ok, or the finding and the stage that failed; or, for the
+/// kernels that decline a configuration that is not clearly regular (triad, drivenDyad),
+/// `handOver`: the bodies are untouched and the numeric solve decides.
 struct ForwardResult {
     Finding finding;
     Stage stage = Stage::position;
+    bool handOver = false;
 };
 
 // ----- crank ------------------------------------------------------------------------------
@@ -420,9 +430,82 @@ bool rppBackward(const RPPTerms& t, std::span<const BodyState> bodies, std::span
                  std::span<JointReaction> reactions, std::span<double> efforts);
 
 /// A program's compiled terms, one vector per kernel.
-using TermStore =
-    std::tuple<std::vector<CrankTerms>, std::vector<SliderTerms>, std::vector<RevoluteDistanceTerms>,
-               std::vector<RevoluteSlotTerms>, std::vector<PrismaticSlotTerms>, std::vector<RRRTerms>,
-               std::vector<RRPTerms>, std::vector<RPRTerms>, std::vector<PRPTerms>, std::vector<RPPTerms>>;
+// ----- triad -----------------------------------------------------------------------------
+
+/// One way to open the triad: binary `first`'s direction as the unknown, `second` closing
+/// the circles with the ternary's side t_second − t_first, `third` the closure.
+struct TriadOrder {
+    std::uint32_t first = 0, second = 1, third = 2;
+    Vec2 side{1.0, 0.0}, diagonal{1.0, 0.0};   ///< t_second − t_first, t_third − t_first (T's frame)
+    double sideSq = 1.0, inverseSideSq = 1.0;  ///< |t_second − t_first|²
+    double closureTolerance = 0.0;             ///< on |f| = ||B_third − A_third|² − L_third²|
+};
+
+struct TriadTerms {
+    std::uint32_t ternary = 0;                ///< T, with the pins B1, B2, B3
+    std::array<std::uint32_t, 3> binary{};    ///< binary k joins A_k (on known[k]) to B_k (on T)
+    std::array<std::uint32_t, 3> known{};     ///< 0: ground
+    std::array<std::uint32_t, 3> internal{};  ///< JointId index of B_k
+    std::array<std::uint32_t, 3> external{};  ///< JointId index of A_k
+    std::array<double, 3> internalSign{};     ///< +1 if B_k's links[1] is the binary
+    std::array<double, 3> externalSign{};     ///< +1 if A_k's links[1] is the binary
+    std::array<Vec2, 3> pinOnKnown{};         ///< A_k in its known body's frame (ground: global)
+    std::array<Vec2, 3> pinAOnBinary{};       ///< A_k in the binary's frame
+    std::array<Vec2, 3> pinBOnTernary{};      ///< B_k in T's frame (t_k)
+    std::array<Vec2, 3> unitAB{};             ///< drawn unit directions A_k → B_k
+    std::array<double, 3> L{}, Lsq{};         ///< |B_k − A_k|
+    std::array<TriadOrder, 3> orders{};       ///< first = 0, 1, 2
+    double size = 1.0;                        ///< the ternary's largest side
+    double transmissionScale = 1.0;           ///< 1 / (L1·L2·L3·size)
+};
+
+/// A triad group (GroupKind::triad) of revolutes whose rows are its twelve pin rows.
+bool matchTriad(const Mechanism& mechanism, const Plan& plan, const Group& group);
+TriadTerms compileTriad(const Mechanism& mechanism, const Group& group);
+/// Stages up to `last` from the previous configuration in `bodies`. False (bodies
+/// untouched) when the warm-started Newton does not converge on the previous branch or the
+/// configuration is near a singularity: the caller runs the numeric solve instead.
+bool triadForward(const TriadTerms& t, std::span<BodyState> bodies, Stage last);
+/// False when the triad's equilibrium is near singular (the caller falls back to the numeric solve).
+bool triadBackward(const TriadTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                   std::span<JointReaction> reactions);
+
+// ----- driven dyad ------------------------------------------------------------------------
+
+struct DrivenDyadTerms {
+    std::uint32_t p = 0, q = 0;    ///< the binary on A and R, the driven body (R and the slot's pin Q)
+    std::uint32_t knownA = 0;      ///< the known body at A (0: ground)
+    std::uint32_t slotHolder = 0;  ///< the known body holding the slot (0: ground)
+    std::uint32_t reference = 0;   ///< the body q's angle is measured from (0: ground)
+    std::uint32_t driver = 0;      ///< index of the driver in x, xd, xdd (and the efforts)
+    double sign = 1.0;             ///< phi_q = phi_reference + sign·(x − offset)
+    double offset = 0.0;
+    double effortSign = 1.0;                           ///< +1 if q is the driver row's links[1]
+    std::uint32_t jointA = 0, jointR = 0, jointQ = 0;  ///< JointId indices
+    double signA = 1.0, signR = 1.0;                   ///< +1 if the joint's links[1] is p
+    Vec2 pinAOnKnown{0.0, 0.0};                        ///< A in knownA's frame (ground: global)
+    Vec2 pinAOnP{0.0, 0.0};                            ///< A in p's frame
+    Vec2 pinROnQ{0.0, 0.0};                            ///< R in q's frame
+    Vec2 RtoQ{0.0, 0.0};                               ///< Q − R as drawn (q's frame)
+    Vec2 slotPoint{0.0, 0.0};                          ///< the slot's point in its holder's frame
+    Vec2 normal{0.0, 1.0};                             ///< the slot's unit normal in its holder's frame
+    Vec2 unitAR{1.0, 0.0};                             ///< drawn unit direction A → R
+    double L = 1.0;                                    ///< |R − A|
+};
+
+/// The group's terms when it fits the pattern (read off its rows), else nothing.
+std::optional<DrivenDyadTerms> matchDrivenDyad(const Mechanism& mechanism, const Plan& plan, const Group& group);
+/// Stages up to `last`. False (bodies untouched) where p's transmission nearly vanishes or
+/// the slot's line is out of reach: the caller runs the numeric solve instead.
+bool drivenDyadForward(const DrivenDyadTerms& t, std::span<BodyState> bodies, double x, double xd, double xdd,
+                       Stage last);
+/// False when the equilibrium is near singular (the caller falls back to the numeric solve).
+bool drivenDyadBackward(const DrivenDyadTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                        std::span<JointReaction> reactions, std::span<double> efforts);
+
+using TermStore = std::tuple<std::vector<CrankTerms>, std::vector<SliderTerms>, std::vector<RevoluteDistanceTerms>,
+                             std::vector<RevoluteSlotTerms>, std::vector<PrismaticSlotTerms>, std::vector<RRRTerms>,
+                             std::vector<RRPTerms>, std::vector<RPRTerms>, std::vector<PRPTerms>, std::vector<RPPTerms>,
+                             std::vector<TriadTerms>, std::vector<DrivenDyadTerms>>;
 
 }  // namespace dyad::patterns

@@ -65,7 +65,9 @@ enum class KernelKind {
     RPR,
     PRP,
     RPP,
-    numeric,  ///< local Newton solve (triads, generic groups)
+    triad,       ///< class-III triad: warm-started Newton on its closure f(θ1)
+    drivenDyad,  ///< two bodies holding a driver's row (the ping-pong table's {bar, wing})
+    numeric,     ///< local Newton solve (generic groups; configurations the kernels decline)
 };
 /// The pattern's name ("crank", "revoluteSlot", "RRP", ...) or "numeric".
 std::string_view toString(KernelKind kind);
