@@ -7,3 +7,20 @@ foreach(name bench_kinematics bench_scaling)
   target_link_libraries(${name} PRIVATE dyad::dynamics benchmark::benchmark dyad_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 endforeach()
+
+# The four-bar in Simbody against the compiled program (optional: Debian libsimbody-dev).
+# Simbody 3.7's headers need C++17 (its index types' operator== is ambiguous in C++20):
+# the Simbody model is its own C++17 unit.
+find_package(Simbody QUIET)
+if(Simbody_FOUND)
+  add_library(dyad_simbody_fourbar OBJECT simbody_fourbar.cpp)
+  set_target_properties(dyad_simbody_fourbar PROPERTIES CXX_STANDARD 17)
+  target_include_directories(dyad_simbody_fourbar SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+  target_link_libraries(dyad_simbody_fourbar PRIVATE dyad_warnings)
+  add_executable(bench_simbody bench_simbody.cpp $<TARGET_OBJECTS:dyad_simbody_fourbar>)
+  target_include_directories(bench_simbody PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_link_libraries(bench_simbody PRIVATE dyad::dynamics benchmark::benchmark dyad_warnings ${Simbody_LIBRARIES})
+  message(STATUS "bench_simbody: Simbody ${Simbody_VERSION} found")
+else()
+  message(STATUS "bench_simbody: not built (Simbody not found: Debian package libsimbody-dev)")
+endif()

@@ -26,6 +26,7 @@
 
 #include "bench_support.hpp"
 #include "dyad/dynamics/program.hpp"
+#include "fourbar.hpp"
 #include "mechanisms.hpp"
 
 using namespace dyad;
@@ -34,21 +35,6 @@ using dyad::bench::Runner;
 namespace mech = dyad::test::mechanisms;
 
 namespace {
-
-/// The four-bar of samples/fourbar.yaml (Grashof: Q = (0.9, 0.65)), crank full turn.
-Mechanism grashofFourBar()
-{
-    test::MechanismBuilder b("four-bar");
-    b.point("O", 0, 0).point("P", 0.2, 0.3).point("Q", 0.9, 0.65).point("R", 1, 0);
-    b.ground({"O", "R"});
-    b.link("crank", {"O", "P"}, 1.0).link("coupler", {"P", "Q"}, 2.0).link("rocker", {"R", "Q"}, 1.5);
-    b.revolute("O", "ground", "crank").revolute("P", "crank", "coupler");
-    b.revolute("Q", "coupler", "rocker").revolute("R", "ground", "rocker");
-    b.angle("motor", "O");
-    const double start = std::atan2(0.3, 0.2);
-    b.drive("motor", start, start + mech::kTurn, 37, 10.0, 3.0);
-    return b.build();
-}
 
 struct Subject {
     std::string name;
@@ -80,7 +66,7 @@ std::vector<Subject>& subjects()
             subject.reactionScale = scale > 0.0 ? scale : 1.0;
             s.push_back(std::move(subject));
         };
-        add("fourbar", grashofFourBar());
+        add("fourbar", bench::grashofFourBar());
         add("slider-crank", mech::sliderCrank().build());
         add("stephensonIII", mech::stephensonIII().build());
         add("pingpong", mech::pingPongTable().build());
