@@ -24,6 +24,15 @@ namespace dyad {
 
 namespace detail {
 
+/// One group of a pass with its operands resolved, contiguous for the hot loops.
+struct PassStep {
+    KernelKind kind = KernelKind::numeric;
+    std::uint32_t group = 0;
+    std::uint32_t slot = 0;                        ///< index into cranks / rrrs
+    std::uint32_t massBegin = 0, massEnd = 0;      ///< the group's bodies with a mass, in masses
+    std::uint32_t normalBegin = 0, normalEnd = 0;  ///< its joints with a normal force, in nonRevolute
+};
+
 struct ProgramData {
     std::uint64_t id = 0;
     std::string name;
@@ -47,6 +56,8 @@ struct ProgramData {
     std::vector<std::uint32_t> massBegin;
     std::vector<std::uint32_t> nonRevolute;  ///< by group: joints with a normal force, [normalBegin[g] ..)
     std::vector<std::uint32_t> normalBegin;
+    std::vector<PassStep> forwardSteps;   ///< the forward groups as steps
+    std::vector<PassStep> backwardSteps;  ///< the backward groups as steps
 
     ProgramData(const Mechanism& m, const Plan& p) : mechanism(m), plan(p) {}
 };
@@ -161,6 +172,7 @@ void checkState(const detail::ProgramData& p, const ProgramState& state, const c
             fmt::format("{}: the state was built for {}, not for {}", function, state.programName(), p.name));
 }
 
+/// Throws unless `values` holds one finite value per actuator ("solveMotion: ...").
 void checkDrivers(const detail::ProgramData& p, std::span<const double> values, const char* what)
 {
     if (values.size() != p.plan.actuators.size())
@@ -169,6 +181,21 @@ void checkDrivers(const detail::ProgramData& p, std::span<const double> values, 
     for (std::size_t k = 0; k < values.size(); ++k)
         if (!std::isfinite(values[k]))
             throw std::invalid_argument(fmt::format("solveMotion: {} {} is not finite", what, k));
+}
+
+/// checkDrivers of the coordinates, rates and accelerations, in that order; one loop when
+/// they are valid (the common case), the single checks only to name what is wrong.
+void checkDriverValues(const detail::ProgramData& p, std::span<const double> x, std::span<const double> xd,
+                       std::span<const double> xdd)
+{
+    const std::size_t n = p.plan.actuators.size();
+    bool valid = x.size() == n && xd.size() == n && xdd.size() == n;
+    for (std::size_t k = 0; valid && k < n; ++k)
+        valid = std::isfinite(x[k]) && std::isfinite(xd[k]) && std::isfinite(xdd[k]);
+    if (valid) return;
+    checkDrivers(p, x, "driver coordinates");
+    checkDrivers(p, xd, "driver rates");
+    checkDrivers(p, xdd, "driver accelerations");
 }
 
 /// The group's reactions and efforts from its row multipliers (as solveReactions does):
@@ -199,8 +226,9 @@ void rowReactions(const detail::ProgramData& p, const Group& group, std::span<co
 
 /// The equilibrium of group g through its row multipliers: its closed form by the plan's
 /// layout when `closedForm`, else (or when that fails) J_kkᵀλ = W on the scaled block with
-/// the group's own workspace. Pushes the rows' forces onto the earlier bodies.
-Outcome rowBackward(const detail::ProgramData& p, ProgramState& state, std::uint32_t g,
+/// the group's own workspace. Pushes the rows' forces onto the earlier bodies. Kept out of
+/// line: inlined, it would make the backward pass's kernel loop spill.
+[[gnu::noinline]] Outcome rowBackward(const detail::ProgramData& p, ProgramState& state, std::uint32_t g,
                     std::span<const BodyState> bodies, bool closedForm)
 {
     const Mechanism& mechanism = p.mechanism;
@@ -282,32 +310,34 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
     const Vec2 gravity = p.mechanism.gravity();
     const bool weighed = p.mode != AnalysisMode::kinematic;
     const bool inertial = p.mode == AnalysisMode::kinetostatic;
-    for (const std::uint32_t g : p.backward) {
+    const ForceData::MassTerm* masses = p.masses.data();
+    Wrench* wrenches = effective.data();
+    for (const detail::PassStep& step : p.backwardSteps) {
         if (weighed)
-            for (std::uint32_t k = p.massBegin[g]; k < p.massBegin[g + 1]; ++k) {
-                const ForceData::MassTerm& term = p.masses[k];
-                addMassWrench(term, bodies[term.link], gravity, inertial, effective[term.link]);
+            for (std::uint32_t k = step.massBegin; k < step.massEnd; ++k) {
+                const ForceData::MassTerm& term = masses[k];
+                addMassWrench(term, bodies[term.link], gravity, inertial, wrenches[term.link]);
             }
         // The closed-form kernels' singular cases fall back to the numeric equilibrium
         // (which tells a dead point from a singularity of the motion).
         bool solved = true;
-        switch (p.kinds[g]) {
+        switch (step.kind) {
         case KernelKind::crank:
-            patterns::crankBackward(p.cranks[p.slot[g]], bodies, effective, reactions, efforts);
+            patterns::crankBackward(p.cranks[step.slot], bodies, effective, reactions, efforts);
             break;
-        case KernelKind::RRR: solved = patterns::rrrBackward(p.rrrs[p.slot[g]], bodies, effective, reactions); break;
+        case KernelKind::RRR: solved = patterns::rrrBackward(p.rrrs[step.slot], bodies, effective, reactions); break;
         case KernelKind::closedForm:
         case KernelKind::numeric: solved = false; break;
         }
         if (!solved) {
-            Outcome outcome = rowBackward(p, state, g, bodies, p.kinds[g] == KernelKind::closedForm);
+            Outcome outcome = rowBackward(p, state, step.group, bodies, step.kind == KernelKind::closedForm);
             if (!outcome.ok()) {
                 clearForces(state);
                 return outcome;
             }
         }
         // Normal forces of the group's prismatic and slot joints, from their reactions.
-        for (std::uint32_t k = p.normalBegin[g]; k < p.normalBegin[g + 1]; ++k) {
+        for (std::uint32_t k = step.normalBegin; k < step.normalEnd; ++k) {
             const Joint& joint = p.mechanism.joints()[p.nonRevolute[k]];
             const Vec2 normal = bodies[joint.links[0].index()].turn(perp(joint.axis));
             reactions[p.nonRevolute[k]].normal = reactions[p.nonRevolute[k]].force.dot(normal);
@@ -535,6 +565,13 @@ Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& out
         p->normalBegin.push_back(static_cast<std::uint32_t>(p->nonRevolute.size()));
     }
 
+    const auto stepOf = [&](std::uint32_t g) {
+        return detail::PassStep{
+            p->kinds[g], g, p->slot[g], p->massBegin[g], p->massBegin[g + 1], p->normalBegin[g], p->normalBegin[g + 1]};
+    };
+    for (std::uint32_t g : p->forward) p->forwardSteps.push_back(stepOf(g));
+    for (std::uint32_t g : p->backward) p->backwardSteps.push_back(stepOf(g));
+
     Program program;
     program.data_ = std::move(p);
     return program;
@@ -581,30 +618,29 @@ void ProgramState::reset()
     for (double& e : efforts_) e = 0.0;
 }
 
-Outcome solveMotion(const Program& program, ProgramState& state, std::span<const double> x, std::span<const double> xd,
-                    std::span<const double> xdd)
+namespace {
+
+/// The forward pass of solveMotion on checked arguments.
+Outcome forwardPass(const detail::ProgramData& p, ProgramState& state, std::span<const double> x,
+                    std::span<const double> xd, std::span<const double> xdd)
 {
-    const detail::ProgramData& p = programData(program);
-    checkState(p, state, "solveMotion");
-    checkDrivers(p, x, "driver coordinates");
-    checkDrivers(p, xd, "driver rates");
-    checkDrivers(p, xdd, "driver accelerations");
     std::span<BodyState> bodies = StateAccess::bodies(state);
     const std::array<std::span<const double>, 3> values{x, xd, xdd};
     Outcome failure;
     std::size_t failedAt = 3;  // the first stage that failed in some group
     double scale = p.positionScale;
-    for (const std::uint32_t g : p.forward) {
+    for (const detail::PassStep& step : p.forwardSteps) {
         if (failedAt == 0) break;  // nothing left to solve in the later groups
         const auto last = static_cast<Stage>(failedAt - 1);
-        switch (p.kinds[g]) {
+        const std::uint32_t g = step.group;
+        switch (step.kind) {
         case KernelKind::crank: {
-            const patterns::CrankTerms& t = p.cranks[p.slot[g]];
+            const patterns::CrankTerms& t = p.cranks[step.slot];
             patterns::crankForward(t, bodies, x[t.driver], xd[t.driver], xdd[t.driver], last);
             break;
         }
         case KernelKind::RRR: {
-            const patterns::ForwardResult result = patterns::rrrForward(p.rrrs[p.slot[g]], bodies, last);
+            const patterns::ForwardResult result = patterns::rrrForward(p.rrrs[step.slot], bodies, last);
             if (!result.finding.ok()) {
                 failedAt = static_cast<std::size_t>(result.stage);
                 failure = named(result.finding, p.labels[g], stageName(result.stage));
@@ -625,9 +661,27 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
         }
         }
     }
-    std::vector<double>* stored[] = {&StateAccess::x(state), &StateAccess::xd(state), &StateAccess::xdd(state)};
-    for (std::size_t k = 0; k < failedAt; ++k) std::copy(values[k].begin(), values[k].end(), stored[k]->begin());
+    // The driver values of the stages solved everywhere (one loop over a handful of values).
+    double* storedX = StateAccess::x(state).data();
+    double* storedXd = StateAccess::xd(state).data();
+    double* storedXdd = StateAccess::xdd(state).data();
+    for (std::size_t k = 0; k < x.size(); ++k) {
+        if (failedAt > 0) storedX[k] = x[k];
+        if (failedAt > 1) storedXd[k] = xd[k];
+        if (failedAt > 2) storedXdd[k] = xdd[k];
+    }
     return failure;
+}
+
+}  // namespace
+
+Outcome solveMotion(const Program& program, ProgramState& state, std::span<const double> x, std::span<const double> xd,
+                    std::span<const double> xdd)
+{
+    const detail::ProgramData& p = programData(program);
+    checkState(p, state, "solveMotion");
+    checkDriverValues(p, x, xd, xdd);
+    return forwardPass(p, state, x, xd, xdd);
 }
 
 Outcome solveForces(const Program& program, ProgramState& state)
@@ -652,8 +706,10 @@ Outcome solveForces(const Program& program, ProgramState& state, std::span<const
 Outcome evaluate(const Program& program, ProgramState& state, std::span<const double> x, std::span<const double> xd,
                  std::span<const double> xdd)
 {
-    Outcome outcome = solveMotion(program, state, x, xd, xdd);
     const detail::ProgramData& p = programData(program);
+    checkState(p, state, "solveMotion");
+    checkDriverValues(p, x, xd, xdd);
+    Outcome outcome = forwardPass(p, state, x, xd, xdd);
     if (!outcome.ok()) clearForces(state);
     if (!outcome.ok() || !p.forces) return outcome;
     return backwardPass(p, state, StateAccess::bodies(state));
