@@ -2,6 +2,7 @@
 // each RRR dyad driven by the previous stage's rocker, 2N+1 moving links.
 //   chain/<method>/<N>   time per configuration (full kinematics + kinetostatics),
 //                        counter s_per_group = s_per_config / N
+//   chain/program/<N>    the same by the compiled program (everything analyze writes)
 //   decompose/<links>    decompose() of a chain with about that many links (plan method)
 // The global (dense) method only up to N = 100: its cost is cubic.
 //
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "bench_support.hpp"
+#include "dyad/dynamics/program.hpp"
 
 using namespace dyad;
 
@@ -107,6 +109,32 @@ void runChain(benchmark::State& state, Method method)
     state.counters["failures"] = failures;
 }
 
+void runChainProgram(benchmark::State& state)
+{
+    const int stages = static_cast<int>(state.range(0));
+    const Mechanism& m = cachedChain(stages);
+    const Program program = compile(m, decompose(m, bench::motionActuators(m)));
+    ProgramState st(program);
+    const bench::Pass pass = bench::motionPass(m);
+    int failures = 0;
+    for (std::size_t k = 0; k < pass.size(); ++k)
+        if (!evaluate(program, st, pass.x[k], pass.xd[k], pass.xdd[k]).ok()) ++failures;
+    for (auto _ : state) {
+        for (std::size_t k = 0; k < pass.size(); ++k) {
+            Outcome o = evaluate(program, st, pass.x[k], pass.xd[k], pass.xdd[k]);
+            benchmark::DoNotOptimize(o);
+        }
+        benchmark::ClobberMemory();
+    }
+    using C = benchmark::Counter;
+    const auto configs = static_cast<double>(pass.size());
+    state.counters["s_per_config"] = C(configs, C::kIsIterationInvariantRate | C::kInvert);
+    state.counters["s_per_group"] = C(configs * stages, C::kIsIterationInvariantRate | C::kInvert);
+    state.counters["groups"] = stages;
+    state.counters["links"] = 2 * stages + 1;
+    state.counters["failures"] = failures;
+}
+
 void runDecompose(benchmark::State& state)
 {
     const auto links = static_cast<int>(state.range(0));
@@ -134,6 +162,7 @@ BENCHMARK_CAPTURE(runChain, plan, Method::plan)->Apply([](auto* b) { chainSizes(
 BENCHMARK_CAPTURE(runChain, numeric, Method::numeric)
     ->Apply([](auto* b) { chainSizes(b, 10000); }) -> Name("chain/numeric");
 BENCHMARK_CAPTURE(runChain, global, Method::global)->Apply([](auto* b) { chainSizes(b, 100); }) -> Name("chain/global");
+BENCHMARK(runChainProgram)->Apply([](auto* b) { chainSizes(b, 10000); }) -> Name("chain/program");
 BENCHMARK(runDecompose)->Name("decompose")->Arg(11)->Arg(31)->Arg(101)->Arg(301)->Arg(1001)->Arg(3001)->Arg(10001);
 
 BENCHMARK_MAIN();
