@@ -103,3 +103,14 @@ else()
   add_test(NAME fuzz-model COMMAND sh -c "echo 'fuzz-model: needs clang (tests/fuzz/run.sh builds with it)'; exit 77")
   set_tests_properties(fuzz-model PROPERTIES SKIP_RETURN_CODE 77 LABELS fuzz)
 endif()
+
+# The program against Simbody (test_simbody_reference.cpp): with the benchmarks' Simbody
+# four-bar when Simbody was found (samples/bench/CMakeLists.txt), else the test skips.
+if(TARGET dyad_simbody_fourbar)
+  find_package(Simbody QUIET)
+  target_sources(test_simbody_reference PRIVATE $<TARGET_OBJECTS:dyad_simbody_fourbar>)
+  target_include_directories(test_simbody_reference PRIVATE ${PROJECT_SOURCE_DIR}/samples/bench
+                                                            ${PROJECT_SOURCE_DIR}/tests/support)
+  target_link_libraries(test_simbody_reference PRIVATE ${Simbody_LIBRARIES})
+  target_compile_definitions(test_simbody_reference PRIVATE DYAD_HAVE_SIMBODY)
+endif()

@@ -95,15 +95,15 @@ def speed_accuracy():
 def scaling():
     runs = load("scaling.json")
     fig, (left, right) = plt.subplots(1, 2, figsize=(12, 5))
-    for method, style in [("plan", "*-"), ("numeric", "o-"), ("global", "s-")]:
+    for method, style in [("program", "^-"), ("plan", "*-"), ("numeric", "o-"), ("global", "s-")]:
         points = sorted((b["groups"], b["s_per_config"]) for b in runs if b["name"].startswith(f"chain/{method}/"))
         if not points:
             continue
         exponent = fit([p[0] for p in points], [p[1] for p in points])
         left.plot([p[0] for p in points], [p[1] * 1e6 for p in points], style, label=f"{method}: exponent {exponent:.2f}")
         print(f"chain/{method}: growth exponent {exponent:.3f} over N = {points[0][0]:.0f} … {points[-1][0]:.0f}")
-        if method == "plan":
-            print(f"chain/plan: per-group cost N={points[-1][0]:.0f} / N={points[0][0]:.0f} = "
+        if method in ("plan", "program"):
+            print(f"chain/{method}: per-group cost N={points[-1][0]:.0f} / N={points[0][0]:.0f} = "
                   f"{points[-1][1] / points[-1][0] / (points[0][1] / points[0][0]):.3f}")
     left.set_xscale("log")
     left.set_yscale("log")
