@@ -346,6 +346,7 @@ void checkState(const detail::ProgramData& p, const ProgramState& state, const c
             fmt::format("{}: the state was built for {}, not for {}", function, state.programName(), p.name));
 }
 
+/// Throws unless `values` holds one finite value per actuator ("solveMotion: ...").
 void checkDrivers(const detail::ProgramData& p, std::span<const double> values, const char* what)
 {
     if (values.size() != p.plan.actuators.size())
@@ -354,6 +355,21 @@ void checkDrivers(const detail::ProgramData& p, std::span<const double> values, 
     for (std::size_t k = 0; k < values.size(); ++k)
         if (!std::isfinite(values[k]))
             throw std::invalid_argument(fmt::format("solveMotion: {} {} is not finite", what, k));
+}
+
+/// checkDrivers of the coordinates, rates and accelerations, in that order; one loop when
+/// they are valid (the common case), the single checks only to name what is wrong.
+void checkDriverValues(const detail::ProgramData& p, std::span<const double> x, std::span<const double> xd,
+                       std::span<const double> xdd)
+{
+    const std::size_t n = p.plan.actuators.size();
+    bool valid = x.size() == n && xd.size() == n && xdd.size() == n;
+    for (std::size_t k = 0; valid && k < n; ++k)
+        valid = std::isfinite(x[k]) && std::isfinite(xd[k]) && std::isfinite(xdd[k]);
+    if (valid) return;
+    checkDrivers(p, x, "driver coordinates");
+    checkDrivers(p, xd, "driver rates");
+    checkDrivers(p, xdd, "driver accelerations");
 }
 
 /// The group's reactions and efforts from its row multipliers (as solveReactions does):
@@ -383,9 +399,10 @@ void rowReactions(const detail::ProgramData& p, const Group& group, std::span<co
 }
 
 /// The equilibrium of group g through its row multipliers: J_kkᵀλ = W on the scaled block
-/// with the group's own workspace. Pushes the rows' forces onto the earlier bodies.
-Outcome rowBackward(const detail::ProgramData& p, ProgramState& state, std::uint32_t g,
-                    std::span<const BodyState> bodies)
+/// with the group's own workspace. Pushes the rows' forces onto the earlier bodies. Kept out
+/// of line: inlined, it makes the backward pass's kernel loop spill.
+[[gnu::noinline]] Outcome rowBackward(const detail::ProgramData& p, ProgramState& state, std::uint32_t g,
+                                      std::span<const BodyState> bodies)
 {
     const Mechanism& mechanism = p.mechanism;
     const Group& group = p.plan.groups[g];
@@ -756,9 +773,7 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
 {
     const detail::ProgramData& p = programData(program);
     checkState(p, state, "solveMotion");
-    checkDrivers(p, x, "driver coordinates");
-    checkDrivers(p, xd, "driver rates");
-    checkDrivers(p, xdd, "driver accelerations");
+    checkDriverValues(p, x, xd, xdd);
     std::span<BodyState> bodies = StateAccess::bodies(state);
     const std::array<std::span<const double>, 3> values{x, xd, xdd};
     const patterns::Drivers drivers{x, xd, xdd};
@@ -793,8 +808,16 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
             }
         }
     }
-    std::vector<double>* stored[] = {&StateAccess::x(state), &StateAccess::xd(state), &StateAccess::xdd(state)};
-    for (std::size_t k = 0; k < failedAt; ++k) std::copy(values[k].begin(), values[k].end(), stored[k]->begin());
+    // The driver values of the stages solved everywhere (element by element: a handful of
+    // values, where std::copy of each array compiles to a memmove call).
+    double* storedX = StateAccess::x(state).data();
+    double* storedXd = StateAccess::xd(state).data();
+    double* storedXdd = StateAccess::xdd(state).data();
+    for (std::size_t k = 0; k < x.size(); ++k) {
+        if (failedAt > 0) storedX[k] = x[k];
+        if (failedAt > 1) storedXd[k] = xd[k];
+        if (failedAt > 2) storedXdd[k] = xdd[k];
+    }
     return failure;
 }
 

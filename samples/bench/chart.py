@@ -69,10 +69,14 @@ def speed_accuracy():
             for b in runs:
                 n = b["name"].split("/")
                 if len(n) == 3 and n[0] == "kinematics" and n[1] == mech:
-                    marker = {"plan": "*", "numeric": "o", "global": "s", "hand": "P", "hand-full": "X"}[n[2]]
-                    size = 14 if n[2] in ("plan", "hand", "hand-full") else 8
+                    marker = {"plan": "*", "numeric": "o", "global": "s", "hand": "P", "hand-full": "X",
+                              "lean": "D", "program": "^", "program-lean": "v"}[n[2]]
+                    size = 14 if n[2] in ("plan", "hand", "hand-full", "program") else 8
                     label = {"hand": "hand-written closed form",
-                             "hand-full": "hand-written, the plan's outputs"}.get(n[2], f"{n[2]} (library default)")
+                             "hand-full": "hand-written, the plan's outputs",
+                             "lean": "lean hand-written closed form",
+                             "program": "compiled program (everything)",
+                             "program-lean": "compiled program (the lean form's outputs)"}.get(n[2], f"{n[2]} (library default)")
                     ax.plot(b["s_per_config"] * 1e6, max(b[key], floor), marker, markersize=size,
                             markerfacecolor="none" if n[2] in ("numeric", "global") else None, label=label)
             ax.set_xscale("log")
@@ -95,15 +99,15 @@ def speed_accuracy():
 def scaling():
     runs = load("scaling.json")
     fig, (left, right) = plt.subplots(1, 2, figsize=(12, 5))
-    for method, style in [("plan", "*-"), ("numeric", "o-"), ("global", "s-")]:
+    for method, style in [("program", "^-"), ("plan", "*-"), ("numeric", "o-"), ("global", "s-")]:
         points = sorted((b["groups"], b["s_per_config"]) for b in runs if b["name"].startswith(f"chain/{method}/"))
         if not points:
             continue
         exponent = fit([p[0] for p in points], [p[1] for p in points])
         left.plot([p[0] for p in points], [p[1] * 1e6 for p in points], style, label=f"{method}: exponent {exponent:.2f}")
         print(f"chain/{method}: growth exponent {exponent:.3f} over N = {points[0][0]:.0f} … {points[-1][0]:.0f}")
-        if method == "plan":
-            print(f"chain/plan: per-group cost N={points[-1][0]:.0f} / N={points[0][0]:.0f} = "
+        if method in ("plan", "program"):
+            print(f"chain/{method}: per-group cost N={points[-1][0]:.0f} / N={points[0][0]:.0f} = "
                   f"{points[-1][1] / points[-1][0] / (points[0][1] / points[0][0]):.3f}")
     left.set_xscale("log")
     left.set_yscale("log")
