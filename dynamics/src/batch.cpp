@@ -1,0 +1,433 @@
+// Batched and parallel evaluation (dyad/dynamics/batch.hpp). The motion of a batch runs
+// step after step through solveMotion (the angle unwrap and the numeric warm starts carry
+// from one step to the next); the force solves depend on their step's motion only, so they
+// run in blocks on per-thread states, overlapped with the motion by a two-stage pipeline.
+// Each value is computed by the same code on the same inputs as evaluate() would, hence
+// bitwise the same for any number of threads.
+#include "dyad/dynamics/batch.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <thread>
+
+#ifdef DYAD_HAS_TBB
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+#endif
+
+namespace dyad {
+
+/// The private parts of a result, for the passes below.
+struct BatchAccess {
+    static void recordMotion(BatchResult& result, std::size_t step, std::span<const BodyState> bodies)
+    {
+        for (std::size_t slot = 0; slot < result.bodies_.size(); ++slot) {
+            const BodyState& b = bodies[result.bodies_[slot].index()];
+            MotionSeries& m = result.motion_[slot];
+            m.x[step] = b.r.x();
+            m.y[step] = b.r.y();
+            m.phi[step] = b.phi;
+            m.c[step] = b.c;
+            m.s[step] = b.s;
+            m.vx[step] = b.v.x();
+            m.vy[step] = b.v.y();
+            m.omega[step] = b.omega;
+            m.ax[step] = b.a.x();
+            m.ay[step] = b.a.y();
+            m.alpha[step] = b.alpha;
+        }
+    }
+
+    static void recordForces(BatchResult& result, std::size_t step, const ProgramState& state)
+    {
+        const std::span<const JointReaction> reactions = state.reactions();
+        for (std::size_t slot = 0; slot < result.joints_.size(); ++slot) {
+            const JointReaction& r = reactions[result.joints_[slot].index()];
+            ReactionSeries& series = result.reactions_[slot];
+            series.fx[step] = r.force.x();
+            series.fy[step] = r.force.y();
+            series.normal[step] = r.normal;
+            series.moment[step] = r.moment;
+        }
+        const std::span<const double> efforts = state.efforts();
+        for (std::size_t k = 0; k < result.efforts_.size(); ++k) result.efforts_[k][step] = efforts[k];
+    }
+
+    static void clearForces(BatchResult& result, std::size_t step)
+    {
+        for (ReactionSeries& series : result.reactions_)
+            series.fx[step] = series.fy[step] = series.normal[step] = series.moment[step] = 0.0;
+        for (std::vector<double>& effort : result.efforts_) effort[step] = 0.0;
+    }
+
+    static std::vector<StepStatus>& status(BatchResult& result) { return result.status_; }
+    static std::vector<std::pair<std::size_t, Outcome>>& failures(BatchResult& result) { return result.failures_; }
+};
+
+namespace {
+
+using Failures = std::vector<std::pair<std::size_t, Outcome>>;
+
+/// Steps per block of the parallel passes: enough to amortise a task, few enough to balance.
+constexpr std::size_t kBlock = 512;
+
+void checkResult(const Program& program, const BatchResult& result, const char* function)
+{
+    if (result.programId() != program.id())
+        throw std::invalid_argument(
+            fmt::format("{}: the result was built for {}, not for {}", function, result.programName(), program.name()));
+}
+
+void checkState(const Program& program, const ProgramState& state, const char* function)
+{
+    if (state.programId() != program.id())
+        throw std::invalid_argument(
+            fmt::format("{}: the state was built for {}, not for {}", function, state.programName(), program.name()));
+}
+
+void checkDrivers(const Program& program, const BatchDrivers& drivers, std::size_t steps, const char* function)
+{
+    const std::size_t expected = steps * program.plan().actuators.size();
+    const std::pair<std::span<const double>, const char*> spans[] = {
+        {drivers.x, "driver coordinates"}, {drivers.xd, "driver rates"}, {drivers.xdd, "driver accelerations"}};
+    for (const auto& [values, what] : spans) {
+        if (values.size() != expected)
+            throw std::invalid_argument(fmt::format("{}: {} {} given for {} steps of a plan with {} actuators",
+                                                    function, values.size(), what, steps,
+                                                    program.plan().actuators.size()));
+        const auto bad = std::find_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); });
+        if (bad != values.end())
+            throw std::invalid_argument(fmt::format("{}: {} {} is not finite", function, what, bad - values.begin()));
+    }
+}
+
+unsigned threadCount(unsigned threads)
+{
+#ifdef DYAD_HAS_TBB
+    const auto available = static_cast<unsigned>(tbb::this_task_arena::max_concurrency());
+    return threads == 0 ? std::max(available, 1u) : threads;
+#else
+    (void)threads;
+    return 1;
+#endif
+}
+
+void mergeFailures(Failures& into, std::vector<Failures>& parts)
+{
+    for (Failures& part : parts) into.insert(into.end(), part.begin(), part.end());
+    std::sort(into.begin(), into.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+}
+
+/// The forces of step `step` from its solved motion `bodies`, with `state` of this thread.
+void forcesOfStep(const Program& program, ProgramState& state, std::span<const BodyState> bodies, std::size_t step,
+                  BatchResult& result, Failures& failures)
+{
+    Outcome outcome = solveForces(program, state, bodies);
+    if (outcome.ok()) {
+        BatchAccess::recordForces(result, step, state);
+        return;
+    }
+    BatchAccess::status(result)[step] = outcome.status;
+    BatchAccess::clearForces(result, step);
+    failures.emplace_back(step, std::move(outcome));
+}
+
+void resetResult(BatchResult& result)
+{
+    std::fill(BatchAccess::status(result).begin(), BatchAccess::status(result).end(), StepStatus::ok);
+    BatchAccess::failures(result).clear();
+}
+
+void evaluateSerially(const Program& program, ProgramState& state, const BatchDrivers& drivers, BatchResult& result)
+{
+    const std::size_t n = program.plan().actuators.size();
+    const bool forces = program.computesForces();
+    for (std::size_t k = 0; k < result.steps(); ++k) {
+        Outcome outcome = evaluate(program, state, drivers.x.subspan(k * n, n), drivers.xd.subspan(k * n, n),
+                                   drivers.xdd.subspan(k * n, n));
+        BatchAccess::recordMotion(result, k, state.bodies());
+        if (forces) BatchAccess::recordForces(result, k, state);  // zero after a failure
+        if (!outcome.ok()) {
+            BatchAccess::status(result)[k] = outcome.status;
+            BatchAccess::failures(result).emplace_back(k, std::move(outcome));
+        }
+    }
+}
+
+#ifdef DYAD_HAS_TBB
+/// A block of steps between the pipeline's stages: the solved motion of every link.
+struct Block {
+    std::size_t begin = 0, end = 0;
+    std::vector<BodyState> bodies;  ///< (end − begin) × links
+    std::vector<char> solved;       ///< by step of the block
+};
+
+void evaluateInParallel(const Program& program, ProgramState& state, const BatchDrivers& drivers, BatchResult& result,
+                        unsigned threads)
+{
+    const std::size_t n = program.plan().actuators.size();
+    const std::size_t links = program.mechanism().links().size();
+    const std::size_t steps = result.steps();
+    tbb::enumerable_thread_specific<ProgramState> states([&] { return ProgramState(program); });
+    tbb::enumerable_thread_specific<Failures> forceFailures;
+    Failures& motionFailures = BatchAccess::failures(result);
+    std::size_t next = 0;
+    const auto motion = [&](tbb::flow_control& control) -> std::shared_ptr<Block> {
+        if (next >= steps) {
+            control.stop();
+            return {};
+        }
+        auto block = std::make_shared<Block>();
+        block->begin = next;
+        block->end = std::min(steps, next + kBlock);
+        next = block->end;
+        block->bodies.resize((block->end - block->begin) * links);
+        block->solved.resize(block->end - block->begin);
+        for (std::size_t k = block->begin; k < block->end; ++k) {
+            const auto x = drivers.x.subspan(k * n, n), xd = drivers.xd.subspan(k * n, n),
+                       xdd = drivers.xdd.subspan(k * n, n);
+            // The last step through evaluate(), which leaves the state as a serial run does.
+            Outcome outcome =
+                k + 1 == steps ? evaluate(program, state, x, xd, xdd) : solveMotion(program, state, x, xd, xdd);
+            const bool solved = outcome.ok() || outcome.stage == std::string_view("reactions");
+            const std::span<const BodyState> bodies = state.bodies();
+            std::copy(bodies.begin(), bodies.end(),
+                      block->bodies.begin() + static_cast<long>((k - block->begin) * links));
+            block->solved[k - block->begin] = solved ? 1 : 0;
+            BatchAccess::recordMotion(result, k, bodies);
+            if (!solved) {
+                BatchAccess::status(result)[k] = outcome.status;
+                BatchAccess::clearForces(result, k);
+                motionFailures.emplace_back(k, std::move(outcome));
+            }
+        }
+        return block;
+    };
+    const auto forces = [&](std::shared_ptr<Block> block) {
+        ProgramState& local = states.local();
+        Failures& failures = forceFailures.local();
+        for (std::size_t k = block->begin; k < block->end; ++k) {
+            if (!block->solved[k - block->begin]) continue;
+            const std::span<const BodyState> bodies(block->bodies.data() + (k - block->begin) * links, links);
+            forcesOfStep(program, local, bodies, k, result, failures);
+        }
+    };
+    tbb::task_arena arena(static_cast<int>(threads));
+    arena.execute([&] {
+        tbb::parallel_pipeline(
+            2 * threads, tbb::make_filter<void, std::shared_ptr<Block>>(tbb::filter_mode::serial_in_order, motion) &
+                             tbb::make_filter<std::shared_ptr<Block>, void>(tbb::filter_mode::parallel, forces));
+    });
+    std::vector<Failures> parts(forceFailures.begin(), forceFailures.end());
+    mergeFailures(motionFailures, parts);
+}
+#endif
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+
+BatchResult::BatchResult(const Program& program, std::size_t steps)
+    : programId_(program.id()), programName_(program.name()), steps_(steps)
+{
+    const Mechanism& mechanism = program.mechanism();
+    const Outputs& outputs = program.outputs();
+    bodySlot_.assign(mechanism.links().size(), -1);
+    jointSlot_.assign(mechanism.joints().size(), -1);
+    for (std::uint32_t l = 1; l < mechanism.links().size(); ++l)
+        if (outputs.allMotion ||
+            std::find(outputs.motionOf.begin(), outputs.motionOf.end(), LinkId{l}) != outputs.motionOf.end()) {
+            bodySlot_[l] = static_cast<int>(bodies_.size());
+            bodies_.push_back(LinkId{l});
+        }
+    if (program.computesForces()) {
+        for (std::uint32_t j = 0; j < mechanism.joints().size(); ++j)
+            if (outputs.allReactions || std::find(outputs.reactionsAt.begin(), outputs.reactionsAt.end(), JointId{j}) !=
+                                            outputs.reactionsAt.end()) {
+                jointSlot_[j] = static_cast<int>(joints_.size());
+                joints_.push_back(JointId{j});
+            }
+        if (outputs.efforts) efforts_.assign(program.plan().actuators.size(), std::vector<double>(steps, 0.0));
+    }
+    motion_.resize(bodies_.size());
+    for (MotionSeries& m : motion_)
+        for (std::vector<double>* v : {&m.x, &m.y, &m.phi, &m.c, &m.s, &m.vx, &m.vy, &m.omega, &m.ax, &m.ay, &m.alpha})
+            v->assign(steps, 0.0);
+    reactions_.resize(joints_.size());
+    for (ReactionSeries& r : reactions_)
+        for (std::vector<double>* v : {&r.fx, &r.fy, &r.normal, &r.moment}) v->assign(steps, 0.0);
+    status_.assign(steps, StepStatus::ok);
+}
+
+const MotionSeries& BatchResult::motion(LinkId link) const
+{
+    if (link.index() >= bodySlot_.size() || bodySlot_[link.index()] < 0)
+        throw std::invalid_argument(
+            fmt::format("BatchResult::motion: link {} is not recorded by {}", link.index(), programName_));
+    return motion_[static_cast<std::size_t>(bodySlot_[link.index()])];
+}
+
+const ReactionSeries& BatchResult::reaction(JointId joint) const
+{
+    if (joint.index() >= jointSlot_.size() || jointSlot_[joint.index()] < 0)
+        throw std::invalid_argument(
+            fmt::format("BatchResult::reaction: joint {} is not recorded by {}", joint.index(), programName_));
+    return reactions_[static_cast<std::size_t>(jointSlot_[joint.index()])];
+}
+
+std::span<const double> BatchResult::effort(std::size_t actuator) const
+{
+    if (actuator >= efforts_.size())
+        throw std::invalid_argument(fmt::format("BatchResult::effort: actuator {} of {} recorded by {}", actuator,
+                                                efforts_.size(), programName_));
+    return efforts_[actuator];
+}
+
+Outcome BatchResult::outcome(std::size_t step) const
+{
+    if (step >= steps_) throw std::invalid_argument(fmt::format("BatchResult::outcome: step {} of {}", step, steps_));
+    const auto at = std::lower_bound(failures_.begin(), failures_.end(), step,
+                                     [](const auto& failure, std::size_t s) { return failure.first < s; });
+    return at != failures_.end() && at->first == step ? at->second : Outcome::success();
+}
+
+std::size_t BatchResult::solved() const
+{
+    return static_cast<std::size_t>(std::count(status_.begin(), status_.end(), StepStatus::ok));
+}
+
+BodyState BatchResult::body(LinkId link, std::size_t step) const
+{
+    const MotionSeries& m = motion(link);
+    if (step >= steps_) throw std::invalid_argument(fmt::format("BatchResult::body: step {} of {}", step, steps_));
+    BodyState b;
+    b.r = Vec2(m.x[step], m.y[step]);
+    b.v = Vec2(m.vx[step], m.vy[step]);
+    b.a = Vec2(m.ax[step], m.ay[step]);
+    b.phi = m.phi[step];
+    b.c = m.c[step];
+    b.s = m.s[step];
+    b.omega = m.omega[step];
+    b.alpha = m.alpha[step];
+    return b;
+}
+
+JointReaction BatchResult::jointReaction(JointId joint, std::size_t step) const
+{
+    const ReactionSeries& r = reaction(joint);
+    if (step >= steps_)
+        throw std::invalid_argument(fmt::format("BatchResult::jointReaction: step {} of {}", step, steps_));
+    return JointReaction{Vec2(r.fx[step], r.fy[step]), r.normal[step], r.moment[step]};
+}
+
+bool parallelBuild()
+{
+#ifdef DYAD_HAS_TBB
+    return true;
+#else
+    return false;
+#endif
+}
+
+void evaluateBatch(const Program& program, ProgramState& state, const BatchDrivers& drivers, BatchResult& result,
+                   unsigned threads)
+{
+    checkState(program, state, "evaluateBatch");
+    checkResult(program, result, "evaluateBatch");
+    checkDrivers(program, drivers, result.steps(), "evaluateBatch");
+    resetResult(result);
+    const unsigned n = threadCount(threads);
+#ifdef DYAD_HAS_TBB
+    if (n > 1 && program.computesForces() && result.steps() > kBlock) {
+        evaluateInParallel(program, state, drivers, result, n);
+        return;
+    }
+#endif
+    (void)n;
+    evaluateSerially(program, state, drivers, result);
+}
+
+void solveForcesOver(const Program& program, std::span<const BodyState> motion, BatchResult& result, unsigned threads,
+                     std::span<const char> solved, StepStatus motionStatus)
+{
+    checkResult(program, result, "solveForcesOver");
+    const std::size_t links = program.mechanism().links().size();
+    const std::size_t steps = result.steps();
+    if (motion.size() != steps * links)
+        throw std::invalid_argument(
+            fmt::format("solveForcesOver: {} body states for {} steps of {} links", motion.size(), steps, links));
+    if (!solved.empty() && solved.size() != steps)
+        throw std::invalid_argument(fmt::format("solveForcesOver: {} solved flags for {} steps", solved.size(), steps));
+    if (motionStatus == StepStatus::ok)
+        throw std::invalid_argument("solveForcesOver: the status of an unsolved motion cannot be ok");
+    resetResult(result);
+    if (!program.computesForces()) return;
+    const auto run = [&](std::size_t begin, std::size_t end, ProgramState& state, Failures& failures) {
+        for (std::size_t k = begin; k < end; ++k) {
+            if (!solved.empty() && !solved[k]) {
+                BatchAccess::status(result)[k] = motionStatus;
+                BatchAccess::clearForces(result, k);
+                continue;
+            }
+            forcesOfStep(program, state, motion.subspan(k * links, links), k, result, failures);
+        }
+    };
+    const unsigned n = threadCount(threads);
+#ifdef DYAD_HAS_TBB
+    if (n > 1 && steps > kBlock) {
+        tbb::enumerable_thread_specific<ProgramState> states([&] { return ProgramState(program); });
+        tbb::enumerable_thread_specific<Failures> failures;
+        tbb::task_arena arena(static_cast<int>(n));
+        arena.execute([&] {
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, steps, kBlock),
+                              [&](const tbb::blocked_range<std::size_t>& range) {
+                                  run(range.begin(), range.end(), states.local(), failures.local());
+                              });
+        });
+        std::vector<Failures> parts(failures.begin(), failures.end());
+        mergeFailures(BatchAccess::failures(result), parts);
+        return;
+    }
+#endif
+    ProgramState state(program);
+    run(0, steps, state, BatchAccess::failures(result));
+}
+
+void evaluateBatches(std::span<const BatchJob> jobs, unsigned threads)
+{
+    for (std::size_t i = 0; i < jobs.size(); ++i) {
+        const BatchJob& job = jobs[i];
+        if (!job.program || !job.state || !job.result)
+            throw std::invalid_argument(fmt::format("evaluateBatches: job {} has a null program, state or result", i));
+        checkState(*job.program, *job.state, "evaluateBatches");
+        checkResult(*job.program, *job.result, "evaluateBatches");
+        checkDrivers(*job.program, job.drivers, job.result->steps(), "evaluateBatches");
+        for (std::size_t j = 0; j < i; ++j)
+            if (jobs[j].state == job.state || jobs[j].result == job.result)
+                throw std::invalid_argument(
+                    fmt::format("evaluateBatches: jobs {} and {} share a state or a result", j, i));
+    }
+    const unsigned n = threadCount(threads);
+#ifdef DYAD_HAS_TBB
+    if (n > 1 && jobs.size() > 1) {
+        tbb::task_arena arena(static_cast<int>(n));
+        arena.execute([&] {
+            tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
+                evaluateBatch(*jobs[i].program, *jobs[i].state, jobs[i].drivers, *jobs[i].result, 1);
+            });
+        });
+        return;
+    }
+#endif
+    (void)n;
+    for (const BatchJob& job : jobs) evaluateBatch(*job.program, *job.state, job.drivers, *job.result, 1);
+}
+
+}  // namespace dyad
