@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -67,8 +68,17 @@ struct BatchAccess {
         for (std::vector<double>& effort : result.efforts_) effort[step] = 0.0;
     }
 
+    static MotionSeries& motion(BatchResult& result, LinkId link)
+    {
+        return result.motion_[static_cast<std::size_t>(result.bodySlot_[link.index()])];
+    }
     static std::vector<StepStatus>& status(BatchResult& result) { return result.status_; }
     static std::vector<std::pair<std::size_t, Outcome>>& failures(BatchResult& result) { return result.failures_; }
+};
+
+/// The unwrapped angles of a state, for a batch whose angles were unwrapped after its motion.
+struct BatchStateAccess {
+    static double& phi(ProgramState& state, LinkId link) { return state.bodies_[link.index()].phi; }
 };
 
 namespace {
@@ -112,7 +122,7 @@ unsigned threadCount(unsigned threads)
 {
 #ifdef DYAD_HAS_TBB
     const auto available = static_cast<unsigned>(tbb::this_task_arena::max_concurrency());
-    return threads == 0 ? std::max(available, 1u) : threads;
+    return threads == 0 ? std::max(available, 1u) : std::min(threads, std::max(available, 1u));
 #else
     (void)threads;
     return 1;
@@ -162,6 +172,117 @@ void evaluateSerially(const Program& program, ProgramState& state, const BatchDr
 }
 
 #ifdef DYAD_HAS_TBB
+/// The RRR bodies whose angle the program unwraps, when every step's motion is a function
+/// of its driver values alone but for those angles: every forward group a crank measured
+/// from ground or an RRR dyad (no warm start, no angle read). Else nothing.
+std::optional<std::vector<LinkId>> statelessMotion(const Program& program)
+{
+    const Plan& plan = program.plan();
+    const Outputs& outputs = program.outputs();
+    std::vector<LinkId> unwrapped;
+    for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+        if (!program.runsForward(g)) continue;
+        const Group& group = plan.groups[g];
+        switch (program.kernel(g)) {
+        case KernelKind::crank:
+            for (std::uint32_t r : group.rows) {
+                const Row& row = plan.rows[r];
+                const bool fromGround =
+                    row.kind == RowKind::driveOrientation ||
+                    (row.kind == RowKind::driveAngle && (row.links[0] == kGround || row.links[1] == kGround));
+                if (row.actuator && !fromGround) return std::nullopt;
+            }
+            break;
+        case KernelKind::RRR:
+            for (LinkId l : group.links)
+                if (outputs.angles && (outputs.allMotion || std::find(outputs.motionOf.begin(), outputs.motionOf.end(),
+                                                                      l) != outputs.motionOf.end()))
+                    unwrapped.push_back(l);
+            break;
+        case KernelKind::closedForm:
+        case KernelKind::numeric: return std::nullopt;
+        }
+    }
+    return unwrapped;
+}
+
+/// A stateless motion (statelessMotion) in chunks on threads. Chunk 0 continues from the
+/// caller's state, the others from a fresh state: from a chunk's first fully solved step on,
+/// every value but the unwrapped angles is what the serial run gives; the steps before it
+/// (whose unsolved quantities keep the previous step's values) are evaluated again, in chunk
+/// order, from the state the previous chunk ended with. Then the angles are unwrapped by the
+/// kernels' own formula: the turns from step to step in parallel, their sum as a prefix.
+void evaluateInChunks(const Program& program, ProgramState& state, const BatchDrivers& drivers, BatchResult& result,
+                      unsigned threads, const std::vector<LinkId>& unwrapped)
+{
+    const std::size_t n = program.plan().actuators.size();
+    const std::size_t steps = result.steps();
+    const bool forces = program.computesForces();
+    const std::size_t chunks = std::clamp<std::size_t>(steps / kBlock, 1, 4 * static_cast<std::size_t>(threads));
+    std::vector<std::size_t> begin(chunks + 1);
+    for (std::size_t c = 0; c <= chunks; ++c) begin[c] = steps * c / chunks;
+    const std::vector<BodyState> initial(state.bodies().begin(), state.bodies().end());
+    std::vector<std::optional<ProgramState>> ends(chunks);
+    std::vector<std::size_t> firstSolved(chunks);
+    std::vector<Failures> failures(chunks);
+    const auto step = [&](ProgramState& s, std::size_t k, Failures& into) {
+        Outcome outcome = evaluate(program, s, drivers.x.subspan(k * n, n), drivers.xd.subspan(k * n, n),
+                                   drivers.xdd.subspan(k * n, n));
+        BatchAccess::recordMotion(result, k, s.bodies());
+        if (forces) BatchAccess::recordForces(result, k, s);
+        BatchAccess::status(result)[k] = outcome.status;
+        const bool solved = outcome.ok() || outcome.stage == std::string_view("reactions");  // the motion solved
+        if (!outcome.ok()) into.emplace_back(k, std::move(outcome));
+        return solved;
+    };
+    tbb::task_arena arena(static_cast<int>(threads));
+    arena.execute([&] {
+        tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+            ProgramState s = c == 0 ? state : ProgramState(program);
+            firstSolved[c] = begin[c + 1];
+            for (std::size_t k = begin[c]; k < begin[c + 1]; ++k)
+                if (step(s, k, failures[c]) && firstSolved[c] == begin[c + 1]) firstSolved[c] = k;
+            ends[c].emplace(std::move(s));
+        });
+    });
+    for (std::size_t c = 1; c < chunks; ++c) {
+        const std::size_t stop = firstSolved[c];
+        if (stop == begin[c]) continue;
+        ProgramState s = *ends[c - 1];
+        Failures redone;
+        for (std::size_t k = begin[c]; k < stop; ++k) step(s, k, redone);
+        Failures& f = failures[c];
+        f.erase(f.begin(),
+                std::find_if(f.begin(), f.end(), [&](const auto& failure) { return failure.first >= stop; }));
+        f.insert(f.begin(), redone.begin(), redone.end());
+        if (stop == begin[c + 1]) ends[c].emplace(std::move(s));
+    }
+    Failures& all = BatchAccess::failures(result);
+    for (Failures& f : failures) all.insert(all.end(), f.begin(), f.end());
+    state = std::move(*ends[chunks - 1]);
+    for (LinkId l : unwrapped) {
+        MotionSeries& m = BatchAccess::motion(result, l);
+        const BodyState& start = initial[l.index()];
+        // The turn of each step from the previous one, as setRotation takes it (patterns.hpp).
+        arena.execute([&] {
+            tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+                for (std::size_t k = begin[c]; k < begin[c + 1]; ++k) {
+                    const double pc = k == 0 ? start.c : m.c[k - 1], ps = k == 0 ? start.s : m.s[k - 1];
+                    const double sine = m.s[k] * pc - m.c[k] * ps;
+                    const double cosine = m.c[k] * pc + m.s[k] * ps;
+                    m.phi[k] = cosine > 0.0 ? std::atan(sine / cosine) : std::atan2(sine, cosine);
+                }
+            });
+        });
+        double phi = start.phi;
+        for (double& turn : m.phi) {
+            phi += turn;
+            turn = phi;
+        }
+        if (steps > 0) BatchStateAccess::phi(state, l) = phi;
+    }
+}
+
 /// A block of steps between the pipeline's stages: the solved motion of every link.
 struct Block {
     std::size_t begin = 0, end = 0;
@@ -345,9 +466,15 @@ void evaluateBatch(const Program& program, ProgramState& state, const BatchDrive
     resetResult(result);
     const unsigned n = threadCount(threads);
 #ifdef DYAD_HAS_TBB
-    if (n > 1 && program.computesForces() && result.steps() > kBlock) {
-        evaluateInParallel(program, state, drivers, result, n);
-        return;
+    if (n > 1 && result.steps() >= 2 * kBlock) {
+        if (const std::optional<std::vector<LinkId>> unwrapped = statelessMotion(program)) {
+            evaluateInChunks(program, state, drivers, result, n, *unwrapped);
+            return;
+        }
+        if (program.computesForces()) {
+            evaluateInParallel(program, state, drivers, result, n);
+            return;
+        }
     }
 #endif
     (void)n;

@@ -125,6 +125,7 @@ public:
 
 private:
     friend struct StateAccess;
+    friend struct BatchStateAccess;  ///< batch.cpp: the unwrapped angles after a parallel batch
     std::uint64_t programId_ = 0;
     std::string programName_;
     std::vector<BodyState> bodies_, drawn_;
