@@ -162,9 +162,17 @@ TEST_CASE("a batch gives bitwise the values of evaluate() step by step, serial a
     CHECK(result.bodies().size() == 3);
     CHECK(result.joints().size() == 4);
     CHECK(result.motion(crank).omega[10] == doctest::Approx(d.xd[10]));
-    // A second batch continues from the state: the angles keep unwrapping past 3 turns.
+    // A second batch continues from the state: bitwise the steps 3001 … 6001 of one run.
     BatchResult again(program, steps);
     evaluateBatch(program, state, d.view(), again, 2);
+    Drivers twice = d;
+    for (auto [into, from] : {std::pair{&twice.x, &d.x}, {&twice.xd, &d.xd}, {&twice.xdd, &d.xdd}})
+        into->insert(into->end(), from->begin(), from->end());
+    const Reference r = stepByStep(program, twice, 2 * steps);
+    std::size_t wrong = 0;
+    for (std::size_t k = 0; k < steps; ++k)
+        for (LinkId l : again.bodies()) wrong += sameBody(again.body(l, k), r.bodies[steps + k][l.index()]) ? 0 : 1;
+    CHECK(wrong == 0);
     CHECK(std::abs(again.motion(m.linkId("coupler")).phi[0] - result.motion(m.linkId("coupler")).phi[0]) < 1e-9);
 }
 

@@ -8,6 +8,10 @@ speed-accuracy.png  error (positions, reactions) against time per configuration,
 scaling.png         time per configuration against the number of groups of a chain of
                     four-bars, per method, with the fitted growth exponents; and the
                     time to decompose against the number of links
+batch.png           time per step of a batch against the number of steps (10^2 ... 10^6:
+                    the hand-written batched four-bar, the program's batch, evaluate() step
+                    by step) with the fitted exponents; the speed-up against threads
+                    (bench_batch, batch.json; drawn when that file exists)
 Times are CPU time per configuration (the counter s_per_config).
 """
 import json
@@ -130,6 +134,50 @@ def scaling():
     print("wrote", path)
 
 
+def batch():
+    runs = load("batch.json")
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 5))
+    labels = {"hand": "hand-written batched four-bar (SoA)", "program-hand": "program batch, the hand form's outputs",
+              "program-all": "program batch, everything analyze writes", "steps": "evaluate() step by step"}
+    for variant, style in [("hand", "P-"), ("program-hand", "*-"), ("program-all", "o-"), ("steps", "s--")]:
+        points = sorted((b["steps"], b["s_per_step"]) for b in runs if b["name"].startswith(f"batch/{variant}/"))
+        if not points:
+            continue
+        exponent = fit([p[0] for p in points], [p[0] * p[1] for p in points])
+        left.plot([p[0] for p in points], [p[1] * 1e9 for p in points], style,
+                  label=f"{labels[variant]}: total ∝ N^{exponent:.2f}")
+        print(f"batch/{variant}: total time grows as N^{exponent:.3f}; per step "
+              + ", ".join(f"{p[1] * 1e9:.0f} ns" for p in points))
+    left.set_xscale("log")
+    left.set_yscale("log")
+    left.set_xlabel("steps N")
+    left.set_ylabel("time per step [ns] (CPU)")
+    left.set_title("Four-bar, kinematics + kinetostatics over N steps")
+    left.grid(True, which="both", alpha=0.3)
+    left.legend(fontsize=8)
+    for variant, style in [("batch", "*-"), ("forces", "o-"), ("analysis", "s-")]:
+        points = sorted((b["threads"], b["real_time"]) for b in runs if b["name"].startswith(f"threads/{variant}/"))
+        if len(points) < 2:
+            continue
+        speedups = [points[0][1] / p[1] for p in points]
+        right.plot([p[0] for p in points], speedups, style, label=variant)
+        print(f"threads/{variant}: speed-up " + ", ".join(f"{p[0]:.0f}: {v:.2f}" for p, v in zip(points, speedups)))
+    right.plot([1, 2], [1, 2], ":", color="grey", label="linear")
+    right.set_xlabel("threads")
+    right.set_ylabel("speed-up (wall time, 10^5 steps)")
+    right.set_title("Threads (oneTBB)")
+    right.grid(True, alpha=0.3)
+    right.legend(fontsize=8)
+    fig.tight_layout()
+    path = os.path.join(output, "batch.png")
+    fig.savefig(path, dpi=110)
+    print("wrote", path)
+
+
 if __name__ == "__main__":
-    speed_accuracy()
-    scaling()
+    if os.path.exists(os.path.join(results, "kinematics.json")):
+        speed_accuracy()
+    if os.path.exists(os.path.join(results, "scaling.json")):
+        scaling()
+    if os.path.exists(os.path.join(results, "batch.json")):
+        batch()
