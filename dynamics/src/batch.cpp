@@ -13,7 +13,6 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 
 #ifdef DYAD_HAS_TBB
 #include <tbb/blocked_range.h>
@@ -129,11 +128,13 @@ unsigned threadCount(unsigned threads)
 #endif
 }
 
+#ifdef DYAD_HAS_TBB
 void mergeFailures(Failures& into, std::vector<Failures>& parts)
 {
     for (Failures& part : parts) into.insert(into.end(), part.begin(), part.end());
     std::sort(into.begin(), into.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
 }
+#endif
 
 /// The forces of step `step` from its solved motion `bodies`, with `state` of this thread.
 void forcesOfStep(const Program& program, ProgramState& state, std::span<const BodyState> bodies, std::size_t step,
@@ -523,6 +524,7 @@ void solveForcesOver(const Program& program, std::span<const BodyState> motion, 
         return;
     }
 #endif
+    (void)n;
     ProgramState state(program);
     run(0, steps, state, BatchAccess::failures(result));
 }
