@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -86,6 +87,24 @@ using Failures = std::vector<std::pair<std::size_t, Outcome>>;
 
 /// Steps per block of the parallel passes: enough to amortise a task, few enough to balance.
 constexpr std::size_t kBlock = 512;
+
+#ifdef DYAD_HAS_TBB
+/// Happens-before edges ThreadSanitizer can see around oneTBB's scheduler, whose own
+/// synchronisation is inside libtbb (not instrumented): the caller publishes before a
+/// parallel region, each task acquires at its start and releases at its end, the caller
+/// acquires after the region. One atomic operation per task (a block of steps).
+class Handoff {
+public:
+    Handoff() { gate_.store(1, std::memory_order_release); }
+    void enter() const { (void)gate_.load(std::memory_order_acquire); }
+    void leave() { (void)done_.fetch_add(1, std::memory_order_acq_rel); }
+    void collect() const { (void)done_.load(std::memory_order_acquire); }
+
+private:
+    std::atomic<int> gate_{0};
+    std::atomic<std::size_t> done_{0};
+};
+#endif
 
 void checkResult(const Program& program, const BatchResult& result, const char* function)
 {
@@ -237,15 +256,19 @@ void evaluateInChunks(const Program& program, ProgramState& state, const BatchDr
         return solved;
     };
     tbb::task_arena arena(static_cast<int>(threads));
+    Handoff chunked;
     arena.execute([&] {
         tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+            chunked.enter();
             ProgramState s = c == 0 ? state : ProgramState(program);
             firstSolved[c] = begin[c + 1];
             for (std::size_t k = begin[c]; k < begin[c + 1]; ++k)
                 if (step(s, k, failures[c]) && firstSolved[c] == begin[c + 1]) firstSolved[c] = k;
             ends[c].emplace(std::move(s));
+            chunked.leave();
         });
     });
+    chunked.collect();
     for (std::size_t c = 1; c < chunks; ++c) {
         const std::size_t stop = firstSolved[c];
         if (stop == begin[c]) continue;
@@ -265,16 +288,20 @@ void evaluateInChunks(const Program& program, ProgramState& state, const BatchDr
         MotionSeries& m = BatchAccess::motion(result, l);
         const BodyState& start = initial[l.index()];
         // The turn of each step from the previous one, as setRotation takes it (patterns.hpp).
+        Handoff turns;
         arena.execute([&] {
             tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+                turns.enter();
                 for (std::size_t k = begin[c]; k < begin[c + 1]; ++k) {
                     const double pc = k == 0 ? start.c : m.c[k - 1], ps = k == 0 ? start.s : m.s[k - 1];
                     const double sine = m.s[k] * pc - m.c[k] * ps;
                     const double cosine = m.c[k] * pc + m.s[k] * ps;
                     m.phi[k] = cosine > 0.0 ? std::atan(sine / cosine) : std::atan2(sine, cosine);
                 }
+                turns.leave();
             });
         });
+        turns.collect();
         double phi = start.phi;
         for (double& turn : m.phi) {
             phi += turn;
@@ -287,8 +314,9 @@ void evaluateInChunks(const Program& program, ProgramState& state, const BatchDr
 /// A block of steps between the pipeline's stages: the solved motion of every link.
 struct Block {
     std::size_t begin = 0, end = 0;
-    std::vector<BodyState> bodies;  ///< (end − begin) × links
-    std::vector<char> solved;       ///< by step of the block
+    std::vector<BodyState> bodies;   ///< (end − begin) × links
+    std::vector<char> solved;        ///< by step of the block
+    std::atomic<bool> ready{false};  ///< released by the motion stage (see Handoff)
 };
 
 void evaluateInParallel(const Program& program, ProgramState& state, const BatchDrivers& drivers, BatchResult& result,
@@ -301,7 +329,10 @@ void evaluateInParallel(const Program& program, ProgramState& state, const Batch
     tbb::enumerable_thread_specific<Failures> forceFailures;
     Failures& motionFailures = BatchAccess::failures(result);
     std::size_t next = 0;
+    Handoff stages;
+    std::atomic<std::size_t> turn{0};  // the motion stage's invocations, ordered (see Handoff)
     const auto motion = [&](tbb::flow_control& control) -> std::shared_ptr<Block> {
+        (void)turn.load(std::memory_order_acquire);
         if (next >= steps) {
             control.stop();
             return {};
@@ -330,9 +361,12 @@ void evaluateInParallel(const Program& program, ProgramState& state, const Batch
                 motionFailures.emplace_back(k, std::move(outcome));
             }
         }
+        block->ready.store(true, std::memory_order_release);
+        turn.fetch_add(1, std::memory_order_acq_rel);
         return block;
     };
     const auto forces = [&](std::shared_ptr<Block> block) {
+        (void)block->ready.load(std::memory_order_acquire);
         ProgramState& local = states.local();
         Failures& failures = forceFailures.local();
         for (std::size_t k = block->begin; k < block->end; ++k) {
@@ -340,6 +374,7 @@ void evaluateInParallel(const Program& program, ProgramState& state, const Batch
             const std::span<const BodyState> bodies(block->bodies.data() + (k - block->begin) * links, links);
             forcesOfStep(program, local, bodies, k, result, failures);
         }
+        stages.leave();
     };
     tbb::task_arena arena(static_cast<int>(threads));
     arena.execute([&] {
@@ -347,6 +382,8 @@ void evaluateInParallel(const Program& program, ProgramState& state, const Batch
             2 * threads, tbb::make_filter<void, std::shared_ptr<Block>>(tbb::filter_mode::serial_in_order, motion) &
                              tbb::make_filter<std::shared_ptr<Block>, void>(tbb::filter_mode::parallel, forces));
     });
+    stages.collect();
+    (void)turn.load(std::memory_order_acquire);
     std::vector<Failures> parts(forceFailures.begin(), forceFailures.end());
     mergeFailures(motionFailures, parts);
 }
@@ -513,12 +550,16 @@ void solveForcesOver(const Program& program, std::span<const BodyState> motion, 
         tbb::enumerable_thread_specific<ProgramState> states([&] { return ProgramState(program); });
         tbb::enumerable_thread_specific<Failures> failures;
         tbb::task_arena arena(static_cast<int>(n));
+        Handoff blocks;
         arena.execute([&] {
             tbb::parallel_for(tbb::blocked_range<std::size_t>(0, steps, kBlock),
                               [&](const tbb::blocked_range<std::size_t>& range) {
+                                  blocks.enter();
                                   run(range.begin(), range.end(), states.local(), failures.local());
+                                  blocks.leave();
                               });
         });
+        blocks.collect();
         std::vector<Failures> parts(failures.begin(), failures.end());
         mergeFailures(BatchAccess::failures(result), parts);
         return;
@@ -547,11 +588,15 @@ void evaluateBatches(std::span<const BatchJob> jobs, unsigned threads)
 #ifdef DYAD_HAS_TBB
     if (n > 1 && jobs.size() > 1) {
         tbb::task_arena arena(static_cast<int>(n));
+        Handoff each;
         arena.execute([&] {
             tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
+                each.enter();
                 evaluateBatch(*jobs[i].program, *jobs[i].state, jobs[i].drivers, *jobs[i].result, 1);
+                each.leave();
             });
         });
+        each.collect();
         return;
     }
 #endif
