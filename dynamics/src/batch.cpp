@@ -16,10 +16,8 @@
 #include <stdexcept>
 
 #ifdef DYAD_HAS_TBB
-#include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 #endif
 
@@ -89,21 +87,44 @@ using Failures = std::vector<std::pair<std::size_t, Outcome>>;
 constexpr std::size_t kBlock = 512;
 
 #ifdef DYAD_HAS_TBB
-/// Happens-before edges ThreadSanitizer can see around oneTBB's scheduler, whose own
-/// synchronisation is inside libtbb (not instrumented): the caller publishes before a
-/// parallel region, each task acquires at its start and releases at its end, the caller
-/// acquires after the region. One atomic operation per task (a block of steps).
-class Handoff {
+/// A parallel_for body that reaches the tasks through an atomic pointer: the hand-over that
+/// oneTBB does inside libtbb (not instrumented) is then visible to ThreadSanitizer (preset
+/// tsan), and each task releases its writes to the caller.
+template <class Context>
+class Relay {
 public:
-    Handoff() { gate_.store(1, std::memory_order_release); }
-    void enter() const { (void)gate_.load(std::memory_order_acquire); }
-    void leave() { (void)done_.fetch_add(1, std::memory_order_acq_rel); }
-    void collect() const { (void)done_.load(std::memory_order_acquire); }
+    explicit Relay(Context* context) { context_.store(context, std::memory_order_release); }
+    Relay(const Relay& other)
+    {
+        context_.store(other.context_.load(std::memory_order_acquire), std::memory_order_release);
+    }
+    Relay& operator=(const Relay&) = delete;
+    ~Relay() = default;
+    void operator()(std::size_t i) const
+    {
+        Context* context = context_.load(std::memory_order_acquire);
+        (*context->body)(i);
+        (void)context->done.fetch_add(1, std::memory_order_acq_rel);
+    }
 
 private:
-    std::atomic<int> gate_{0};
-    std::atomic<std::size_t> done_{0};
+    std::atomic<Context*> context_;
 };
+
+/// Calls body(i) for every i in [0, count) on up to `threads` threads; returns when all
+/// are done, their writes visible to the caller.
+template <class Body>
+void forEach(unsigned threads, std::size_t count, const Body& body)
+{
+    struct Context {
+        const Body* body;
+        std::atomic<std::size_t> done{0};
+    };
+    Context context{&body};
+    tbb::task_arena arena(static_cast<int>(threads));
+    arena.execute([&] { tbb::parallel_for(std::size_t{0}, count, Relay<Context>(&context)); });
+    (void)context.done.load(std::memory_order_acquire);
+}
 #endif
 
 void checkResult(const Program& program, const BatchResult& result, const char* function)
@@ -255,20 +276,13 @@ void evaluateInChunks(const Program& program, ProgramState& state, const BatchDr
         if (!outcome.ok()) into.emplace_back(k, std::move(outcome));
         return solved;
     };
-    tbb::task_arena arena(static_cast<int>(threads));
-    Handoff chunked;
-    arena.execute([&] {
-        tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
-            chunked.enter();
-            ProgramState s = c == 0 ? state : ProgramState(program);
-            firstSolved[c] = begin[c + 1];
-            for (std::size_t k = begin[c]; k < begin[c + 1]; ++k)
-                if (step(s, k, failures[c]) && firstSolved[c] == begin[c + 1]) firstSolved[c] = k;
-            ends[c].emplace(std::move(s));
-            chunked.leave();
-        });
+    forEach(threads, chunks, [&](std::size_t c) {
+        ProgramState s = c == 0 ? state : ProgramState(program);
+        firstSolved[c] = begin[c + 1];
+        for (std::size_t k = begin[c]; k < begin[c + 1]; ++k)
+            if (step(s, k, failures[c]) && firstSolved[c] == begin[c + 1]) firstSolved[c] = k;
+        ends[c].emplace(std::move(s));
     });
-    chunked.collect();
     for (std::size_t c = 1; c < chunks; ++c) {
         const std::size_t stop = firstSolved[c];
         if (stop == begin[c]) continue;
@@ -288,20 +302,14 @@ void evaluateInChunks(const Program& program, ProgramState& state, const BatchDr
         MotionSeries& m = BatchAccess::motion(result, l);
         const BodyState& start = initial[l.index()];
         // The turn of each step from the previous one, as setRotation takes it (patterns.hpp).
-        Handoff turns;
-        arena.execute([&] {
-            tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
-                turns.enter();
-                for (std::size_t k = begin[c]; k < begin[c + 1]; ++k) {
-                    const double pc = k == 0 ? start.c : m.c[k - 1], ps = k == 0 ? start.s : m.s[k - 1];
-                    const double sine = m.s[k] * pc - m.c[k] * ps;
-                    const double cosine = m.c[k] * pc + m.s[k] * ps;
-                    m.phi[k] = cosine > 0.0 ? std::atan(sine / cosine) : std::atan2(sine, cosine);
-                }
-                turns.leave();
-            });
+        forEach(threads, chunks, [&](std::size_t c) {
+            for (std::size_t k = begin[c]; k < begin[c + 1]; ++k) {
+                const double pc = k == 0 ? start.c : m.c[k - 1], ps = k == 0 ? start.s : m.s[k - 1];
+                const double sine = m.s[k] * pc - m.c[k] * ps;
+                const double cosine = m.c[k] * pc + m.s[k] * ps;
+                m.phi[k] = cosine > 0.0 ? std::atan(sine / cosine) : std::atan2(sine, cosine);
+            }
         });
-        turns.collect();
         double phi = start.phi;
         for (double& turn : m.phi) {
             phi += turn;
@@ -311,79 +319,51 @@ void evaluateInChunks(const Program& program, ProgramState& state, const BatchDr
     }
 }
 
-/// A block of steps between the pipeline's stages: the solved motion of every link.
-struct Block {
-    std::size_t begin = 0, end = 0;
-    std::vector<BodyState> bodies;   ///< (end − begin) × links
-    std::vector<char> solved;        ///< by step of the block
-    std::atomic<bool> ready{false};  ///< released by the motion stage (see Handoff)
-};
-
+/// A motion with warm starts: solved step after step on the calling thread, a super-block
+/// of steps at a time, each super-block's force solves then spread over the threads in
+/// blocks (per-thread states).
 void evaluateInParallel(const Program& program, ProgramState& state, const BatchDrivers& drivers, BatchResult& result,
                         unsigned threads)
 {
     const std::size_t n = program.plan().actuators.size();
     const std::size_t links = program.mechanism().links().size();
     const std::size_t steps = result.steps();
+    const std::size_t super = 16 * kBlock * threads;
     tbb::enumerable_thread_specific<ProgramState> states([&] { return ProgramState(program); });
     tbb::enumerable_thread_specific<Failures> forceFailures;
     Failures& motionFailures = BatchAccess::failures(result);
-    std::size_t next = 0;
-    Handoff stages;
-    std::atomic<std::size_t> turn{0};  // the motion stage's invocations, ordered (see Handoff)
-    const auto motion = [&](tbb::flow_control& control) -> std::shared_ptr<Block> {
-        (void)turn.load(std::memory_order_acquire);
-        if (next >= steps) {
-            control.stop();
-            return {};
-        }
-        auto block = std::make_shared<Block>();
-        block->begin = next;
-        block->end = std::min(steps, next + kBlock);
-        next = block->end;
-        block->bodies.resize((block->end - block->begin) * links);
-        block->solved.resize(block->end - block->begin);
-        for (std::size_t k = block->begin; k < block->end; ++k) {
+    std::vector<BodyState> bodies(std::min(steps, super) * links);
+    std::vector<char> solved(std::min(steps, super));
+    for (std::size_t first = 0; first < steps; first += super) {
+        const std::size_t last = std::min(steps, first + super);
+        for (std::size_t k = first; k < last; ++k) {
             const auto x = drivers.x.subspan(k * n, n), xd = drivers.xd.subspan(k * n, n),
                        xdd = drivers.xdd.subspan(k * n, n);
             // The last step through evaluate(), which leaves the state as a serial run does.
             Outcome outcome =
                 k + 1 == steps ? evaluate(program, state, x, xd, xdd) : solveMotion(program, state, x, xd, xdd);
-            const bool solved = outcome.ok() || outcome.stage == std::string_view("reactions");
-            const std::span<const BodyState> bodies = state.bodies();
-            std::copy(bodies.begin(), bodies.end(),
-                      block->bodies.begin() + static_cast<long>((k - block->begin) * links));
-            block->solved[k - block->begin] = solved ? 1 : 0;
-            BatchAccess::recordMotion(result, k, bodies);
-            if (!solved) {
+            const bool ok = outcome.ok() || outcome.stage == std::string_view("reactions");  // the motion solved
+            const std::span<const BodyState> now = state.bodies();
+            std::copy(now.begin(), now.end(), bodies.begin() + static_cast<long>((k - first) * links));
+            solved[k - first] = ok ? 1 : 0;
+            BatchAccess::recordMotion(result, k, now);
+            if (!ok) {
                 BatchAccess::status(result)[k] = outcome.status;
                 BatchAccess::clearForces(result, k);
                 motionFailures.emplace_back(k, std::move(outcome));
             }
         }
-        block->ready.store(true, std::memory_order_release);
-        turn.fetch_add(1, std::memory_order_acq_rel);
-        return block;
-    };
-    const auto forces = [&](std::shared_ptr<Block> block) {
-        (void)block->ready.load(std::memory_order_acquire);
-        ProgramState& local = states.local();
-        Failures& failures = forceFailures.local();
-        for (std::size_t k = block->begin; k < block->end; ++k) {
-            if (!block->solved[k - block->begin]) continue;
-            const std::span<const BodyState> bodies(block->bodies.data() + (k - block->begin) * links, links);
-            forcesOfStep(program, local, bodies, k, result, failures);
-        }
-        stages.leave();
-    };
-    tbb::task_arena arena(static_cast<int>(threads));
-    arena.execute([&] {
-        tbb::parallel_pipeline(
-            2 * threads, tbb::make_filter<void, std::shared_ptr<Block>>(tbb::filter_mode::serial_in_order, motion) &
-                             tbb::make_filter<std::shared_ptr<Block>, void>(tbb::filter_mode::parallel, forces));
-    });
-    stages.collect();
-    (void)turn.load(std::memory_order_acquire);
+        const std::size_t blocks = (last - first + kBlock - 1) / kBlock;
+        forEach(threads, blocks, [&](std::size_t b) {
+            ProgramState& local = states.local();
+            Failures& failures = forceFailures.local();
+            for (std::size_t k = first + b * kBlock; k < std::min(last, first + (b + 1) * kBlock); ++k) {
+                if (!solved[k - first]) continue;
+                forcesOfStep(program, local, std::span<const BodyState>(bodies).subspan((k - first) * links, links), k,
+                             result, failures);
+            }
+        });
+    }
     std::vector<Failures> parts(forceFailures.begin(), forceFailures.end());
     mergeFailures(motionFailures, parts);
 }
@@ -549,17 +529,9 @@ void solveForcesOver(const Program& program, std::span<const BodyState> motion, 
     if (n > 1 && steps > kBlock) {
         tbb::enumerable_thread_specific<ProgramState> states([&] { return ProgramState(program); });
         tbb::enumerable_thread_specific<Failures> failures;
-        tbb::task_arena arena(static_cast<int>(n));
-        Handoff blocks;
-        arena.execute([&] {
-            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, steps, kBlock),
-                              [&](const tbb::blocked_range<std::size_t>& range) {
-                                  blocks.enter();
-                                  run(range.begin(), range.end(), states.local(), failures.local());
-                                  blocks.leave();
-                              });
+        forEach(n, (steps + kBlock - 1) / kBlock, [&](std::size_t b) {
+            run(b * kBlock, std::min(steps, (b + 1) * kBlock), states.local(), failures.local());
         });
-        blocks.collect();
         std::vector<Failures> parts(failures.begin(), failures.end());
         mergeFailures(BatchAccess::failures(result), parts);
         return;
@@ -587,16 +559,9 @@ void evaluateBatches(std::span<const BatchJob> jobs, unsigned threads)
     const unsigned n = threadCount(threads);
 #ifdef DYAD_HAS_TBB
     if (n > 1 && jobs.size() > 1) {
-        tbb::task_arena arena(static_cast<int>(n));
-        Handoff each;
-        arena.execute([&] {
-            tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
-                each.enter();
-                evaluateBatch(*jobs[i].program, *jobs[i].state, jobs[i].drivers, *jobs[i].result, 1);
-                each.leave();
-            });
+        forEach(n, jobs.size(), [&](std::size_t i) {
+            evaluateBatch(*jobs[i].program, *jobs[i].state, jobs[i].drivers, *jobs[i].result, 1);
         });
-        each.collect();
         return;
     }
 #endif
