@@ -1,7 +1,8 @@
 // Batched and parallel evaluation (dyad/dynamics/batch.hpp). The motion of a batch runs
 // step after step through solveMotion (the angle unwrap and the numeric warm starts carry
-// from one step to the next); the force solves depend on their step's motion only, so they
-// run in blocks on per-thread states, overlapped with the motion by a two-stage pipeline.
+// from one step to the next) unless the program's motion is stateless (crank and RRR
+// kernels: chunks on threads, the angle unwrap a prefix pass); the force solves depend on
+// their step's motion only, so they run in blocks on per-thread states.
 // Each value is computed by the same code on the same inputs as evaluate() would, hence
 // bitwise the same for any number of threads.
 #include "dyad/dynamics/batch.hpp"
