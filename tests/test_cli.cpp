@@ -1,24 +1,35 @@
 // The dyad tool's own messages: --version, exit codes (2 bad input, 3 internal error),
 // unknown --actuator, --animate with --forces, the same `--json FILE` for report and
 // analyze with the loader's warnings, and what `check` prints (link lengths, joint axes in
-// degrees, Grashof types, constructed points, the motion in the file's units).
+// degrees, Grashof types, constructed points, the motion in the file's units), the
+// buffered `analyze` writers against the stream writers they replace (the same bytes), and
+// when the progress bar is drawn.
 #include <doctest/doctest.h>
 
 #ifdef DYAD_TOOL
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <fmt/format.h>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "analysis_output.hpp"
 #include "dyad/core/errors.hpp"
+#include "dyad/core/load.hpp"
 #include "format.hpp"
+#include "progress.hpp"
+#include "support/cli_reference_writers.hpp"
 
 namespace fs = std::filesystem;
 
@@ -259,5 +270,153 @@ motion: {{by: motor, from: 80 deg}}
           "double-rocker (non-Grashof, triple-rocker): no link turns fully (s + l = 1.7 > p + q = 1.65)");
     CHECK(typeOf(1.0, 0.5, 1.0, 0.5) ==
           "change point: the loop can fold flat, where its motion may switch branch (s + l = 1.5 = p + q = 1.5)");
+}
+
+namespace {
+
+/// The CSV and JSON of `analysis` by the buffered writers and by the reference stream writers.
+void checkSameOutput(const dyad::Mechanism& m, const dyad::Analysis& analysis)
+{
+    std::ostringstream csv, referenceCsv, json, referenceJson;
+    dyad::cli::writeCsv(csv, m, analysis);
+    dyad::cli::reference::writeCsv(referenceCsv, m, analysis);
+    dyad::cli::writeJson(json, m, analysis);
+    dyad::cli::reference::writeJson(referenceJson, m, analysis);
+    CHECK(csv.str().size() == referenceCsv.str().size());
+    CHECK(csv.str() == referenceCsv.str());
+    CHECK(json.str().size() == referenceJson.str().size());
+    CHECK(json.str() == referenceJson.str());
+}
+
+std::vector<fs::path> modelsIn(const fs::path& dir)
+{
+    std::vector<fs::path> models;
+    for (const auto& entry : fs::directory_iterator(dir))
+        if (entry.path().extension() == ".yaml") models.push_back(entry.path());
+    std::sort(models.begin(), models.end());
+    return models;
+}
+
+}  // namespace
+
+TEST_CASE("analyze --csv/--json: the buffered writers write the same bytes as the stream writers, for every sample")
+{
+    std::vector<fs::path> models = modelsIn(kSamples);
+    // Steps that cannot be assembled, blocked steps and narrow gaps.
+    for (const fs::path& p : modelsIn(fs::path(DYAD_TESTS_DIR) / "reference" / "cases")) models.push_back(p);
+    REQUIRE(models.size() > 10);
+    for (const fs::path& path : models) {
+        CAPTURE(path.string());
+        const dyad::Mechanism m = dyad::loadMechanism(path.string());
+        for (const dyad::Method method : {dyad::Method::plan, dyad::Method::global}) {
+            CAPTURE(static_cast<int>(method));
+            dyad::AnalysisOptions options;
+            options.method = method;
+            checkSameOutput(m, dyad::analyze(m, options));
+        }
+    }
+    // Two DOF with a slide, a prismatic joint and loader warnings (names and escapes in the header).
+    const dyad::Mechanism slips = dyad::loadMechanismFromString(kModel, "slips \"quoted\".yaml");
+    checkSameOutput(slips, dyad::analyze(slips));
+}
+
+TEST_CASE("analyze --csv/--json: the same bytes for any double, over more than one output block")
+{
+    // The four-bar's sweep with every value replaced by a random double: random bit patterns
+    // (NaN, inf, subnormals, huge), whole numbers, short decimals, -0, powers of ten at the
+    // switch to exponents; 2 000 steps make several megabyte blocks of JSON.
+    std::string text = readFile(kSamples + "/fourbar.yaml");
+    const std::size_t at = text.find("steps: 49");
+    REQUIRE(at != std::string::npos);
+    text.replace(at, 9, "steps: 2000");
+    const dyad::Mechanism m = dyad::loadMechanismFromString(text, "fourbar-2000.yaml");
+    dyad::Analysis analysis = dyad::analyze(m);
+    std::mt19937_64 random(16);
+    std::uniform_int_distribution<int> kind(0, 5);
+    std::uniform_int_distribution<int> exponent(-30, 30);
+    const auto value = [&]() -> double {
+        switch (kind(random)) {
+        case 0: return std::bit_cast<double>(random());
+        case 1: return static_cast<double>(static_cast<std::int64_t>(random() % 2001) - 1000);
+        case 2: return static_cast<double>(random() % 100000) / 1000.0;
+        case 3: return random() % 2 ? -0.0 : 0.0;
+        case 4: return std::pow(10.0, exponent(random)) * (random() % 2 ? 1.0 : -1.0);
+        default: return std::uniform_real_distribution<double>(-1e3, 1e3)(random);
+        }
+    };
+    const auto replace = [&](dyad::Vec2& v) { v = dyad::Vec2(value(), value()); };
+    for (dyad::AnalysisStep& step : analysis.steps) {
+        for (double& c : step.coordinates) c = value();
+        for (dyad::BodyState& b : step.bodies) {
+            replace(b.r);
+            replace(b.v);
+            replace(b.a);
+            b.setAngle(value());
+            b.omega = value();
+            b.alpha = value();
+        }
+        for (dyad::ForceStep& f : step.forces) {
+            for (auto& e : f.efforts) e = value();
+            for (double& r : f.rateRatios) r = value();
+            for (auto& c : f.convertedEfforts) c = value();
+            if (f.virtualPowerResidual) f.virtualPowerResidual = value();
+            for (dyad::JointReaction& r : f.reactions) {
+                replace(r.force);
+                r.normal = value();
+                r.moment = value();
+            }
+        }
+    }
+    for (dyad::DeadPoint& d : analysis.deadPoints) {
+        d.fraction = value();
+        for (double& c : d.coordinates) c = value();
+    }
+    checkSameOutput(m, analysis);
+}
+
+TEST_CASE("the progress bar: only when enabled, from the first second on, at most ten times a second")
+{
+    using dyad::cli::ProgressBar;
+    CHECK(ProgressBar::line("analyze", 5000, 20000) ==
+          "dyad: analyze [#######.......................]  25% 5000/20000");
+    CHECK(ProgressBar::line("write JSON", 20, 20) == "dyad: write JSON [##############################] 100% 20/20");
+    CHECK(ProgressBar::line("analyze", 0, 0) == "dyad: analyze [##############################] 100% 0/0");
+
+    ProgressBar off(false);
+    for (const double elapsed : {0.0, 1.5, 10.0}) CHECK(off.update("analyze", 1, 2, elapsed).empty());
+    CHECK(off.finish().empty());
+
+    ProgressBar bar(true);
+    CHECK(bar.update("analyze", 10, 100, 0.2).empty());  // not before a second
+    CHECK(bar.finish().empty());                         // nothing drawn, nothing to clear
+    CHECK(bar.update("analyze", 50, 100, 1.0) == "\r" + ProgressBar::line("analyze", 50, 100));
+    CHECK(bar.update("analyze", 51, 100, 1.05).empty());  // within a tenth of a second
+    CHECK(bar.update("analyze", 60, 100, 1.1) == "\r" + ProgressBar::line("analyze", 60, 100));
+    CHECK(bar.update("analyze", 100, 100, 1.12) == "\r" + ProgressBar::line("analyze", 100, 100));  // the end
+    // A shorter line overwrites the rest of the longer one.
+    const std::string longer = ProgressBar::line("analyze", 100, 100);
+    const std::string shorter = ProgressBar::line("w", 1, 9);
+    CHECK(bar.update("w", 1, 9, 1.3) == "\r" + shorter + std::string(longer.size() - shorter.size(), ' '));
+    CHECK(bar.finish() == "\r" + std::string(shorter.size(), ' ') + "\r");
+    CHECK(bar.finish().empty());
+}
+
+TEST_CASE("--quiet: in the help of report and analyze; no bar when standard error is not a terminal")
+{
+    for (const char* command : {"report", "analyze"}) {
+        CAPTURE(command);
+        const Run help = tool(std::string(command) + " --help");
+        CHECK(help.code == 0);
+        CHECK(help.out.find("-q,--quiet") != std::string::npos);
+    }
+    const std::string model = "'" + kSamples + "/fourbar.yaml'";
+    const Run quiet = tool("analyze " + model + " --quiet --csv /dev/null");
+    CHECK(quiet.code == 0);
+    CHECK(quiet.err.empty());
+    // Standard error is a file here: never a bar, whatever the run's length.
+    const Run redirected = tool("analyze " + model + " --json /dev/null --csv /dev/null");
+    CHECK(redirected.code == 0);
+    CHECK(redirected.err.find('\r') == std::string::npos);
+    CHECK(redirected.err.empty());
 }
 #endif

@@ -351,6 +351,8 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
             }
         }
         analysis.steps.push_back(std::move(step));
+        if (options.onProgress)
+            options.onProgress(analysis.steps.size(), static_cast<std::size_t>(mechanism.motion().steps));
     };
     (void)sweep(mechanism, analysis.motionPlan, sweepOptions);
 

@@ -23,6 +23,10 @@ void registerCommands(CLI::App& app, Options& options)
         command->add_option("--method", options.method, "plan (closed form where possible), numeric, global")
             ->check(CLI::IsMember({"plan", "numeric", "global"}));
     };
+    const auto quietOption = [&](CLI::App* command) {
+        command->add_flag("-q,--quiet", options.quiet,
+                          "no progress bar on standard error (it is shown only on a terminal, for runs over a second)");
+    };
     CLI::App* check = app.add_subcommand("check", "load a model and print its summary");
     check->add_option("model", options.model, "model file (YAML or JSON)")->required();
     check->callback([&] { options.command = "check"; });
@@ -31,6 +35,7 @@ void registerCommands(CLI::App& app, Options& options)
     report->add_option("model", options.model, "model file (YAML or JSON)")->required();
     report->add_option("--json", options.jsonFile, "write the report as JSON to this file ('-' = stdout)");
     methodOption(report);
+    quietOption(report);
     report->callback([&] { options.command = "report"; });
 
     CLI::App* analyze = app.add_subcommand("analyze", "the sweep: kinematics, efforts and reactions per step");
@@ -39,6 +44,7 @@ void registerCommands(CLI::App& app, Options& options)
     analyze->add_option("--json", options.jsonFile, "write the steps as JSON to this file ('-' = stdout)");
     analyze->add_option("--actuator", options.actuators, "only these actuators' forces (repeatable)");
     methodOption(analyze);
+    quietOption(analyze);
     analyze->callback([&] { options.command = "analyze"; });
 
     CLI::App* draw = app.add_subcommand("draw", "draw the mechanism, its groups and joint classes as SVG");

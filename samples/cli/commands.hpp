@@ -20,6 +20,7 @@ struct Options {
     std::string drawPair;                ///< draw --pair A,B (two actuator sets)
     bool animate = false;                ///< draw --animate
     bool forces = false;                 ///< draw --forces
+    bool quiet = false;                  ///< report/analyze --quiet: no progress bar
 };
 
 void registerCommands(CLI::App& app, Options& options);

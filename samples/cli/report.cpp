@@ -11,6 +11,7 @@
 #include "dyad/core/load.hpp"
 #include "dyad/dynamics/analysis.hpp"
 #include "format.hpp"
+#include "progress.hpp"
 
 namespace dyad::cli {
 
@@ -372,7 +373,10 @@ int runReport(const Options& options)
     const Mechanism m = loadMechanism(options.model);
     AnalysisOptions analysisOptions;
     analysisOptions.method = parseMethod(options.method);
+    TerminalProgress progress(options.quiet);
+    analysisOptions.onProgress = [&](std::size_t done, std::size_t total) { progress.update("report", done, total); };
     const Analysis analysis = analyze(m, analysisOptions);
+    progress.finish();
     if (!options.jsonFile.empty())
         writeOutput(options.jsonFile, [&](std::ostream& o) { o << toJson(m, analysis).dump(2) << '\n'; });
     else

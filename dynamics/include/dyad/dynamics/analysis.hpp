@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -27,6 +28,8 @@ struct ActuatorSet {
 struct AnalysisOptions {
     Method method = Method::plan;
     std::vector<ActuatorId> only;  ///< restrict the force analysis to these actuators (empty: all)
+    /// Called after each step of the sweep with the steps done and the motion's step count.
+    std::function<void(std::size_t done, std::size_t total)> onProgress;
 };
 
 /// The forces under one actuator set at one step.
