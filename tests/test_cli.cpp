@@ -20,6 +20,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <array>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -372,6 +373,51 @@ TEST_CASE("analyze --csv/--json: the same bytes for any double, over more than o
         for (double& c : d.coordinates) c = value();
     }
     checkSameOutput(m, analysis);
+}
+
+TEST_CASE("formatGeneral12 writes what fmt's {:.12g} writes, for any double")
+{
+    std::mt19937_64 random(12);
+    std::vector<double> values = {0.0,
+                                  -0.0,
+                                  1.0,
+                                  -1.0,
+                                  0.5,
+                                  1e-4,
+                                  9.99999999999e-5,
+                                  1e-5,
+                                  1e12,
+                                  999999999999.0,
+                                  999999999999.5,
+                                  999999999999.4,
+                                  0.1234567890125,
+                                  0.1234567890135,
+                                  1e308,
+                                  5e-324,
+                                  2.2250738585072014e-308,
+                                  123456789012345678.0};
+    for (int e = -310; e <= 308; ++e) {
+        const double p = std::pow(10.0, e);
+        values.insert(values.end(), {p, std::nextafter(p, 0.0), std::nextafter(p, 2 * p), 9.999999999995 * p,
+                                     9.9999999999949 * p, 1.00000000000050 * p});
+    }
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    std::uniform_int_distribution<int> exponent(-20, 20);
+    for (int k = 0; k < 400000; ++k) {
+        values.push_back(std::bit_cast<double>(random()));
+        values.push_back(unit(random) * std::pow(10.0, exponent(random)));
+        // Ties at the twelfth digit: a 13-digit decimal ending in 5.
+        const auto digits = static_cast<double>(random() % 9'000'000'000'000ULL + 1'000'000'000'000ULL);
+        values.push_back((std::floor(digits / 10.0) * 10.0 + 5.0) * std::pow(10.0, exponent(random) - 12));
+    }
+    std::size_t differ = 0;
+    for (const double v : values) {
+        std::array<char, 32> text{};
+        const std::string mine(text.data(), dyad::cli::formatGeneral12(text.data(), v));
+        const std::string reference = fmt::format("{:.12g}", v);
+        if (mine != reference && ++differ < 10) CHECK_MESSAGE(mine == reference, fmt::format("{:a}", v));
+    }
+    CHECK(differ == 0);
 }
 
 TEST_CASE("the progress bar: only when enabled, from the first second on, at most ten times a second")

@@ -3,7 +3,11 @@
 #include <fmt/compile.h>
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <ostream>
@@ -210,6 +214,29 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
         }
     }
     return cols;
+}
+
+/// 10^k in long double for k = kLowest… (the scale factors of formatGeneral12).
+constexpr int kLowestPower = -300, kHighestPower = 340;
+const std::array<long double, kHighestPower - kLowestPower + 1>& powersOfTen()
+{
+    static const auto table = [] {
+        std::array<long double, kHighestPower - kLowestPower + 1> powers{};
+        for (int k = kLowestPower; k <= kHighestPower; ++k)
+            powers[static_cast<std::size_t>(k - kLowestPower)] = std::pow(10.0L, static_cast<long double>(k));
+        return powers;
+    }();
+    return table;
+}
+
+/// The text of `digits` (exactly `count` digits, leading zeros included) at `out`.
+char* writeDigits(char* out, std::uint64_t digits, int count)
+{
+    for (int k = count - 1; k >= 0; --k) {
+        out[k] = static_cast<char>('0' + digits % 10);
+        digits /= 10;
+    }
+    return out + count;
 }
 
 void appendCsvField(Buffer& buffer, std::string_view text)
@@ -586,6 +613,77 @@ void writeStep(PrettyWriter& json, const Mechanism& m, const Analysis& analysis,
 
 }  // namespace
 
+char* formatGeneral12(char* out, double value)
+{
+    constexpr int kPrecision = 12;
+    const auto exact = [&] { return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value); };
+    if (!std::isfinite(value) || std::numeric_limits<long double>::digits < 64) return exact();
+    if (std::signbit(value)) *out++ = '-';
+    if (value == 0.0) {
+        *out++ = '0';
+        return out;
+    }
+    // |value| = m·10^(e − 11) with 10^11 ≤ m < 10^12: e = ⌊log10 |value|⌋ from the binary
+    // exponent (⌊(e2 − 1)·log10 2⌋ is e or e − 1), m scaled in long double (64-bit
+    // mantissa: m is off by less than 10^-6, 11 orders below its last digit).
+    int binaryExponent = 0;
+    (void)std::frexp(value, &binaryExponent);
+    int exponent = static_cast<int>(std::floor((binaryExponent - 1) * 0.30102999566398120));
+    const long double magnitude = std::fabs(static_cast<long double>(value));
+    const auto scaled = [&](int e) {
+        return magnitude * powersOfTen()[static_cast<std::size_t>(kPrecision - 1 - e - kLowestPower)];
+    };
+    long double m = scaled(exponent);
+    if (m >= 1e12L) m = scaled(++exponent);
+    if (m < 1e11L) m = scaled(--exponent);
+    const long double whole = std::floor(m);
+    const long double fraction = m - whole;
+    // Too close to a tie to round in long double: the exact (bignum) formatter decides.
+    if (std::fabs(fraction - 0.5L) < 1e-4L || m < 1e11L || m >= 1e12L) {
+        if (std::signbit(value)) --out;
+        return exact();
+    }
+    auto digits = static_cast<std::uint64_t>(whole) + (fraction > 0.5L ? 1 : 0);
+    if (digits == 1'000'000'000'000ULL) {
+        digits = 100'000'000'000ULL;
+        ++exponent;
+    }
+    std::array<char, kPrecision> text{};
+    writeDigits(text.data(), digits, kPrecision);
+    int significant = kPrecision;  // without the trailing zeros
+    while (significant > 1 && text[static_cast<std::size_t>(significant - 1)] == '0') --significant;
+    if (exponent >= -4 && exponent < kPrecision) {
+        // Fixed: the digits around the decimal point.
+        if (exponent < 0) {
+            *out++ = '0';
+            *out++ = '.';
+            for (int k = 0; k < -exponent - 1; ++k) *out++ = '0';
+            std::memcpy(out, text.data(), static_cast<std::size_t>(significant));
+            return out + significant;
+        }
+        const int integer = exponent + 1;
+        std::memcpy(out, text.data(), static_cast<std::size_t>(integer));
+        out += integer;
+        if (significant > integer) {
+            *out++ = '.';
+            std::memcpy(out, text.data() + integer, static_cast<std::size_t>(significant - integer));
+            out += significant - integer;
+        }
+        return out;
+    }
+    // Exponential: d.ddde±XX (at least two exponent digits).
+    *out++ = text[0];
+    if (significant > 1) {
+        *out++ = '.';
+        std::memcpy(out, text.data() + 1, static_cast<std::size_t>(significant - 1));
+        out += significant - 1;
+    }
+    *out++ = 'e';
+    *out++ = exponent < 0 ? '-' : '+';
+    const int e = std::abs(exponent);
+    return writeDigits(out, static_cast<std::uint64_t>(e), e >= 100 ? 3 : 2);
+}
+
 void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis, const WriteProgress& progress)
 {
     const DeadPointIndex deadPoints(analysis);
@@ -604,7 +702,10 @@ void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis, c
         for (const Column& c : cols) {
             buffer.push_back(',');
             const std::optional<double> v = c.value(step);
-            if (v && std::isfinite(*v)) fmt::format_to(std::back_inserter(buffer), FMT_COMPILE("{:.12g}"), *v);
+            if (v && std::isfinite(*v)) {
+                std::array<char, 32> text{};
+                buffer.append(text.data(), formatGeneral12(text.data(), *v));
+            }
         }
         buffer.push_back('\n');
         flushIfFull(out, buffer);

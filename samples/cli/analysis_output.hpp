@@ -14,6 +14,11 @@ namespace dyad::cli {
 /// Called while writing with the steps written and the steps there are.
 using WriteProgress = std::function<void(std::size_t done, std::size_t total)>;
 
+/// `value` as fmt's `{:.12g}` (and printf's `%.12g`) writes it: 12 significant digits,
+/// trailing zeros dropped, an exponent below 1e-4 and from 1e12 on. `out` has room for 32
+/// characters; returns the end.
+char* formatGeneral12(char* out, double value);
+
 /// One row per step: `step,status,` then the columns of docs/cli.md; numbers as
 /// `{:.12g}`, an empty cell for a value not solved (never NaN or inf).
 void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis, const WriteProgress& progress = {});
