@@ -216,19 +216,6 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
     return cols;
 }
 
-/// 10^k in long double for k = kLowest… (the scale factors of formatGeneral12).
-constexpr int kLowestPower = -300, kHighestPower = 340;
-const std::array<long double, kHighestPower - kLowestPower + 1>& powersOfTen()
-{
-    static const auto table = [] {
-        std::array<long double, kHighestPower - kLowestPower + 1> powers{};
-        for (int k = kLowestPower; k <= kHighestPower; ++k)
-            powers[static_cast<std::size_t>(k - kLowestPower)] = std::pow(10.0L, static_cast<long double>(k));
-        return powers;
-    }();
-    return table;
-}
-
 /// The text of `digits` (exactly `count` digits, leading zeros included) at `out`.
 char* writeDigits(char* out, std::uint64_t digits, int count)
 {
@@ -616,42 +603,50 @@ void writeStep(PrettyWriter& json, const Mechanism& m, const Analysis& analysis,
 char* formatGeneral12(char* out, double value)
 {
     constexpr int kPrecision = 12;
-    const auto exact = [&] { return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value); };
-    if (!std::isfinite(value) || std::numeric_limits<long double>::digits < 64) return exact();
+    if (!std::isfinite(value)) return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
     if (std::signbit(value)) *out++ = '-';
     if (value == 0.0) {
         *out++ = '0';
         return out;
     }
-    // |value| = m·10^(e − 11) with 10^11 ≤ m < 10^12: e = ⌊log10 |value|⌋ from the binary
-    // exponent (⌊(e2 − 1)·log10 2⌋ is e or e − 1), m scaled in long double (64-bit
-    // mantissa: m is off by less than 10^-6, 11 orders below its last digit).
-    int binaryExponent = 0;
-    (void)std::frexp(value, &binaryExponent);
-    int exponent = static_cast<int>(std::floor((binaryExponent - 1) * 0.30102999566398120));
-    const long double magnitude = std::fabs(static_cast<long double>(value));
-    const auto scaled = [&](int e) {
-        return magnitude * powersOfTen()[static_cast<std::size_t>(kPrecision - 1 - e - kLowestPower)];
-    };
-    long double m = scaled(exponent);
-    if (m >= 1e12L) m = scaled(++exponent);
-    if (m < 1e11L) m = scaled(--exponent);
-    const long double whole = std::floor(m);
-    const long double fraction = m - whole;
-    // Too close to a tie to round in long double: the exact (bignum) formatter decides.
-    if (std::fabs(fraction - 0.5L) < 1e-4L || m < 1e11L || m >= 1e12L) {
+    if (std::fabs(value) < std::numeric_limits<double>::min()) {  // subnormal: see below
         if (std::signbit(value)) --out;
-        return exact();
+        return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
     }
-    auto digits = static_cast<std::uint64_t>(whole) + (fraction > 0.5L ? 1 : 0);
-    if (digits == 1'000'000'000'000ULL) {
-        digits = 100'000'000'000ULL;
-        ++exponent;
+    // A normal double (a binary ulp below 10^-15 of it, far below the 12-digit grid): the shortest decimal that reads
+    // back as `value` (Dragonbox: digits·10^e, no trailing zeros), rounded to 12 digits. That is the exact value
+    // rounded to 12 digits: with 12 digits or fewer it is on the 12-digit grid, less than half a binary ulp from the
+    // value; with 14 or more, no 13-digit tie lies between it and the value (that tie would
+    // be a shorter decimal reading back as the value); with 13 it is the nearest 13-digit
+    // decimal, so only a 13-digit tie itself (…5) leaves the side open: fmt decides.
+    const auto decimal = fmt::detail::dragonbox::to_decimal(std::fabs(value));
+    std::uint64_t digits = decimal.significand;
+    int count = 1;
+    for (std::uint64_t d = digits; d >= 10; d /= 10) ++count;
+    int exponent = decimal.exponent + count - 1;  // of the leading digit
+    if (count > kPrecision) {
+        std::uint64_t dropped = 1;
+        for (int k = kPrecision; k < count; ++k) dropped *= 10;
+        const std::uint64_t rest = digits % dropped, half = dropped / 2;
+        if (rest == half) {
+            if (std::signbit(value)) --out;
+            return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
+        }
+        digits = digits / dropped + (rest > half ? 1 : 0);
+        count = kPrecision;
+        if (digits == 1'000'000'000'000ULL) {
+            digits = 100'000'000'000ULL;
+            ++exponent;
+        }
+    }
+    while (digits % 10 == 0 && count > 1) {  // the trailing zeros a rounding up leaves
+        digits /= 10;
+        --count;
     }
     std::array<char, kPrecision> text{};
-    writeDigits(text.data(), digits, kPrecision);
-    int significant = kPrecision;  // without the trailing zeros
-    while (significant > 1 && text[static_cast<std::size_t>(significant - 1)] == '0') --significant;
+    text.fill('0');  // the zeros up to the decimal point of a whole number (1200)
+    writeDigits(text.data(), digits, count);
+    const int significant = count;
     if (exponent >= -4 && exponent < kPrecision) {
         // Fixed: the digits around the decimal point.
         if (exponent < 0) {
