@@ -13,6 +13,7 @@
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "format.hpp"
@@ -216,13 +217,44 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
     return cols;
 }
 
+/// 10^k for k = 0…19.
+constexpr std::array<std::uint64_t, 20> kPowersOfTen = [] {
+    std::array<std::uint64_t, 20> powers{};
+    std::uint64_t p = 1;
+    for (std::uint64_t& power : powers) {
+        power = p;
+        p *= 10;
+    }
+    return powers;
+}();
+
+/// The number of decimal digits of `value` (1 for 0).
+int digitCount(std::uint64_t value)
+{
+    int count = 1;
+    while (count < 20 && value >= kPowersOfTen[static_cast<std::size_t>(count)]) ++count;
+    return count;
+}
+
+/// "00" "01" … "99": two digits at a time.
+constexpr std::array<char, 200> kDigitPairs = [] {
+    std::array<char, 200> pairs{};
+    for (std::size_t k = 0; k < 100; ++k) {
+        pairs[2 * k] = static_cast<char>('0' + k / 10);
+        pairs[2 * k + 1] = static_cast<char>('0' + k % 10);
+    }
+    return pairs;
+}();
+
 /// The text of `digits` (exactly `count` digits, leading zeros included) at `out`.
 char* writeDigits(char* out, std::uint64_t digits, int count)
 {
-    for (int k = count - 1; k >= 0; --k) {
-        out[k] = static_cast<char>('0' + digits % 10);
-        digits /= 10;
+    int at = count;
+    for (; at >= 2; at -= 2) {
+        std::memcpy(out + at - 2, kDigitPairs.data() + 2 * (digits % 100), 2);
+        digits /= 100;
     }
+    if (at == 1) out[0] = static_cast<char>('0' + digits % 10);
     return out + count;
 }
 
@@ -621,18 +653,29 @@ char* formatGeneral12(char* out, double value)
     // decimal, so only a 13-digit tie itself (…5) leaves the side open: fmt decides.
     const auto decimal = fmt::detail::dragonbox::to_decimal(std::fabs(value));
     std::uint64_t digits = decimal.significand;
-    int count = 1;
-    for (std::uint64_t d = digits; d >= 10; d /= 10) ++count;
+    int count = digitCount(digits);
     int exponent = decimal.exponent + count - 1;  // of the leading digit
     if (count > kPrecision) {
-        std::uint64_t dropped = 1;
-        for (int k = kPrecision; k < count; ++k) dropped *= 10;
-        const std::uint64_t rest = digits % dropped, half = dropped / 2;
+        // Shortest digits have at most 17: a constant divisor per case (a multiplication).
+        std::uint64_t kept = 0, rest = 0, half = 0;
+        const auto split = [&](auto dropped) {
+            kept = digits / dropped;
+            rest = digits - kept * dropped;
+            half = dropped / 2;
+        };
+        switch (count - kPrecision) {
+        case 1: split(std::integral_constant<std::uint64_t, 10>{}); break;
+        case 2: split(std::integral_constant<std::uint64_t, 100>{}); break;
+        case 3: split(std::integral_constant<std::uint64_t, 1000>{}); break;
+        case 4: split(std::integral_constant<std::uint64_t, 10000>{}); break;
+        case 5: split(std::integral_constant<std::uint64_t, 100000>{}); break;
+        default: split(kPowersOfTen[static_cast<std::size_t>(count - kPrecision)]); break;
+        }
         if (rest == half) {
             if (std::signbit(value)) --out;
             return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
         }
-        digits = digits / dropped + (rest > half ? 1 : 0);
+        digits = kept + (rest > half ? 1 : 0);
         count = kPrecision;
         if (digits == 1'000'000'000'000ULL) {
             digits = 100'000'000'000ULL;
