@@ -29,7 +29,7 @@ struct AnalysisOptions {
     Method method = Method::plan;
     std::vector<ActuatorId> only;  ///< restrict the force analysis to these actuators (empty: all)
     /// Called after each step of the sweep with the steps done and the motion's step count.
-    std::function<void(std::size_t done, std::size_t total)> onProgress;
+    std::function<void(std::size_t done, std::size_t total)> onProgress = {};
 };
 
 /// The forces under one actuator set at one step.
