@@ -9,8 +9,8 @@
 //                             (tests/support/cli_reference_writers.hpp)
 // Counters: s_per_step (CPU time per step), bytes_per_second and MB for the writers.
 //
-//   bench_tool --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true \
-//       --benchmark_out=samples/bench/results/tool.json --benchmark_out_format=json
+//   bench_tool --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true
+//              --benchmark_out=samples/bench/results/tool.json --benchmark_out_format=json
 #include <benchmark/benchmark.h>
 
 #include <filesystem>

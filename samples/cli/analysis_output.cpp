@@ -727,6 +727,7 @@ void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis, c
     const DeadPointIndex deadPoints(analysis);
     const std::vector<Column> cols = columns(m, analysis, deadPoints);
     Buffer buffer;
+    buffer.reserve(kBlockSize + 64 * 1024);
     append(buffer, "step,status");
     for (const Column& c : cols) {
         buffer.push_back(',');
@@ -740,9 +741,10 @@ void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis, c
         for (const Column& c : cols) {
             buffer.push_back(',');
             const std::optional<double> v = c.value(step);
-            if (v && std::isfinite(*v)) {
-                std::array<char, 32> text{};
-                buffer.append(text.data(), formatGeneral12(text.data(), *v));
+            if (v && std::isfinite(*v)) {  // formatted in place: room for 32 characters, then the length
+                const std::size_t at = buffer.size();
+                buffer.resize(at + 32);
+                buffer.resize(static_cast<std::size_t>(formatGeneral12(buffer.data() + at, *v) - buffer.data()));
             }
         }
         buffer.push_back('\n');
