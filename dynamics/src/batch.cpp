@@ -241,8 +241,7 @@ std::optional<std::vector<LinkId>> statelessMotion(const Program& program)
                                                                       l) != outputs.motionOf.end()))
                     unwrapped.push_back(l);
             break;
-        case KernelKind::closedForm:
-        case KernelKind::numeric: return std::nullopt;
+        default: return std::nullopt;  // the other kernels are not (yet) known to read no state
         }
     }
     return unwrapped;
