@@ -3,6 +3,7 @@
 // independent global reference, analytic slider-crank and slot mechanisms, a 2-DOF five-bar,
 // toggles and unassemblable inputs (never NaN).
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 
 #include <array>
 #include <cmath>
@@ -440,4 +441,61 @@ TEST_CASE("the fused pass equals the stages in order: solveKinematics and solveR
     }
     CHECK(failures > 0);  // the comparison covered failing steps, not only ok ones
     CHECK(steps > 200);
+}
+
+TEST_CASE("misuse: a Data built for another plan with as many groups throws, never writes out of bounds")
+{
+    // The class-III six-bar's `motor` plan is crank{crank}, triad{ternary, l1, l2, l3}; its
+    // `tilt` plan generic{ternary, l1, l2}, RRR{crank, l3}: two groups each.
+    const Mechanism m = mech::triadMechanism().build();
+    const ActuatorId motor[] = {m.actuatorId("motor")}, tilt[] = {m.actuatorId("tilt")};
+    const Plan motorPlan = decompose(m, motor);
+    const Plan tiltPlan = decompose(m, tilt);
+    REQUIRE(motorPlan.groups.size() == tiltPlan.groups.size());
+    Data tiltData(m, tiltPlan);
+    const double x[] = {m.motion().coordinate(0, 0)}, xd[] = {1.0}, xdd[] = {0.0};
+    const std::string why = fmt::format(
+        "the Data was not built for this plan: group 0 ({}) has 3 rows and 3 unknowns, "
+        "its workspace is 9×9",
+        motorPlan.groups[0].label(m));
+    CHECK_THROWS_WITH_AS(solveKinematics(m, motorPlan, tiltData, x, xd, xdd), ("solveKinematics: " + why).c_str(),
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS(solvePositions(m, motorPlan, tiltData, x), ("solvePositions: " + why).c_str(),
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS(solveVelocities(m, motorPlan, tiltData, xd), ("solveVelocities: " + why).c_str(),
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS(solveAccelerations(m, motorPlan, tiltData, xdd), ("solveAccelerations: " + why).c_str(),
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS(solveRates(m, motorPlan, tiltData, xd, xdd), ("solveRates: " + why).c_str(),
+                         std::invalid_argument);
+    // One group's solve with another group's workspace.
+    std::array<std::span<const double>, 3> values{x, xd, xdd};
+    double scale = -1.0;
+    KinematicStage failed = KinematicStage::position;
+    CHECK_THROWS_WITH_AS(
+        solveGroupKinematics(m, motorPlan, 0, tiltData.bodies, tiltData.groups[0], values, KinematicStage::position,
+                             KinematicStage::acceleration, x, scale, SolveOptions{}, failed),
+        fmt::format("solveGroupKinematics: group 0 ({}) has 3 unknowns, its workspace is 9×9 ({} body "
+                    "states for {} links)",
+                    motorPlan.groups[0].label(m), m.links().size(), m.links().size())
+            .c_str(),
+        std::invalid_argument);
+    // The Data of another mechanism (fewer links), and of a plan with other actuators.
+    const Mechanism fourBar = mech::fourBar().build();
+    const ActuatorId fourBarMotor[] = {fourBar.actuatorId("motor")};
+    Data fourBarData(fourBar, decompose(fourBar, fourBarMotor));
+    CHECK_THROWS_WITH_AS(solveKinematics(m, motorPlan, fourBarData, x, xd, xdd),
+                         fmt::format("solveKinematics: the Data was not built for this plan: it holds {} body states "
+                                     "for {} links",
+                                     fourBar.links().size(), m.links().size())
+                             .c_str(),
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS(actuatorRate(m, motor[0], fourBarData),
+                         fmt::format("actuatorRate: the Data holds {} body states for {} links", fourBar.links().size(),
+                                     m.links().size())
+                             .c_str(),
+                         std::invalid_argument);
+    // The right Data still solves.
+    Data motorData(m, motorPlan);
+    CHECK(solveKinematics(m, motorPlan, motorData, x, xd, xdd).ok());
 }

@@ -3,6 +3,7 @@
 // power between actuators (cylinder, force, torque, slide), prismatic and slot reactions
 // by hand, dead points, never NaN.
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 
 #include <cmath>
 #include <numbers>
@@ -84,9 +85,8 @@ Outcome solveAt(const Mechanism& m, const Plan& plan, Data& data, double x, doub
     return solveKinematics(m, plan, data, std::vector<double>{x}, std::vector<double>{xd}, std::vector<double>{xdd});
 }
 
-bool finite(const ForceData& f)
+bool finite(const Reactions& f)
 {
-    if (!f.multipliers.allFinite()) return false;
     for (const JointReaction& r : f.reactions)
         if (!std::isfinite(r.force.x()) || !std::isfinite(r.force.y()) || !std::isfinite(r.normal) ||
             !std::isfinite(r.moment))
@@ -118,20 +118,22 @@ TEST_CASE("static hand calculation: a crank holding its weight needs m·g·(L/2)
                             .build();
     const Plan plan = handPlan(m, {"motor"}, {{"crank"}});
     Data data(m, plan);
-    ForceData forces(m, plan);
+    Reactions forces;
     for (double angle : {0.0, 30.0, 90.0, 135.0, 200.0, -60.0}) {
         INFO("angle ", angle);
         const double theta = deg(angle);
         REQUIRE(solveKinematics(m, plan, data, std::vector<double>{theta}, std::vector<double>{2.0},
                                 std::vector<double>{5.0})
                     .ok());
-        REQUIRE(solveReactions(m, plan, data.bodies, AnalysisMode::statics, forces).ok());
+        forces = solveReactions(m, plan, data.bodies, AnalysisMode::statics);
+        REQUIRE(forces.outcome.ok());
         CHECK(forces.efforts[0] == doctest::Approx(mass * g * (L / 2) * std::cos(theta)));
         CHECK(forces.reactions[0].force.x() == doctest::Approx(0.0).scale(1.0));
         CHECK(forces.reactions[0].force.y() == doctest::Approx(mass * g));
         CHECK(forces.reactions[0].moment == 0.0);
         // With inertia: ground force = m a_G − m g, torque = I_O α + m g (L/2) cos θ.
-        REQUIRE(solveReactions(m, plan, data.bodies, AnalysisMode::kinetostatic, forces).ok());
+        forces = solveReactions(m, plan, data.bodies, AnalysisMode::kinetostatic);
+        REQUIRE(forces.outcome.ok());
         const double omega = 2.0, alpha = 5.0;
         const Vec2 aG = (L / 2) * (alpha * Vec2(-std::sin(theta), std::cos(theta)) -
                                    omega * omega * Vec2(std::cos(theta), std::sin(theta)));
@@ -139,7 +141,8 @@ TEST_CASE("static hand calculation: a crank holding its weight needs m·g·(L/2)
         CHECK(forces.reactions[0].force.x() == doctest::Approx(mass * aG.x()).scale(1.0));
         CHECK(forces.reactions[0].force.y() == doctest::Approx(mass * aG.y() + mass * g));
         // kinematic mode: no loads at all
-        REQUIRE(solveReactions(m, plan, data.bodies, AnalysisMode::kinematic, forces).ok());
+        forces = solveReactions(m, plan, data.bodies, AnalysisMode::kinematic);
+        REQUIRE(forces.outcome.ok());
         CHECK(forces.efforts[0] == 0.0);
     }
 }
@@ -162,11 +165,12 @@ TEST_CASE("loads by hand: a spring with damping pulls, a following force turns w
                             .build();
     const Plan plan = handPlan(m, {"motor"}, {{"crank"}});
     Data data(m, plan);
-    ForceData forces(m, plan);
+    Reactions forces;
     // As drawn, turning at ω = 2: |SA| = 1, d|SA|/dt = −ω (A moves up, towards S): T = 50 − 8.
     REQUIRE(solveKinematics(m, plan, data, std::vector<double>{0.0}, std::vector<double>{2.0}, std::vector<double>{0.0})
                 .ok());
-    REQUIRE(solveReactions(m, plan, data.bodies, AnalysisMode::statics, forces).ok());
+    forces = solveReactions(m, plan, data.bodies, AnalysisMode::statics);
+    REQUIRE(forces.outcome.ok());
     CHECK(forces.wrenches[1].force.x() == doctest::Approx(3.0));
     CHECK(forces.wrenches[1].force.y() == doctest::Approx(42.0));  // pulled up towards S
     CHECK(forces.wrenches[1].moment == doctest::Approx(42.0));
@@ -177,7 +181,8 @@ TEST_CASE("loads by hand: a spring with damping pulls, a following force turns w
     REQUIRE(
         solveKinematics(m, plan, data, std::vector<double>{kPi / 2}, std::vector<double>{0.0}, std::vector<double>{0.0})
             .ok());
-    REQUIRE(solveReactions(m, plan, data.bodies, AnalysisMode::statics, forces).ok());
+    forces = solveReactions(m, plan, data.bodies, AnalysisMode::statics);
+    REQUIRE(forces.outcome.ok());
     CHECK(forces.wrenches[1].force.x() == doctest::Approx(50.0 + 0.0));
     CHECK(forces.wrenches[1].force.y() == doctest::Approx(3.0));
     CHECK(forces.wrenches[1].moment == doctest::Approx(-50.0));  // (0,1)×(50,3) = −50
@@ -207,16 +212,16 @@ TEST_CASE("group-by-group multipliers equal one global group and the Lagrange re
             std::vector<std::string> all;
             for (const auto& g : alternative.groups) all.insert(all.end(), g.begin(), g.end());
             const Plan global = handPlan(m, alternative.actuators, {all});
-            ForceData a(m, plan), b(m, global);
-            Outcome oa = solveReactions(m, plan, data.bodies, m.analysis(), a);
+            Reactions a, b;
+            a = solveReactions(m, plan, data.bodies, m.analysis());
+            Outcome oa = a.outcome;
             if (status(oa) == "dead-point") continue;  // e.g. the cylinder through O
             REQUIRE_MESSAGE(oa.ok(), describe(oa));
-            REQUIRE(solveReactions(m, global, data.bodies, m.analysis(), b).ok());
+            b = solveReactions(m, global, data.bodies, m.analysis());
+            REQUIRE(b.outcome.ok());
             GlobalSolution reference;
             REQUIRE(globalMultipliers(m, plan.actuators, data.bodies, m.analysis(), reference).ok());
             const double scale = std::max(1.0, reference.multipliers.cwiseAbs().maxCoeff());
-            CHECK((a.multipliers - b.multipliers).cwiseAbs().maxCoeff() <= 1e-9 * scale);
-            CHECK((a.multipliers - reference.multipliers).cwiseAbs().maxCoeff() <= 1e-9 * scale);
             CHECK(a.efforts[0] == doctest::Approx(reference.efforts[0]).epsilon(1e-9).scale(1.0));
             for (std::size_t j = 0; j < m.joints().size(); ++j) {
                 CHECK(reactionDifference(a.reactions, reference.reactions, j) <= 1e-9 * scale);
@@ -235,12 +240,13 @@ TEST_CASE("power balance: Σ effort·rate + Σ wrench·twist = 0")
         const Mechanism m = loadedFourBar(mode);
         const Plan plan = handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}});
         Data data(m, plan);
-        ForceData forces(m, plan);
+        Reactions forces;
         std::vector<Wrench> wrenches;
         for (double angle = 60; angle < 420; angle += 25) {
             INFO("angle ", angle);
             REQUIRE(solveAt(m, plan, data, deg(angle), -7.0, 40.0).ok());
-            REQUIRE(solveReactions(m, plan, data.bodies, mode, forces).ok());
+            forces = solveReactions(m, plan, data.bodies, mode);
+            REQUIRE(forces.outcome.ok());
             bodyWrenches(m, data.bodies, mode, wrenches);
             double power = forces.efforts[0] * actuatorRate(m, plan.actuators[0], data);
             double magnitude = std::abs(power);
@@ -251,13 +257,6 @@ TEST_CASE("power balance: Σ effort·rate + Σ wrench·twist = 0")
             }
             CHECK(std::abs(power) <= 1e-9 * magnitude);
             CHECK(magnitude > 1.0);
-            // ForceData::wrenches are the applied + inertia wrenches.
-            // (solveReactions adds each group's mass terms in its reverse pass; bodyWrenches
-            // walks the links.)
-            for (std::size_t l = 1; l < wrenches.size(); ++l) {
-                CHECK((forces.wrenches[l].force - wrenches[l].force).norm() <= 1e-12);
-                CHECK(std::abs(forces.wrenches[l].moment - wrenches[l].moment) <= 1e-12);
-            }
         }
     }
 }
@@ -270,15 +269,17 @@ TEST_CASE("virtual power: the cylinder, the hand and the shaft give the motor's 
     const Plan hand = handPlan(m, {"pusher"}, {{"crank", "coupler", "rocker"}});
     const Plan shaft = handPlan(m, {"shaft"}, {{"rocker"}, {"crank", "coupler"}});
     Data data(m, motor);
-    ForceData fm(m, motor), fc(m, cylinder), fh(m, hand), fs(m, shaft);
+    Reactions fm, fc, fh, fs;
     int compared = 0;
     for (double angle = 62; angle < 420; angle += 20) {
         INFO("angle ", angle);
         REQUIRE(solveAt(m, motor, data, deg(angle), 10.0, 3.0).ok());
-        REQUIRE(solveReactions(m, motor, data.bodies, m.analysis(), fm).ok());
+        fm = solveReactions(m, motor, data.bodies, m.analysis());
+        REQUIRE(fm.outcome.ok());
         const double motorPower = fm.efforts[0] * 10.0;
         const double rho = actuatorRate(m, m.actuatorId("cylinder"), data);
-        REQUIRE(solveReactions(m, cylinder, data.bodies, m.analysis(), fc).ok());
+        fc = solveReactions(m, cylinder, data.bodies, m.analysis());
+        REQUIRE(fc.outcome.ok());
         CHECK(fc.efforts[0] == doctest::Approx(motorPower / rho).epsilon(1e-9));
         // the reactions of P, Q, R do not depend on which of the two drives the crank; O's do
         for (const char* joint : {"P", "Q", "R"}) {
@@ -288,13 +289,15 @@ TEST_CASE("virtual power: the cylinder, the hand and the shaft give the motor's 
         CHECK(reactionDifference(fm.reactions, fc.reactions, m.jointId("O").index()) > 1e-3);
         const double pushRate = actuatorRate(m, m.actuatorId("pusher"), data);
         if (std::abs(pushRate) > 0.05) {
-            REQUIRE(solveReactions(m, hand, data.bodies, m.analysis(), fh).ok());
+            fh = solveReactions(m, hand, data.bodies, m.analysis());
+            REQUIRE(fh.outcome.ok());
             CHECK(fh.efforts[0] == doctest::Approx(motorPower / pushRate).epsilon(1e-9));
             ++compared;
         }
         const double rockerRate = data.body(m.linkId("rocker")).omega;
         if (std::abs(rockerRate) > 0.05) {
-            REQUIRE(solveReactions(m, shaft, data.bodies, m.analysis(), fs).ok());
+            fs = solveReactions(m, shaft, data.bodies, m.analysis());
+            REQUIRE(fs.outcome.ok());
             CHECK(fs.efforts[0] == doctest::Approx(motorPower / rockerRate).epsilon(1e-9));
         }
     }
@@ -319,14 +322,19 @@ TEST_CASE("a closed-form plan (or its numeric fallback) gives the numeric reacti
         g.branch = closedFormBranch(m, closed, g);
     }
     Data data(m, numeric);
-    ForceData a(m, numeric), b(m, closed);
+    Reactions a, b;
     for (double angle = 60; angle < 420; angle += 40) {
         REQUIRE(solveAt(m, numeric, data, deg(angle), 10.0, 3.0).ok());
-        REQUIRE(solveReactions(m, numeric, data.bodies, m.analysis(), a).ok());
-        const Outcome outcome = solveReactions(m, closed, data.bodies, m.analysis(), b);
+        a = solveReactions(m, numeric, data.bodies, m.analysis());
+        REQUIRE(a.outcome.ok());
+        b = solveReactions(m, closed, data.bodies, m.analysis());
+        const Outcome outcome = b.outcome;
         REQUIRE_MESSAGE(outcome.ok(), describe(outcome));
-        const double scale = std::max(1.0, a.multipliers.cwiseAbs().maxCoeff());
-        CHECK((a.multipliers - b.multipliers).cwiseAbs().maxCoeff() <= 1e-9 * scale);
+        double scale = 1.0;
+        for (const JointReaction& r : a.reactions) scale = std::max(scale, r.force.norm());
+        for (std::size_t j = 0; j < m.joints().size(); ++j)
+            CHECK(reactionDifference(a.reactions, b.reactions, j) <= 1e-9 * scale);
+        CHECK(a.efforts[0] == doctest::Approx(b.efforts[0]).epsilon(1e-9).scale(scale));
     }
 }
 
@@ -356,12 +364,13 @@ TEST_CASE("slider-crank: piston force by virtual power, guide normal and couple 
     const Plan byCrank = handPlan(m, {"motor"}, {{"crank"}, {"rod", "slider"}});
     const Plan byPiston = handPlan(m, {"piston"}, {{"slider"}, {"crank", "rod"}});
     Data data(m, byCrank);
-    ForceData fc(m, byCrank), fp(m, byPiston);
+    Reactions fc, fp;
     const Vec2 F(-100, 30);
     for (double angle = 70; angle < 400; angle += 30) {
         INFO("angle ", angle);
         REQUIRE(solveAt(m, byCrank, data, deg(angle), 1.0, 0.0).ok());
-        REQUIRE(solveReactions(m, byCrank, data.bodies, AnalysisMode::statics, fc).ok());
+        fc = solveReactions(m, byCrank, data.bodies, AnalysisMode::statics);
+        REQUIRE(fc.outcome.ok());
         const BodyState& slider = data.body(m.linkId("slider"));
         // virtual power: τ ω = −F·v_S
         CHECK(fc.efforts[0] == doctest::Approx(-F.dot(slider.v)).epsilon(1e-9));
@@ -383,7 +392,8 @@ TEST_CASE("slider-crank: piston force by virtual power, guide normal and couple 
         // the piston holding the same load: its force along the axis, by virtual power
         const double stroke = slider.v.x();
         if (std::abs(stroke) > 0.05) {
-            REQUIRE(solveReactions(m, byPiston, data.bodies, AnalysisMode::statics, fp).ok());
+            fp = solveReactions(m, byPiston, data.bodies, AnalysisMode::statics);
+            REQUIRE(fp.outcome.ok());
             CHECK(fp.efforts[0] == doctest::Approx(fc.efforts[0] * 1.0 / stroke).epsilon(1e-9));
         }
     }
@@ -396,18 +406,20 @@ TEST_CASE("slot: a frictionless slot pushes only along its normal")
     const Plan plan = handPlan(m, {"motor"}, {{"crank"}, {"lever"}});
     const Plan lever = handPlan(m, {"leverMotor"}, {{"lever"}, {"crank"}});
     Data data(m, plan);
-    ForceData forces(m, plan), other(m, lever);
+    Reactions forces, other;
     for (double angle = 30; angle < 390; angle += 30) {
         INFO("angle ", angle);
         REQUIRE(solveAt(m, plan, data, deg(angle), 3.0, 1.0).ok());
-        REQUIRE(solveReactions(m, plan, data.bodies, m.analysis(), forces).ok());
+        forces = solveReactions(m, plan, data.bodies, m.analysis());
+        REQUIRE(forces.outcome.ok());
         const JointReaction& slot = forces.reactions[m.jointId("slot").index()];
         const Vec2 along = data.body(m.linkId("lever")).turn(axis);
         CHECK(slot.force.dot(along) == doctest::Approx(0.0).scale(1.0));
         CHECK(std::abs(slot.normal) == doctest::Approx(slot.force.norm()));
         CHECK(slot.moment == 0.0);
         // the lever motor: virtual power
-        REQUIRE(solveReactions(m, lever, data.bodies, m.analysis(), other).ok());
+        other = solveReactions(m, lever, data.bodies, m.analysis());
+        REQUIRE(other.outcome.ok());
         CHECK(other.efforts[0] ==
               doctest::Approx(forces.efforts[0] * 3.0 / data.body(m.linkId("lever")).omega).epsilon(1e-9));
     }
@@ -419,20 +431,23 @@ TEST_CASE("dead points of a force plan are reported, never NaN")
     const Plan motor = handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}});
     const Plan cylinder = handPlan(m, {"cylinder"}, {{"crank"}, {"coupler", "rocker"}});
     Data data(m, motor);
-    ForceData forces(m, cylinder);
+    Reactions forces;
     // The cylinder E→P passes through O: its rate vanishes.
     const double dead = std::atan2(0.4, -0.5);  // crank pointing away from E
     REQUIRE(solveAt(m, motor, data, dead, 10.0, 0.0).ok());
-    Outcome outcome = solveReactions(m, cylinder, data.bodies, m.analysis(), forces);
+    forces = solveReactions(m, cylinder, data.bodies, m.analysis());
+    Outcome outcome = forces.outcome;
     CHECK(status(outcome) == "dead-point");
     CHECK(outcome.measureName == std::string("rcond"));
     CHECK(outcome.measure < 1e-7);
     CHECK(finite(forces));
     // Slightly off the dead point: large but finite and consistent with virtual power.
     REQUIRE(solveAt(m, motor, data, dead + 1e-3, 10.0, 0.0).ok());
-    ForceData fm(m, motor);
-    REQUIRE(solveReactions(m, motor, data.bodies, m.analysis(), fm).ok());
-    outcome = solveReactions(m, cylinder, data.bodies, m.analysis(), forces);
+    Reactions fm;
+    fm = solveReactions(m, motor, data.bodies, m.analysis());
+    REQUIRE(fm.outcome.ok());
+    forces = solveReactions(m, cylinder, data.bodies, m.analysis());
+    outcome = forces.outcome;
     REQUIRE(outcome.ok());
     CHECK(forces.efforts[0] ==
           doctest::Approx(fm.efforts[0] * 10.0 / actuatorRate(m, m.actuatorId("cylinder"), data)).epsilon(1e-6));
@@ -445,18 +460,20 @@ TEST_CASE("dead points of a force plan are reported, never NaN")
     const Plan scPiston = handPlan(sc, {"piston"}, {{"slider"}, {"crank", "rod"}});
     Data scData(sc, scMotor);
     REQUIRE(solveAt(sc, scMotor, scData, 0.0, 2.0, 0.0).ok());
-    ForceData scForces(sc, scPiston);
-    outcome = solveReactions(sc, scPiston, scData.bodies, AnalysisMode::kinetostatic, scForces);
+    Reactions scForces;
+    scForces = solveReactions(sc, scPiston, scData.bodies, AnalysisMode::kinetostatic);
+    outcome = scForces.outcome;
     CHECK(status(outcome) == "dead-point");
     CHECK(finite(scForces));
     // With the piston as the motion, the same configuration is a singularity of the motion itself.
     const Mechanism pistonDriven = sliderCrank("piston");
-    outcome = solveReactions(pistonDriven, scPiston, scData.bodies, AnalysisMode::kinetostatic, scForces);
+    scForces = solveReactions(pistonDriven, scPiston, scData.bodies, AnalysisMode::kinetostatic);
+    outcome = scForces.outcome;
     CHECK(status(outcome) == "singular");
     CHECK(finite(scForces));
 }
 
-TEST_CASE("ForceData::wrenches hold every body's, also of links a hand-built plan leaves out")
+TEST_CASE("a hand-built plan that leaves links out: their joints carry no reaction")
 {
     const Mechanism m = loadedFourBar();
     const Plan full = handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}});
@@ -464,56 +481,23 @@ TEST_CASE("ForceData::wrenches hold every body's, also of links a hand-built pla
     REQUIRE(solveAt(m, full, data, deg(75), -7.0, 40.0).ok());
     Plan crankOnly = full;
     crankOnly.groups.pop_back();  // coupler and rocker in no group: their reactions are not solved
-    ForceData forces(m, crankOnly);
-    REQUIRE(solveReactions(m, crankOnly, data.bodies, m.analysis(), forces).ok());
-    std::vector<Wrench> wrenches;
-    bodyWrenches(m, data.bodies, m.analysis(), wrenches);
-    for (const char* name : {"crank", "coupler", "rocker"}) {
+    const Reactions forces = solveReactions(m, crankOnly, data.bodies, m.analysis());
+    REQUIRE(forces.outcome.ok());
+    CHECK(finite(forces));
+    CHECK(forces.reactions[m.jointId("O").index()].force.norm() > 1.0);
+    for (const char* name : {"P", "Q", "R"}) {
         INFO(name);
-        const std::size_t l = m.linkId(name).index();
-        CHECK(wrenches[l].force.norm() > 1.0);
-        CHECK((forces.wrenches[l].force - wrenches[l].force).norm() <= 1e-12);
-        CHECK(std::abs(forces.wrenches[l].moment - wrenches[l].moment) <= 1e-12);
+        CHECK(forces.reactions[m.jointId(name).index()].force.norm() == 0.0);
     }
 }
 
-TEST_CASE("ForceData tells apart two plans that lived at one address")
-{
-    // A ForceData keeps terms precomputed for its plan; a second plan built where the first
-    // was destroyed, with as many groups and rows, must not get the first one's terms.
-    const Mechanism m = loadedFourBar();
-    const std::vector<ActuatorId> motor{m.actuatorId("motor")}, shaft{m.actuatorId("shaft")};
-    std::optional<Plan> plan(decompose(m, motor));
-    Data data(m, *plan);
-    REQUIRE(solveAt(m, *plan, data, deg(75), -7.0, 40.0).ok());
-    ForceData forces(m, *plan);
-    REQUIRE(solveReactions(m, *plan, data.bodies, m.analysis(), forces).ok());
-    const Plan* first = &*plan;
-    const std::size_t groups = plan->groups.size(), rows = plan->rows.size();
-    plan.reset();
-    plan.emplace(decompose(m, shaft));
-    REQUIRE(&*plan == first);
-    REQUIRE(plan->groups.size() == groups);
-    REQUIRE(plan->rows.size() == rows);
-    ForceData fresh(m, *plan);
-    REQUIRE(solveReactions(m, *plan, data.bodies, m.analysis(), fresh).ok());
-    REQUIRE(solveReactions(m, *plan, data.bodies, m.analysis(), forces).ok());
-    double scale = 0.0;
-    for (const JointReaction& r : fresh.reactions) scale = std::max(scale, r.force.norm());
-    REQUIRE(scale > 1.0);
-    for (std::size_t j = 0; j < fresh.reactions.size(); ++j) {
-        INFO(m.joints()[j].name);
-        CHECK((forces.reactions[j].force - fresh.reactions[j].force).norm() <= 1e-12 * scale);
-    }
-    CHECK(forces.efforts[0] == doctest::Approx(fresh.efforts[0]).epsilon(1e-12));
-}
-
-TEST_CASE("misuse: ForceData of another plan")
+TEST_CASE("misuse: solveReactions with body states of another mechanism")
 {
     const Mechanism m = loadedFourBar();
     const Plan motor = handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}});
-    const Plan global = handPlan(m, {"motor"}, {{"crank", "coupler", "rocker"}});
-    Data data(m, motor);
-    ForceData forces(m, global);
-    CHECK_THROWS_AS(solveReactions(m, motor, data.bodies, m.analysis(), forces), std::invalid_argument);
+    const std::vector<BodyState> tooFew(m.links().size() - 1);
+    CHECK_THROWS_WITH_AS(
+        solveReactions(m, motor, tooFew, m.analysis()),
+        fmt::format("solveReactions: {} body states for {} links", tooFew.size(), m.links().size()).c_str(),
+        std::invalid_argument);
 }

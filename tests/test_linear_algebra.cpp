@@ -24,13 +24,14 @@ TEST_CASE("reciprocalCondition and solveWith: Eigen's rcond and solves, without 
             for (Eigen::Index i = 0; i < n; ++i) b[i] = entry(random);
             const Eigen::PartialPivLU<Eigen::MatrixXd> lu(a);
             const double reference = lu.rcond();
-            (void)reciprocalCondition(lu, a);  // warm-up of the scratch vectors
-            solveWith(lu, b, x, true);
+            LinearScratch scratch;
+            (void)reciprocalCondition(lu, a, scratch);  // warm-up of the scratch vectors
+            solveWith(lu, b, x, scratch, true);
             double ours = 0.0;
             const long allocations = allocationsIn([&] {
-                ours = reciprocalCondition(lu, a);
-                solveWith(lu, b, x);
-                solveWith(lu, b, y, true);
+                ours = reciprocalCondition(lu, a, scratch);
+                solveWith(lu, b, x, scratch);
+                solveWith(lu, b, y, scratch, true);
             });
             CHECK(allocations == 0);
             CHECK(ours == doctest::Approx(reference).epsilon(1e-10));

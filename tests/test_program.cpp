@@ -1,5 +1,6 @@
-// Compiled programs: the same motion, reactions, efforts and failures as the plan's
-// solveKinematics + solveReactions on every test mechanism and sample; a state tied to its
+// Compiled programs: the same motion as the plan's solveKinematics, and the same reactions,
+// efforts and failures as the plan solved through its rows by the numeric equilibrium, on
+// every test mechanism and sample; a state tied to its
 // program; threads; output subsets bitwise equal to the full program; the kernels chosen.
 #include <doctest/doctest.h>
 #include <fmt/format.h>
@@ -44,6 +45,15 @@ std::vector<ActuatorId> ids(const Mechanism& m, const std::vector<std::string>& 
 /// |a − b| within tol of the scale.
 bool near(double a, double b, double scale, double tol = 1e-12) { return std::abs(a - b) <= tol * scale; }
 
+/// The plan with every group's equilibrium solved through its rows by the numeric block
+/// J_kkᵀλ = W (no closed-form kernel): the reference the kernels are checked against.
+Plan numericPlan(Plan plan)
+{
+    for (Group& group : plan.groups) group.solver = SolverKind::numeric;
+    plan.closedForms.clear();
+    return plan;
+}
+
 struct Comparison {
     int steps = 0, solved = 0, forceSteps = 0;
 };
@@ -56,7 +66,7 @@ Comparison compareWithPlan(const Mechanism& m, const Plan& forcePlan, const std:
     const std::vector<ActuatorId> drivers = motionDrivers(m);
     const Plan motionPlan = decompose(m, drivers);
     Data data(m, motionPlan);
-    ForceData forceData(m, forcePlan);
+    const Plan referencePlan = numericPlan(forcePlan);
     const Program motion = compile(m, motionPlan);
     const Program forces = compile(m, forcePlan);
     ProgramState motionState(motion);
@@ -104,7 +114,8 @@ Comparison compareWithPlan(const Mechanism& m, const Plan& forcePlan, const std:
             CHECK(near(c.a.y(), r.a.y(), acceleration * L, 1e-11));
             CHECK(near(c.alpha, r.alpha, acceleration, 1e-11));
         }
-        const Outcome referenceForces = solveReactions(m, forcePlan, data.bodies, m.analysis(), forceData);
+        const Reactions forceData = solveReactions(m, referencePlan, data.bodies, m.analysis());
+        const Outcome& referenceForces = forceData.outcome;
         const Outcome compiledForces = solveForces(forces, forceState, data.bodies);
         REQUIRE(toString(compiledForces.status) == toString(referenceForces.status));
         CHECK(compiledForces.group == referenceForces.group);
@@ -229,7 +240,7 @@ TEST_CASE("failures: cannot assemble, toggle and dead point as the plan reports 
     const Plan motor = decompose(slider, ids(slider, {"motor"}));
     const Plan piston = decompose(slider, ids(slider, {"piston"}));
     Data data(slider, motor);
-    ForceData forceData(slider, piston);
+    const Plan referencePiston = numericPlan(piston);
     const Program motion = compile(slider, motor);
     const Program force = compile(slider, piston);
     CHECK(toString(force.kernel(1)) == "RRR");
@@ -240,7 +251,7 @@ TEST_CASE("failures: cannot assemble, toggle and dead point as the plan reports 
         const double x[] = {angle}, rate[] = {2.0}, acc[] = {0.0};
         REQUIRE(solveKinematics(slider, motor, data, x, rate, acc).ok());
         REQUIRE(solveMotion(motion, motionState, x, rate, acc).ok());
-        const Outcome reference = solveReactions(slider, piston, data.bodies, slider.analysis(), forceData);
+        const Outcome reference = solveReactions(slider, referencePiston, data.bodies, slider.analysis()).outcome;
         const Outcome compiled = solveForces(force, forceState, motionState.bodies());
         CHECK(toString(compiled.status) == toString(reference.status));
         CHECK(toString(compiled.status) == (angle == 0.0 ? "dead-point" : "ok"));
@@ -533,7 +544,7 @@ TEST_CASE("the closed forms run where the plan has them: no group falls back to 
             if (kind == GroupKind::RRR) CHECK(toString(program.kernel(g)) == "RRR");
         }
         Data data(m, motionPlan);
-        ForceData forces(m, forcePlan);
+        ProgramState forces(program);
         for (int k = 0; k < m.motion().steps; ++k) {
             std::vector<double> x, xd, xdd;
             for (std::size_t d = 0; d < m.motion().drivers.size(); ++d) {
@@ -542,7 +553,7 @@ TEST_CASE("the closed forms run where the plan has them: no group falls back to 
                 xdd.push_back(0.5);
             }
             if (!solveKinematics(m, motionPlan, data, x, xd, xdd).ok()) continue;
-            (void)solveReactions(m, forcePlan, data.bodies, m.analysis(), forces);
+            (void)solveForces(program, forces, data.bodies);
         }
     }
     const auto fallbacks = [&] {
@@ -562,10 +573,11 @@ TEST_CASE("the closed forms run where the plan has them: no group falls back to 
     const Plan motor = decompose(slider, ids(slider, {"motor"}));
     const Plan piston = decompose(slider, ids(slider, {"piston"}));
     Data data(slider, motor);
-    ForceData forces(slider, piston);
+    const Program pistonProgram = compile(slider, piston);
+    ProgramState forces(pistonProgram);
     const double x[] = {0.0}, xd[] = {2.0}, xdd[] = {0.0};
     REQUIRE(solveKinematics(slider, motor, data, x, xd, xdd).ok());
-    CHECK(toString(solveReactions(slider, piston, data.bodies, slider.analysis(), forces).status) == "dead-point");
+    CHECK(toString(solveForces(pistonProgram, forces, data.bodies).status) == "dead-point");
     spdlog::drop("dyad");
     CHECK(fallbacks() == 1);
 }

@@ -372,7 +372,7 @@ ShelfEquilibrium shelfEquilibrium(const Mechanism& m, std::span<const BodyState>
 
 /// Largest difference between the force plan's reactions and effort and the closed form,
 /// relative to the largest force of the closed form (at least the shelf's weight).
-double shelfReactionError(const Mechanism& m, std::span<const BodyState> bodies, const ForceData& force)
+double shelfReactionError(const Mechanism& m, std::span<const BodyState> bodies, const Reactions& force)
 {
     const ShelfEquilibrium ref = shelfEquilibrium(m, bodies);
     const double weight = m.link(m.linkId("shelf")).mass->mass * m.gravity().norm();
@@ -406,7 +406,7 @@ TEST_CASE("folding shelf: the hand's dead point is flagged by its force plan")
         const Plan motion = decompose(m, drivers, method);
         const Plan forcePlan = decompose(m, std::span<const ActuatorId>(&hand, 1), method);
         const SweepResult result = sweep(m, motion);
-        ForceData force(m, forcePlan);
+        Reactions force;
         Summary s;
         double maxEffort = 0.0;
         for (const SweepStep& step : result.steps) {
@@ -414,7 +414,8 @@ TEST_CASE("folding shelf: the hand's dead point is flagged by its force plan")
                 ++s.flagged[step.outcome.status];
                 continue;
             }
-            const Outcome o = solveReactions(m, forcePlan, step.bodies, AnalysisMode::kinetostatic, force);
+            force = solveReactions(m, forcePlan, step.bodies, AnalysisMode::kinetostatic);
+            const Outcome o = force.outcome;
             for (const double e : force.efforts)
                 if (!std::isfinite(e)) s.finite = false;
             for (const JointReaction& r : force.reactions)

@@ -20,6 +20,7 @@
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/assur/sweep.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
+#include "dyad/dynamics/program.hpp"
 #include "support/builder.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/mechanisms.hpp"
@@ -521,7 +522,10 @@ TEST_CASE("no allocation inside a sweep step: kinematics and reactions, every me
             CAPTURE(methodName);
             const Plan plan = decompose(m, actuators, method);
             Data data(m, plan);
-            ForceData force(m, plan);
+            Outputs kinetostatic;
+            kinetostatic.mode = AnalysisMode::kinetostatic;
+            const Program forces = compile(m, plan, kinetostatic);
+            ProgramState forceState(forces);
             const std::size_t drivers = actuators.size();
             std::vector<double> x(drivers), xd(drivers), xdd(drivers);
             int steps = 0;
@@ -536,8 +540,8 @@ TEST_CASE("no allocation inside a sweep step: kinematics and reactions, every me
                 const long velocityAllocations = allocationsIn([&] { velocity = solveVelocities(m, plan, data, xd); });
                 const long accelerationAllocations =
                     allocationsIn([&] { acceleration = solveAccelerations(m, plan, data, xdd); });
-                const long reactionAllocations = allocationsIn(
-                    [&] { reactions = solveReactions(m, plan, data.bodies, AnalysisMode::kinetostatic, force); });
+                const long reactionAllocations =
+                    allocationsIn([&] { reactions = solveForces(forces, forceState, data.bodies); });
                 CAPTURE(k);
                 // Only ok steps promise no allocation (a failure's Outcome names its group).
                 if (!(position.ok() && velocity.ok() && acceleration.ok() && reactions.ok())) continue;

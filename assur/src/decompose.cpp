@@ -531,7 +531,6 @@ void fillJoints(const Mechanism& m, const std::vector<Row>& rows, Group& g)
 Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators, Method method)
 {
     Plan plan;
-    plan.serial = newSerial();
     plan.method = method;
     plan.actuators.assign(actuators.begin(), actuators.end());
     plan.rows = constraintRows(mechanism, actuators);

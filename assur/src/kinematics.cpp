@@ -130,7 +130,8 @@ Outcome solveNumericPositions(const Mechanism& mechanism, const Plan& plan, std:
         if (!std::isfinite(residualNorm))
             return failure(StepStatus::noConvergence, mechanism, group, "position", kNewtonResidual, minResidual);
         w.lu.compute(w.jacobian);
-        solveWith(w.lu, w.residual, w.step);  // linear_algebra.hpp: no allocation (lu.solve in place allocates)
+        solveWith(w.lu, w.residual, w.step,
+                  w.scratch);  // linear_algebra.hpp: no allocation (lu.solve in place allocates)
         w.step = -w.step;
         const bool finiteStep = allFinite(w.step);
         if (finiteStep) unscaleColumns(w.step, length);
@@ -306,13 +307,12 @@ Outcome solveNumericStage(const Mechanism& mechanism, const Plan& plan, std::siz
 /// earlier stage is completed for all groups, and the driver values are stored only for
 /// the stages that succeeded everywhere.
 Outcome solveStages(const Mechanism& mechanism, const Plan& plan, Data& data,
-                    const std::array<std::span<const double>, 3>& values, Stage first, Stage last,
+                    const std::array<std::span<const double>, 3>& values, Stage first, Stage last, const char* caller,
                     const SolveOptions& options = {})
 {
     static constexpr const char* kNames[] = {"solvePositions", "solveVelocities", "solveAccelerations"};
+    checkData(mechanism, plan, data, caller);
     for (std::size_t k = index(first); k <= index(last); ++k) checkDrivers(plan, values[k], kNames[k]);
-    if (data.groups.size() != plan.groups.size() || data.bodies.size() != mechanism.links().size())
-        throw std::invalid_argument(fmt::format("{}: the Data was not built for this plan", kNames[index(first)]));
     double scale = -1.0;
     Outcome failure;
     std::size_t failedAt = index(last) + 1;  // the first stage that failed in some group
@@ -337,7 +337,8 @@ Outcome solveStage(const Mechanism& mechanism, const Plan& plan, Data& data, std
 {
     std::array<std::span<const double>, 3> all{};
     all[index(stage)] = values;
-    return solveStages(mechanism, plan, data, all, stage, stage, options);
+    static constexpr const char* kNames[] = {"solvePositions", "solveVelocities", "solveAccelerations"};
+    return solveStages(mechanism, plan, data, all, stage, stage, kNames[index(stage)], options);
 }
 
 }  // namespace
@@ -347,8 +348,18 @@ Outcome solveGroupKinematics(const Mechanism& mechanism, const Plan& plan, std::
                              KinematicStage first, KinematicStage last, std::span<const double> positionsSolvedFor,
                              double& scale, const SolveOptions& options, KinematicStage& failedStage)
 {
+    if (g >= plan.groups.size())
+        throw std::invalid_argument(
+            fmt::format("solveGroupKinematics: group {} of a plan with {} groups", g, plan.groups.size()));
     const Group& group = plan.groups[g];
     checkGroup(mechanism, group);
+    const auto unknowns = static_cast<Eigen::Index>(group.rows.size());
+    if (bodies.size() != mechanism.links().size() || workspace.jacobian.rows() != unknowns ||
+        workspace.jacobian.cols() != unknowns)
+        throw std::invalid_argument(fmt::format(
+            "solveGroupKinematics: group {} ({}) has {} unknowns, its workspace is {}×{} ({} body states for {} links)",
+            g, group.label(mechanism), unknowns, workspace.jacobian.rows(), workspace.jacobian.cols(), bodies.size(),
+            mechanism.links().size()));
     Stage numericFrom = first;
     if (group.solver == SolverKind::closedForm) {
         // The cached layout is passed straight on (no lookup per group and stage).
@@ -427,8 +438,20 @@ void unscaleColumns(Eigen::VectorXd& v, double length)
     for (Eigen::Index i = 2; i < v.size(); i += 3) v[i] /= length;
 }
 
+namespace {
+
+void checkBodies(const Mechanism& mechanism, const Data& data, const char* function)
+{
+    if (data.bodies.size() != mechanism.links().size())
+        throw std::invalid_argument(fmt::format("{}: the Data holds {} body states for {} links", function,
+                                                data.bodies.size(), mechanism.links().size()));
+}
+
+}  // namespace
+
 double actuatorCoordinate(const Mechanism& mechanism, ActuatorId id, const Data& data)
 {
+    checkBodies(mechanism, data, "actuatorCoordinate");
     const Actuator& actuator = mechanism.actuator(id);
     const auto& bodies = data.bodies;
     switch (actuator.type) {
@@ -461,6 +484,7 @@ double actuatorCoordinate(const Mechanism& mechanism, ActuatorId id, const Data&
 
 double actuatorRate(const Mechanism& mechanism, ActuatorId id, const Data& data)
 {
+    checkBodies(mechanism, data, "actuatorRate");
     // The rate of a coordinate is J·q̇ of its row (driver rows: Φ = g(q) − x; force: e·v_P;
     // torque: ω), with the row's geometry from evaluateRow.
     const std::vector<Row> rows = constraintRows(mechanism, std::span<const ActuatorId>(&id, 1));
@@ -502,19 +526,20 @@ Outcome solveRates(const Mechanism& mechanism, const Plan& plan, Data& data, std
                    std::span<const double> xdd)
 {
     return solveStages(mechanism, plan, data, {std::span<const double>{}, xd, xdd}, Stage::velocity,
-                       Stage::acceleration);
+                       Stage::acceleration, "solveRates");
 }
 
 Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
                         std::span<const double> xd, std::span<const double> xdd)
 {
-    return solveStages(mechanism, plan, data, {x, xd, xdd}, Stage::position, Stage::acceleration);
+    return solveStages(mechanism, plan, data, {x, xd, xdd}, Stage::position, Stage::acceleration, "solveKinematics");
 }
 
 Outcome solveKinematics(const Mechanism& mechanism, const Plan& plan, Data& data, std::span<const double> x,
                         std::span<const double> xd, std::span<const double> xdd, const SolveOptions& options)
 {
-    return solveStages(mechanism, plan, data, {x, xd, xdd}, Stage::position, Stage::acceleration, options);
+    return solveStages(mechanism, plan, data, {x, xd, xdd}, Stage::position, Stage::acceleration, "solveKinematics",
+                       options);
 }
 
 }  // namespace dyad

@@ -2,7 +2,6 @@
 #include "dyad/assur/linear_algebra.hpp"
 
 #include <algorithm>
-#include <vector>
 
 namespace dyad {
 
@@ -17,28 +16,7 @@ LinearScratch& sized(LinearScratch& s, Eigen::Index n)
     return s;
 }
 
-/// Work vectors of the overloads without a scratch, one set per matrix size, kept for the
-/// thread's lifetime (allocated at the first use of each size only).
-LinearScratch& scratchFor(Eigen::Index n)
-{
-    thread_local std::vector<LinearScratch> bySize;
-    const auto index = static_cast<std::size_t>(n);
-    if (bySize.size() <= index) bySize.resize(index + 1);
-    return sized(bySize[index], n);
-}
-
 }  // namespace
-
-void solveWith(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-               bool transposed)
-{
-    if (!transposed) {
-        LinearScratch unused;  // the direct solve needs no work vector
-        solveWith(lu, b, x, unused, false);
-        return;
-    }
-    solveWith(lu, b, x, scratchFor(b.size()), true);
-}
 
 void solveWith(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::VectorXd& b, Eigen::VectorXd& x,
                LinearScratch& scratch, bool transposed)
@@ -57,11 +35,6 @@ void solveWith(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::Vect
     lu.matrixLU().transpose().triangularView<Eigen::Lower>().solveInPlace(y);
     lu.matrixLU().transpose().triangularView<Eigen::UnitUpper>().solveInPlace(y);
     for (Eigen::Index i = 0; i < n; ++i) x[i] = y[indices[i]];
-}
-
-double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXd& matrix)
-{
-    return reciprocalCondition(lu, matrix, scratchFor(matrix.rows()));
 }
 
 double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXd& matrix,

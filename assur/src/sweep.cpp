@@ -351,7 +351,7 @@ private:
             assembleGroup(mechanism_, plan_, plan_.groups[g], bodies, x, w, true);
             if (!w.jacobian.allFinite()) continue;
             w.lu.compute(w.jacobian);
-            if (gated && !(reciprocalCondition(w.lu, w.jacobian) >= kSingularRcond)) continue;
+            if (gated && !(reciprocalCondition(w.lu, w.jacobian, w.scratch) >= kSingularRcond)) continue;
             signs[g] = sign(w.lu.determinant());
         }
     }
@@ -419,7 +419,8 @@ private:
                 assembleGroup(mechanism_, plan_, plan_.groups[g], solvedFlips ? data_.bodies : predicted_, x, w, true);
                 w.lu.compute(w.jacobian);
                 return Outcome{StepStatus::singular, plan_.groups[g].label(mechanism_), "position",
-                               solvedFlips ? kSignChange : kPredictedSignChange, reciprocalCondition(w.lu, w.jacobian)};
+                               solvedFlips ? kSignChange : kPredictedSignChange,
+                               reciprocalCondition(w.lu, w.jacobian, w.scratch)};
             }
         }
         // An elbow flipping although the predictor kept it clearly on its side: branch jump.

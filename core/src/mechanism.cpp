@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -225,13 +224,7 @@ double jointLineDirection(const Mechanism& mechanism, LinkId linkId, PointId at)
     return link.theta0;
 }
 
-std::uint64_t newSerial()
-{
-    static std::atomic<std::uint64_t> counter{0};
-    return ++counter;
-}
-
-Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec)), serial_(newSerial())
+Mechanism::Mechanism(MechanismSpec spec) : spec_(std::move(spec))
 {
     const SourceLocation file{spec_.sourceFile, 0, 0};
     if (spec_.links.empty() || spec_.links[0].name != "ground")

@@ -10,6 +10,7 @@
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/assur/sweep.hpp"
 #include "dyad/core/log.hpp"
+#include "dyad/dynamics/program.hpp"
 
 namespace dyad {
 
@@ -251,8 +252,14 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
     }
     const std::vector<Plan>& groupPlans = options.method == Method::global ? structuralPlans : analysis.forcePlans;
 
-    std::vector<ForceData> forceData;
-    for (const Plan& plan : analysis.forcePlans) forceData.emplace_back(mechanism, plan);
+    std::vector<Program> programs;
+    std::vector<ProgramState> forceStates;
+    programs.reserve(analysis.forcePlans.size());
+    forceStates.reserve(analysis.forcePlans.size());
+    for (const Plan& plan : analysis.forcePlans) {
+        programs.push_back(compile(mechanism, plan));
+        forceStates.emplace_back(programs.back());
+    }
     // The columns of every rate matrix: the motion plan's drivers, in its order.
     const std::vector<ActuatorId>& drivers = analysis.motionPlan.actuators;
     const std::size_t dof = drivers.size();
@@ -285,9 +292,9 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
                 const ActuatorSet& set = analysis.sets[s];
                 const std::size_t n = set.actuators.size();
                 ForceStep force;
-                force.outcome =
-                    solveReactions(mechanism, analysis.forcePlans[s], data.bodies, mechanism.analysis(), forceData[s]);
-                force.reactions = forceData[s].reactions;
+                force.outcome = solveForces(programs[s], forceStates[s], data.bodies);
+                const std::span<const double> efforts = forceStates[s].efforts();
+                force.reactions.assign(forceStates[s].reactions().begin(), forceStates[s].reactions().end());
                 // ∂x_set/∂x_motion from velocity solves at unit rate of each motion driver — the
                 // distribution of virtual displacements (paper §2.1). The motion set's is I.
                 Eigen::MatrixXd& rates = rateMatrices[s];
@@ -321,11 +328,10 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
                                                        force.rateConditioning};
                 }
                 for (std::size_t k = 0; k < n; ++k)
-                    force.efforts.push_back(force.outcome.ok() ? std::optional<double>(forceData[s].efforts[k])
-                                                               : std::nullopt);
+                    force.efforts.push_back(force.outcome.ok() ? std::optional<double>(efforts[k]) : std::nullopt);
                 const bool solved = force.outcome.ok();
                 if (s == 0 && solved && set.actuators == drivers) {
-                    motionEfforts.assign(forceData[s].efforts.begin(), forceData[s].efforts.end());
+                    motionEfforts.assign(efforts.begin(), efforts.end());
                     motionSolved = true;
                 }
                 force.convertedEfforts.assign(n, std::nullopt);
@@ -339,8 +345,7 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
                     for (std::size_t i = 0; i < dof; ++i) {
                         double power = 0.0;
                         for (std::size_t k = 0; k < n; ++k)
-                            power += forceData[s].efforts[k] *
-                                     rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
+                            power += efforts[k] * rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
                         worst = std::max(worst, std::abs(power - motionEfforts[i]) * motionScales[i]);
                         scale = std::max(
                             {scale, std::abs(power) * motionScales[i], std::abs(motionEfforts[i]) * motionScales[i]});

@@ -15,6 +15,7 @@
 #include "dyad/assur/equations.hpp"
 #include "dyad/assur/linear_algebra.hpp"
 #include "dyad/assur/sweep.hpp"
+#include "dyad/core/log.hpp"
 #include "dyad/dynamics/closed_form_reactions.hpp"
 #include "patterns/patterns.hpp"
 #include "row_reaction.hpp"
@@ -43,7 +44,7 @@ struct ProgramData {
     std::vector<std::uint32_t> backward;  ///< groups of the backward pass, in reverse order
     std::vector<patterns::CrankTerms> cranks;
     std::vector<patterns::RRRTerms> rrrs;
-    std::vector<ForceData::MassTerm> masses;  ///< by group: masses[massBegin[g] .. massBegin[g + 1])
+    std::vector<MassTerm> masses;  ///< by group: masses[massBegin[g] .. massBegin[g + 1])
     std::vector<std::uint32_t> massBegin;
     std::vector<std::uint32_t> nonRevolute;  ///< by group: joints with a normal force, [normalBegin[g] ..)
     std::vector<std::uint32_t> normalBegin;
@@ -171,7 +172,7 @@ void checkDrivers(const detail::ProgramData& p, std::span<const double> values, 
             throw std::invalid_argument(fmt::format("solveMotion: {} {} is not finite", what, k));
 }
 
-/// The group's reactions and efforts from its row multipliers (as solveReactions does):
+/// The group's reactions and efforts from its row multipliers:
 /// pin rows are the reaction's components, a driver row's −λ is its effort, the other
 /// joint rows' generalized forces −J_{r,b}ᵀλ are reduced to the joint's point.
 void rowReactions(const detail::ProgramData& p, const Group& group, std::span<const BodyState> bodies,
@@ -212,6 +213,8 @@ Outcome rowBackward(const detail::ProgramData& p, ProgramState& state, std::uint
         const Outcome outcome =
             solveClosedFormMultipliers(mechanism, p.plan, group, *p.plan.closedForms[g], bodies, effective, lambda);
         solved = outcome.ok();
+        if (!solved)
+            logger()->debug("closed-form reactions of {}: {}; solving numerically", p.labels[g], describe(outcome));
     }
     if (!solved) {
         GroupWorkspace& w = StateAccess::workspaces(state)[g];
@@ -276,7 +279,7 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
     // The loads on every body (none in kinematic mode); each group's gravity and inertia
     // when the pass reaches it.
     if (p.loads)
-        bodyWrenches(p.mechanism, bodies, p.mode, std::span<const ForceData::MassTerm>{}, effective);
+        bodyWrenches(p.mechanism, bodies, p.mode, std::span<const MassTerm>{}, effective);
     else
         std::fill(effective.begin(), effective.end(), Wrench{});
     const Vec2 gravity = p.mechanism.gravity();
@@ -285,7 +288,7 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
     for (const std::uint32_t g : p.backward) {
         if (weighed)
             for (std::uint32_t k = p.massBegin[g]; k < p.massBegin[g + 1]; ++k) {
-                const ForceData::MassTerm& term = p.masses[k];
+                const MassTerm& term = p.masses[k];
                 addMassWrench(term, bodies[term.link], gravity, inertial, effective[term.link]);
             }
         // The closed-form kernels' singular cases fall back to the numeric equilibrium
@@ -300,6 +303,8 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
         case KernelKind::numeric: solved = false; break;
         }
         if (!solved) {
+            if (p.kinds[g] == KernelKind::crank || p.kinds[g] == KernelKind::RRR)
+                logger()->debug("closed-form reactions of {} unavailable; solving numerically", p.labels[g]);
             Outcome outcome = rowBackward(p, state, g, bodies, p.kinds[g] == KernelKind::closedForm);
             if (!outcome.ok()) {
                 clearForces(state);

@@ -41,14 +41,14 @@ void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies,
 }
 
 void bodyWrenches(const Mechanism& mechanism, std::span<const BodyState> bodies, AnalysisMode mode,
-                  std::span<const ForceData::MassTerm> masses, std::vector<Wrench>& out)
+                  std::span<const MassTerm> masses, std::vector<Wrench>& out)
 {
     out.resize(mechanism.links().size());
     for (Wrench& w : out) w = Wrench{};
     if (mode == AnalysisMode::kinematic) return;
     const Vec2 gravity = mechanism.gravity();
     const bool inertial = mode == AnalysisMode::kinetostatic;
-    for (const ForceData::MassTerm& m : masses) addMassWrench(m, bodies[m.link], gravity, inertial, out[m.link]);
+    for (const MassTerm& m : masses) addMassWrench(m, bodies[m.link], gravity, inertial, out[m.link]);
     addLoads(mechanism, bodies, out);
 }
 

@@ -11,6 +11,7 @@
 #include "dyad/assur/plan.hpp"
 #include "dyad/assur/sweep.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
+#include "dyad/dynamics/program.hpp"
 
 namespace dyad::bench {
 
@@ -49,19 +50,21 @@ inline Pass motionPass(const Mechanism& mechanism, bool andBack = true)
     return pass;
 }
 
-/// One method on one mechanism: plan, state and force buffers.
+/// One method on one mechanism: plan, state, and the plan's compiled force program.
 struct Runner {
     const Mechanism& mechanism;
     Plan plan;
     Data data;
-    ForceData force;
+    Program forces;
+    ProgramState forceState;
     SolveOptions options;  ///< options.tolerance = 0: the library's default stopping rule
 
     Runner(const Mechanism& m, Method method, double newtonTolerance = 0.0)
         : mechanism(m),
           plan(decompose(m, motionActuators(m), method)),
           data(m, plan),
-          force(m, plan),
+          forces(compile(m, plan)),
+          forceState(forces),
           options{newtonTolerance}
     {
     }
@@ -72,7 +75,7 @@ struct Runner {
         // One fused pass over the groups (positions, velocities, accelerations of each
         // group before the next), then the reactions in reverse order.
         if (Outcome o = solveKinematics(mechanism, plan, data, x, xd, xdd, options); !o.ok()) return o;
-        return solveReactions(mechanism, plan, data.bodies, mechanism.analysis(), force);
+        return solveForces(forces, forceState, data.bodies);
     }
 };
 

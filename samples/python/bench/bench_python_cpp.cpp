@@ -1,7 +1,8 @@
 // The C++ side of bench_python.py: the batched evaluation that Plan.evaluate runs
 // (dyad::python::evaluateTable, the same code the module calls), timed from C++ on the
-// same configurations, and the library's own loop (solveKinematics + solveReactions per
-// configuration, keeping the body states and reactions) for reference.
+// same configurations, and the library's own loop (solveKinematics + solveForces of the
+// plan's compiled program per configuration, keeping the body states and reactions) for
+// reference.
 // Usage: bench_python_cpp MODEL CONFIGURATIONS REPETITIONS — prints one line per
 // repetition: "table <ns> loop <ns> table-reused <ns>" per configuration, CPU time of this
 // thread (the machine is shared: wall time would count the other processes' turns).
@@ -21,6 +22,7 @@
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/core/load.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
+#include "dyad/dynamics/program.hpp"
 #include "table.hpp"
 
 int main(int argc, char** argv)
@@ -64,16 +66,17 @@ int main(int argc, char** argv)
 
         start = now();
         Data data(m, plan);
-        ForceData forces(m, plan);
+        const Program forceProgram = compile(m, plan);
+        ProgramState forces(forceProgram);
         std::vector<std::vector<BodyState>> bodies(n);
         std::vector<std::vector<JointReaction>> reactions(n);
         std::vector<double> efforts(n);
         for (std::size_t k = 0; k < n; ++k) {
             if (!solveKinematics(m, plan, data, {&x[k], 1}, {&xd[k], 1}, {&xdd[k], 1}).ok()) continue;
             bodies[k] = data.bodies;
-            if (!solveReactions(m, plan, data.bodies, m.analysis(), forces).ok()) continue;
-            reactions[k] = forces.reactions;
-            efforts[k] = forces.efforts[0];
+            if (!solveForces(forceProgram, forces, data.bodies).ok()) continue;
+            reactions[k].assign(forces.reactions().begin(), forces.reactions().end());
+            efforts[k] = forces.efforts()[0];
         }
         const double loopNs = (now() - start) / static_cast<double>(n);
         sink += efforts.back();

@@ -9,6 +9,7 @@
 
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
+#include "dyad/dynamics/program.hpp"
 
 namespace dyad::python {
 
@@ -334,7 +335,8 @@ Table evaluateTable(const Mechanism& m, const Plan& plan, std::span<const double
     std::string* problemColumn = builder.texts(problem);
 
     Data data(m, plan);
-    ForceData forceData(m, plan);
+    const Program forceProgram = compile(m, plan);
+    ProgramState forceState(forceProgram);
     // A numeric group converges from the current state: after a failure, start the next
     // configuration from the last one solved (closed forms need no start).
     const bool numeric = std::any_of(plan.groups.begin(), plan.groups.end(),
@@ -354,14 +356,14 @@ Table evaluateTable(const Mechanism& m, const Plan& plan, std::span<const double
         if (numeric) lastGood = data.bodies;
         kinematics.write(k, &data.bodies);
         if (forces) {
-            outcome = solveReactions(m, plan, data.bodies, m.analysis(), forceData);
+            outcome = solveForces(forceProgram, forceState, data.bodies);
             statusColumn[k] = std::string(toString(outcome.status));
             if (!outcome.ok()) {
                 problemColumn[k] = describe(outcome);
                 continue;
             }
-            for (std::size_t a = 0; a < efforts.size(); ++a) effortColumns[a][k] = cell(forceData.efforts[a]);
-            writeReactions(m, forceData.reactions, reactionColumns, k);
+            for (std::size_t a = 0; a < efforts.size(); ++a) effortColumns[a][k] = cell(forceState.efforts()[a]);
+            writeReactions(m, forceState.reactions(), reactionColumns, k);
         }
         else
             statusColumn[k] = "ok";

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <string_view>
 #include <vector>
 
 #include "dyad/assur/linear_algebra.hpp"
@@ -57,5 +58,14 @@ public:
     [[nodiscard]] const BodyState& body(LinkId id) const { return bodies[id.index()]; }
     [[nodiscard]] BodyState& body(LinkId id) { return bodies[id.index()]; }
 };
+
+/// Throws std::invalid_argument unless `data` has the sizes a Data built for `plan` of
+/// `mechanism` has: one body state per link, one driver value per plan actuator, one
+/// workspace per group sized for its rows and unknowns (O(groups) size compares). Every
+/// public function taking a plan and a Data calls it, so that a Data of another plan is
+/// refused instead of written out of bounds, e.g. "solveKinematics: the Data was not built
+/// for this plan: group 1 (triad{ternary, l1, l2, l3}) has 12 rows and 12 unknowns, its
+/// workspace is 9×9".
+void checkData(const Mechanism& mechanism, const Plan& plan, const Data& data, std::string_view function);
 
 }  // namespace dyad

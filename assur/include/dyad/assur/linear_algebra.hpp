@@ -16,21 +16,17 @@ struct LinearScratch {
 /// The reciprocal condition number of `lu`, the factorisation of `matrix`, by the same
 /// estimate as Eigen's PartialPivLU::rcond() (Hager/Higham 1-norm estimator,
 /// Core/ConditionEstimator.h) but without allocating after the first call for a given
-/// size: Eigen's rcond() allocates its work vectors on every call. The scratch vectors
-/// are thread_local. Equal to lu.rcond() up to round-off (tests/test_linear_algebra.cpp).
-double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXd& matrix);
-/// The same with the caller's own work vectors (no thread_local state: two threads with
-/// their own scratch never share memory).
+/// size: Eigen's rcond() allocates its work vectors on every call. The work vectors are
+/// the caller's (each workspace owns its scratch: two threads with their own never share
+/// memory). Equal to lu.rcond() up to round-off (tests/test_linear_algebra.cpp).
 double reciprocalCondition(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXd& matrix,
                            LinearScratch& scratch);
 
 /// x = A⁻¹ b (`transposed`: A⁻ᵀ b) with the factorisation `lu` of A, without allocating:
 /// x must not alias b, and both must have A's size. Eigen's lu.solve(b) allocates when
 /// x aliases b, and lu.transpose().solve(b) allocates always (the inverse permutation).
+/// `scratch` holds the transposed solve's work vector (the direct solve uses none).
 void solveWith(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-               bool transposed = false);
-/// The same with the caller's own work vectors.
-void solveWith(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-               LinearScratch& scratch, bool transposed);
+               LinearScratch& scratch, bool transposed = false);
 
 }  // namespace dyad

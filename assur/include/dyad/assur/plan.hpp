@@ -146,10 +146,6 @@ struct Plan {
     /// decompose() (dyad/assur/closed_form.hpp, cacheClosedFormLayouts); empty for a plan
     /// built by hand (the solvers then derive the layout on each call).
     std::vector<std::optional<ClosedFormLayout>> closedForms;
-    /// Set by decompose() from newSerial() (dyad/core/mechanism.hpp): no other plan has it,
-    /// a copy shares it. 0 for a plan built by hand. Caches of a plan (ForceData) compare
-    /// it with the plan's address; edit a decomposed plan by hand only before building them.
-    std::uint64_t serial = 0;
 };
 
 /// Groups are in solving order: a group comes after every group it depends on, and among

@@ -198,10 +198,6 @@ public:
     /// Grübler–Kutzbach mobility M = 3(n−1) − 2 j1 − j2 (docs/theory.md).
     [[nodiscard]] int mobility() const;
 
-    /// A number no other Mechanism constructed in this process has (a copy shares it: it
-    /// is equal). Lets a cache tell apart two mechanisms that lived at one address.
-    [[nodiscard]] std::uint64_t serial() const { return serial_; }
-
 private:
     MechanismSpec spec_;
     std::unordered_map<std::string, PointId> pointIndex_;
@@ -209,7 +205,6 @@ private:
     std::unordered_map<std::string, JointId> jointIndex_;
     std::unordered_map<std::string, ActuatorId> actuatorIndex_;
     double lengthScale_ = 1.0;
-    std::uint64_t serial_ = 0;
 };
 
 /// The drawn-configuration value of an actuator's coordinate (angle: direction of B's
@@ -221,9 +216,5 @@ double drawnCoordinate(const Mechanism& mechanism, ActuatorId actuator);
 /// The direction of a link's line at joint point `at`, for angle coordinates: from `at`
 /// to the link's first other point, or the link's `line:`; ground: the x axis (0).
 double jointLineDirection(const Mechanism& mechanism, LinkId link, PointId at);
-
-/// The next number of a process-wide counter (thread-safe, starting at 1): the serial
-/// numbers of Mechanism and Plan.
-std::uint64_t newSerial();
 
 }  // namespace dyad
