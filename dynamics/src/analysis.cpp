@@ -7,6 +7,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "dyad/assur/constraints.hpp"
+#include "dyad/assur/equations.hpp"
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/assur/sweep.hpp"
 #include "dyad/core/log.hpp"
@@ -198,13 +200,35 @@ EffortConversion convertEfforts(std::span<const double> efforts, const Eigen::Ma
     return result;
 }
 
-Outcome actuatorRateMatrix(const Mechanism& mechanism, const Plan& motionPlan, const Data& state,
-                           std::span<const ActuatorId> to, Data& buffer, Eigen::MatrixXd& rates)
+namespace {
+
+/// An actuator's driver row (the last of constraintRows for it alone): the rate of its
+/// coordinate is J·q̇ of this row (driver rows: Φ = g(q) − x; force: e·v_P; torque: ω).
+Row actuatorRow(const Mechanism& mechanism, ActuatorId id)
 {
-    if (state.groups.size() != motionPlan.groups.size() || buffer.groups.size() != motionPlan.groups.size() ||
-        state.bodies.size() != mechanism.links().size() || buffer.bodies.size() != mechanism.links().size() ||
-        state.x.size() != motionPlan.actuators.size())
-        throw std::invalid_argument("actuatorRateMatrix: the Data was not built for this plan");
+    return constraintRows(mechanism, std::span<const ActuatorId>(&id, 1)).back();
+}
+
+/// actuatorRate from the actuator's row, built once.
+double rowRate(const Mechanism& mechanism, const Row& row, std::span<const BodyState> bodies)
+{
+    const RowTerms terms = evaluateRow(mechanism, row, bodies, 0.0);
+    double rate = 0.0;
+    for (int side = 0; side < 2; ++side) {
+        const LinkId link = row.links[side];
+        if (link == kGround) continue;
+        const BodyState& b = bodies[link.index()];
+        const auto& d = side == 0 ? terms.d0 : terms.d1;
+        rate += d[0] * b.v.x() + d[1] * b.v.y() + d[2] * b.omega;
+    }
+    return rate;
+}
+
+/// actuatorRateMatrix with the `to` actuators' rows and the unit-rate vector given (sized
+/// once for a sweep: nothing is allocated here).
+Outcome rateMatrix(const Mechanism& mechanism, const Plan& motionPlan, const Data& state, std::span<const Row> to,
+                   Data& buffer, std::vector<double>& unit, Eigen::MatrixXd& rates)
+{
     const std::size_t dof = motionPlan.actuators.size();
     rates.resize(static_cast<Eigen::Index>(to.size()), static_cast<Eigen::Index>(dof));
     // Only what a velocity solve reads: the positions, the driver coordinates and the
@@ -213,186 +237,301 @@ Outcome actuatorRateMatrix(const Mechanism& mechanism, const Plan& motionPlan, c
     std::copy(state.x.begin(), state.x.end(), buffer.x.begin());
     for (std::size_t g = 0; g < motionPlan.groups.size(); ++g)
         if (motionPlan.groups[g].solver == SolverKind::numeric) buffer.groups[g].lu = state.groups[g].lu;
-    std::vector<double> unit(dof, 0.0);
     for (std::size_t i = 0; i < dof; ++i) {
         std::fill(unit.begin(), unit.end(), 0.0);
         unit[i] = 1.0;
         const Outcome outcome = solveVelocities(mechanism, motionPlan, buffer, unit);
         if (!outcome.ok()) return outcome;
         for (std::size_t k = 0; k < to.size(); ++k)
-            rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) = actuatorRate(mechanism, to[k], buffer);
+            rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) =
+                rowRate(mechanism, to[k], buffer.bodies);
     }
     return Outcome::success();
 }
 
+}  // namespace
+
+Outcome actuatorRateMatrix(const Mechanism& mechanism, const Plan& motionPlan, const Data& state,
+                           std::span<const ActuatorId> to, Data& buffer, Eigen::MatrixXd& rates)
+{
+    checkData(mechanism, motionPlan, state, "actuatorRateMatrix");
+    checkData(mechanism, motionPlan, buffer, "actuatorRateMatrix");
+    std::vector<Row> rows;
+    for (ActuatorId id : to) rows.push_back(actuatorRow(mechanism, id));
+    std::vector<double> unit(motionPlan.actuators.size(), 0.0);
+    return rateMatrix(mechanism, motionPlan, state, rows, buffer, unit, rates);
+}
+
+namespace {
+
+/// What the sweep needs per actuator set, built once before it: the compiled force
+/// program and its state, the set actuators' rows and coordinate units, the rate matrix.
+struct SetSolver {
+    Program program;
+    ProgramState state;
+    std::vector<Row> rows;
+    std::vector<double> scales;
+    bool isMotion = false;  ///< the set is the motion's drivers (its rate matrix is I)
+    Eigen::MatrixXd rates;  ///< ∂x_set/∂x_motion at the current step
+
+    SetSolver(const Mechanism& mechanism, const Plan& plan, const ActuatorSet& set,
+              const std::vector<ActuatorId>& drivers)
+        : program(compile(mechanism, plan)), state(program), isMotion(set.actuators == drivers)
+    {
+        for (ActuatorId id : set.actuators) {
+            rows.push_back(actuatorRow(mechanism, id));
+            scales.push_back(coordinateScale(mechanism, id));
+        }
+        if (isMotion)
+            rates = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(set.actuators.size()),
+                                              static_cast<Eigen::Index>(drivers.size()));
+    }
+};
+
+/// The sweep's state across steps: one SetSolver per set, the motion's efforts at this
+/// step, the buffers of the unit-rate velocity solves.
+struct Sweep {
+    const Mechanism& mechanism;
+    Analysis& analysis;
+    std::vector<SetSolver> sets;
+    std::vector<double> motionScales;
+    Data rateBuffer;           ///< velocity-only copy for the unit-rate solves (the sweep's Data stays untouched)
+    std::vector<double> unit;  ///< the unit rates of the motion drivers
+    std::vector<double> motionEfforts, zeros;
+    bool motionSolved = false;  ///< at this step: the motion set's forces solved (motionEfforts valid)
+
+    Sweep(const Mechanism& m, Analysis& a)
+        : mechanism(m),
+          analysis(a),
+          rateBuffer(m, a.motionPlan),
+          unit(a.motionPlan.actuators.size(), 0.0),
+          motionEfforts(a.motionPlan.actuators.size(), 0.0),
+          zeros(a.motionPlan.actuators.size(), 0.0)
+    {
+        const std::vector<ActuatorId>& drivers = a.motionPlan.actuators;
+        for (ActuatorId id : drivers) motionScales.push_back(coordinateScale(m, id));
+        sets.reserve(a.sets.size());
+        for (std::size_t s = 0; s < a.sets.size(); ++s) sets.emplace_back(m, a.forcePlans[s], a.sets[s], drivers);
+    }
+};
+
+/// The virtual-power conversion of the motion's efforts to one set (convertEfforts): its
+/// rate conditioning, whether it is regular, and the converted efforts.
+struct Conversion {
+    bool ok = false;
+    double rateConditioning = 1.0;
+    std::vector<std::optional<double>> efforts;
+};
+
+/// convertEfforts for one DOF without an SVD or an LU: R̂ = r·s_from/s_to, conditioning
+/// |R̂|/max(1, |R̂|), τ_to = (τ_from·s_from/R̂)/s_to (the same operations on a 1×1 matrix).
+Conversion convertScalar(double effort, double rate, double scaleFrom, double scaleTo)
+{
+    Conversion result;
+    const double scaled = rate * scaleFrom / scaleTo;
+    double measure = 0.0;
+    if (std::isfinite(scaled)) {
+        const double sigma = std::abs(scaled);
+        measure = sigma / std::max(1.0, sigma);
+    }
+    result.rateConditioning = std::isfinite(measure) ? measure : 0.0;
+    if (!(result.rateConditioning >= kDeadPointRatio)) return result;
+    const double y = effort * scaleFrom / scaled;
+    if (!std::isfinite(y)) return result;
+    result.ok = true;
+    result.efforts.assign(1, y / scaleTo);
+    return result;
+}
+
+Conversion convertToSet(const Sweep& sweep, const SetSolver& solver)
+{
+    const std::vector<double>& from = sweep.motionSolved ? sweep.motionEfforts : sweep.zeros;
+    if (solver.rates.size() == 1)
+        return convertScalar(from[0], solver.rates(0, 0), sweep.motionScales[0], solver.scales[0]);
+    EffortConversion conversion =
+        convertEfforts(from, solver.rates, sweep.motionScales, solver.scales, kDeadPointRatio);
+    return {conversion.outcome.ok(), conversion.rateConditioning, std::move(conversion.efforts)};
+}
+
+/// Virtual power per unit rate of each motion driver i: Σ_k τ_k·R_ki = τ_motion,i (made
+/// dimensionless by the coordinate unit s_i, so that one scale serves): the largest
+/// mismatch relative to the largest power term.
+double virtualPowerResidual(const Sweep& sweep, const SetSolver& solver, std::span<const double> efforts)
+{
+    double worst = 0.0, scale = 1e-300;
+    for (std::size_t i = 0; i < sweep.motionScales.size(); ++i) {
+        double power = 0.0;
+        for (std::size_t k = 0; k < efforts.size(); ++k)
+            power += efforts[k] * solver.rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
+        const double s = sweep.motionScales[i];
+        worst = std::max(worst, std::abs(power - sweep.motionEfforts[i]) * s);
+        scale = std::max({scale, std::abs(power) * s, std::abs(sweep.motionEfforts[i]) * s});
+    }
+    return worst / scale;
+}
+
+/// The forces under set s at this step (ForceStep), in the motion's state `data`.
+ForceStep solveSet(Sweep& sweep, std::size_t s, const Data& data)
+{
+    const ActuatorSet& set = sweep.analysis.sets[s];
+    SetSolver& solver = sweep.sets[s];
+    const std::size_t n = set.actuators.size();
+    const std::size_t dof = sweep.motionScales.size();
+    ForceStep force;
+    force.outcome = solveForces(solver.program, solver.state, data.bodies);
+    const std::span<const double> efforts = solver.state.efforts();
+    force.reactions.assign(solver.state.reactions().begin(), solver.state.reactions().end());
+    // ∂x_set/∂x_motion from velocity solves at unit rate of each motion driver — the
+    // distribution of virtual displacements (paper §2.1). The motion set's is I.
+    const Outcome rateOutcome = solver.isMotion ? Outcome::success()
+                                                : rateMatrix(sweep.mechanism, sweep.analysis.motionPlan, data,
+                                                             solver.rows, sweep.rateBuffer, sweep.unit, solver.rates);
+    const bool square = n == dof;
+    Conversion conversion;
+    if (rateOutcome.ok()) {
+        force.rates.resize(n * dof);
+        for (std::size_t k = 0; k < n; ++k)
+            for (std::size_t i = 0; i < dof; ++i)
+                force.rates[k * dof + i] = solver.rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
+        if (dof == 1) force.rateRatios = force.rates;
+        if (square) {
+            conversion = convertToSet(sweep, solver);
+            force.rateConditioning = conversion.rateConditioning;
+        }
+    }
+    const bool dead = force.outcome.status == StepStatus::deadPoint || (rateOutcome.ok() && square && !conversion.ok);
+    if (dead && force.outcome.ok())
+        force.outcome =
+            dof == 1 ? Outcome{StepStatus::deadPoint, set.name, "rates", "rate ratio",
+                               force.rateRatios.empty() ? 0.0 : force.rateRatios[0]}
+                     : Outcome{StepStatus::deadPoint, set.name, "rates", "rate conditioning", force.rateConditioning};
+    const bool solved = force.outcome.ok();
+    force.efforts.resize(n);
+    for (std::size_t k = 0; k < n; ++k) force.efforts[k] = solved ? std::optional<double>(efforts[k]) : std::nullopt;
+    if (s == 0 && solved && solver.isMotion) {
+        std::copy(efforts.begin(), efforts.end(), sweep.motionEfforts.begin());
+        sweep.motionSolved = true;
+    }
+    const bool compared = sweep.motionSolved && solved && rateOutcome.ok() && square;
+    if (compared && conversion.ok)
+        force.convertedEfforts = std::move(conversion.efforts);
+    else
+        force.convertedEfforts.assign(n, std::nullopt);
+    // The cross-check of another set against the motion's (the motion set itself has none).
+    if (compared && !solver.isMotion) force.virtualPowerResidual = virtualPowerResidual(sweep, solver, efforts);
+    return force;
+}
+
+/// One step of the sweep: the prescribed coordinates (also at a failed step), the motion,
+/// and the forces under every set.
+void recordStep(Sweep& sweep, int k, const Data& data, const Outcome& outcome, bool forces)
+{
+    const Mechanism& mechanism = sweep.mechanism;
+    AnalysisStep& step = sweep.analysis.steps.emplace_back();
+    step.coordinates.resize(mechanism.motion().drivers.size());
+    for (std::size_t d = 0; d < step.coordinates.size(); ++d) step.coordinates[d] = mechanism.motion().coordinate(d, k);
+    step.kinematics = outcome;
+    step.bodies = data.bodies;
+    if (!forces || !outcome.ok()) return;
+    sweep.motionSolved = false;
+    step.forces.reserve(sweep.sets.size());
+    for (std::size_t s = 0; s < sweep.sets.size(); ++s) step.forces.push_back(solveSet(sweep, s, data));
+}
+
+/// The largest reaction magnitude over the sweep's solved force steps.
+double largestReaction(const Analysis& analysis, double length)
+{
+    double scale = 0.0;
+    for (const AnalysisStep& step : analysis.steps)
+        for (const ForceStep& f : step.forces)
+            if (f.outcome.ok())
+                for (const JointReaction& r : f.reactions) scale = std::max(scale, reactionMagnitude(r, length));
+    return scale;
+}
+
+/// Sets a and b compared: the predicted conditioning and the measured differences.
+PairComparison comparePair(const Mechanism& mechanism, const Analysis& analysis, const std::vector<Plan>& groupPlans,
+                           std::size_t a, std::size_t b, double scale)
+{
+    const double length = mechanism.lengthScale();
+    PairComparison pair;
+    pair.first = a;
+    pair.second = b;
+    pair.scale = scale > 0.0 ? scale : 1.0;
+    // Pair rule (docs/theory.md): every acted body of both sets, in both plans.
+    pair.predictedConditioning = pairConditioning(mechanism, groupPlans[a], groupPlans[b], analysis.sets[a].actuators,
+                                                  analysis.sets[b].actuators);
+    pair.maxDifference.assign(mechanism.joints().size(), 0.0);
+    for (const AnalysisStep& step : analysis.steps) {
+        if (step.forces.empty() || !step.forces[a].outcome.ok() || !step.forces[b].outcome.ok()) continue;
+        ++pair.stepsCompared;
+        for (std::size_t j = 0; j < mechanism.joints().size(); ++j) {
+            const JointReaction& ra = step.forces[a].reactions[j];
+            const JointReaction& rb = step.forces[b].reactions[j];
+            const double difference = (ra.force - rb.force).norm() + std::abs(ra.moment - rb.moment) / length;
+            pair.maxDifference[j] = std::max(pair.maxDifference[j], difference);
+        }
+    }
+    return pair;
+}
+
+std::vector<ActuatorId> motionActuators(const Mechanism& mechanism)
+{
+    std::vector<ActuatorId> actuators;
+    for (const Driver& d : mechanism.motion().drivers) actuators.push_back(d.actuator);
+    if (actuators.empty())
+        throw ModelError(mechanism.motion().where, "motion", "no actuator prescribes the motion (`by:` is missing)");
+    return actuators;
+}
+
+/// The force plans of every set and their conditioning. Conditioning is a property of
+/// the mechanism and the actuators (paper §2.2), not of the solver: it is read off the
+/// Assur decomposition whatever the method. The global method's plan has a single group
+/// holding every body, which would make every joint conditioning, so its sets are
+/// decomposed once more into Assur groups for that (returned; empty for other methods).
+std::vector<Plan> decomposeSets(const Mechanism& mechanism, const std::vector<ActuatorId>& drivers, Method method,
+                                Analysis& analysis)
+{
+    std::vector<Plan> structuralPlans;
+    for (const ActuatorSet& set : analysis.sets) {
+        analysis.forcePlans.push_back(set.actuators == drivers ? analysis.motionPlan
+                                                               : decompose(mechanism, set.actuators, method));
+        if (method == Method::global) structuralPlans.push_back(decompose(mechanism, set.actuators, Method::plan));
+        const Plan& structure = method == Method::global ? structuralPlans.back() : analysis.forcePlans.back();
+        analysis.conditioning.push_back(conditioning(mechanism, structure, set.actuators));
+    }
+    return structuralPlans;
+}
+
+}  // namespace
+
 Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
 {
     Analysis analysis;
-    std::vector<ActuatorId> motionActuators;
-    for (const Driver& d : mechanism.motion().drivers) motionActuators.push_back(d.actuator);
-    if (motionActuators.empty())
-        throw ModelError(mechanism.motion().where, "motion", "no actuator prescribes the motion (`by:` is missing)");
-    analysis.motionPlan = decompose(mechanism, motionActuators, options.method);
-
+    const std::vector<ActuatorId> drivers = motionActuators(mechanism);
+    analysis.motionPlan = decompose(mechanism, drivers, options.method);
     const bool forces = mechanism.analysis() != AnalysisMode::kinematic;
-    analysis.sets = actuatorSets(mechanism, motionActuators, options);
-    // Conditioning is a property of the mechanism and the actuators (paper §2.2), not of
-    // the solver: it is read off the Assur decomposition whatever the method. The global
-    // method's plan has a single group holding every body, which would make every joint
-    // conditioning, so its sets are decomposed once more into Assur groups for that.
-    std::vector<Plan> structuralPlans;
-    for (const ActuatorSet& set : analysis.sets) {
-        analysis.forcePlans.push_back(set.actuators == motionActuators
-                                          ? analysis.motionPlan
-                                          : decompose(mechanism, set.actuators, options.method));
-        if (options.method == Method::global)
-            structuralPlans.push_back(decompose(mechanism, set.actuators, Method::plan));
-        const Plan& structure = options.method == Method::global ? structuralPlans.back() : analysis.forcePlans.back();
-        analysis.conditioning.push_back(conditioning(mechanism, structure, set.actuators));
-    }
+    analysis.sets = actuatorSets(mechanism, drivers, options);
+    const std::vector<Plan> structuralPlans = decomposeSets(mechanism, drivers, options.method, analysis);
     const std::vector<Plan>& groupPlans = options.method == Method::global ? structuralPlans : analysis.forcePlans;
 
-    std::vector<Program> programs;
-    std::vector<ProgramState> forceStates;
-    programs.reserve(analysis.forcePlans.size());
-    forceStates.reserve(analysis.forcePlans.size());
-    for (const Plan& plan : analysis.forcePlans) {
-        programs.push_back(compile(mechanism, plan));
-        forceStates.emplace_back(programs.back());
-    }
-    // The columns of every rate matrix: the motion plan's drivers, in its order.
-    const std::vector<ActuatorId>& drivers = analysis.motionPlan.actuators;
-    const std::size_t dof = drivers.size();
-    const auto scalesOf = [&](const std::vector<ActuatorId>& ids) {
-        std::vector<double> scales;
-        for (ActuatorId id : ids) scales.push_back(coordinateScale(mechanism, id));
-        return scales;
-    };
-    const std::vector<double> motionScales = scalesOf(drivers);
-    std::vector<std::vector<double>> setScales;
-    for (const ActuatorSet& set : analysis.sets) setScales.push_back(scalesOf(set.actuators));
-    // Velocity-only buffer for the unit-rate solves (the sweep's own Data stays untouched).
-    Data rateBuffer(mechanism, analysis.motionPlan);
-    std::vector<Eigen::MatrixXd> rateMatrices(analysis.sets.size());
-    std::vector<double> motionEfforts(dof, 0.0);
-
+    Sweep sweep(mechanism, analysis);
+    analysis.steps.reserve(static_cast<std::size_t>(std::max(mechanism.motion().steps, 0)));
     SweepOptions sweepOptions;
     sweepOptions.storeBodies = false;
     sweepOptions.onStep = [&](int k, const Data& data, const Outcome& outcome) {
-        AnalysisStep step;
-        // The prescribed coordinates, also at a failed step (data.x is where the state stayed).
-        step.coordinates.resize(mechanism.motion().drivers.size());
-        for (std::size_t d = 0; d < step.coordinates.size(); ++d)
-            step.coordinates[d] = mechanism.motion().coordinate(d, k);
-        step.kinematics = outcome;
-        step.bodies = data.bodies;
-        if (forces && outcome.ok()) {
-            bool motionSolved = false;
-            for (std::size_t s = 0; s < analysis.sets.size(); ++s) {
-                const ActuatorSet& set = analysis.sets[s];
-                const std::size_t n = set.actuators.size();
-                ForceStep force;
-                force.outcome = solveForces(programs[s], forceStates[s], data.bodies);
-                const std::span<const double> efforts = forceStates[s].efforts();
-                force.reactions.assign(forceStates[s].reactions().begin(), forceStates[s].reactions().end());
-                // ∂x_set/∂x_motion from velocity solves at unit rate of each motion driver — the
-                // distribution of virtual displacements (paper §2.1). The motion set's is I.
-                Eigen::MatrixXd& rates = rateMatrices[s];
-                Outcome rateOutcome = Outcome::success();
-                if (set.actuators == drivers)
-                    rates = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(dof));
-                else
-                    rateOutcome =
-                        actuatorRateMatrix(mechanism, analysis.motionPlan, data, set.actuators, rateBuffer, rates);
-                const bool square = n == dof;
-                EffortConversion conversion;
-                if (rateOutcome.ok()) {
-                    for (Eigen::Index k = 0; k < rates.rows(); ++k)
-                        for (Eigen::Index i = 0; i < rates.cols(); ++i) force.rates.push_back(rates(k, i));
-                    if (dof == 1) force.rateRatios.assign(force.rates.begin(), force.rates.end());
-                    if (square) {
-                        // The motion's efforts when solved, else zeros: the dead-point measure
-                        // does not depend on them.
-                        const std::vector<double> zeros(dof, 0.0);
-                        conversion = convertEfforts(motionSolved ? motionEfforts : zeros, rates, motionScales,
-                                                    setScales[s], kDeadPointRatio);
-                        force.rateConditioning = conversion.rateConditioning;
-                    }
-                }
-                const bool dead = force.outcome.status == StepStatus::deadPoint ||
-                                  (rateOutcome.ok() && square && !conversion.outcome.ok());
-                if (dead && force.outcome.ok()) {
-                    force.outcome = dof == 1 ? Outcome{StepStatus::deadPoint, set.name, "rates", "rate ratio",
-                                                       force.rateRatios.empty() ? 0.0 : force.rateRatios[0]}
-                                             : Outcome{StepStatus::deadPoint, set.name, "rates", "rate conditioning",
-                                                       force.rateConditioning};
-                }
-                for (std::size_t k = 0; k < n; ++k)
-                    force.efforts.push_back(force.outcome.ok() ? std::optional<double>(efforts[k]) : std::nullopt);
-                const bool solved = force.outcome.ok();
-                if (s == 0 && solved && set.actuators == drivers) {
-                    motionEfforts.assign(efforts.begin(), efforts.end());
-                    motionSolved = true;
-                }
-                force.convertedEfforts.assign(n, std::nullopt);
-                if (motionSolved && solved && rateOutcome.ok() && square && conversion.outcome.ok())
-                    force.convertedEfforts = conversion.efforts;
-                // The cross-check of another set against the motion's (the motion set itself has none).
-                if (motionSolved && solved && rateOutcome.ok() && square && set.actuators != drivers) {
-                    // Virtual power per unit rate of each motion driver i: Σ_k τ_k·R_ki = τ_motion,i
-                    // (made dimensionless by the coordinate unit s_i, so that one scale serves).
-                    double worst = 0.0, scale = 1e-300;
-                    for (std::size_t i = 0; i < dof; ++i) {
-                        double power = 0.0;
-                        for (std::size_t k = 0; k < n; ++k)
-                            power += efforts[k] * rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
-                        worst = std::max(worst, std::abs(power - motionEfforts[i]) * motionScales[i]);
-                        scale = std::max(
-                            {scale, std::abs(power) * motionScales[i], std::abs(motionEfforts[i]) * motionScales[i]});
-                    }
-                    force.virtualPowerResidual = worst / scale;
-                }
-                step.forces.push_back(std::move(force));
-            }
-        }
-        analysis.steps.push_back(std::move(step));
+        recordStep(sweep, k, data, outcome, forces);
     };
-    (void)sweep(mechanism, analysis.motionPlan, sweepOptions);
+    (void)dyad::sweep(mechanism, analysis.motionPlan, sweepOptions);
+    if (!forces) return analysis;
 
-    // Pairwise comparison of reactions against the prediction.
-    if (forces) {
-        const double length = mechanism.lengthScale();
-        double scale = 0.0;
-        for (const AnalysisStep& step : analysis.steps)
-            for (const ForceStep& f : step.forces)
-                if (f.outcome.ok())
-                    for (const JointReaction& r : f.reactions) scale = std::max(scale, reactionMagnitude(r, length));
-        for (std::size_t a = 0; a < analysis.sets.size(); ++a) {
-            for (std::size_t b = a + 1; b < analysis.sets.size(); ++b) {
-                PairComparison pair;
-                pair.first = a;
-                pair.second = b;
-                pair.scale = scale > 0.0 ? scale : 1.0;
-                // Pair rule (docs/theory.md): every acted body of both sets, in both plans.
-                pair.predictedConditioning = pairConditioning(mechanism, groupPlans[a], groupPlans[b],
-                                                              analysis.sets[a].actuators, analysis.sets[b].actuators);
-                pair.maxDifference.assign(mechanism.joints().size(), 0.0);
-                for (const AnalysisStep& step : analysis.steps) {
-                    if (step.forces.empty() || !step.forces[a].outcome.ok() || !step.forces[b].outcome.ok()) continue;
-                    ++pair.stepsCompared;
-                    for (std::size_t j = 0; j < mechanism.joints().size(); ++j) {
-                        const JointReaction& ra = step.forces[a].reactions[j];
-                        const JointReaction& rb = step.forces[b].reactions[j];
-                        const double difference =
-                            (ra.force - rb.force).norm() + std::abs(ra.moment - rb.moment) / length;
-                        pair.maxDifference[j] = std::max(pair.maxDifference[j], difference);
-                    }
-                }
-                analysis.pairs.push_back(std::move(pair));
-            }
-        }
-        for (std::size_t s = 0; s < analysis.sets.size(); ++s) findDeadPoints(analysis, s, motionScales, setScales[s]);
-    }
+    // Pairwise comparison of reactions against the prediction, then the dead points.
+    const double scale = largestReaction(analysis, mechanism.lengthScale());
+    for (std::size_t a = 0; a < analysis.sets.size(); ++a)
+        for (std::size_t b = a + 1; b < analysis.sets.size(); ++b)
+            analysis.pairs.push_back(comparePair(mechanism, analysis, groupPlans, a, b, scale));
+    for (std::size_t s = 0; s < analysis.sets.size(); ++s)
+        findDeadPoints(analysis, s, sweep.motionScales, sweep.sets[s].scales);
     return analysis;
 }
 
