@@ -2,11 +2,14 @@
 // non-conditioning joints coincide, conditioning ones differ, efforts agree by virtual
 // power, dead points are flagged.
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/core/load.hpp"
@@ -748,4 +751,66 @@ TEST_CASE("a pair counts the steps solved under both actuators")
         CHECK_FALSE(s.forces[0].virtualPowerResidual);
         CHECK(s.forces[1].virtualPowerResidual.has_value() == s.forces[1].outcome.ok());
     }
+}
+
+TEST_CASE("1 DOF: the scalar conversion gives bitwise what convertEfforts gives for the 1×1 rate matrix")
+{
+    // analyze() converts one DOF without an SVD or an LU; convertEfforts on the same rate,
+    // units and tolerance (1e-6) must give the same bits, dead points included.
+    int compared = 0, dead = 0;
+    for (const char* sample : {"fourbar.yaml", "offset-slider.yaml", "pingpong.yaml", "slider-crank.yaml"}) {
+        CAPTURE(sample);
+        const Mechanism m = loadMechanism(std::string(DYAD_SAMPLES_DIR) + "/" + sample);
+        const Analysis a = analyze(m);
+        REQUIRE(a.motionPlan.actuators.size() == 1);
+        const auto unit = [&](ActuatorId id) {
+            const ActuatorType type = m.actuator(id).type;
+            return type == ActuatorType::angle || type == ActuatorType::orientation || type == ActuatorType::torque
+                       ? 1.0
+                       : m.lengthScale();
+        };
+        const double from[] = {unit(a.motionPlan.actuators[0])};
+        for (const AnalysisStep& step : a.steps) {
+            if (step.forces.empty() || !step.forces[0].outcome.ok()) continue;
+            const double motionEffort[] = {*step.forces[0].efforts[0]};
+            for (std::size_t s = 1; s < a.sets.size(); ++s) {
+                const ForceStep& f = step.forces[s];
+                if (f.rateRatios.empty()) continue;
+                const double to[] = {unit(a.sets[s].actuators[0])};
+                Eigen::MatrixXd rates(1, 1);
+                rates(0, 0) = f.rateRatios[0];
+                const EffortConversion reference = convertEfforts(motionEffort, rates, from, to, 1e-6);
+                CHECK(f.rateConditioning == reference.rateConditioning);
+                if (!reference.outcome.ok()) {
+                    ++dead;
+                    CHECK(toString(f.outcome.status) == "dead-point");
+                    CHECK(!f.convertedEfforts[0]);
+                    continue;
+                }
+                if (!f.outcome.ok()) continue;
+                REQUIRE(f.convertedEfforts[0]);
+                CHECK(*f.convertedEfforts[0] == *reference.efforts[0]);
+                ++compared;
+            }
+        }
+    }
+    CHECK(compared > 100);
+    CAPTURE(dead);
+}
+
+TEST_CASE("misuse: actuatorRateMatrix with a Data of another plan")
+{
+    const Mechanism m = mech::triadMechanism().build();
+    const ActuatorId motor[] = {m.actuatorId("motor")}, tilt[] = {m.actuatorId("tilt")};
+    const Plan motorPlan = decompose(m, motor), tiltPlan = decompose(m, tilt);
+    Data state(m, motorPlan), other(m, tiltPlan);
+    Eigen::MatrixXd rates;
+    CHECK_THROWS_WITH_AS(actuatorRateMatrix(m, motorPlan, state, tilt, other, rates),
+                         fmt::format("actuatorRateMatrix: the Data was not built for this plan: group 0 ({}) has 3 "
+                                     "rows and 3 unknowns, its workspace is 9×9",
+                                     motorPlan.groups[0].label(m))
+                             .c_str(),
+                         std::invalid_argument);
+    Data buffer(m, motorPlan);
+    CHECK(actuatorRateMatrix(m, motorPlan, state, tilt, buffer, rates).ok());
 }
