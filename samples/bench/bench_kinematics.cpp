@@ -74,8 +74,9 @@ std::vector<Subject>& subjects()
                 if (!o.ok())
                     std::fprintf(stderr, "reference %s step %zu: %s\n", subject.name.c_str(), k, describe(o).c_str());
                 subject.bodies.push_back(reference.data.bodies);
-                subject.reactions.push_back(reference.force.reactions);
-                for (const JointReaction& r : reference.force.reactions) scale = std::max(scale, r.force.norm());
+                subject.reactions.emplace_back(reference.forceState.reactions().begin(),
+                                               reference.forceState.reactions().end());
+                for (const JointReaction& r : reference.forceState.reactions()) scale = std::max(scale, r.force.norm());
             }
             subject.reactionScale = scale > 0.0 ? scale : 1.0;
             s.push_back(std::move(subject));
@@ -130,7 +131,7 @@ void runMethod(benchmark::State& state, std::size_t subject, Method method, doub
     Errors e;
     for (std::size_t k = 0; k < s.pass.size(); ++k) {
         if (!runner.step(s.pass.x[k], s.pass.xd[k], s.pass.xdd[k]).ok()) ++e.failures;
-        accumulate(e, s, k, runner.data.bodies, runner.force.reactions);
+        accumulate(e, s, k, runner.data.bodies, runner.forceState.reactions());
     }
     for (auto _ : state) {
         for (std::size_t k = 0; k < s.pass.size(); ++k) {
@@ -487,8 +488,8 @@ void runLean(benchmark::State& state)
         LeanFourBar::Out out{};
         lean.solve(s.pass.x[k][0], s.pass.xd[k][0], s.pass.xdd[k][0], out);
         (void)plan.step(s.pass.x[k], s.pass.xd[k], s.pass.xdd[k]);
-        e.reaction = std::max(
-            e.reaction, std::abs(out.torque - plan.force.efforts[0]) / (s.reactionScale * s.mechanism->lengthScale()));
+        e.reaction = std::max(e.reaction, std::abs(out.torque - plan.forceState.efforts()[0]) /
+                                              (s.reactionScale * s.mechanism->lengthScale()));
     }
     if (!(e.position < 1e-9 && e.reaction < 1e-9))
         state.SkipWithError("the lean four-bar disagrees with the reference");
