@@ -42,7 +42,7 @@ struct ProgramData {
     std::vector<std::uint32_t> forward;   ///< groups of the forward pass, in solving order
     std::vector<std::uint32_t> backward;  ///< groups of the backward pass, in reverse order
     patterns::TermStore terms;
-    std::vector<ForceData::MassTerm> masses;  ///< by group: masses[massBegin[g] .. massBegin[g + 1])
+    std::vector<MassTerm> masses;  ///< by group: masses[massBegin[g] .. massBegin[g + 1])
     std::vector<std::uint32_t> massBegin;
     std::vector<std::uint32_t> nonRevolute;  ///< by group: joints with a normal force, [normalBegin[g] ..)
     std::vector<std::uint32_t> normalBegin;
@@ -471,7 +471,7 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
     // The loads on every body (none in kinematic mode); each group's gravity and inertia
     // when the pass reaches it.
     if (p.loads)
-        bodyWrenches(p.mechanism, bodies, p.mode, std::span<const ForceData::MassTerm>{}, effective);
+        bodyWrenches(p.mechanism, bodies, p.mode, std::span<const MassTerm>{}, effective);
     else
         std::fill(effective.begin(), effective.end(), Wrench{});
     const Vec2 gravity = p.mechanism.gravity();
@@ -480,13 +480,15 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
     for (const std::uint32_t g : p.backward) {
         if (weighed)
             for (std::uint32_t k = p.massBegin[g]; k < p.massBegin[g + 1]; ++k) {
-                const ForceData::MassTerm& term = p.masses[k];
+                const MassTerm& term = p.masses[k];
                 addMassWrench(term, bodies[term.link], gravity, inertial, effective[term.link]);
             }
         // The closed-form kernels' singular cases fall back to the numeric equilibrium
         // (which tells a dead point from a singularity of the motion).
         const KernelEntry& kernel = kernelOf(p.kinds[g]);
         if (!kernel.backward || !kernel.backward(p, p.slot[g], bodies, effective, reactions, efforts)) {
+            if (kernel.backward)
+                logger()->debug("closed-form reactions of {} unavailable; solving numerically", p.labels[g]);
             Outcome outcome = rowBackward(p, state, g, bodies);
             if (!outcome.ok()) {
                 clearForces(state);

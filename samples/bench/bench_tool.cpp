@@ -27,6 +27,7 @@
 #include "commands.hpp"
 #include "dyad/core/load.hpp"
 #include "dyad/dynamics/analysis.hpp"
+#include "dyad/dynamics/program.hpp"
 #include "support/cli_reference_writers.hpp"
 
 using namespace dyad;
@@ -102,15 +103,17 @@ void kernels(benchmark::State& state)
     Fixture& f = fixture(steps);
     const Mechanism& m = f.mechanism;
     bench::Runner runner(m, Method::plan);
-    std::vector<ForceData> forces;
-    for (const Plan& plan : f.analysis.forcePlans) forces.emplace_back(m, plan);
+    std::vector<Program> forces;
+    std::vector<ProgramState> forceStates;
+    for (const Plan& plan : f.analysis.forcePlans) forces.push_back(compile(m, plan));
+    for (const Program& program : forces) forceStates.emplace_back(program);
     const bench::Pass pass = bench::motionPass(m, false);
     for (auto _ : state) {
         for (std::size_t k = 0; k < pass.size(); ++k) {
             Outcome o =
                 solveKinematics(m, runner.plan, runner.data, pass.x[k], pass.xd[k], pass.xdd[k], runner.options);
             for (std::size_t s = 0; s < forces.size() && o.ok(); ++s)
-                o = solveReactions(m, f.analysis.forcePlans[s], runner.data.bodies, m.analysis(), forces[s]);
+                o = solveForces(forces[s], forceStates[s], runner.data.bodies);
             benchmark::DoNotOptimize(o);
         }
     }

@@ -64,7 +64,9 @@ struct Paths {
     const Mechanism& m;
     const Plan& plan;
     Data data;
-    ForceData forceData;
+    /// The forces' reference: every group's equilibrium by the numeric method (J_kkᵀλ = W).
+    Program referenceProgram;
+    ProgramState numericForces;
     Program program;
     ProgramState state;
     int solved = 0, forceSolved = 0;
@@ -74,7 +76,8 @@ struct Paths {
         : m(mechanism),
           plan(p),
           data(mechanism, p),
-          forceData(mechanism, p),
+          referenceProgram(compile(mechanism, decompose(mechanism, p.actuators, Method::numeric))),
+          numericForces(referenceProgram),
           program(compile(mechanism, p)),
           state(program)
     {
@@ -95,7 +98,7 @@ struct Paths {
         if (!reference.ok()) return reference.status;
         ++solved;
         if (!compareValues) {
-            const Outcome referenceForces = solveReactions(m, plan, data.bodies, m.analysis(), forceData);
+            const Outcome referenceForces = solveForces(referenceProgram, numericForces, data.bodies);
             const Outcome compiledForces = solveForces(program, state);
             REQUIRE(toString(compiledForces.status) == toString(referenceForces.status));
             return referenceForces.status;
@@ -122,21 +125,21 @@ struct Paths {
             CHECK(near(c.a.y(), r.a.y(), acceleration * L));
             CHECK(near(c.alpha, r.alpha, acceleration));
         }
-        const Outcome referenceForces = solveReactions(m, plan, data.bodies, m.analysis(), forceData);
+        const Outcome referenceForces = solveForces(referenceProgram, numericForces, data.bodies);
         const Outcome compiledForces = solveForces(program, state);
         REQUIRE(toString(compiledForces.status) == toString(referenceForces.status));
         if (!referenceForces.ok()) return referenceForces.status;
         ++forceSolved;
         double force = 1e-300;
-        for (const JointReaction& r : forceData.reactions) force = std::max(force, r.force.norm());
-        for (double e : forceData.efforts) force = std::max(force, std::abs(e) / L);
-        for (std::size_t j = 0; j < forceData.reactions.size(); ++j) {
+        for (const JointReaction& r : numericForces.reactions()) force = std::max(force, r.force.norm());
+        for (double e : numericForces.efforts()) force = std::max(force, std::abs(e) / L);
+        for (std::size_t j = 0; j < numericForces.reactions().size(); ++j) {
             CAPTURE(m.joints()[j].name);
-            CHECK(near(state.reactions()[j].force.x(), forceData.reactions[j].force.x(), force));
-            CHECK(near(state.reactions()[j].force.y(), forceData.reactions[j].force.y(), force));
+            CHECK(near(state.reactions()[j].force.x(), numericForces.reactions()[j].force.x(), force));
+            CHECK(near(state.reactions()[j].force.y(), numericForces.reactions()[j].force.y(), force));
         }
-        for (std::size_t a = 0; a < forceData.efforts.size(); ++a)
-            CHECK(near(state.efforts()[a], forceData.efforts[a], force * L));
+        for (std::size_t a = 0; a < numericForces.efforts().size(); ++a)
+            CHECK(near(state.efforts()[a], numericForces.efforts()[a], force * L));
         return StepStatus::ok;
     }
 };
