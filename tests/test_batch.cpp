@@ -256,9 +256,13 @@ TEST_CASE("failures in a batch: the statuses, outcomes and values of evaluate(),
 TEST_CASE("numeric groups and two drivers in a batch: bitwise the step-by-step values")
 {
     const Mechanism triad = mech::triadMechanism().build();
-    const Program triadProgram = compile(triad, decompose(triad, motionDrivers(triad)));
-    REQUIRE(toString(triadProgram.kernel(1)) == "numeric");
     const Drivers d = sweep(triad, 1, 1200, 0.2);
+    // The triad by its kernel (warm-started Newton), and by the numeric method's Newton solve.
+    const Program triadKernel = compile(triad, decompose(triad, motionDrivers(triad)));
+    REQUIRE(toString(triadKernel.kernel(1)) == "triad");
+    for (unsigned threads : {1u, 2u}) checkBatch(triadKernel, d, 1200, threads);
+    const Program triadProgram = compile(triad, decompose(triad, motionDrivers(triad), Method::numeric));
+    REQUIRE(toString(triadProgram.kernel(1)) == "numeric");
     for (unsigned threads : {1u, 2u}) checkBatch(triadProgram, d, 1200, threads);
 
     const Mechanism five = mech::fiveBar().build();

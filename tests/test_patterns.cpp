@@ -175,7 +175,7 @@ bool sweep(const Subject& subject, const Mechanism& m, int steps, Tally& tally)
     // The forces' reference: the same actuators with every group's equilibrium solved by the
     // numeric method (J_kkᵀλ = W), independent of the closed-form kernels.
     const Program referenceProgram = compile(m, decompose(m, forcePlan.actuators, Method::numeric));
-    ProgramState reference(referenceProgram);
+    ProgramState numericForces(referenceProgram);
     const double L = m.lengthScale();
     for (int k = 0; k < steps; ++k) {
         const double t = -1.0 + 2.0 * k / (steps - 1);
@@ -202,7 +202,7 @@ bool sweep(const Subject& subject, const Mechanism& m, int steps, Tally& tally)
             state.reset();
             continue;
         }
-        const Outcome referenceForces = solveForces(referenceProgram, reference, data->bodies);
+        const Outcome referenceForces = solveForces(referenceProgram, numericForces, data->bodies);
         const Outcome compiledForces = sameForces ? compiled : solveForces(forceProgram, forceState, state.bodies());
         REQUIRE(toString(compiledForces.status) == toString(referenceForces.status));
         CHECK(compiledForces.group == referenceForces.group);
@@ -234,20 +234,20 @@ bool sweep(const Subject& subject, const Mechanism& m, int steps, Tally& tally)
             continue;
         }
         double force = 1e-300;
-        for (const JointReaction& r : reference.reactions())
+        for (const JointReaction& r : numericForces.reactions())
             force = std::max({force, r.force.norm(), std::abs(r.normal)});
-        for (double e : reference.efforts()) force = std::max(force, std::abs(e) / L);
-        for (std::size_t j = 0; j < reference.reactions().size(); ++j) {
+        for (double e : numericForces.efforts()) force = std::max(force, std::abs(e) / L);
+        for (std::size_t j = 0; j < numericForces.reactions().size(); ++j) {
             CAPTURE(m.joints()[j].name);
-            const JointReaction& r = reference.reactions()[j];
+            const JointReaction& r = numericForces.reactions()[j];
             const JointReaction& c = reactions[j];
             CHECK(near(c.force.x(), r.force.x(), force, 1e-11));
             CHECK(near(c.force.y(), r.force.y(), force, 1e-11));
             CHECK(near(c.normal, r.normal, force, 1e-11));
             CHECK(near(c.moment, r.moment, force * L, 1e-11));
         }
-        for (std::size_t a = 0; a < reference.efforts().size(); ++a)
-            CHECK(near(efforts[a], reference.efforts()[a], force * L, 1e-11));
+        for (std::size_t a = 0; a < numericForces.efforts().size(); ++a)
+            CHECK(near(efforts[a], numericForces.efforts()[a], force * L, 1e-11));
         ++tally.compared;
         for (std::size_t g = 0; g < plan.groups.size(); ++g)
             ++tally.kernelSteps[std::string(toString(program.kernel(g)))];

@@ -241,7 +241,7 @@ std::optional<std::vector<LinkId>> statelessMotion(const Program& program)
                                                                       l) != outputs.motionOf.end()))
                     unwrapped.push_back(l);
             break;
-        default: return std::nullopt;  // the other kernels are not (yet) known to read no state
+        default: return std::nullopt;  // the other kernels may read the previous configuration
         }
     }
     return unwrapped;
