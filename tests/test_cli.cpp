@@ -2,8 +2,8 @@
 // unknown --actuator, --animate with --forces, the same `--json FILE` for report and
 // analyze with the loader's warnings, and what `check` prints (link lengths, joint axes in
 // degrees, Grashof types, constructed points, the motion in the file's units), the
-// buffered `analyze` writers against the stream writers they replace (the same bytes), and
-// when the progress bar is drawn.
+// buffered `analyze` writers against the std::ostream reference writers of tests/support
+// (the same bytes), and when the progress bar is drawn.
 #include <doctest/doctest.h>
 
 #ifdef DYAD_TOOL

@@ -5,7 +5,7 @@
 //   tool/analyze/<steps>      dyad::analyze()
 //   tool/report/<steps>       `dyad report` (load, analyze, the text report) into a null stream
 //   tool/csv/<steps>, tool/json/<steps>                the buffered writers of `analyze`
-//   tool/csv_stream/<steps>, tool/json_stream/<steps>  the stream writers they replaced
+//   tool/csv_stream/<steps>, tool/json_stream/<steps>  the std::ostream reference writers
 //                             (tests/support/cli_reference_writers.hpp)
 // Counters: s_per_step (CPU time per step), bytes_per_second and MB for the writers.
 //

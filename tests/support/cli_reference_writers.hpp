@@ -1,5 +1,5 @@
-// The `analyze --csv/--json` writers as they were before the buffered writers of
-// samples/cli/analysis_output.cpp: one std::ostream insertion or nlohmann tree per value.
+// Reference writers of `analyze --csv/--json`, written the plain way: one std::ostream
+// insertion or nlohmann tree per value (samples/cli/analysis_output.cpp has the fast ones).
 // tests/test_cli.cpp checks that the buffered writers produce the same bytes.
 #pragma once
 
