@@ -4,8 +4,7 @@
 // checked by the rows' residuals, a Newton solve of the group's rows, J q̇ = ẋ, J q̈ + c = ẍ
 // and central finite differences; plus toggles, too-short dyads and a crank sweep.
 //
-// The random cases (namespace closed_form_test) are in support/closed_form_cases.hpp,
-// shared with test_closed_form_reactions.cpp.
+// The random cases (namespace closed_form_test) are in support/closed_form_cases.hpp.
 #include <doctest/doctest.h>
 
 #include "dyad/assur/kinematics.hpp"

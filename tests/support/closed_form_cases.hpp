@@ -1,6 +1,5 @@
 // Random closed-form cases (every kind of dyad/assur/closed_form.hpp on random geometries)
-// and the row-equation checks shared by test_closed_form.cpp and
-// test_closed_form_reactions.cpp.
+// and the row-equation checks of test_closed_form.cpp.
 #pragma once
 
 #include <Eigen/Dense>

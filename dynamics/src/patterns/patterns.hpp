@@ -26,7 +26,7 @@
 // direction cosines; the angle unwrapped only when asked) and `backward` (the group's
 // equilibrium from the wrenches on its bodies: its joint reactions, its effort, and the
 // reactions pushed onto the earlier bodies). The math is that of the plan's closed forms
-// (dyad/assur/closed_form.hpp, dynamics/src/closed_form_reactions.cpp), with the same
+// (dyad/assur/closed_form.hpp), with the same
 // branch σ, failure statuses and measures. The numeric groups run through the local
 // Newton solver (program.cpp).
 #pragma once

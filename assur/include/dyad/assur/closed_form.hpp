@@ -124,8 +124,8 @@ struct TwoSlides {
 TwoSlides twoSlides(const Vec2& delta, const Vec2& u1, const Vec2& u2);
 
 // ---------------------------------------------------------------------------------------
-// The structure of a closed-form group, as read off its rows (shared with the closed-form
-// reactions in dyad/dynamics/closed_form_reactions.hpp).
+// The structure of a closed-form group, as read off its rows (shared with the compiled
+// program's kernels, dynamics/src/patterns/).
 
 // ClosedFormPattern and ClosedFormLayout are defined in dyad/assur/plan.hpp (the plan
 // caches one layout per closed-form group, Plan::closedForms).
