@@ -84,18 +84,16 @@ const Mechanism& cachedChain(int stages)
     return *slot;
 }
 
-void runChain(benchmark::State& state, Method method)
+/// Times `step` (one configuration: x, xd, xdd → Outcome) over the chain's motion pass.
+template <class Step>
+void timeChainPass(benchmark::State& state, int stages, const bench::Pass& pass, Step step)
 {
-    const int stages = static_cast<int>(state.range(0));
-    const Mechanism& m = cachedChain(stages);
-    bench::Runner runner(m, method);
-    const bench::Pass pass = bench::motionPass(m);
     int failures = 0;
     for (std::size_t k = 0; k < pass.size(); ++k)
-        if (!runner.step(pass.x[k], pass.xd[k], pass.xdd[k]).ok()) ++failures;
+        if (!step(pass.x[k], pass.xd[k], pass.xdd[k]).ok()) ++failures;
     for (auto _ : state) {
         for (std::size_t k = 0; k < pass.size(); ++k) {
-            Outcome o = runner.step(pass.x[k], pass.xd[k], pass.xdd[k]);
+            Outcome o = step(pass.x[k], pass.xd[k], pass.xdd[k]);
             benchmark::DoNotOptimize(o);
         }
         benchmark::ClobberMemory();
@@ -109,30 +107,23 @@ void runChain(benchmark::State& state, Method method)
     state.counters["failures"] = failures;
 }
 
+void runChain(benchmark::State& state, Method method)
+{
+    const int stages = static_cast<int>(state.range(0));
+    const Mechanism& m = cachedChain(stages);
+    bench::Runner runner(m, method);
+    timeChainPass(state, stages, bench::motionPass(m),
+                  [&](const auto& x, const auto& xd, const auto& xdd) { return runner.step(x, xd, xdd); });
+}
+
 void runChainProgram(benchmark::State& state)
 {
     const int stages = static_cast<int>(state.range(0));
     const Mechanism& m = cachedChain(stages);
     const Program program = compile(m, decompose(m, bench::motionActuators(m)));
     ProgramState st(program);
-    const bench::Pass pass = bench::motionPass(m);
-    int failures = 0;
-    for (std::size_t k = 0; k < pass.size(); ++k)
-        if (!evaluate(program, st, pass.x[k], pass.xd[k], pass.xdd[k]).ok()) ++failures;
-    for (auto _ : state) {
-        for (std::size_t k = 0; k < pass.size(); ++k) {
-            Outcome o = evaluate(program, st, pass.x[k], pass.xd[k], pass.xdd[k]);
-            benchmark::DoNotOptimize(o);
-        }
-        benchmark::ClobberMemory();
-    }
-    using C = benchmark::Counter;
-    const auto configs = static_cast<double>(pass.size());
-    state.counters["s_per_config"] = C(configs, C::kIsIterationInvariantRate | C::kInvert);
-    state.counters["s_per_group"] = C(configs * stages, C::kIsIterationInvariantRate | C::kInvert);
-    state.counters["groups"] = stages;
-    state.counters["links"] = 2 * stages + 1;
-    state.counters["failures"] = failures;
+    timeChainPass(state, stages, bench::motionPass(m),
+                  [&](const auto& x, const auto& xd, const auto& xdd) { return evaluate(program, st, x, xd, xdd); });
 }
 
 void runDecompose(benchmark::State& state)
