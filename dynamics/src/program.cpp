@@ -22,7 +22,21 @@
 
 namespace dyad {
 
+namespace {
+struct KernelEntry;
+}
+
 namespace detail {
+
+/// One group of a pass: its kernel (null: the numeric solve), terms and index, and (backward
+/// pass) the ranges of its masses and of its joints with a normal force.
+struct ProgramStep {
+    const KernelEntry* kernel = nullptr;
+    const void* terms = nullptr;
+    std::uint32_t group = 0;
+    std::uint32_t massBegin = 0, massEnd = 0;
+    std::uint32_t normalBegin = 0, normalEnd = 0;
+};
 
 struct ProgramData {
     std::uint64_t id = 0;
@@ -46,8 +60,12 @@ struct ProgramData {
     std::vector<std::uint32_t> massBegin;
     std::vector<std::uint32_t> nonRevolute;  ///< by group: joints with a normal force, [normalBegin[g] ..)
     std::vector<std::uint32_t> normalBegin;
+    std::vector<const void*> termsOf;  ///< by group: its kernel's terms (in `terms`; null for numeric)
+    std::vector<ProgramStep> forwardSteps, backwardSteps;  ///< the passes' groups, in order
 
     ProgramData(const Mechanism& m, const Plan& p) : mechanism(m), plan(p) {}
+    ProgramData(const ProgramData&) = delete;  // termsOf points into its own `terms`
+    ProgramData& operator=(const ProgramData&) = delete;
 };
 
 }  // namespace detail
@@ -87,6 +105,9 @@ enum class AngleUse {
     allRows,         ///< the numeric solve: every body its rows touch
 };
 
+using patterns::ForcePass;
+using patterns::MotionPass;
+
 /// One kernel of the catalogue (dynamics/src/patterns/), its terms stored in ProgramData::terms.
 struct KernelEntry {
     std::string_view name;
@@ -98,12 +119,26 @@ struct KernelEntry {
     /// Appends the group's terms, returns their index (`layout`: null for matchGroup's kernels).
     std::uint32_t (*compile)(detail::ProgramData&, const Group&, const ClosedFormLayout* layout,
                              std::span<const char> keepAngle) = nullptr;
-    patterns::ForwardResult (*forward)(const detail::ProgramData&, std::uint32_t slot, std::span<BodyState>,
-                                       const patterns::Drivers&, Stage last) = nullptr;
+    /// The terms stored at an index (once every group is compiled: the store no longer grows).
+    const void* (*termsAt)(const detail::ProgramData&, std::uint32_t slot) = nullptr;
+    patterns::ForwardResult (*forward)(const void* terms, const MotionPass&, Stage last) = nullptr;
     /// False at a singular equilibrium (the caller solves the group's rows instead).
-    bool (*backward)(const detail::ProgramData&, std::uint32_t slot, std::span<const BodyState>, std::span<Wrench>,
-                     std::span<JointReaction>, std::span<double> efforts) = nullptr;
+    bool (*backward)(const void* terms, const ForcePass&) = nullptr;
 };
+
+template <class Terms>
+std::uint32_t store(detail::ProgramData& p, Terms terms)
+{
+    auto& all = std::get<std::vector<Terms>>(p.terms);
+    all.push_back(std::move(terms));
+    return static_cast<std::uint32_t>(all.size() - 1);
+}
+
+template <class Terms>
+const void* termsAt(const detail::ProgramData& p, std::uint32_t slot)
+{
+    return &std::get<std::vector<Terms>>(p.terms)[slot];
+}
 
 template <class Terms,
           Terms (*Compile)(const Mechanism&, const Plan&, const Group&, const ClosedFormLayout&, std::span<const char>),
@@ -118,16 +153,15 @@ constexpr KernelEntry entry(std::string_view name, AngleUse angles, bool (*match
         match,
         nullptr,
         [](detail::ProgramData& p, const Group& group, const ClosedFormLayout* layout, std::span<const char> keep) {
-            auto& terms = std::get<std::vector<Terms>>(p.terms);
-            terms.push_back(Compile(p.mechanism, p.plan, group, *layout, keep));
-            return static_cast<std::uint32_t>(terms.size() - 1);
+            return store(p, Compile(p.mechanism, p.plan, group, *layout, keep));
         },
-        [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies,
-           const patterns::Drivers& drivers,
-           Stage last) { return Forward(std::get<std::vector<Terms>>(p.terms)[slot], bodies, drivers, last); },
-        [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies,
-           std::span<Wrench> effective, std::span<JointReaction> reactions, std::span<double> efforts) {
-            return Backward(std::get<std::vector<Terms>>(p.terms)[slot], bodies, effective, reactions, efforts);
+        termsAt<Terms>,
+        [](const void* terms, const MotionPass& pass, Stage last) {
+            return Forward(*static_cast<const Terms*>(terms), pass.bodies, pass.drivers, last);
+        },
+        [](const void* terms, const ForcePass& pass) {
+            return Backward(*static_cast<const Terms*>(terms), pass.bodies, pass.effective, pass.reactions,
+                            pass.efforts);
         },
     };
 }
@@ -137,6 +171,14 @@ patterns::CrankTerms compileCrank(const Mechanism& m, const Plan& plan, const Gr
                                   std::span<const char>)
 {
     return patterns::compileCrank(m, plan, layout);
+}
+patterns::RRRTerms compileRRR(const Mechanism& m, const Plan& plan, const Group& group, const ClosedFormLayout& layout,
+                              std::span<const char> keepAngle)
+{
+    patterns::RRRTerms t = patterns::compileRRR(m, plan, group, layout);
+    t.keepAngleI = keepAngle[t.i] != 0;
+    t.keepAngleJ = keepAngle[t.j] != 0;
+    return t;
 }
 patterns::ForwardResult crankForward(const patterns::CrankTerms& t, std::span<BodyState> bodies,
                                      const patterns::Drivers& d, Stage last)
@@ -149,14 +191,6 @@ bool crankBackward(const patterns::CrankTerms& t, std::span<const BodyState> bod
 {
     patterns::crankBackward(t, bodies, effective, reactions, efforts);
     return true;
-}
-patterns::RRRTerms compileRRR(const Mechanism& m, const Plan& plan, const Group& group, const ClosedFormLayout& layout,
-                              std::span<const char> keepAngle)
-{
-    patterns::RRRTerms t = patterns::compileRRR(m, plan, group, layout);
-    t.keepAngleI = keepAngle[t.i] != 0;
-    t.keepAngleJ = keepAngle[t.j] != 0;
-    return t;
 }
 patterns::ForwardResult rrrForward(const patterns::RRRTerms& t, std::span<BodyState> bodies, const patterns::Drivers&,
                                    Stage last)
@@ -179,18 +213,6 @@ bool matchDrivenDyad(const Mechanism& m, const Plan& plan, const Group& group)
 {
     return plan.method == Method::plan && patterns::matchDrivenDyad(m, plan, group).has_value();
 }
-template <class Terms>
-std::uint32_t store(detail::ProgramData& p, Terms terms)
-{
-    auto& all = std::get<std::vector<Terms>>(p.terms);
-    all.push_back(std::move(terms));
-    return static_cast<std::uint32_t>(all.size() - 1);
-}
-template <class Terms>
-const Terms& termsOf(const detail::ProgramData& p, std::uint32_t slot)
-{
-    return std::get<std::vector<Terms>>(p.terms)[slot];
-}
 constexpr patterns::ForwardResult handOver{Finding{}, Stage::position, true};
 
 constexpr KernelEntry kTriad{
@@ -201,14 +223,15 @@ constexpr KernelEntry kTriad{
     [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
         return store(p, patterns::compileTriad(p.mechanism, group));
     },
-    [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies, const patterns::Drivers&,
-       Stage last) {
-        return patterns::triadForward(termsOf<patterns::TriadTerms>(p, slot), bodies, last) ? patterns::ForwardResult{}
-                                                                                            : handOver;
+    termsAt<patterns::TriadTerms>,
+    [](const void* terms, const MotionPass& pass, Stage last) {
+        return patterns::triadForward(*static_cast<const patterns::TriadTerms*>(terms), pass.bodies, last)
+                   ? patterns::ForwardResult{}
+                   : handOver;
     },
-    [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies, std::span<Wrench> effective,
-       std::span<JointReaction> reactions, std::span<double>) {
-        return patterns::triadBackward(termsOf<patterns::TriadTerms>(p, slot), bodies, effective, reactions);
+    [](const void* terms, const ForcePass& pass) {
+        return patterns::triadBackward(*static_cast<const patterns::TriadTerms*>(terms), pass.bodies, pass.effective,
+                                       pass.reactions);
     },
 };
 
@@ -220,17 +243,17 @@ constexpr KernelEntry kDrivenDyad{
     [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
         return store(p, *patterns::matchDrivenDyad(p.mechanism, p.plan, group));
     },
-    [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies, const patterns::Drivers& d,
-       Stage last) {
-        const patterns::DrivenDyadTerms& t = termsOf<patterns::DrivenDyadTerms>(p, slot);
-        return patterns::drivenDyadForward(t, bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last)
+    termsAt<patterns::DrivenDyadTerms>,
+    [](const void* terms, const MotionPass& pass, Stage last) {
+        const auto& t = *static_cast<const patterns::DrivenDyadTerms*>(terms);
+        const patterns::Drivers& d = pass.drivers;
+        return patterns::drivenDyadForward(t, pass.bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last)
                    ? patterns::ForwardResult{}
                    : handOver;
     },
-    [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies, std::span<Wrench> effective,
-       std::span<JointReaction> reactions, std::span<double> efforts) {
-        return patterns::drivenDyadBackward(termsOf<patterns::DrivenDyadTerms>(p, slot), bodies, effective, reactions,
-                                            efforts);
+    [](const void* terms, const ForcePass& pass) {
+        return patterns::drivenDyadBackward(*static_cast<const patterns::DrivenDyadTerms*>(terms), pass.bodies,
+                                            pass.effective, pass.reactions, pass.efforts);
     },
 };
 
@@ -260,6 +283,9 @@ constexpr std::array<KernelEntry, 13> kKernels{
     KernelEntry{"numeric", AngleUse::allRows},
 };
 static_assert(kKernels.size() == static_cast<std::size_t>(KernelKind::numeric) + 1);
+static_assert(std::all_of(kKernels.begin(), kKernels.end(),
+                          [](const KernelEntry& k) { return (k.forward == nullptr) == (k.backward == nullptr); }),
+              "a kernel has both passes or neither (the numeric solve)");
 
 const KernelEntry& kernelOf(KernelKind kind) { return kKernels[static_cast<std::size_t>(kind)]; }
 
@@ -357,19 +383,28 @@ void checkDrivers(const detail::ProgramData& p, std::span<const double> values, 
             throw std::invalid_argument(fmt::format("solveMotion: {} {} is not finite", what, k));
 }
 
-/// checkDrivers of the coordinates, rates and accelerations, in that order; one loop when
-/// they are valid (the common case), the single checks only to name what is wrong.
-void checkDriverValues(const detail::ProgramData& p, std::span<const double> x, std::span<const double> xd,
-                       std::span<const double> xdd)
+/// checkDrivers of the coordinates, rates and accelerations, in that order (out of line:
+/// only to name what is wrong).
+[[gnu::cold, gnu::noinline]] void throwBadDriverValues(const detail::ProgramData& p, std::span<const double> x,
+                                                       std::span<const double> xd, std::span<const double> xdd)
 {
-    const std::size_t n = p.plan.actuators.size();
-    bool valid = x.size() == n && xd.size() == n && xdd.size() == n;
-    for (std::size_t k = 0; valid && k < n; ++k)
-        valid = std::isfinite(x[k]) && std::isfinite(xd[k]) && std::isfinite(xdd[k]);
-    if (valid) return;
     checkDrivers(p, x, "driver coordinates");
     checkDrivers(p, xd, "driver rates");
     checkDrivers(p, xdd, "driver accelerations");
+}
+
+/// Throws unless x, xd and xdd each hold one finite value per actuator. The common case
+/// is one branch: v·0 is 0 for a finite v and NaN for an infinite or NaN one.
+inline void checkDriverValues(const detail::ProgramData& p, std::span<const double> x, std::span<const double> xd,
+                              std::span<const double> xdd)
+{
+    const std::size_t n = p.plan.actuators.size();
+    double probe = 0.0;
+    if (x.size() == n && xd.size() == n && xdd.size() == n)
+        for (std::size_t k = 0; k < n; ++k) probe += x[k] * 0.0 + xd[k] * 0.0 + xdd[k] * 0.0;
+    else
+        probe = 1.0;
+    if (probe != 0.0) throwBadDriverValues(p, x, xd, xdd);
 }
 
 /// The group's reactions and efforts from its row multipliers (as solveReactions does):
@@ -455,6 +490,35 @@ void rowReactions(const detail::ProgramData& p, const Group& group, std::span<co
     return Outcome::success();
 }
 
+// The debug messages of the passes, out of line (the kernel loops stay small).
+[[gnu::cold, gnu::noinline]] void logHandOver(std::string_view kernel, const std::string& group)
+{
+    logger()->debug("{} kernel of {}: not clearly regular here, solving it numerically", kernel, group);
+}
+[[gnu::cold, gnu::noinline]] void logSingularEquilibrium(const std::string& group)
+{
+    logger()->debug("closed-form reactions of {} unavailable; solving numerically", group);
+}
+
+/// Group g by the local Newton solve (its numeric kernel, or a configuration its closed
+/// form declined); on failure the stage and the outcome. Out of line: the kernel loop
+/// stays small.
+[[gnu::noinline]] void numericForward(const detail::ProgramData& p, ProgramState& state, std::uint32_t g,
+                                      const MotionPass& pass, Stage last, std::size_t& failedAt, Outcome& failure)
+{
+    const patterns::Drivers& d = pass.drivers;
+    const std::array<std::span<const double>, 3> values{d.x, d.xd, d.xdd};
+    double scale = p.positionScale;
+    Stage failedStage = Stage::position;
+    Outcome outcome =
+        solveGroupKinematics(p.mechanism, p.plan, g, pass.bodies, StateAccess::workspaces(state)[g], values,
+                             Stage::position, last, StateAccess::x(state), scale, SolveOptions{}, failedStage);
+    if (!outcome.ok()) {
+        failedAt = static_cast<std::size_t>(failedStage);
+        failure = std::move(outcome);
+    }
+}
+
 void clearForces(ProgramState& state)
 {
     for (JointReaction& r : StateAccess::reactions(state)) r = JointReaction{};
@@ -463,7 +527,9 @@ void clearForces(ProgramState& state)
 
 /// Every backward group writes all of its joints' reactions and its efforts (the others
 /// stay zero), so a pass needs no clearing first; a failure clears everything.
-Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::span<const BodyState> bodies)
+/// The outcome is written only on failure (the caller's stays ok otherwise).
+void backwardPass(const detail::ProgramData& p, ProgramState& state, std::span<const BodyState> bodies,
+                  Outcome& outcome)
 {
     std::vector<Wrench>& effective = StateAccess::effective(state);
     std::vector<JointReaction>& reactions = StateAccess::reactions(state);
@@ -475,34 +541,31 @@ Outcome backwardPass(const detail::ProgramData& p, ProgramState& state, std::spa
     else
         std::fill(effective.begin(), effective.end(), Wrench{});
     const Vec2 gravity = p.mechanism.gravity();
-    const bool weighed = p.mode != AnalysisMode::kinematic;
     const bool inertial = p.mode == AnalysisMode::kinetostatic;
-    for (const std::uint32_t g : p.backward) {
-        if (weighed)
-            for (std::uint32_t k = p.massBegin[g]; k < p.massBegin[g + 1]; ++k) {
-                const MassTerm& term = p.masses[k];
-                addMassWrench(term, bodies[term.link], gravity, inertial, effective[term.link]);
-            }
+    const ForcePass pass{bodies, effective, reactions, efforts};
+    for (const detail::ProgramStep& step : p.backwardSteps) {
+        for (std::uint32_t k = step.massBegin; k < step.massEnd; ++k) {
+            const MassTerm& term = p.masses[k];
+            addMassWrench(term, bodies[term.link], gravity, inertial, effective[term.link]);
+        }
         // The closed-form kernels' singular cases fall back to the numeric equilibrium
         // (which tells a dead point from a singularity of the motion).
-        const KernelEntry& kernel = kernelOf(p.kinds[g]);
-        if (!kernel.backward || !kernel.backward(p, p.slot[g], bodies, effective, reactions, efforts)) {
-            if (kernel.backward)
-                logger()->debug("closed-form reactions of {} unavailable; solving numerically", p.labels[g]);
-            Outcome outcome = rowBackward(p, state, g, bodies);
-            if (!outcome.ok()) {
+        if (!step.kernel || !step.kernel->backward(step.terms, pass)) {
+            if (step.kernel) logSingularEquilibrium(p.labels[step.group]);
+            Outcome rows = rowBackward(p, state, step.group, bodies);
+            if (!rows.ok()) {
                 clearForces(state);
-                return outcome;
+                outcome = std::move(rows);
+                return;
             }
         }
         // Normal forces of the group's prismatic and slot joints, from their reactions.
-        for (std::uint32_t k = p.normalBegin[g]; k < p.normalBegin[g + 1]; ++k) {
+        for (std::uint32_t k = step.normalBegin; k < step.normalEnd; ++k) {
             const Joint& joint = p.mechanism.joints()[p.nonRevolute[k]];
             const Vec2 normal = bodies[joint.links[0].index()].turn(perp(joint.axis));
             reactions[p.nonRevolute[k]].normal = reactions[p.nonRevolute[k]].force.dot(normal);
         }
     }
-    return Outcome::success();
 }
 
 }  // namespace
@@ -707,6 +770,9 @@ Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& out
             p->slot[g] =
                 kernel.compile(*p, own.groups[g], own.closedForms[g] ? &*own.closedForms[g] : nullptr, keepAngle);
     }
+    p->termsOf.assign(groups, nullptr);
+    for (std::uint32_t g = 0; g < groups; ++g)
+        if (kernelOf(p->kinds[g]).termsAt) p->termsOf[g] = kernelOf(p->kinds[g]).termsAt(*p, p->slot[g]);
 
     // Masses by group, and the joints with a normal force.
     p->massBegin.assign(1, 0);
@@ -723,6 +789,19 @@ Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& out
                 p->nonRevolute.push_back(j);
         p->normalBegin.push_back(static_cast<std::uint32_t>(p->nonRevolute.size()));
     }
+    const auto step = [&](std::uint32_t g) {
+        const KernelEntry& kernel = kernelOf(p->kinds[g]);
+        const bool weighed = p->mode != AnalysisMode::kinematic;
+        return detail::ProgramStep{kernel.forward ? &kernel : nullptr,
+                                   p->termsOf[g],
+                                   g,
+                                   p->massBegin[g],
+                                   weighed ? p->massBegin[g + 1] : p->massBegin[g],
+                                   p->normalBegin[g],
+                                   p->normalBegin[g + 1]};
+    };
+    for (std::uint32_t g : p->forward) p->forwardSteps.push_back(step(g));
+    for (std::uint32_t g : p->backward) p->backwardSteps.push_back(step(g));
 
     Program program;
     program.data_ = std::move(p);
@@ -770,45 +849,29 @@ void ProgramState::reset()
     for (double& e : efforts_) e = 0.0;
 }
 
-Outcome solveMotion(const Program& program, ProgramState& state, std::span<const double> x, std::span<const double> xd,
-                    std::span<const double> xdd)
+namespace {
+
+/// The forward pass (solveMotion without its checks); the outcome is written only on failure.
+void forwardPass(const detail::ProgramData& p, ProgramState& state, std::span<const double> x,
+                 std::span<const double> xd, std::span<const double> xdd, Outcome& failure)
 {
-    const detail::ProgramData& p = programData(program);
-    checkState(p, state, "solveMotion");
-    checkDriverValues(p, x, xd, xdd);
-    std::span<BodyState> bodies = StateAccess::bodies(state);
-    const std::array<std::span<const double>, 3> values{x, xd, xdd};
-    const patterns::Drivers drivers{x, xd, xdd};
-    Outcome failure;
+    const MotionPass pass{StateAccess::bodies(state), patterns::Drivers{x, xd, xdd}};
     std::size_t failedAt = 3;  // the first stage that failed in some group
-    double scale = p.positionScale;
-    for (const std::uint32_t g : p.forward) {
+    for (const detail::ProgramStep& step : p.forwardSteps) {
         if (failedAt == 0) break;  // nothing left to solve in the later groups
         const auto last = static_cast<Stage>(failedAt - 1);
-        const KernelEntry& kernel = kernelOf(p.kinds[g]);
-        bool numeric = !kernel.forward;
-        if (kernel.forward) {
-            const patterns::ForwardResult result = kernel.forward(p, p.slot[g], bodies, drivers, last);
-            if (result.handOver) {
-                numeric = true;
-                logger()->debug("{} kernel of {}: not clearly regular here, solving it numerically", kernel.name,
-                                p.labels[g]);
+        if (step.kernel) {
+            const patterns::ForwardResult result = step.kernel->forward(step.terms, pass, last);
+            if (!result.handOver) {
+                if (!result.finding.ok()) {
+                    failedAt = static_cast<std::size_t>(result.stage);
+                    failure = named(result.finding, p.labels[step.group], stageName(result.stage));
+                }
+                continue;
             }
-            else if (!result.finding.ok()) {
-                failedAt = static_cast<std::size_t>(result.stage);
-                failure = named(result.finding, p.labels[g], stageName(result.stage));
-            }
+            logHandOver(step.kernel->name, p.labels[step.group]);
         }
-        if (numeric) {
-            Stage failedStage = Stage::position;
-            Outcome outcome =
-                solveGroupKinematics(p.mechanism, p.plan, g, bodies, StateAccess::workspaces(state)[g], values,
-                                     Stage::position, last, StateAccess::x(state), scale, SolveOptions{}, failedStage);
-            if (!outcome.ok()) {
-                failedAt = static_cast<std::size_t>(failedStage);
-                failure = std::move(outcome);
-            }
-        }
+        numericForward(p, state, step.group, pass, last, failedAt, failure);
     }
     // The driver values of the stages solved everywhere (element by element: a handful of
     // values, where std::copy of each array compiles to a memmove call).
@@ -820,15 +883,28 @@ Outcome solveMotion(const Program& program, ProgramState& state, std::span<const
         if (failedAt > 1) storedXd[k] = xd[k];
         if (failedAt > 2) storedXdd[k] = xdd[k];
     }
-    return failure;
+}
+
+}  // namespace
+
+Outcome solveMotion(const Program& program, ProgramState& state, std::span<const double> x, std::span<const double> xd,
+                    std::span<const double> xdd)
+{
+    const detail::ProgramData& p = programData(program);
+    checkState(p, state, "solveMotion");
+    checkDriverValues(p, x, xd, xdd);
+    Outcome outcome;
+    forwardPass(p, state, x, xd, xdd, outcome);
+    return outcome;
 }
 
 Outcome solveForces(const Program& program, ProgramState& state)
 {
     const detail::ProgramData& p = programData(program);
     checkState(p, state, "solveForces");
-    if (!p.forces) return Outcome::success();
-    return backwardPass(p, state, StateAccess::bodies(state));
+    Outcome outcome;
+    if (p.forces) backwardPass(p, state, StateAccess::bodies(state), outcome);
+    return outcome;
 }
 
 Outcome solveForces(const Program& program, ProgramState& state, std::span<const BodyState> motion)
@@ -838,18 +914,24 @@ Outcome solveForces(const Program& program, ProgramState& state, std::span<const
     if (motion.size() != p.mechanism.links().size())
         throw std::invalid_argument(
             fmt::format("solveForces: {} body states for {} links", motion.size(), p.mechanism.links().size()));
-    if (!p.forces) return Outcome::success();
-    return backwardPass(p, state, motion);
+    Outcome outcome;
+    if (p.forces) backwardPass(p, state, motion, outcome);
+    return outcome;
 }
 
 Outcome evaluate(const Program& program, ProgramState& state, std::span<const double> x, std::span<const double> xd,
                  std::span<const double> xdd)
 {
-    Outcome outcome = solveMotion(program, state, x, xd, xdd);
     const detail::ProgramData& p = programData(program);
-    if (!outcome.ok()) clearForces(state);
-    if (!outcome.ok() || !p.forces) return outcome;
-    return backwardPass(p, state, StateAccess::bodies(state));
+    checkState(p, state, "solveMotion");
+    checkDriverValues(p, x, xd, xdd);
+    Outcome outcome;
+    forwardPass(p, state, x, xd, xdd, outcome);
+    if (!outcome.ok())
+        clearForces(state);
+    else if (p.forces)
+        backwardPass(p, state, StateAccess::bodies(state), outcome);
+    return outcome;
 }
 
 }  // namespace dyad

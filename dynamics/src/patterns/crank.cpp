@@ -44,6 +44,7 @@ CrankTerms compileCrank(const Mechanism& mechanism, const Plan& plan, const Clos
     t.effortSign = driver.links[1].index() == b ? 1.0 : -1.0;
     t.pinOnKnown = pin.point - mechanism.links()[t.known].origin;
     t.pinOnBody = pin.point - mechanism.links()[b].origin;
+    t.originAtPin = t.pinOnBody.isZero(0.0);
     return t;
 }
 
@@ -56,20 +57,21 @@ void crankForward(const CrankTerms& t, std::span<BodyState> bodies, double x, do
     b.phi = phi;
     b.c = std::cos(phi);
     b.s = std::sin(phi);
-    const bool onGround = t.known == 0;                                   // the pin fixed: O as drawn, at rest
-    const Vec2 onKnown = onGround ? t.pinOnKnown : k.turn(t.pinOnKnown);  // O − r_k
-    const Vec2 onBody = b.turn(t.pinOnBody);                              // O − r_b
-    b.r = (onGround ? onKnown : Vec2(k.r + onKnown)) - onBody;
+    const bool onGround = t.known == 0;                                        // the pin fixed: O as drawn, at rest
+    const Vec2 onKnown = onGround ? t.pinOnKnown : k.turn(t.pinOnKnown);       // O − r_k
+    const Vec2 onBody = t.originAtPin ? Vec2(0.0, 0.0) : b.turn(t.pinOnBody);  // O − r_b
+    const Vec2 O = onGround ? onKnown : Vec2(k.r + onKnown);
+    b.r = t.originAtPin ? O : Vec2(O - onBody);
     if (last == Stage::position) return;
     const double omega = ref.omega + t.sign * xd;
     const Vec2 vO = onGround ? Vec2(0.0, 0.0) : Vec2(k.v + k.omega * perp(onKnown));
     b.omega = omega;
-    b.v = vO - omega * perp(onBody);
+    b.v = t.originAtPin ? vO : Vec2(vO - omega * perp(onBody));
     if (last == Stage::velocity) return;
     const double alpha = ref.alpha + t.sign * xdd;
     const Vec2 aO = onGround ? Vec2(0.0, 0.0) : Vec2(k.a + k.alpha * perp(onKnown) - (k.omega * k.omega) * onKnown);
     b.alpha = alpha;
-    b.a = aO - alpha * perp(onBody) + (omega * omega) * onBody;
+    b.a = t.originAtPin ? aO : Vec2(aO - alpha * perp(onBody) + (omega * omega) * onBody);
 }
 
 void crankBackward(const CrankTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
@@ -77,9 +79,9 @@ void crankBackward(const CrankTerms& t, std::span<const BodyState> bodies, std::
 {
     const BodyState& b = bodies[t.body];
     const Wrench w = effective[t.body];
-    const Vec2 onBody = b.turn(t.pinOnBody);  // O − r_b
+    const Vec2 onBody = t.originAtPin ? Vec2(0.0, 0.0) : b.turn(t.pinOnBody);  // O − r_b
     // Equilibrium of b: the pin's force −W.f, the driver's couple −M_W(O).
-    const double torque = cross(onBody, w.force) - w.moment;
+    const double torque = t.originAtPin ? -w.moment : cross(onBody, w.force) - w.moment;
     reactions[t.joint].force = -t.reactionSign * w.force;
     efforts[t.driver] = t.effortSign * torque;
     if (t.known != 0) {  // b pushes on k at O with W.f

@@ -61,6 +61,25 @@ inline void setRotation(BodyState& body, double c, double s, bool keepAngle)
     body.s = s;
 }
 
+/// The driver values of one evaluation (by plan actuator).
+struct Drivers {
+    std::span<const double> x, xd, xdd;
+};
+
+/// The operands of one forward pass (a kernel's forward reads and writes only these).
+struct MotionPass {
+    std::span<BodyState> bodies;
+    Drivers drivers;
+};
+
+/// The operands of one backward pass.
+struct ForcePass {
+    std::span<const BodyState> bodies;
+    std::span<Wrench> effective;
+    std::span<JointReaction> reactions;
+    std::span<double> efforts;
+};
+
 /// A kernel's forward result: ok, or the finding and the stage that failed; or, for the
 /// kernels that decline a configuration that is not clearly regular (triad, drivenDyad),
 /// `handOver`: the bodies are untouched and the numeric solve decides.
@@ -84,6 +103,7 @@ struct CrankTerms {
     double effortSign = 1.0;    ///< +1 if b is the driver row's links[1] (effort = couple on b)
     Vec2 pinOnKnown{0.0, 0.0};  ///< the pin in k's frame (ground: global)
     Vec2 pinOnBody{0.0, 0.0};   ///< the pin in b's frame
+    bool originAtPin = false;   ///< b's frame origin is the pin (pinOnBody zero)
 };
 
 bool matchCrank(const ClosedFormLayout& layout);
@@ -110,6 +130,7 @@ struct RRRTerms {
     double degenerateSq = 0.0;  ///< |C−A|² at or below which the circles are concentric
     double sigma = 1.0;         ///< branch
     bool keepAngleI = true, keepAngleJ = true;
+    bool iOriginAtA = false, jOriginAtC = false;  ///< the body's frame origin is its pin (no arm to turn)
 };
 
 bool matchRRR(const ClosedFormLayout& layout);
@@ -121,11 +142,6 @@ bool rrrBackward(const RRRTerms& t, std::span<const BodyState> bodies, std::span
                  std::span<JointReaction> reactions);
 
 // ----- shared by the kernels below ---------------------------------------------------------
-
-/// The driver values of one evaluation (by plan actuator).
-struct Drivers {
-    std::span<const double> x, xd, xdd;
-};
 
 inline Vec2 velocityAt(const BodyState& body, const Vec2& point) { return body.v + body.omega * perp(point - body.r); }
 

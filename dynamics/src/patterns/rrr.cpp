@@ -38,6 +38,8 @@ RRRTerms compileRRR(const Mechanism& mechanism, const Plan&, const Group& group,
     t.pinAOnI = A0 - origin(t.i);
     t.pinCOnJ = C0 - origin(t.j);
     t.pinBOnI = B0 - origin(t.i);
+    t.iOriginAtA = t.pinAOnI.isZero(0.0);
+    t.jOriginAtC = t.pinCOnJ.isZero(0.0);
     t.BtoA = A0 - B0;
     t.BtoC = C0 - B0;
     t.L1 = layout.lengths[0];
@@ -98,10 +100,11 @@ ForwardResult rrrForward(const RRRTerms& t, std::span<BodyState> bodies, Stage l
     BodyState& bj = bodies[t.j];
     setRotation(bi, t.unitAB.dot(e1), cross(t.unitAB, e1), t.keepAngleI);
     setRotation(bj, t.unitCB.dot(e2), cross(t.unitCB, e2), t.keepAngleJ);
-    const Vec2 armI = bi.turn(t.pinAOnI);  // A − r_i
-    const Vec2 armJ = bj.turn(t.pinCOnJ);  // C − r_j
-    bi.r = A - armI;
-    bj.r = C - armJ;
+    // A body whose frame origin is its pin (the usual choice) needs no arm: r, v, a are the pin's.
+    const Vec2 armI = t.iOriginAtA ? Vec2(0.0, 0.0) : bi.turn(t.pinAOnI);  // A − r_i
+    const Vec2 armJ = t.jOriginAtC ? Vec2(0.0, 0.0) : bj.turn(t.pinCOnJ);  // C − r_j
+    bi.r = t.iOriginAtA ? A : Vec2(A - armI);
+    bj.r = t.jOriginAtC ? C : Vec2(C - armJ);
     const double det = cross(r1, r2);
     if (toggle) return fail(StepStatus::singular, "transmission sine", det * t.invL1L2, Stage::position);
     if (last == Stage::position) return {};
@@ -117,8 +120,8 @@ ForwardResult rrrForward(const RRRTerms& t, std::span<BodyState> bodies, Stage l
     const double wj = b.dot(r1) * inverseDet;
     bi.omega = wi;
     bj.omega = wj;
-    bi.v = vA - wi * perp(armI);
-    bj.v = vC - wj * perp(armJ);
+    bi.v = t.iOriginAtA ? vA : Vec2(vA - wi * perp(armI));
+    bj.v = t.jOriginAtC ? vC : Vec2(vC - wj * perp(armJ));
     if (last == Stage::velocity) return {};
     const Vec2 aA = aGround ? Vec2(0.0, 0.0) : Vec2(ka.a + ka.alpha * perp(armA) - (ka.omega * ka.omega) * armA);
     const Vec2 aC = cGround ? Vec2(0.0, 0.0) : Vec2(kc.a + kc.alpha * perp(armC) - (kc.omega * kc.omega) * armC);
@@ -127,8 +130,8 @@ ForwardResult rrrForward(const RRRTerms& t, std::span<BodyState> bodies, Stage l
     const double aj = e.dot(r1) * inverseDet;
     bi.alpha = ai;
     bj.alpha = aj;
-    bi.a = aA - ai * perp(armI) + (wi * wi) * armI;
-    bj.a = aC - aj * perp(armJ) + (wj * wj) * armJ;
+    bi.a = t.iOriginAtA ? aA : Vec2(aA - ai * perp(armI) + (wi * wi) * armI);
+    bj.a = t.jOriginAtC ? aC : Vec2(aC - aj * perp(armJ) + (wj * wj) * armJ);
     return {};
 }
 
@@ -137,11 +140,12 @@ bool rrrBackward(const RRRTerms& t, std::span<const BodyState> bodies, std::span
 {
     const BodyState& bi = bodies[t.i];
     const BodyState& bj = bodies[t.j];
-    const Vec2 ra = bi.turn(t.BtoA);  // A − B
-    const Vec2 rc = bj.turn(t.BtoC);  // C − B
+    const Vec2 B = bi.r + bi.turn(t.pinBOnI);
+    // A − B and C − B: from the frame origins where they are the pins, else turned.
+    const Vec2 ra = t.iOriginAtA ? Vec2(bi.r - B) : bi.turn(t.BtoA);
+    const Vec2 rc = t.jOriginAtC ? Vec2(bj.r - B) : bj.turn(t.BtoC);
     const double det = cross(ra, rc);
     if (!(std::abs(det * t.invL1L2) > kClosedFormSingularSine)) return false;
-    const Vec2 B = bi.r + bi.turn(t.pinBOnI);
     const Wrench wi = effective[t.i];
     const Wrench wj = effective[t.j];
     const Vec2 F = wi.force + wj.force;
