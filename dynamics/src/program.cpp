@@ -500,6 +500,13 @@ void rowReactions(const detail::ProgramData& p, const Group& group, std::span<co
     logger()->debug("closed-form reactions of {} unavailable; solving numerically", group);
 }
 
+/// The outcome of a kernel's failure, named after its group and stage (out of line: rare).
+[[gnu::cold, gnu::noinline]] void nameFailure(const patterns::ForwardResult& result, const std::string& group,
+                                              Outcome& failure)
+{
+    failure = named(result.finding, group, stageName(result.stage));
+}
+
 /// Group g by the local Newton solve (its numeric kernel, or a configuration its closed
 /// form declined); on failure the stage and the outcome. Out of line: the kernel loop
 /// stays small.
@@ -865,7 +872,7 @@ void forwardPass(const detail::ProgramData& p, ProgramState& state, std::span<co
             if (!result.handOver) {
                 if (!result.finding.ok()) {
                     failedAt = static_cast<std::size_t>(result.stage);
-                    failure = named(result.finding, p.labels[step.group], stageName(result.stage));
+                    nameFailure(result, p.labels[step.group], failure);
                 }
                 continue;
             }
