@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
@@ -13,6 +14,12 @@
 #include "dyad/assur/sweep.hpp"
 #include "dyad/core/log.hpp"
 #include "dyad/dynamics/program.hpp"
+
+#ifdef DYAD_HAS_TBB
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
+#endif
 
 namespace dyad {
 
@@ -264,32 +271,33 @@ Outcome actuatorRateMatrix(const Mechanism& mechanism, const Plan& motionPlan, c
 
 namespace {
 
-/// What the sweep needs per actuator set, built once before it: the compiled force
-/// program and its state, the set actuators' rows and coordinate units, the rate matrix.
+/// What the force pass needs per actuator set, built once before the sweep and shared
+/// read-only by every thread: the compiled force program, the set actuators' rows and
+/// coordinate units.
 struct SetSolver {
     Program program;
-    ProgramState state;
     std::vector<Row> rows;
     std::vector<double> scales;
     bool isMotion = false;  ///< the set is the motion's drivers (its rate matrix is I)
-    Eigen::MatrixXd rates;  ///< ∂x_set/∂x_motion at the current step
 
     SetSolver(const Mechanism& mechanism, const Plan& plan, const ActuatorSet& set,
               const std::vector<ActuatorId>& drivers)
-        : program(compile(mechanism, plan)), state(program), isMotion(set.actuators == drivers)
+        : program(compile(mechanism, plan)), isMotion(set.actuators == drivers)
     {
         for (ActuatorId id : set.actuators) {
             rows.push_back(actuatorRow(mechanism, id));
             scales.push_back(coordinateScale(mechanism, id));
         }
-        if (isMotion)
-            rates = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(set.actuators.size()),
-                                              static_cast<Eigen::Index>(drivers.size()));
     }
 };
 
-/// The sweep's state across steps: one SetSolver per set, the motion's efforts at this
-/// step, the buffers of the unit-rate velocity solves.
+/// Steps per task of the force pass: one task solves the forces of a block of steps under
+/// every set and measures the block's pair differences.
+constexpr std::size_t kForceBlock = 256;
+
+/// The sweep's shared part: the sets' solvers, the motion drivers' units, and the buffers
+/// of the unit-rate velocity solves, which read the sweep's Data and so run on the
+/// sweep's thread.
 struct Sweep {
     const Mechanism& mechanism;
     Analysis& analysis;
@@ -297,22 +305,48 @@ struct Sweep {
     std::vector<double> motionScales;
     Data rateBuffer;           ///< velocity-only copy for the unit-rate solves (the sweep's Data stays untouched)
     std::vector<double> unit;  ///< the unit rates of the motion drivers
-    std::vector<double> motionEfforts, zeros;
-    bool motionSolved = false;  ///< at this step: the motion set's forces solved (motionEfforts valid)
+    Eigen::MatrixXd rates;     ///< the rate matrix of the unit-rate solves, before it is recorded
+    std::vector<double> zeros;
+    std::vector<std::pair<std::size_t, std::size_t>> pairs;  ///< the compared pairs of sets, in Analysis::pairs order
 
     Sweep(const Mechanism& m, Analysis& a)
         : mechanism(m),
           analysis(a),
           rateBuffer(m, a.motionPlan),
           unit(a.motionPlan.actuators.size(), 0.0),
-          motionEfforts(a.motionPlan.actuators.size(), 0.0),
           zeros(a.motionPlan.actuators.size(), 0.0)
     {
         const std::vector<ActuatorId>& drivers = a.motionPlan.actuators;
         for (ActuatorId id : drivers) motionScales.push_back(coordinateScale(m, id));
         sets.reserve(a.sets.size());
         for (std::size_t s = 0; s < a.sets.size(); ++s) sets.emplace_back(m, a.forcePlans[s], a.sets[s], drivers);
+        for (std::size_t first = 0; first < a.sets.size(); ++first)
+            for (std::size_t second = first + 1; second < a.sets.size(); ++second) pairs.emplace_back(first, second);
     }
+};
+
+/// One thread's workspace of the force pass: per set a program state and the rate matrix
+/// of the current step; the motion set's efforts at this step.
+struct ForceWorkspace {
+    std::vector<ProgramState> states;
+    std::vector<Eigen::MatrixXd> rates;
+    std::vector<double> motionEfforts;
+    bool motionSolved = false;  ///< at this step: the motion set's forces solved (motionEfforts valid)
+
+    explicit ForceWorkspace(const Sweep& sweep)
+        : rates(sweep.sets.size()), motionEfforts(sweep.motionScales.size(), 0.0)
+    {
+        states.reserve(sweep.sets.size());
+        for (const SetSolver& solver : sweep.sets) states.emplace_back(solver.program);
+    }
+};
+
+/// What a block of steps contributes to the comparisons: the largest reaction magnitude of
+/// its solved force steps, and per pair the steps compared and the largest differences.
+struct BlockSummary {
+    double largestReaction = 0.0;
+    std::vector<std::size_t> compared;               ///< by pair
+    std::vector<std::vector<double>> maxDifference;  ///< by pair, by JointId
 };
 
 /// The virtual-power conversion of the motion's efforts to one set (convertEfforts): its
@@ -343,63 +377,92 @@ Conversion convertScalar(double effort, double rate, double scaleFrom, double sc
     return result;
 }
 
-Conversion convertToSet(const Sweep& sweep, const SetSolver& solver)
+Conversion convertToSet(const Sweep& sweep, const ForceWorkspace& workspace, std::size_t s)
 {
-    const std::vector<double>& from = sweep.motionSolved ? sweep.motionEfforts : sweep.zeros;
-    if (solver.rates.size() == 1)
-        return convertScalar(from[0], solver.rates(0, 0), sweep.motionScales[0], solver.scales[0]);
-    EffortConversion conversion =
-        convertEfforts(from, solver.rates, sweep.motionScales, solver.scales, kDeadPointRatio);
+    const std::vector<double>& from = workspace.motionSolved ? workspace.motionEfforts : sweep.zeros;
+    const Eigen::MatrixXd& rates = workspace.rates[s];
+    const SetSolver& solver = sweep.sets[s];
+    if (rates.size() == 1) return convertScalar(from[0], rates(0, 0), sweep.motionScales[0], solver.scales[0]);
+    EffortConversion conversion = convertEfforts(from, rates, sweep.motionScales, solver.scales, kDeadPointRatio);
     return {conversion.outcome.ok(), conversion.rateConditioning, std::move(conversion.efforts)};
 }
 
 /// Virtual power per unit rate of each motion driver i: Σ_k τ_k·R_ki = τ_motion,i (made
 /// dimensionless by the coordinate unit s_i, so that one scale serves): the largest
 /// mismatch relative to the largest power term.
-double virtualPowerResidual(const Sweep& sweep, const SetSolver& solver, std::span<const double> efforts)
+double virtualPowerResidual(const Sweep& sweep, const ForceWorkspace& workspace, std::size_t s,
+                            std::span<const double> efforts)
 {
+    const Eigen::MatrixXd& rates = workspace.rates[s];
     double worst = 0.0, scale = 1e-300;
     for (std::size_t i = 0; i < sweep.motionScales.size(); ++i) {
         double power = 0.0;
         for (std::size_t k = 0; k < efforts.size(); ++k)
-            power += efforts[k] * solver.rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
-        const double s = sweep.motionScales[i];
-        worst = std::max(worst, std::abs(power - sweep.motionEfforts[i]) * s);
-        scale = std::max({scale, std::abs(power) * s, std::abs(sweep.motionEfforts[i]) * s});
+            power += efforts[k] * rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
+        const double s_i = sweep.motionScales[i];
+        worst = std::max(worst, std::abs(power - workspace.motionEfforts[i]) * s_i);
+        scale = std::max({scale, std::abs(power) * s_i, std::abs(workspace.motionEfforts[i]) * s_i});
     }
     return worst / scale;
 }
 
-/// The forces under set s at this step (ForceStep), in the motion's state `data`.
-ForceStep solveSet(Sweep& sweep, std::size_t s, const Data& data)
+/// ∂x_set/∂x_motion of every set at this step, from velocity solves at unit rate of each
+/// motion driver — the distribution of virtual displacements (paper §2.1); the motion
+/// set's is I. Recorded in ForceStep::rates (left empty where the velocity solve failed).
+/// Reads the sweep's Data: runs on the sweep's thread, before the step's force solves.
+void recordRates(Sweep& sweep, const Data& data, AnalysisStep& step)
 {
-    const ActuatorSet& set = sweep.analysis.sets[s];
-    SetSolver& solver = sweep.sets[s];
-    const std::size_t n = set.actuators.size();
     const std::size_t dof = sweep.motionScales.size();
-    ForceStep force;
-    force.outcome = solveForces(solver.program, solver.state, data.bodies);
-    const std::span<const double> efforts = solver.state.efforts();
-    force.reactions.assign(solver.state.reactions().begin(), solver.state.reactions().end());
-    // ∂x_set/∂x_motion from velocity solves at unit rate of each motion driver — the
-    // distribution of virtual displacements (paper §2.1). The motion set's is I.
-    const Outcome rateOutcome = solver.isMotion ? Outcome::success()
-                                                : rateMatrix(sweep.mechanism, sweep.analysis.motionPlan, data,
-                                                             solver.rows, sweep.rateBuffer, sweep.unit, solver.rates);
-    const bool square = n == dof;
-    Conversion conversion;
-    if (rateOutcome.ok()) {
-        force.rates.resize(n * dof);
+    step.forces.resize(sweep.sets.size());
+    for (std::size_t s = 0; s < sweep.sets.size(); ++s) {
+        const SetSolver& solver = sweep.sets[s];
+        const std::size_t n = solver.rows.size();
+        std::vector<double>& rates = step.forces[s].rates;
+        if (solver.isMotion) {
+            rates.assign(n * dof, 0.0);
+            for (std::size_t k = 0; k < std::min(n, dof); ++k) rates[k * dof + k] = 1.0;
+            continue;
+        }
+        if (!rateMatrix(sweep.mechanism, sweep.analysis.motionPlan, data, solver.rows, sweep.rateBuffer, sweep.unit,
+                        sweep.rates)
+                 .ok())
+            continue;
+        rates.resize(n * dof);
         for (std::size_t k = 0; k < n; ++k)
             for (std::size_t i = 0; i < dof; ++i)
-                force.rates[k * dof + i] = solver.rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
+                rates[k * dof + i] = sweep.rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
+    }
+}
+
+/// The forces under set s at this step (ForceStep), in the motion's state `bodies`, with
+/// the rates recordRates left in `force`.
+void solveSet(const Sweep& sweep, ForceWorkspace& workspace, std::size_t s, std::span<const BodyState> bodies,
+              ForceStep& force)
+{
+    const ActuatorSet& set = sweep.analysis.sets[s];
+    const SetSolver& solver = sweep.sets[s];
+    ProgramState& state = workspace.states[s];
+    const std::size_t n = set.actuators.size();
+    const std::size_t dof = sweep.motionScales.size();
+    force.outcome = solveForces(solver.program, state, bodies);
+    const std::span<const double> efforts = state.efforts();
+    force.reactions.assign(state.reactions().begin(), state.reactions().end());
+    const bool ratesSolved = !force.rates.empty();
+    const bool square = n == dof;
+    Conversion conversion;
+    if (ratesSolved) {
+        Eigen::MatrixXd& rates = workspace.rates[s];
+        rates.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(dof));
+        for (std::size_t k = 0; k < n; ++k)
+            for (std::size_t i = 0; i < dof; ++i)
+                rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) = force.rates[k * dof + i];
         if (dof == 1) force.rateRatios = force.rates;
         if (square) {
-            conversion = convertToSet(sweep, solver);
+            conversion = convertToSet(sweep, workspace, s);
             force.rateConditioning = conversion.rateConditioning;
         }
     }
-    const bool dead = force.outcome.status == StepStatus::deadPoint || (rateOutcome.ok() && square && !conversion.ok);
+    const bool dead = force.outcome.status == StepStatus::deadPoint || (ratesSolved && square && !conversion.ok);
     if (dead && force.outcome.ok())
         force.outcome =
             dof == 1 ? Outcome{StepStatus::deadPoint, set.name, "rates", "rate ratio",
@@ -409,70 +472,91 @@ ForceStep solveSet(Sweep& sweep, std::size_t s, const Data& data)
     force.efforts.resize(n);
     for (std::size_t k = 0; k < n; ++k) force.efforts[k] = solved ? std::optional<double>(efforts[k]) : std::nullopt;
     if (s == 0 && solved && solver.isMotion) {
-        std::copy(efforts.begin(), efforts.end(), sweep.motionEfforts.begin());
-        sweep.motionSolved = true;
+        std::copy(efforts.begin(), efforts.end(), workspace.motionEfforts.begin());
+        workspace.motionSolved = true;
     }
-    const bool compared = sweep.motionSolved && solved && rateOutcome.ok() && square;
+    const bool compared = workspace.motionSolved && solved && ratesSolved && square;
     if (compared && conversion.ok)
         force.convertedEfforts = std::move(conversion.efforts);
     else
         force.convertedEfforts.assign(n, std::nullopt);
     // The cross-check of another set against the motion's (the motion set itself has none).
-    if (compared && !solver.isMotion) force.virtualPowerResidual = virtualPowerResidual(sweep, solver, efforts);
-    return force;
+    if (compared && !solver.isMotion) force.virtualPowerResidual = virtualPowerResidual(sweep, workspace, s, efforts);
 }
 
-/// One step of the sweep: the prescribed coordinates (also at a failed step), the motion,
-/// and the forces under every set.
+/// One step of the sweep, on the sweep's thread: the prescribed coordinates (also at a
+/// failed step), the motion, and the rates of every set (their forces: solveBlock).
 void recordStep(Sweep& sweep, int k, const Data& data, const Outcome& outcome, bool forces)
 {
     const Mechanism& mechanism = sweep.mechanism;
-    AnalysisStep& step = sweep.analysis.steps.emplace_back();
+    AnalysisStep& step = sweep.analysis.steps[static_cast<std::size_t>(k)];
     step.coordinates.resize(mechanism.motion().drivers.size());
     for (std::size_t d = 0; d < step.coordinates.size(); ++d) step.coordinates[d] = mechanism.motion().coordinate(d, k);
     step.kinematics = outcome;
     step.bodies = data.bodies;
-    if (!forces || !outcome.ok()) return;
-    sweep.motionSolved = false;
-    step.forces.reserve(sweep.sets.size());
-    for (std::size_t s = 0; s < sweep.sets.size(); ++s) step.forces.push_back(solveSet(sweep, s, data));
+    if (forces && outcome.ok()) recordRates(sweep, data, step);
 }
 
-/// The largest reaction magnitude over the sweep's solved force steps.
-double largestReaction(const Analysis& analysis, double length)
+/// The forces of steps [begin, end) under every set (the steps recorded with their rates),
+/// and what the block contributes to the pair comparisons. Each step depends on its own
+/// motion only: any split of the steps into blocks and threads gives the same values.
+void solveBlock(const Sweep& sweep, ForceWorkspace& workspace, std::size_t begin, std::size_t end,
+                BlockSummary& summary)
 {
-    double scale = 0.0;
-    for (const AnalysisStep& step : analysis.steps)
+    const Mechanism& mechanism = sweep.mechanism;
+    const double length = mechanism.lengthScale();
+    const std::size_t joints = mechanism.joints().size();
+    summary.compared.assign(sweep.pairs.size(), 0);
+    summary.maxDifference.assign(sweep.pairs.size(), std::vector<double>(joints, 0.0));
+    for (std::size_t k = begin; k < end; ++k) {
+        AnalysisStep& step = sweep.analysis.steps[k];
+        if (step.forces.empty()) continue;
+        workspace.motionSolved = false;
+        for (std::size_t s = 0; s < step.forces.size(); ++s) solveSet(sweep, workspace, s, step.bodies, step.forces[s]);
         for (const ForceStep& f : step.forces)
             if (f.outcome.ok())
-                for (const JointReaction& r : f.reactions) scale = std::max(scale, reactionMagnitude(r, length));
-    return scale;
-}
-
-/// Sets a and b compared: the predicted conditioning and the measured differences.
-PairComparison comparePair(const Mechanism& mechanism, const Analysis& analysis, const std::vector<Plan>& groupPlans,
-                           std::size_t a, std::size_t b, double scale)
-{
-    const double length = mechanism.lengthScale();
-    PairComparison pair;
-    pair.first = a;
-    pair.second = b;
-    pair.scale = scale > 0.0 ? scale : 1.0;
-    // Pair rule (docs/theory.md): every acted body of both sets, in both plans.
-    pair.predictedConditioning = pairConditioning(mechanism, groupPlans[a], groupPlans[b], analysis.sets[a].actuators,
-                                                  analysis.sets[b].actuators);
-    pair.maxDifference.assign(mechanism.joints().size(), 0.0);
-    for (const AnalysisStep& step : analysis.steps) {
-        if (step.forces.empty() || !step.forces[a].outcome.ok() || !step.forces[b].outcome.ok()) continue;
-        ++pair.stepsCompared;
-        for (std::size_t j = 0; j < mechanism.joints().size(); ++j) {
-            const JointReaction& ra = step.forces[a].reactions[j];
-            const JointReaction& rb = step.forces[b].reactions[j];
-            const double difference = (ra.force - rb.force).norm() + std::abs(ra.moment - rb.moment) / length;
-            pair.maxDifference[j] = std::max(pair.maxDifference[j], difference);
+                for (const JointReaction& r : f.reactions)
+                    summary.largestReaction = std::max(summary.largestReaction, reactionMagnitude(r, length));
+        for (std::size_t p = 0; p < sweep.pairs.size(); ++p) {
+            const ForceStep& fa = step.forces[sweep.pairs[p].first];
+            const ForceStep& fb = step.forces[sweep.pairs[p].second];
+            if (!fa.outcome.ok() || !fb.outcome.ok()) continue;
+            ++summary.compared[p];
+            std::vector<double>& maxDifference = summary.maxDifference[p];
+            for (std::size_t j = 0; j < joints; ++j) {
+                const JointReaction& ra = fa.reactions[j];
+                const JointReaction& rb = fb.reactions[j];
+                const double difference = (ra.force - rb.force).norm() + std::abs(ra.moment - rb.moment) / length;
+                maxDifference[j] = std::max(maxDifference[j], difference);
+            }
         }
     }
-    return pair;
+}
+
+/// The pairs compared: the predicted conditioning (pair rule, docs/theory.md: every acted
+/// body of both sets, in both plans) and the blocks' measurements combined (maxima and
+/// counts: the same whatever the blocks).
+void comparePairs(const Sweep& sweep, const std::vector<Plan>& groupPlans, std::span<const BlockSummary> blocks)
+{
+    const Mechanism& mechanism = sweep.mechanism;
+    Analysis& analysis = sweep.analysis;
+    double scale = 0.0;
+    for (const BlockSummary& block : blocks) scale = std::max(scale, block.largestReaction);
+    for (std::size_t p = 0; p < sweep.pairs.size(); ++p) {
+        const auto [a, b] = sweep.pairs[p];
+        PairComparison& pair = analysis.pairs.emplace_back();
+        pair.first = a;
+        pair.second = b;
+        pair.scale = scale > 0.0 ? scale : 1.0;
+        pair.predictedConditioning = pairConditioning(mechanism, groupPlans[a], groupPlans[b],
+                                                      analysis.sets[a].actuators, analysis.sets[b].actuators);
+        pair.maxDifference.assign(mechanism.joints().size(), 0.0);
+        for (const BlockSummary& block : blocks) {
+            pair.stepsCompared += block.compared[p];
+            for (std::size_t j = 0; j < pair.maxDifference.size(); ++j)
+                pair.maxDifference[j] = std::max(pair.maxDifference[j], block.maxDifference[p][j]);
+        }
+    }
 }
 
 std::vector<ActuatorId> motionActuators(const Mechanism& mechanism)
@@ -503,6 +587,87 @@ std::vector<Plan> decomposeSets(const Mechanism& mechanism, const std::vector<Ac
     return structuralPlans;
 }
 
+unsigned analysisThreads(unsigned threads)
+{
+#ifdef DYAD_HAS_TBB
+    const auto available = std::max(static_cast<unsigned>(tbb::this_task_arena::max_concurrency()), 1u);
+    return threads == 0 ? available : std::min(threads, available);
+#else
+    (void)threads;
+    return 1;
+#endif
+}
+
+#ifdef DYAD_HAS_TBB
+/// One block of the force pass handed to a task. The task reaches it through an atomic
+/// (acquire/release), so that the hand-over oneTBB does inside libtbb (not instrumented) is
+/// visible to ThreadSanitizer, as Relay in batch.cpp.
+struct BlockJob {
+    const Sweep* sweep;
+    tbb::enumerable_thread_specific<ForceWorkspace>* workspaces;
+    std::size_t begin, end;
+    BlockSummary* summary;
+    std::atomic<std::size_t>* done;
+};
+
+class BlockTask {
+public:
+    explicit BlockTask(const BlockJob* job) { job_.store(job, std::memory_order_release); }
+    BlockTask(const BlockTask& other)
+    {
+        job_.store(other.job_.load(std::memory_order_acquire), std::memory_order_release);
+    }
+    BlockTask& operator=(const BlockTask&) = delete;
+    ~BlockTask() = default;
+    void operator()() const
+    {
+        const BlockJob* job = job_.load(std::memory_order_acquire);
+        solveBlock(*job->sweep, job->workspaces->local(), job->begin, job->end, *job->summary);
+        (void)job->done->fetch_add(1, std::memory_order_acq_rel);
+    }
+
+private:
+    std::atomic<const BlockJob*> job_;
+};
+
+/// The sweep on the calling thread, each block of recorded steps handed to a task as soon
+/// as it is recorded: the force solves run on the other threads while the motion goes on.
+void sweepInParallel(const Mechanism& mechanism, Sweep& sweep, SweepOptions& sweepOptions,
+                     const std::function<void(int, const Data&, const Outcome&)>& record, unsigned threads,
+                     std::vector<BlockSummary>& blocks)
+{
+    const std::size_t steps = sweep.analysis.steps.size();
+    tbb::enumerable_thread_specific<ForceWorkspace> workspaces([&] { return ForceWorkspace(sweep); });
+    std::vector<BlockJob> jobs(blocks.size());
+    std::atomic<std::size_t> done{0};
+    tbb::task_arena arena(static_cast<int>(threads));
+    arena.execute([&] {
+        tbb::task_group group;
+        std::size_t handed = 0;  // blocks handed to tasks
+        const auto handOut = [&](std::size_t end) {
+            jobs[handed] = BlockJob{&sweep, &workspaces, handed * kForceBlock, end, &blocks[handed], &done};
+            group.run(BlockTask(&jobs[handed]));
+            ++handed;
+        };
+        sweepOptions.onStep = [&](int k, const Data& data, const Outcome& outcome) {
+            record(k, data, outcome);
+            const auto recorded = static_cast<std::size_t>(k) + 1;
+            if (recorded % kForceBlock == 0 || recorded == steps) handOut(recorded);
+        };
+        try {
+            (void)dyad::sweep(mechanism, sweep.analysis.motionPlan, sweepOptions);
+        }
+        catch (...) {
+            group.cancel();
+            (void)group.wait();
+            throw;
+        }
+        (void)group.wait();
+    });
+    (void)done.load(std::memory_order_acquire);
+}
+#endif
+
 }  // namespace
 
 Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
@@ -516,22 +681,42 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
     const std::vector<Plan>& groupPlans = options.method == Method::global ? structuralPlans : analysis.forcePlans;
 
     Sweep sweep(mechanism, analysis);
-    analysis.steps.reserve(static_cast<std::size_t>(std::max(mechanism.motion().steps, 0)));
+    const auto steps = static_cast<std::size_t>(std::max(mechanism.motion().steps, 0));
+    analysis.steps.resize(steps);
+    // The motion and the rates step after step on this thread; the forces of each block of
+    // steps (solveBlock) on this thread right after it, or on the others while the motion
+    // goes on.
+    std::vector<BlockSummary> blocks(forces ? (steps + kForceBlock - 1) / kForceBlock : 0);
+    const auto record = [&](int k, const Data& data, const Outcome& outcome) {
+        recordStep(sweep, k, data, outcome, forces);
+        if (options.onProgress) options.onProgress(static_cast<std::size_t>(k) + 1, steps);
+    };
     SweepOptions sweepOptions;
     sweepOptions.storeBodies = false;
-    sweepOptions.onStep = [&](int k, const Data& data, const Outcome& outcome) {
-        recordStep(sweep, k, data, outcome, forces);
-        if (options.onProgress)
-            options.onProgress(analysis.steps.size(), static_cast<std::size_t>(mechanism.motion().steps));
-    };
-    (void)dyad::sweep(mechanism, analysis.motionPlan, sweepOptions);
+    const unsigned threads = analysisThreads(options.threads);
+#ifdef DYAD_HAS_TBB
+    if (forces && threads > 1 && blocks.size() > 1) {
+        sweepInParallel(mechanism, sweep, sweepOptions, record, threads, blocks);
+    }
+    else
+#endif
+    {
+        std::optional<ForceWorkspace> workspace;
+        if (forces) workspace.emplace(sweep);
+        sweepOptions.onStep = [&](int k, const Data& data, const Outcome& outcome) {
+            record(k, data, outcome);
+            const auto recorded = static_cast<std::size_t>(k) + 1;
+            if (forces && (recorded % kForceBlock == 0 || recorded == steps))
+                solveBlock(sweep, *workspace, (recorded - 1) / kForceBlock * kForceBlock, recorded,
+                           blocks[(recorded - 1) / kForceBlock]);
+        };
+        (void)dyad::sweep(mechanism, analysis.motionPlan, sweepOptions);
+    }
+    (void)threads;
     if (!forces) return analysis;
 
     // Pairwise comparison of reactions against the prediction, then the dead points.
-    const double scale = largestReaction(analysis, mechanism.lengthScale());
-    for (std::size_t a = 0; a < analysis.sets.size(); ++a)
-        for (std::size_t b = a + 1; b < analysis.sets.size(); ++b)
-            analysis.pairs.push_back(comparePair(mechanism, analysis, groupPlans, a, b, scale));
+    comparePairs(sweep, groupPlans, blocks);
     for (std::size_t s = 0; s < analysis.sets.size(); ++s)
         findDeadPoints(analysis, s, sweep.motionScales, sweep.sets[s].scales);
     return analysis;

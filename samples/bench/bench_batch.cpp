@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "builder.hpp"
+#include "dyad/dynamics/analysis.hpp"
 #include "dyad/dynamics/batch.hpp"
 
 using namespace dyad;
@@ -290,6 +291,35 @@ void runThreads(benchmark::State& state, int what)
     state.counters["parallel_build"] = parallelBuild() ? 1 : 0;
 }
 
+/// analyze() of the four-bar over 10⁵ steps (ten turns of the motor; the shaft's torque is
+/// the second actuator set, with its dead points where the rocker turns back).
+void runAnalysis(benchmark::State& state)
+{
+    const auto threads = static_cast<unsigned>(state.range(0));
+    test::MechanismBuilder b("four-bar");
+    b.point("O", 0, 0).point("P", 0.2, 0.3).point("Q", 0.9, 0.65).point("R", 1, 0);
+    b.ground({"O", "R"});
+    b.link("crank", {"O", "P"}, 1.0).link("coupler", {"P", "Q"}, 2.0).link("rocker", {"R", "Q"}, 1.5);
+    b.revolute("O", "ground", "crank").revolute("P", "crank", "coupler");
+    b.revolute("Q", "coupler", "rocker").revolute("R", "ground", "rocker");
+    b.angle("motor", "O").torque("shaft", "rocker");
+    const double start = std::atan2(0.3, 0.2);
+    b.drive("motor", start, start + 10.0 * kTurn, static_cast<int>(kThreadSteps), 10.0, 3.0);
+    const Mechanism mechanism = b.build();
+    AnalysisOptions options;
+    options.threads = threads;
+    std::size_t deadPoints = 0;
+    for (auto _ : state) {
+        const Analysis analysis = analyze(mechanism, options);
+        deadPoints = analysis.deadPoints.size();
+        benchmark::DoNotOptimize(analysis.steps.data());
+    }
+    perStep(state, kThreadSteps);
+    state.counters["threads"] = threads;
+    state.counters["dead_points"] = static_cast<double>(deadPoints);
+    state.counters["parallel_build"] = parallelBuild() ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
@@ -304,13 +334,18 @@ int main(int argc, char** argv)
     benchmark::RegisterBenchmark("batch/program-hand", runProgram, false)->Apply(sizes);
     benchmark::RegisterBenchmark("batch/program-all", runProgram, true)->Apply(sizes);
     benchmark::RegisterBenchmark("batch/steps", runSteps)->Apply(sizes);
-    const char* names[] = {"threads/batch", "threads/forces", "threads/analysis"};
+    const char* names[] = {"threads/batch", "threads/forces", "threads/batch-forces"};
     for (int what = 0; what < 3; ++what)
         benchmark::RegisterBenchmark(names[what], runThreads, what)
             ->Arg(1)
             ->Arg(2)
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
+    benchmark::RegisterBenchmark("threads/analysis", runAnalysis)
+        ->Arg(1)
+        ->Arg(2)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;

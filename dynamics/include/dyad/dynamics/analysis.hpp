@@ -28,6 +28,9 @@ struct ActuatorSet {
 struct AnalysisOptions {
     Method method = Method::plan;
     std::vector<ActuatorId> only;  ///< restrict the force analysis to these actuators (empty: all)
+    /// Threads for the force solves and the comparisons (0: every hardware thread; 1: the
+    /// calling thread only). The results are bitwise the same for any count (batch.hpp).
+    unsigned threads = 0;
     /// Called after each step of the sweep with the steps done and the motion's step count.
     std::function<void(std::size_t done, std::size_t total)> onProgress = {};
 };
