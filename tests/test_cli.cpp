@@ -465,4 +465,31 @@ TEST_CASE("--quiet: in the help of report and analyze; no bar when standard erro
     CHECK(redirected.err.find('\r') == std::string::npos);
     CHECK(redirected.err.empty());
 }
+TEST_CASE("--threads N: in the help of report and analyze; the same bytes on 1 and 2 threads")
+{
+    for (const char* command : {"report", "analyze"}) {
+        CAPTURE(command);
+        const Run help = tool(std::string(command) + " --help");
+        CHECK(help.code == 0);
+        CHECK(help.out.find("--threads") != std::string::npos);
+    }
+    // The paper's four-bar over a full turn in 2000 steps (several blocks of the force
+    // pass), through the cylinder's dead points.
+    std::string text = readFile(kSamples + "/fourbar.yaml");
+    text.replace(text.find("steps: 49"), 9, "steps: 2000");
+    text.replace(text.find("to: 140 deg"), 11, "to: 380 deg");
+    const fs::path dir = withModel("turn.yaml", text);
+    const Run one = tool("analyze turn.yaml --threads 1 --json - --csv one.csv", dir);
+    const Run two = tool("analyze turn.yaml --threads 2 --json - --csv two.csv", dir);
+    CHECK(one.code == 1);  // the dead points
+    CHECK(two.code == one.code);
+    CHECK(one.out.size() > 100000);
+    CHECK(two.out == one.out);
+    CHECK(two.err == one.err);
+    CHECK(readFile(dir / "two.csv") == readFile(dir / "one.csv"));
+    const Run reportOne = tool("report turn.yaml --threads 1 --json -", dir);
+    const Run reportAll = tool("report turn.yaml --json -", dir);
+    CHECK(reportAll.out == reportOne.out);
+    CHECK(tool("analyze turn.yaml --threads -1", dir).code == 2);
+}
 #endif

@@ -39,6 +39,7 @@ int runAnalyze(const Options& options)
     const Mechanism m = loadMechanism(options.model);
     AnalysisOptions analysisOptions;
     analysisOptions.method = parseMethod(options.method);
+    analysisOptions.threads = options.threads;
     for (const std::string& name : options.actuators)
         analysisOptions.only.push_back(findActuator(m, name, "--actuator"));
     TerminalProgress progress(options.quiet);

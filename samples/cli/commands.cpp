@@ -27,6 +27,12 @@ void registerCommands(CLI::App& app, Options& options)
         command->add_flag("-q,--quiet", options.quiet,
                           "no progress bar on standard error (it is shown only on a terminal, for runs over a second)");
     };
+    const auto threadsOption = [&](CLI::App* command) {
+        command
+            ->add_option("--threads", options.threads,
+                         "threads for the force solves, run beside the sweep (default 0: every core; 1: none)")
+            ->check(CLI::NonNegativeNumber);
+    };
     CLI::App* check = app.add_subcommand("check", "load a model and print its summary");
     check->add_option("model", options.model, "model file (YAML or JSON)")->required();
     check->callback([&] { options.command = "check"; });
@@ -36,6 +42,7 @@ void registerCommands(CLI::App& app, Options& options)
     report->add_option("--json", options.jsonFile, "write the report as JSON to this file ('-' = stdout)");
     methodOption(report);
     quietOption(report);
+    threadsOption(report);
     report->callback([&] { options.command = "report"; });
 
     CLI::App* analyze = app.add_subcommand("analyze", "the sweep: kinematics, efforts and reactions per step");
@@ -45,6 +52,7 @@ void registerCommands(CLI::App& app, Options& options)
     analyze->add_option("--actuator", options.actuators, "only these actuators' forces (repeatable)");
     methodOption(analyze);
     quietOption(analyze);
+    threadsOption(analyze);
     analyze->callback([&] { options.command = "analyze"; });
 
     CLI::App* draw = app.add_subcommand("draw", "draw the mechanism, its groups and joint classes as SVG");

@@ -21,6 +21,7 @@ struct Options {
     bool animate = false;                ///< draw --animate
     bool forces = false;                 ///< draw --forces
     bool quiet = false;                  ///< report/analyze --quiet: no progress bar
+    unsigned threads = 0;                ///< report/analyze --threads (0: every core)
 };
 
 void registerCommands(CLI::App& app, Options& options);

@@ -373,6 +373,7 @@ int runReport(const Options& options)
     const Mechanism m = loadMechanism(options.model);
     AnalysisOptions analysisOptions;
     analysisOptions.method = parseMethod(options.method);
+    analysisOptions.threads = options.threads;
     TerminalProgress progress(options.quiet);
     analysisOptions.onProgress = [&](std::size_t done, std::size_t total) { progress.update("report", done, total); };
     const Analysis analysis = analyze(m, analysisOptions);
