@@ -232,18 +232,22 @@ double rowRate(const Mechanism& mechanism, const Row& row, std::span<const BodyS
 }
 
 /// actuatorRateMatrix with the `to` actuators' rows and the unit-rate vector given (sized
-/// once for a sweep: nothing is allocated here).
-Outcome rateMatrix(const Mechanism& mechanism, const Plan& motionPlan, const Data& state, std::span<const Row> to,
-                   Data& buffer, std::vector<double>& unit, Eigen::MatrixXd& rates)
+/// once for a sweep: nothing is allocated here), in the state of positions `bodies` and
+/// driver coordinates `x`; `factorized` holds the factorizations of the plan's numeric
+/// groups at these positions (nullptr: the plan has none).
+Outcome rateMatrix(const Mechanism& mechanism, const Plan& motionPlan, std::span<const BodyState> bodies,
+                   std::span<const double> x, const Data* factorized, std::span<const Row> to, Data& buffer,
+                   std::vector<double>& unit, Eigen::MatrixXd& rates)
 {
     const std::size_t dof = motionPlan.actuators.size();
     rates.resize(static_cast<Eigen::Index>(to.size()), static_cast<Eigen::Index>(dof));
     // Only what a velocity solve reads: the positions, the driver coordinates and the
     // factorizations of the numeric groups at these positions (same sizes: no allocation).
-    std::copy(state.bodies.begin(), state.bodies.end(), buffer.bodies.begin());
-    std::copy(state.x.begin(), state.x.end(), buffer.x.begin());
-    for (std::size_t g = 0; g < motionPlan.groups.size(); ++g)
-        if (motionPlan.groups[g].solver == SolverKind::numeric) buffer.groups[g].lu = state.groups[g].lu;
+    std::copy(bodies.begin(), bodies.end(), buffer.bodies.begin());
+    std::copy(x.begin(), x.end(), buffer.x.begin());
+    if (factorized)
+        for (std::size_t g = 0; g < motionPlan.groups.size(); ++g)
+            if (motionPlan.groups[g].solver == SolverKind::numeric) buffer.groups[g].lu = factorized->groups[g].lu;
     for (std::size_t i = 0; i < dof; ++i) {
         std::fill(unit.begin(), unit.end(), 0.0);
         unit[i] = 1.0;
@@ -266,7 +270,7 @@ Outcome actuatorRateMatrix(const Mechanism& mechanism, const Plan& motionPlan, c
     std::vector<Row> rows;
     for (ActuatorId id : to) rows.push_back(actuatorRow(mechanism, id));
     std::vector<double> unit(motionPlan.actuators.size(), 0.0);
-    return rateMatrix(mechanism, motionPlan, state, rows, buffer, unit, rates);
+    return rateMatrix(mechanism, motionPlan, state.bodies, state.x, &state, rows, buffer, unit, rates);
 }
 
 namespace {
@@ -308,6 +312,11 @@ struct Sweep {
     Eigen::MatrixXd rates;     ///< the rate matrix of the unit-rate solves, before it is recorded
     std::vector<double> zeros;
     std::vector<std::pair<std::size_t, std::size_t>> pairs;  ///< the compared pairs of sets, in Analysis::pairs order
+    /// No group of the motion plan is numeric: a velocity solve needs the positions and the
+    /// driver coordinates only, so the rate matrices are solved with the forces, from the
+    /// recorded bodies and `driverValues` (by step, dof values each).
+    bool ratesWithForces = false;
+    std::vector<double> driverValues;
 
     Sweep(const Mechanism& m, Analysis& a)
         : mechanism(m),
@@ -322,6 +331,8 @@ struct Sweep {
         for (std::size_t s = 0; s < a.sets.size(); ++s) sets.emplace_back(m, a.forcePlans[s], a.sets[s], drivers);
         for (std::size_t first = 0; first < a.sets.size(); ++first)
             for (std::size_t second = first + 1; second < a.sets.size(); ++second) pairs.emplace_back(first, second);
+        ratesWithForces = std::none_of(a.motionPlan.groups.begin(), a.motionPlan.groups.end(),
+                                       [](const Group& g) { return g.solver == SolverKind::numeric; });
     }
 };
 
@@ -332,9 +343,15 @@ struct ForceWorkspace {
     std::vector<Eigen::MatrixXd> rates;
     std::vector<double> motionEfforts;
     bool motionSolved = false;  ///< at this step: the motion set's forces solved (motionEfforts valid)
+    Data rateBuffer;            ///< the unit-rate solves' buffers (Sweep::ratesWithForces)
+    std::vector<double> unit;
+    Eigen::MatrixXd unitRates;
 
     explicit ForceWorkspace(const Sweep& sweep)
-        : rates(sweep.sets.size()), motionEfforts(sweep.motionScales.size(), 0.0)
+        : rates(sweep.sets.size()),
+          motionEfforts(sweep.motionScales.size(), 0.0),
+          rateBuffer(sweep.mechanism, sweep.analysis.motionPlan),
+          unit(sweep.motionScales.size(), 0.0)
     {
         states.reserve(sweep.sets.size());
         for (const SetSolver& solver : sweep.sets) states.emplace_back(solver.program);
@@ -409,8 +426,11 @@ double virtualPowerResidual(const Sweep& sweep, const ForceWorkspace& workspace,
 /// ∂x_set/∂x_motion of every set at this step, from velocity solves at unit rate of each
 /// motion driver — the distribution of virtual displacements (paper §2.1); the motion
 /// set's is I. Recorded in ForceStep::rates (left empty where the velocity solve failed).
-/// Reads the sweep's Data: runs on the sweep's thread, before the step's force solves.
-void recordRates(Sweep& sweep, const Data& data, AnalysisStep& step)
+/// In the positions `bodies` and driver coordinates `x` of the step (`factorized`: as
+/// rateMatrix), with the buffers given.
+void recordRates(const Sweep& sweep, std::span<const BodyState> bodies, std::span<const double> x,
+                 const Data* factorized, Data& buffer, std::vector<double>& unit, Eigen::MatrixXd& unitRates,
+                 AnalysisStep& step)
 {
     const std::size_t dof = sweep.motionScales.size();
     step.forces.resize(sweep.sets.size());
@@ -423,14 +443,14 @@ void recordRates(Sweep& sweep, const Data& data, AnalysisStep& step)
             for (std::size_t k = 0; k < std::min(n, dof); ++k) rates[k * dof + k] = 1.0;
             continue;
         }
-        if (!rateMatrix(sweep.mechanism, sweep.analysis.motionPlan, data, solver.rows, sweep.rateBuffer, sweep.unit,
-                        sweep.rates)
+        if (!rateMatrix(sweep.mechanism, sweep.analysis.motionPlan, bodies, x, factorized, solver.rows, buffer, unit,
+                        unitRates)
                  .ok())
             continue;
         rates.resize(n * dof);
         for (std::size_t k = 0; k < n; ++k)
             for (std::size_t i = 0; i < dof; ++i)
-                rates[k * dof + i] = sweep.rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
+                rates[k * dof + i] = unitRates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
     }
 }
 
@@ -494,7 +514,13 @@ void recordStep(Sweep& sweep, int k, const Data& data, const Outcome& outcome, b
     for (std::size_t d = 0; d < step.coordinates.size(); ++d) step.coordinates[d] = mechanism.motion().coordinate(d, k);
     step.kinematics = outcome;
     step.bodies = data.bodies;
-    if (forces && outcome.ok()) recordRates(sweep, data, step);
+    if (!forces || !outcome.ok()) return;
+    const std::size_t dof = sweep.motionScales.size();
+    if (sweep.ratesWithForces)
+        std::copy(data.x.begin(), data.x.end(),
+                  sweep.driverValues.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(k) * dof));
+    else  // the numeric groups' factorizations at this step are in the sweep's Data
+        recordRates(sweep, data.bodies, data.x, &data, sweep.rateBuffer, sweep.unit, sweep.rates, step);
 }
 
 /// The forces of steps [begin, end) under every set (the steps recorded with their rates),
@@ -510,7 +536,12 @@ void solveBlock(const Sweep& sweep, ForceWorkspace& workspace, std::size_t begin
     summary.maxDifference.assign(sweep.pairs.size(), std::vector<double>(joints, 0.0));
     for (std::size_t k = begin; k < end; ++k) {
         AnalysisStep& step = sweep.analysis.steps[k];
-        if (step.forces.empty()) continue;
+        if (!step.kinematics.ok()) continue;
+        if (sweep.ratesWithForces) {
+            const std::size_t dof = sweep.motionScales.size();
+            recordRates(sweep, step.bodies, std::span<const double>(sweep.driverValues).subspan(k * dof, dof), nullptr,
+                        workspace.rateBuffer, workspace.unit, workspace.unitRates, step);
+        }
         workspace.motionSolved = false;
         for (std::size_t s = 0; s < step.forces.size(); ++s) solveSet(sweep, workspace, s, step.bodies, step.forces[s]);
         for (const ForceStep& f : step.forces)
@@ -683,6 +714,7 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
     Sweep sweep(mechanism, analysis);
     const auto steps = static_cast<std::size_t>(std::max(mechanism.motion().steps, 0));
     analysis.steps.resize(steps);
+    if (forces && sweep.ratesWithForces) sweep.driverValues.assign(steps * sweep.motionScales.size(), 0.0);
     // The motion and the rates step after step on this thread; the forces of each block of
     // steps (solveBlock) on this thread right after it, or on the others while the motion
     // goes on.
