@@ -564,10 +564,21 @@ void solveBlock(const Sweep& sweep, ForceWorkspace& workspace, std::size_t begin
     }
 }
 
-/// The pairs compared: the predicted conditioning (pair rule, docs/theory.md: every acted
-/// body of both sets, in both plans) and the blocks' measurements combined (maxima and
-/// counts: the same whatever the blocks).
-void comparePairs(const Sweep& sweep, const std::vector<Plan>& groupPlans, std::span<const BlockSummary> blocks)
+/// The predicted conditioning of every pair (pair rule, docs/theory.md: every acted body
+/// of both sets, in both plans), in Sweep::pairs order.
+std::vector<std::vector<JointId>> predictPairs(const Sweep& sweep, const std::vector<Plan>& groupPlans)
+{
+    std::vector<std::vector<JointId>> predicted;
+    for (const auto& [a, b] : sweep.pairs)
+        predicted.push_back(pairConditioning(sweep.mechanism, groupPlans[a], groupPlans[b],
+                                             sweep.analysis.sets[a].actuators, sweep.analysis.sets[b].actuators));
+    return predicted;
+}
+
+/// The pairs compared: the predicted conditioning (predictPairs) and the blocks'
+/// measurements combined (maxima and counts: the same whatever the blocks).
+void comparePairs(const Sweep& sweep, std::vector<std::vector<JointId>>& predicted,
+                  std::span<const BlockSummary> blocks)
 {
     const Mechanism& mechanism = sweep.mechanism;
     Analysis& analysis = sweep.analysis;
@@ -579,8 +590,7 @@ void comparePairs(const Sweep& sweep, const std::vector<Plan>& groupPlans, std::
         pair.first = a;
         pair.second = b;
         pair.scale = scale > 0.0 ? scale : 1.0;
-        pair.predictedConditioning = pairConditioning(mechanism, groupPlans[a], groupPlans[b],
-                                                      analysis.sets[a].actuators, analysis.sets[b].actuators);
+        pair.predictedConditioning = std::move(predicted[p]);
         pair.maxDifference.assign(mechanism.joints().size(), 0.0);
         for (const BlockSummary& block : blocks) {
             pair.stepsCompared += block.compared[p];
@@ -630,55 +640,56 @@ unsigned analysisThreads(unsigned threads)
 }
 
 #ifdef DYAD_HAS_TBB
-/// One block of the force pass handed to a task. The task reaches it through an atomic
-/// (acquire/release), so that the hand-over oneTBB does inside libtbb (not instrumented) is
-/// visible to ThreadSanitizer, as Relay in batch.cpp.
-struct BlockJob {
-    const Sweep* sweep;
-    tbb::enumerable_thread_specific<ForceWorkspace>* workspaces;
-    std::size_t begin, end;
-    BlockSummary* summary;
-    std::atomic<std::size_t>* done;
-};
-
-class BlockTask {
+/// A job handed to a task. The task reaches it through an atomic (acquire/release), so
+/// that the hand-over oneTBB does inside libtbb (not instrumented) is visible to
+/// ThreadSanitizer, as Relay in batch.cpp; its end is released to the caller through `done`.
+class JobTask {
 public:
-    explicit BlockTask(const BlockJob* job) { job_.store(job, std::memory_order_release); }
-    BlockTask(const BlockTask& other)
+    JobTask(const std::function<void()>* job, std::atomic<std::size_t>* done)
+    {
+        job_.store(job, std::memory_order_release);
+        done_.store(done, std::memory_order_release);
+    }
+    JobTask(const JobTask& other)
     {
         job_.store(other.job_.load(std::memory_order_acquire), std::memory_order_release);
+        done_.store(other.done_.load(std::memory_order_acquire), std::memory_order_release);
     }
-    BlockTask& operator=(const BlockTask&) = delete;
-    ~BlockTask() = default;
+    JobTask& operator=(const JobTask&) = delete;
+    ~JobTask() = default;
     void operator()() const
     {
-        const BlockJob* job = job_.load(std::memory_order_acquire);
-        solveBlock(*job->sweep, job->workspaces->local(), job->begin, job->end, *job->summary);
-        (void)job->done->fetch_add(1, std::memory_order_acq_rel);
+        (*job_.load(std::memory_order_acquire))();
+        (void)done_.load(std::memory_order_acquire)->fetch_add(1, std::memory_order_acq_rel);
     }
 
 private:
-    std::atomic<const BlockJob*> job_;
+    std::atomic<const std::function<void()>*> job_;
+    std::atomic<std::atomic<std::size_t>*> done_;
 };
 
 /// The sweep on the calling thread, each block of recorded steps handed to a task as soon
-/// as it is recorded: the force solves run on the other threads while the motion goes on.
+/// as it is recorded: the force solves run on the other threads while the motion goes on,
+/// as does `beside` (work that does not depend on the sweep).
 void sweepInParallel(const Mechanism& mechanism, Sweep& sweep, SweepOptions& sweepOptions,
                      const std::function<void(int, const Data&, const Outcome&)>& record, unsigned threads,
-                     std::vector<BlockSummary>& blocks)
+                     std::vector<BlockSummary>& blocks, const std::function<void()>& beside)
 {
     const std::size_t steps = sweep.analysis.steps.size();
     tbb::enumerable_thread_specific<ForceWorkspace> workspaces([&] { return ForceWorkspace(sweep); });
-    std::vector<BlockJob> jobs(blocks.size());
+    std::vector<std::function<void()>> jobs(blocks.size());
     std::atomic<std::size_t> done{0};
     tbb::task_arena arena(static_cast<int>(threads));
     arena.execute([&] {
         tbb::task_group group;
+        group.run(JobTask(&beside, &done));
         std::size_t handed = 0;  // blocks handed to tasks
         const auto handOut = [&](std::size_t end) {
-            jobs[handed] = BlockJob{&sweep, &workspaces, handed * kForceBlock, end, &blocks[handed], &done};
-            group.run(BlockTask(&jobs[handed]));
-            ++handed;
+            const std::size_t block = handed++;
+            jobs[block] = [&sweep, &workspaces, &blocks, block, end] {
+                solveBlock(sweep, workspaces.local(), block * kForceBlock, end, blocks[block]);
+            };
+            group.run(JobTask(&jobs[block], &done));
         };
         sweepOptions.onStep = [&](int k, const Data& data, const Outcome& outcome) {
             record(k, data, outcome);
@@ -726,13 +737,16 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
     SweepOptions sweepOptions;
     sweepOptions.storeBodies = false;
     const unsigned threads = analysisThreads(options.threads);
+    std::vector<std::vector<JointId>> predicted;
 #ifdef DYAD_HAS_TBB
     if (forces && threads > 1 && blocks.size() > 1) {
-        sweepInParallel(mechanism, sweep, sweepOptions, record, threads, blocks);
+        const std::function<void()> predict = [&] { predicted = predictPairs(sweep, groupPlans); };
+        sweepInParallel(mechanism, sweep, sweepOptions, record, threads, blocks, predict);
     }
     else
 #endif
     {
+        if (forces) predicted = predictPairs(sweep, groupPlans);
         std::optional<ForceWorkspace> workspace;
         if (forces) workspace.emplace(sweep);
         sweepOptions.onStep = [&](int k, const Data& data, const Outcome& outcome) {
@@ -748,7 +762,7 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
     if (!forces) return analysis;
 
     // Pairwise comparison of reactions against the prediction, then the dead points.
-    comparePairs(sweep, groupPlans, blocks);
+    comparePairs(sweep, predicted, blocks);
     for (std::size_t s = 0; s < analysis.sets.size(); ++s)
         findDeadPoints(analysis, s, sweep.motionScales, sweep.sets[s].scales);
     return analysis;

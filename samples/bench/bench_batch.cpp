@@ -9,7 +9,10 @@
 // and the speed-up against threads at 10⁵ steps,
 //   threads/batch/T       evaluateBatch (motion serial, force solves on T threads)
 //   threads/forces/T      solveForcesOver of a recorded motion under the two actuator sets
-//   threads/analysis/T    both: the motion with the motor's forces, then the shaft's forces
+//   threads/batch-forces/T  both: the motion with the motor's forces, then the shaft's forces
+//   threads/analysis/T    analyze() of the four-bar driven over ten turns (both actuator
+//                         sets, their comparison and dead points), the result destroyed
+//                         in the loop as a caller's would be
 // Each benchmark reports s_per_step; the hand form's values are checked against the
 // program's (max_rel_diff). Run with interleaved repetitions, medians:
 //

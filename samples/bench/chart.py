@@ -159,7 +159,7 @@ def batch():
     left.set_title("Four-bar, kinematics + kinetostatics over N steps")
     left.grid(True, which="both", alpha=0.3)
     left.legend(fontsize=8)
-    for variant, style in [("batch", "*-"), ("forces", "o-"), ("analysis", "s-")]:
+    for variant, style in [("batch", "*-"), ("forces", "o-"), ("batch-forces", "^-"), ("analysis", "s-")]:
         points = sorted((b["threads"], b["real_time"]) for b in runs if b["name"].startswith(f"threads/{variant}/"))
         if len(points) < 2:
             continue
