@@ -234,8 +234,34 @@ constexpr KernelEntry kDrivenDyad{
     },
 };
 
+bool matchCylinderRRR(const Mechanism& m, const Plan& plan, const Group& group)
+{
+    return plan.method == Method::plan && patterns::matchCylinderRRR(m, plan, group).has_value();
+}
+constexpr KernelEntry kCylinderRRR{
+    "cylinderRRR",
+    AngleUse::allRows,
+    nullptr,
+    matchCylinderRRR,
+    [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
+        return store(p, *patterns::matchCylinderRRR(p.mechanism, p.plan, group));
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies, const patterns::Drivers& d,
+       Stage last) {
+        const patterns::CylinderRRRTerms& t = termsOf<patterns::CylinderRRRTerms>(p, slot);
+        return patterns::cylinderRRRForward(t, bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last)
+                   ? patterns::ForwardResult{}
+                   : handOver;
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies, std::span<Wrench> effective,
+       std::span<JointReaction> reactions, std::span<double> efforts) {
+        return patterns::cylinderRRRBackward(termsOf<patterns::CylinderRRRTerms>(p, slot), bodies, effective, reactions,
+                                             efforts);
+    },
+};
+
 /// Indexed by KernelKind.
-constexpr std::array<KernelEntry, 13> kKernels{
+constexpr std::array<KernelEntry, 14> kKernels{
     entry<patterns::CrankTerms, compileCrank, crankForward, crankBackward>("crank", AngleUse::driverRow,
                                                                            patterns::matchCrank),
     entry<patterns::SliderTerms, patterns::compileSlider, patterns::sliderForward, patterns::sliderBackward>(
@@ -257,6 +283,7 @@ constexpr std::array<KernelEntry, 13> kKernels{
         "RPP", AngleUse::copiedWhenKept, patterns::matchRPP),
     kTriad,
     kDrivenDyad,
+    kCylinderRRR,
     KernelEntry{"numeric", AngleUse::allRows},
 };
 static_assert(kKernels.size() == static_cast<std::size_t>(KernelKind::numeric) + 1);

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,13 @@ inline Plan planFor(const Mechanism& m, const std::string& actuator)
 {
     const ActuatorId id[] = {m.actuatorId(actuator)};
     return decompose(m, id);
+}
+
+inline Plan planFor(const Mechanism& m, const std::vector<std::string>& actuators)
+{
+    std::vector<ActuatorId> ids;
+    for (const std::string& name : actuators) ids.push_back(m.actuatorId(name));
+    return decompose(m, ids);
 }
 
 inline std::vector<std::string> kernelNames(const Program& program)
@@ -70,7 +78,10 @@ struct Paths {
     Program program;
     ProgramState state;
     int solved = 0, forceSolved = 0;
-    bool compareValues = true;  ///< else only the statuses (at a singular point the values are ill-conditioned)
+    bool compareValues = true;       ///< else only the statuses (at a singular point the values are ill-conditioned)
+    double motionTolerance = 1e-10;  ///< positions and velocities, relative to their scales
+    double accelerationTolerance = 1e-10;  ///< relative to the accelerations' scale
+    double forceTolerance = 1e-10;         ///< relative to the largest force
 
     Paths(const Mechanism& mechanism, const Plan& p)
         : m(mechanism),
@@ -90,6 +101,12 @@ struct Paths {
     StepStatus solve(double x, double xd, double xdd)
     {
         const double xs[] = {x}, xds[] = {xd}, xdds[] = {xdd};
+        return solve(std::span<const double>(xs), xds, xdds);
+    }
+
+    /// One configuration of every driver (by plan actuator).
+    StepStatus solve(std::span<const double> xs, std::span<const double> xds, std::span<const double> xdds)
+    {
         const Outcome reference = solveKinematics(m, plan, data, xs, xds, xdds);
         const Outcome compiled = solveMotion(program, state, xs, xds, xdds);
         REQUIRE(toString(compiled.status) == toString(reference.status));
@@ -113,17 +130,17 @@ struct Paths {
             CAPTURE(m.links()[l].name);
             const BodyState& r = data.bodies[l];
             const BodyState& c = state.bodies()[l];
-            CHECK(near(c.r.x(), r.r.x(), L));
-            CHECK(near(c.r.y(), r.r.y(), L));
-            CHECK(near(c.phi, r.phi, 1.0));
-            CHECK(near(c.c, r.c, 1.0));
-            CHECK(near(c.s, r.s, 1.0));
-            CHECK(near(c.v.x(), r.v.x(), rate * L));
-            CHECK(near(c.v.y(), r.v.y(), rate * L));
-            CHECK(near(c.omega, r.omega, rate));
-            CHECK(near(c.a.x(), r.a.x(), acceleration * L));
-            CHECK(near(c.a.y(), r.a.y(), acceleration * L));
-            CHECK(near(c.alpha, r.alpha, acceleration));
+            CHECK(near(c.r.x(), r.r.x(), L, motionTolerance));
+            CHECK(near(c.r.y(), r.r.y(), L, motionTolerance));
+            CHECK(near(c.phi, r.phi, 1.0, motionTolerance));
+            CHECK(near(c.c, r.c, 1.0, motionTolerance));
+            CHECK(near(c.s, r.s, 1.0, motionTolerance));
+            CHECK(near(c.v.x(), r.v.x(), rate * L, motionTolerance));
+            CHECK(near(c.v.y(), r.v.y(), rate * L, motionTolerance));
+            CHECK(near(c.omega, r.omega, rate, motionTolerance));
+            CHECK(near(c.a.x(), r.a.x(), acceleration * L, accelerationTolerance));
+            CHECK(near(c.a.y(), r.a.y(), acceleration * L, accelerationTolerance));
+            CHECK(near(c.alpha, r.alpha, acceleration, accelerationTolerance));
         }
         const Outcome referenceForces = solveForces(referenceProgram, numericForces, data.bodies);
         const Outcome compiledForces = solveForces(program, state);
@@ -135,11 +152,11 @@ struct Paths {
         for (double e : numericForces.efforts()) force = std::max(force, std::abs(e) / L);
         for (std::size_t j = 0; j < numericForces.reactions().size(); ++j) {
             CAPTURE(m.joints()[j].name);
-            CHECK(near(state.reactions()[j].force.x(), numericForces.reactions()[j].force.x(), force));
-            CHECK(near(state.reactions()[j].force.y(), numericForces.reactions()[j].force.y(), force));
+            CHECK(near(state.reactions()[j].force.x(), numericForces.reactions()[j].force.x(), force, forceTolerance));
+            CHECK(near(state.reactions()[j].force.y(), numericForces.reactions()[j].force.y(), force, forceTolerance));
         }
         for (std::size_t a = 0; a < numericForces.efforts().size(); ++a)
-            CHECK(near(state.efforts()[a], numericForces.efforts()[a], force * L));
+            CHECK(near(state.efforts()[a], numericForces.efforts()[a], force * L, forceTolerance));
         return StepStatus::ok;
     }
 };

@@ -18,6 +18,9 @@
 //   drivenDyad        driven_dyad.cpp        two bodies holding a driver's row      one sqrt, two ÷ / slot force, pins,
 //                                            (q's orientation driven, p on R–R,     the driver's couple
 //                                            q's pin in a known slot: ping-pong)
+//   cylinderRRR       cylinder_rrr.cpp       three bodies on four revolutes, a          law of cosines, one sqrt, two ÷ /
+//                                            distance driver across the middle ones'    two moment balances, the cylinder's
+//                                            pin D (cylinder coupler–rocker)            force from m's moment about D
 // clang-format on
 //
 // Each unit has `match` (does the group's layout, read off its rows, fit the pattern),
@@ -503,9 +506,38 @@ bool drivenDyadForward(const DrivenDyadTerms& t, std::span<BodyState> bodies, do
 bool drivenDyadBackward(const DrivenDyadTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
                         std::span<JointReaction> reactions, std::span<double> efforts);
 
+// ----- cylinder RRR -----------------------------------------------------------------------
+
+struct CylinderRRRTerms {
+    std::uint32_t e = 0, m = 0, l = 0;     ///< the cylinder's bodies (e on X_c, m on B), the binary l
+    std::uint32_t knownC = 0, knownL = 0;  ///< the known bodies at X_c and X_l (0: ground)
+    std::uint32_t driver = 0;              ///< index of the driver in x, xd, xdd (and the efforts)
+    std::uint32_t jointD = 0, jointB = 0, jointXc = 0, jointXl = 0;  ///< JointId indices
+    double signD = 1.0, signB = 1.0;                                 ///< +1 if the joint's links[1] is m
+    double signXc = 1.0, signXl = 1.0;                               ///< +1 if the joint's links[1] is e, l
+    Vec2 pinXcOnKnown{0, 0}, pinXcOnE{0, 0}, pinDOnE{0, 0}, pinDOnM{0, 0}, pinBOnM{0, 0};
+    Vec2 pinXlOnKnown{0, 0}, pinXlOnL{0, 0}, pinBOnL{0, 0};
+    Vec2 endOnE{0, 0}, endOnM{0, 0};            ///< the cylinder's ends E (on e) and F (on m)
+    Vec2 XcToD{0, 0}, DToB{0, 0}, XlToB{1, 0};  ///< as drawn
+    double Ll = 1.0;                            ///< |B − X_l|
+    double aSq = 1.0, bSq = 1.0, ab = 1.0;      ///< |E − D|², |F − D|², their lengths' product
+    Vec2 unitA{1, 0}, unitB{1, 0};              ///< drawn unit directions D → E, D → F
+};
+
+/// The group's terms when it fits the pattern (read off its rows), else nothing.
+std::optional<CylinderRRRTerms> matchCylinderRRR(const Mechanism& mechanism, const Plan& plan, const Group& group);
+/// Stages up to `last`. False (bodies untouched) where the cylinder's angle at D or the
+/// dyad's transmission nearly vanishes, or a body would turn far from its previous
+/// configuration: the caller runs the numeric solve instead.
+bool cylinderRRRForward(const CylinderRRRTerms& t, std::span<BodyState> bodies, double x, double xd, double xdd,
+                        Stage last);
+/// False when the equilibrium is near singular (the caller falls back to the numeric solve).
+bool cylinderRRRBackward(const CylinderRRRTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                         std::span<JointReaction> reactions, std::span<double> efforts);
+
 using TermStore = std::tuple<std::vector<CrankTerms>, std::vector<SliderTerms>, std::vector<RevoluteDistanceTerms>,
                              std::vector<RevoluteSlotTerms>, std::vector<PrismaticSlotTerms>, std::vector<RRRTerms>,
                              std::vector<RRPTerms>, std::vector<RPRTerms>, std::vector<PRPTerms>, std::vector<RPPTerms>,
-                             std::vector<TriadTerms>, std::vector<DrivenDyadTerms>>;
+                             std::vector<TriadTerms>, std::vector<DrivenDyadTerms>, std::vector<CylinderRRRTerms>>;
 
 }  // namespace dyad::patterns

@@ -406,9 +406,10 @@ Table programTable(const Program& program, std::span<const PointId> points, std:
     // solved.
     bool numeric = false;
     for (std::size_t g = 0; g < plan.groups.size(); ++g)
-        numeric = numeric || (program.runsForward(g) &&
-                              (program.kernel(g) == KernelKind::numeric || program.kernel(g) == KernelKind::triad ||
-                               program.kernel(g) == KernelKind::drivenDyad));
+        numeric =
+            numeric || (program.runsForward(g) &&
+                        (program.kernel(g) == KernelKind::numeric || program.kernel(g) == KernelKind::triad ||
+                         program.kernel(g) == KernelKind::drivenDyad || program.kernel(g) == KernelKind::cylinderRRR));
     std::optional<ProgramState> lastGood;
     if (numeric) lastGood = state;
     for (std::size_t k = 0; k < rows; ++k) {
