@@ -1,8 +1,8 @@
 // Speed against accuracy (docs/benchmarks.md): time per configuration of full
 // kinematics + kinetostatics (positions, velocities, accelerations, reactions of the
-// motion plan) for five mechanisms and the methods plan / numeric / global, the Newton
-// methods at Newton tolerances 1e-4 … 1e-14 (SolveOptions::tolerance), and a
-// hand-written closed-form four-bar in the same binary. Each benchmark reports
+// motion plan) for six mechanisms (the sixth a four-bar driven by a cylinder) and the methods plan / numeric / global,
+// the Newton methods at Newton tolerances 1e-4 … 1e-14 (SolveOptions::tolerance), and a hand-written closed-form
+// four-bar in the same binary. Each benchmark reports
 //   s_per_config   seconds per configuration
 //   pos_err        max over the pass of |Δr|/L and |Δphi| against the reference
 //   reaction_err   max |ΔF| of the joint reactions / max |F_ref|
@@ -25,6 +25,7 @@
 #include <string>
 
 #include "bench_support.hpp"
+#include "dyad/core/load.hpp"
 #include "dyad/dynamics/program.hpp"
 #include "fourbar.hpp"
 #include "mechanisms.hpp"
@@ -35,6 +36,36 @@ using dyad::bench::Runner;
 namespace mech = dyad::test::mechanisms;
 
 namespace {
+
+// A four-bar driven by a cylinder between coupler (E) and rocker (F), across their pin Q
+// (the program's cylinderRRR kernel; the plan solves its one group numerically).
+const char* const kCylinderFourBar = R"(
+name: Four-bar driven by a cylinder between coupler and rocker
+gravity: [0, -9.81]
+points:
+  O: [0, 0]
+  P: [0.2, 0.3]
+  Q: [0.9, 0.55]
+  R: [1.0, 0]
+  E: [0.6, 0.8]
+  F: [0.97, 0.25]
+links:
+  ground: {points: [O, R]}
+  crank: {points: [O, P], mass: 1.0}
+  coupler: {points: [P, Q, E], mass: 2.0}
+  rocker: {points: [R, Q, F], mass: 1.5}
+joints:
+  O: {type: revolute, links: [ground, crank]}
+  P: {type: revolute, links: [crank, coupler]}
+  Q: {type: revolute, links: [coupler, rocker]}
+  R: {type: revolute, links: [ground, rocker]}
+actuators:
+  cylinder: {type: distance, points: [E, F], links: [coupler, rocker]}
+motion: {by: cylinder, from: 0.63, to: 0.68, steps: 51, speed: 0.1, acceleration: -0.05}
+analysis: kinetostatic
+loads:
+  - {type: force, link: rocker, at: Q, value: [0, -50]}
+)";
 
 struct Subject {
     std::string name;
@@ -74,6 +105,7 @@ std::vector<Subject>& subjects()
         // triadMechanism()'s own motion, start → start + 0.2 rad (the fixture was redrawn: it
         // assembles from start − 1.5 to start + 2.5 rad, tests/support/mechanisms.hpp).
         add("triad", mech::triadMechanism().build());
+        add("cylinder", loadMechanismFromString(kCylinderFourBar, "cylinder four-bar"));
         return s;
     }();
     return all;
@@ -519,11 +551,13 @@ void runProgram(benchmark::State& state, bool lean)
     report(state, s, e, 0.0);
 }
 
-/// The compiled program (everything) of any subject.
-void runProgramOf(benchmark::State& state, std::size_t subject)
+/// The compiled program (everything) of any subject, of its plan or of the numeric method's
+/// (every group by the local Newton solve).
+void runProgramOf(benchmark::State& state, std::size_t subject, Method method)
 {
     Subject& s = subjects()[subject];
-    const Program program = compile(*s.mechanism, decompose(*s.mechanism, bench::motionActuators(*s.mechanism)));
+    const Program program =
+        compile(*s.mechanism, decompose(*s.mechanism, bench::motionActuators(*s.mechanism), method));
     ProgramState st(program);
     Errors e;
     for (std::size_t k = 0; k < s.pass.size(); ++k) {
@@ -590,7 +624,9 @@ int main(int argc, char** argv)
         if (i == 0) benchmark::RegisterBenchmark("kinematics/fourbar/hand-full", runHandFull);
         if (i == 0) benchmark::RegisterBenchmark("kinematics/fourbar/lean", runLean);
         if (i == 0) benchmark::RegisterBenchmark("kinematics/fourbar/program-lean", runProgram, true);
-        benchmark::RegisterBenchmark((base + "program").c_str(), runProgramOf, i);
+        benchmark::RegisterBenchmark((base + "program").c_str(), runProgramOf, i, Method::plan);
+        if (subjects()[i].name == "cylinder")
+            benchmark::RegisterBenchmark((base + "program-numeric").c_str(), runProgramOf, i, Method::numeric);
         names.push_back(subjects()[i].name);
     }
     RatioReporter reporter;
@@ -653,6 +689,14 @@ int main(int argc, char** argv)
             std::printf("%-14s program %8s ns, /four-bar program = %s\n", n.c_str(), cell(p, 1e9, "%.0f").c_str(),
                         cell(ratio(p, p4), 1.0, "%.2f").c_str());
     }
+    const auto cylinder = get("kinematics/cylinder/program"),
+               cylinderNumeric = get("kinematics/cylinder/program-numeric");
+    if (cylinder && cylinderNumeric)
+        std::printf(
+            "cylinder four-bar: program (cylinderRRR kernel) %s ns, numeric method's program %s ns: "
+            "numeric/kernel = %s\n",
+            cell(cylinder, 1e9, "%.0f").c_str(), cell(cylinderNumeric, 1e9, "%.0f").c_str(),
+            cell(ratio(cylinderNumeric, cylinder), 1.0, "%.2f").c_str());
     benchmark::Shutdown();
     return 0;
 }
