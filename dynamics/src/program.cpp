@@ -260,8 +260,34 @@ constexpr KernelEntry kCylinderRRR{
     },
 };
 
+bool matchCylinderDyad(const Mechanism& m, const Plan& plan, const Group& group)
+{
+    return plan.method == Method::plan && patterns::matchCylinderDyad(m, plan, group).has_value();
+}
+constexpr KernelEntry kCylinderDyad{
+    "cylinderDyad",
+    AngleUse::allRows,
+    nullptr,
+    matchCylinderDyad,
+    [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
+        return store(p, *patterns::matchCylinderDyad(p.mechanism, p.plan, group));
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies, const patterns::Drivers& d,
+       Stage last) {
+        const patterns::CylinderDyadTerms& t = termsOf<patterns::CylinderDyadTerms>(p, slot);
+        return patterns::cylinderDyadForward(t, bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last)
+                   ? patterns::ForwardResult{}
+                   : handOver;
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies, std::span<Wrench> effective,
+       std::span<JointReaction> reactions, std::span<double> efforts) {
+        return patterns::cylinderDyadBackward(termsOf<patterns::CylinderDyadTerms>(p, slot), bodies, effective,
+                                              reactions, efforts);
+    },
+};
+
 /// Indexed by KernelKind.
-constexpr std::array<KernelEntry, 14> kKernels{
+constexpr std::array<KernelEntry, 15> kKernels{
     entry<patterns::CrankTerms, compileCrank, crankForward, crankBackward>("crank", AngleUse::driverRow,
                                                                            patterns::matchCrank),
     entry<patterns::SliderTerms, patterns::compileSlider, patterns::sliderForward, patterns::sliderBackward>(
@@ -284,6 +310,7 @@ constexpr std::array<KernelEntry, 14> kKernels{
     kTriad,
     kDrivenDyad,
     kCylinderRRR,
+    kCylinderDyad,
     KernelEntry{"numeric", AngleUse::allRows},
 };
 static_assert(kKernels.size() == static_cast<std::size_t>(KernelKind::numeric) + 1);

@@ -21,8 +21,9 @@ namespace dyad::patterns {
 
 namespace {
 
-/// Below this sin² of the cylinder's angle ψ at D, or of the dyad's transmission angle at
-/// B, the kernel hands the configuration to the numeric solve (as drivenDyad).
+/// Below this sin² of the dyad's transmission angle at B the kernel hands the
+/// configuration to the numeric solve (as drivenDyad; the cylinder's angle at D:
+/// kCylinderFallbackSineSq).
 constexpr double kFallbackSineSq = 1e-2;
 /// rad: a larger turn of a body from the previous configuration is a jump the warm-started
 /// numeric solve may not follow; it decides (as the triad and drivenDyad kernels).
@@ -41,21 +42,6 @@ bool joins(const Joint& joint, LinkId a, LinkId b)
 bool touches(const Joint& joint, LinkId a) { return joint.links[0] == a || joint.links[1] == a; }
 
 LinkId other(const Joint& joint, LinkId a) { return joint.links[0] == a ? joint.links[1] : joint.links[0]; }
-
-/// The turn of m relative to e (c, s) for the driven length x on the side σ; false when
-/// the triangle (E, D, F) is not clearly regular there.
-bool relativeTurn(const CylinderRRRTerms& t, double x, double sigma, double& c, double& s)
-{
-    if (!(x >= 0.0)) return false;
-    const double cosine = (t.aSq + t.bSq - x * x) / (2.0 * t.ab);
-    const double sineSq = 1.0 - cosine * cosine;
-    if (!(sineSq > kFallbackSineSq)) return false;
-    // the unit direction of R_ρ b (e's frame) is a/|a| turned by ψ; R_ρ takes b onto it
-    const Vec2 target = rotate(t.unitA, cosine, sigma * std::sqrt(sineSq));
-    c = t.unitB.dot(target);
-    s = cross(t.unitB, target);
-    return true;
-}
 
 bool smallTurn(const BodyState& body, double c, double s) { return c * body.c + s * body.s > std::cos(kMaxTurn); }
 
@@ -158,11 +144,7 @@ std::optional<CylinderRRRTerms> matchCylinderRRR(const Mechanism& mechanism, con
     t.DToB = B - D;
     t.XlToB = B - Xl;
     t.Ll = t.XlToB.norm();
-    t.aSq = (E - D).squaredNorm();
-    t.bSq = (F - D).squaredNorm();
-    t.ab = std::sqrt(t.aSq * t.bSq);
-    t.unitA = (E - D) / std::sqrt(t.aSq);
-    t.unitB = (F - D) / std::sqrt(t.bSq);
+    t.triangle = cylinderTriangle(D, E, F);
     return t;
 }
 
@@ -174,11 +156,8 @@ bool cylinderRRRForward(const CylinderRRRTerms& t, std::span<BodyState> bodies, 
     BodyState& l = bodies[t.l];
     const BodyState& kc = bodies[t.knownC];
     const BodyState& kl = bodies[t.knownL];
-    // The side of the triangle (E, D, F) as before: the sign of a × R_ρ b, R_ρ = R_eᵀR_m.
-    const double previousC = e.c * m.c + e.s * m.s, previousS = e.c * m.s - e.s * m.c;
-    const double sigma = cross(t.unitA, rotate(t.unitB, previousC, previousS)) >= 0.0 ? 1.0 : -1.0;
-    double cr = 1.0, sr = 0.0;
-    if (!relativeTurn(t, x, sigma, cr, sr)) return false;
+    double cr = 1.0, sr = 0.0;  // the turn of m relative to e, on the triangle's previous side
+    if (!cylinderTurn(t.triangle, x, cylinderSide(t.triangle, e, m), cr, sr)) return false;
     const Vec2 armC = t.XcToD + rotate(t.DToB, cr, sr);  // B − X_c in e's frame
     const double Lc = armC.norm();
     const Vec2 Xc = kc.position(t.pinXcOnKnown);
@@ -259,7 +238,7 @@ bool cylinderRRRBackward(const CylinderRRRTerms& t, std::span<const BodyState> b
     if (!(length > 0.0)) return false;
     const Vec2 u = (F - E) / length;  // the cylinder's force κu on m at F (−κu on e at E)
     const double lever = cross(F - D, u);
-    if (!(lever * lever > kFallbackSineSq * (F - D).squaredNorm())) return false;
+    if (!(lever * lever > kCylinderFallbackSineSq * (F - D).squaredNorm())) return false;
     const Wrench we = effective[t.e];
     const Wrench wm = effective[t.m];
     const Wrench wl = effective[t.l];

@@ -21,6 +21,9 @@
 //   cylinderRRR       cylinder_rrr.cpp       three bodies on four revolutes, a          law of cosines, one sqrt, two ÷ /
 //                                            distance driver across the middle ones'    two moment balances, the cylinder's
 //                                            pin D (cylinder coupler–rocker)            force from m's moment about D
+//   cylinderDyad      cylinder_dyad.cpp      two bodies on A and R, a distance driver   law of cosines, one sqrt, one ÷ per
+//                                            across R, q's pin in a known slot          rate / slot force, the cylinder's
+//                                            (ping-pong with a strut bar–wing)          force about R, pins
 // clang-format on
 //
 // Each unit has `match` (does the group's layout, read off its rows, fit the pattern),
@@ -506,6 +509,54 @@ bool drivenDyadForward(const DrivenDyadTerms& t, std::span<BodyState> bodies, do
 bool drivenDyadBackward(const DrivenDyadTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
                         std::span<JointReaction> reactions, std::span<double> efforts);
 
+// ----- a cylinder across a pin (cylinderRRR, cylinderDyad) ---------------------------------
+
+/// A distance driver x between E on e and F on m, two bodies of the revolute D: with
+/// a = E − D, b = F − D, x² = |a|² + |b|² − 2|a||b| cos ψ (ψ from a to b) sets the turn of m
+/// relative to e.
+struct CylinderTriangle {
+    Vec2 unitA{1, 0}, unitB{1, 0};          ///< drawn unit directions D → E, D → F
+    double aSq = 1.0, bSq = 1.0, ab = 1.0;  ///< |E − D|², |F − D|², their lengths' product
+};
+
+/// Below this sin² of ψ (the cylinder in line with its pin: an extreme of x) the cylinder
+/// kernels hand the configuration to the numeric solve.
+inline constexpr double kCylinderFallbackSineSq = 1e-2;
+
+inline CylinderTriangle cylinderTriangle(const Vec2& D, const Vec2& E, const Vec2& F)
+{
+    CylinderTriangle t;
+    t.aSq = (E - D).squaredNorm();
+    t.bSq = (F - D).squaredNorm();
+    t.ab = std::sqrt(t.aSq * t.bSq);
+    t.unitA = (E - D) / std::sqrt(t.aSq);
+    t.unitB = (F - D) / std::sqrt(t.bSq);
+    return t;
+}
+
+/// The side of the triangle in the bodies' current rotations: the sign of a × R_ρ b,
+/// R_ρ = R_eᵀR_m.
+inline double cylinderSide(const CylinderTriangle& t, const BodyState& e, const BodyState& m)
+{
+    const double c = e.c * m.c + e.s * m.s, s = e.c * m.s - e.s * m.c;
+    return cross(t.unitA, rotate(t.unitB, c, s)) >= 0.0 ? 1.0 : -1.0;
+}
+
+/// The turn (c, s) of m relative to e for the length x on the side σ; false when the
+/// triangle is not clearly regular there (sin²ψ ≤ kCylinderFallbackSineSq, or x out of reach).
+inline bool cylinderTurn(const CylinderTriangle& t, double x, double sigma, double& c, double& s)
+{
+    if (!(x >= 0.0)) return false;
+    const double cosine = (t.aSq + t.bSq - x * x) / (2.0 * t.ab);
+    const double sineSq = 1.0 - cosine * cosine;
+    if (!(sineSq > kCylinderFallbackSineSq)) return false;
+    // the unit direction of R_ρ b (e's frame) is a/|a| turned by ψ; R_ρ takes b onto it
+    const Vec2 target = rotate(t.unitA, cosine, sigma * std::sqrt(sineSq));
+    c = t.unitB.dot(target);
+    s = cross(t.unitB, target);
+    return true;
+}
+
 // ----- cylinder RRR -----------------------------------------------------------------------
 
 struct CylinderRRRTerms {
@@ -520,8 +571,7 @@ struct CylinderRRRTerms {
     Vec2 endOnE{0, 0}, endOnM{0, 0};            ///< the cylinder's ends E (on e) and F (on m)
     Vec2 XcToD{0, 0}, DToB{0, 0}, XlToB{1, 0};  ///< as drawn
     double Ll = 1.0;                            ///< |B − X_l|
-    double aSq = 1.0, bSq = 1.0, ab = 1.0;      ///< |E − D|², |F − D|², their lengths' product
-    Vec2 unitA{1, 0}, unitB{1, 0};              ///< drawn unit directions D → E, D → F
+    CylinderTriangle triangle;                  ///< E, D, F
 };
 
 /// The group's terms when it fits the pattern (read off its rows), else nothing.
@@ -535,9 +585,38 @@ bool cylinderRRRForward(const CylinderRRRTerms& t, std::span<BodyState> bodies, 
 bool cylinderRRRBackward(const CylinderRRRTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
                          std::span<JointReaction> reactions, std::span<double> efforts);
 
+// ----- cylinder dyad ----------------------------------------------------------------------
+
+struct CylinderDyadTerms {
+    std::uint32_t p = 0, q = 0;                        ///< the body on A and R, the body with the slot's pin Q
+    std::uint32_t knownA = 0;                          ///< the known body at A (0: ground)
+    std::uint32_t slotHolder = 0;                      ///< the known body holding the slot (0: ground)
+    std::uint32_t driver = 0;                          ///< index of the driver in x, xd, xdd (and the efforts)
+    std::uint32_t jointA = 0, jointR = 0, jointQ = 0;  ///< JointId indices
+    double signA = 1.0, signR = 1.0;                   ///< +1 if the joint's links[1] is p (A), q (R)
+    Vec2 pinAOnKnown{0, 0}, pinAOnP{0, 0}, pinROnP{0, 0}, pinROnQ{0, 0}, pinQOnQ{0, 0};
+    Vec2 endOnP{0, 0}, endOnQ{0, 0};  ///< the cylinder's ends E (on p) and F (on q)
+    Vec2 AtoR{1, 0}, RtoQ{0, 0};      ///< as drawn
+    Vec2 slotPoint{0, 0};             ///< the slot's point in its holder's frame
+    Vec2 normal{0, 1};                ///< the slot's unit normal in its holder's frame
+    CylinderTriangle triangle;        ///< E, R, F
+};
+
+/// The group's terms when it fits the pattern (read off its rows), else nothing.
+std::optional<CylinderDyadTerms> matchCylinderDyad(const Mechanism& mechanism, const Plan& plan, const Group& group);
+/// Stages up to `last`. False (bodies untouched) where the cylinder's angle at R or the
+/// pair's transmission to the slot nearly vanishes, the slot's line is out of reach, or a
+/// body would turn far from its previous configuration: the caller runs the numeric solve.
+bool cylinderDyadForward(const CylinderDyadTerms& t, std::span<BodyState> bodies, double x, double xd, double xdd,
+                         Stage last);
+/// False when the equilibrium is near singular (the caller falls back to the numeric solve).
+bool cylinderDyadBackward(const CylinderDyadTerms& t, std::span<const BodyState> bodies, std::span<Wrench> effective,
+                          std::span<JointReaction> reactions, std::span<double> efforts);
+
 using TermStore = std::tuple<std::vector<CrankTerms>, std::vector<SliderTerms>, std::vector<RevoluteDistanceTerms>,
                              std::vector<RevoluteSlotTerms>, std::vector<PrismaticSlotTerms>, std::vector<RRRTerms>,
                              std::vector<RRPTerms>, std::vector<RPRTerms>, std::vector<PRPTerms>, std::vector<RPPTerms>,
-                             std::vector<TriadTerms>, std::vector<DrivenDyadTerms>, std::vector<CylinderRRRTerms>>;
+                             std::vector<TriadTerms>, std::vector<DrivenDyadTerms>, std::vector<CylinderRRRTerms>,
+                             std::vector<CylinderDyadTerms>>;
 
 }  // namespace dyad::patterns

@@ -409,7 +409,8 @@ Table programTable(const Program& program, std::span<const PointId> points, std:
         numeric =
             numeric || (program.runsForward(g) &&
                         (program.kernel(g) == KernelKind::numeric || program.kernel(g) == KernelKind::triad ||
-                         program.kernel(g) == KernelKind::drivenDyad || program.kernel(g) == KernelKind::cylinderRRR));
+                         program.kernel(g) == KernelKind::drivenDyad || program.kernel(g) == KernelKind::cylinderRRR ||
+                         program.kernel(g) == KernelKind::cylinderDyad));
     std::optional<ProgramState> lastGood;
     if (numeric) lastGood = state;
     for (std::size_t k = 0; k < rows; ++k) {

@@ -65,10 +65,11 @@ enum class KernelKind {
     RPR,
     PRP,
     RPP,
-    triad,        ///< class-III triad: warm-started Newton on its closure f(θ1)
-    drivenDyad,   ///< two bodies holding a driver's row (the ping-pong table's {bar, wing})
-    cylinderRRR,  ///< three bodies on four revolutes, a distance driver across the middle pin
-    numeric,      ///< local Newton solve (generic groups; configurations the kernels decline)
+    triad,         ///< class-III triad: warm-started Newton on its closure f(θ1)
+    drivenDyad,    ///< two bodies holding a driver's row (the ping-pong table's {bar, wing})
+    cylinderRRR,   ///< three bodies on four revolutes, a distance driver across the middle pin
+    cylinderDyad,  ///< two bodies on two revolutes, a distance driver across their pin, a slot
+    numeric,       ///< local Newton solve (generic groups; configurations the kernels decline)
 };
 /// The pattern's name ("crank", "revoluteSlot", "RRP", ...) or "numeric".
 std::string_view toString(KernelKind kind);
