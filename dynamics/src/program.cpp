@@ -257,8 +257,60 @@ constexpr KernelEntry kDrivenDyad{
     },
 };
 
+bool matchCylinderRRR(const Mechanism& m, const Plan& plan, const Group& group)
+{
+    return plan.method == Method::plan && patterns::matchCylinderRRR(m, plan, group).has_value();
+}
+constexpr KernelEntry kCylinderRRR{
+    "cylinderRRR",
+    AngleUse::allRows,
+    nullptr,
+    matchCylinderRRR,
+    [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
+        return store(p, *patterns::matchCylinderRRR(p.mechanism, p.plan, group));
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies, const patterns::Drivers& d,
+       Stage last) {
+        const patterns::CylinderRRRTerms& t = termsOf<patterns::CylinderRRRTerms>(p, slot);
+        return patterns::cylinderRRRForward(t, bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last)
+                   ? patterns::ForwardResult{}
+                   : handOver;
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies, std::span<Wrench> effective,
+       std::span<JointReaction> reactions, std::span<double> efforts) {
+        return patterns::cylinderRRRBackward(termsOf<patterns::CylinderRRRTerms>(p, slot), bodies, effective, reactions,
+                                             efforts);
+    },
+};
+
+bool matchCylinderDyad(const Mechanism& m, const Plan& plan, const Group& group)
+{
+    return plan.method == Method::plan && patterns::matchCylinderDyad(m, plan, group).has_value();
+}
+constexpr KernelEntry kCylinderDyad{
+    "cylinderDyad",
+    AngleUse::allRows,
+    nullptr,
+    matchCylinderDyad,
+    [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
+        return store(p, *patterns::matchCylinderDyad(p.mechanism, p.plan, group));
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies, const patterns::Drivers& d,
+       Stage last) {
+        const patterns::CylinderDyadTerms& t = termsOf<patterns::CylinderDyadTerms>(p, slot);
+        return patterns::cylinderDyadForward(t, bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last)
+                   ? patterns::ForwardResult{}
+                   : handOver;
+    },
+    [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies, std::span<Wrench> effective,
+       std::span<JointReaction> reactions, std::span<double> efforts) {
+        return patterns::cylinderDyadBackward(termsOf<patterns::CylinderDyadTerms>(p, slot), bodies, effective,
+                                              reactions, efforts);
+    },
+};
+
 /// Indexed by KernelKind.
-constexpr std::array<KernelEntry, 13> kKernels{
+constexpr std::array<KernelEntry, 15> kKernels{
     entry<patterns::CrankTerms, compileCrank, crankForward, crankBackward>("crank", AngleUse::driverRow,
                                                                            patterns::matchCrank),
     entry<patterns::SliderTerms, patterns::compileSlider, patterns::sliderForward, patterns::sliderBackward>(
@@ -280,6 +332,8 @@ constexpr std::array<KernelEntry, 13> kKernels{
         "RPP", AngleUse::copiedWhenKept, patterns::matchRPP),
     kTriad,
     kDrivenDyad,
+    kCylinderRRR,
+    kCylinderDyad,
     KernelEntry{"numeric", AngleUse::allRows},
 };
 static_assert(kKernels.size() == static_cast<std::size_t>(KernelKind::numeric) + 1);
