@@ -209,10 +209,6 @@ bool matchTriad(const Mechanism& m, const Plan& plan, const Group& group)
 {
     return plan.method == Method::plan && patterns::matchTriad(m, plan, group);
 }
-bool matchDrivenDyad(const Mechanism& m, const Plan& plan, const Group& group)
-{
-    return plan.method == Method::plan && patterns::matchDrivenDyad(m, plan, group).has_value();
-}
 constexpr patterns::ForwardResult handOver{Finding{}, Stage::position, true};
 
 constexpr KernelEntry kTriad{
@@ -235,79 +231,39 @@ constexpr KernelEntry kTriad{
     },
 };
 
-constexpr KernelEntry kDrivenDyad{
-    "drivenDyad",
-    AngleUse::allRows,
-    nullptr,
-    matchDrivenDyad,
-    [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
-        return store(p, *patterns::matchDrivenDyad(p.mechanism, p.plan, group));
-    },
-    termsAt<patterns::DrivenDyadTerms>,
-    [](const void* terms, const MotionPass& pass, Stage last) {
-        const auto& t = *static_cast<const patterns::DrivenDyadTerms*>(terms);
-        const patterns::Drivers& d = pass.drivers;
-        return patterns::drivenDyadForward(t, pass.bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last)
-                   ? patterns::ForwardResult{}
-                   : handOver;
-    },
-    [](const void* terms, const ForcePass& pass) {
-        return patterns::drivenDyadBackward(*static_cast<const patterns::DrivenDyadTerms*>(terms), pass.bodies,
-                                            pass.effective, pass.reactions, pass.efforts);
-    },
-};
-
-bool matchCylinderRRR(const Mechanism& m, const Plan& plan, const Group& group)
+/// A kernel of a driven group (drivenDyad, cylinderRRR, cylinderDyad): matched from the
+/// group's rows on the plan method, its forward handing a configuration it declines to the
+/// numeric solve.
+template <class Terms, std::optional<Terms> (*Match)(const Mechanism&, const Plan&, const Group&),
+          bool (*Forward)(const Terms&, std::span<BodyState>, double, double, double, Stage),
+          bool (*Backward)(const Terms&, std::span<const BodyState>, std::span<Wrench>, std::span<JointReaction>,
+                           std::span<double>)>
+constexpr KernelEntry drivenEntry(std::string_view name)
 {
-    return plan.method == Method::plan && patterns::matchCylinderRRR(m, plan, group).has_value();
+    return {
+        name,
+        AngleUse::allRows,
+        nullptr,
+        [](const Mechanism& m, const Plan& plan, const Group& group) {
+            return plan.method == Method::plan && Match(m, plan, group).has_value();
+        },
+        [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
+            return store(p, *Match(p.mechanism, p.plan, group));
+        },
+        termsAt<Terms>,
+        [](const void* terms, const MotionPass& pass, Stage last) {
+            const auto& t = *static_cast<const Terms*>(terms);
+            const patterns::Drivers& d = pass.drivers;
+            return Forward(t, pass.bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last)
+                       ? patterns::ForwardResult{}
+                       : handOver;
+        },
+        [](const void* terms, const ForcePass& pass) {
+            return Backward(*static_cast<const Terms*>(terms), pass.bodies, pass.effective, pass.reactions,
+                            pass.efforts);
+        },
+    };
 }
-constexpr KernelEntry kCylinderRRR{
-    "cylinderRRR",
-    AngleUse::allRows,
-    nullptr,
-    matchCylinderRRR,
-    [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
-        return store(p, *patterns::matchCylinderRRR(p.mechanism, p.plan, group));
-    },
-    [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies, const patterns::Drivers& d,
-       Stage last) {
-        const patterns::CylinderRRRTerms& t = termsOf<patterns::CylinderRRRTerms>(p, slot);
-        return patterns::cylinderRRRForward(t, bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last)
-                   ? patterns::ForwardResult{}
-                   : handOver;
-    },
-    [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies, std::span<Wrench> effective,
-       std::span<JointReaction> reactions, std::span<double> efforts) {
-        return patterns::cylinderRRRBackward(termsOf<patterns::CylinderRRRTerms>(p, slot), bodies, effective, reactions,
-                                             efforts);
-    },
-};
-
-bool matchCylinderDyad(const Mechanism& m, const Plan& plan, const Group& group)
-{
-    return plan.method == Method::plan && patterns::matchCylinderDyad(m, plan, group).has_value();
-}
-constexpr KernelEntry kCylinderDyad{
-    "cylinderDyad",
-    AngleUse::allRows,
-    nullptr,
-    matchCylinderDyad,
-    [](detail::ProgramData& p, const Group& group, const ClosedFormLayout*, std::span<const char>) {
-        return store(p, *patterns::matchCylinderDyad(p.mechanism, p.plan, group));
-    },
-    [](const detail::ProgramData& p, std::uint32_t slot, std::span<BodyState> bodies, const patterns::Drivers& d,
-       Stage last) {
-        const patterns::CylinderDyadTerms& t = termsOf<patterns::CylinderDyadTerms>(p, slot);
-        return patterns::cylinderDyadForward(t, bodies, d.x[t.driver], d.xd[t.driver], d.xdd[t.driver], last)
-                   ? patterns::ForwardResult{}
-                   : handOver;
-    },
-    [](const detail::ProgramData& p, std::uint32_t slot, std::span<const BodyState> bodies, std::span<Wrench> effective,
-       std::span<JointReaction> reactions, std::span<double> efforts) {
-        return patterns::cylinderDyadBackward(termsOf<patterns::CylinderDyadTerms>(p, slot), bodies, effective,
-                                              reactions, efforts);
-    },
-};
 
 /// Indexed by KernelKind.
 constexpr std::array<KernelEntry, 15> kKernels{
@@ -331,9 +287,12 @@ constexpr std::array<KernelEntry, 15> kKernels{
     entry<patterns::RPPTerms, patterns::compileRPP, patterns::rppForward, patterns::rppBackward>(
         "RPP", AngleUse::copiedWhenKept, patterns::matchRPP),
     kTriad,
-    kDrivenDyad,
-    kCylinderRRR,
-    kCylinderDyad,
+    drivenEntry<patterns::DrivenDyadTerms, patterns::matchDrivenDyad, patterns::drivenDyadForward,
+                patterns::drivenDyadBackward>("drivenDyad"),
+    drivenEntry<patterns::CylinderRRRTerms, patterns::matchCylinderRRR, patterns::cylinderRRRForward,
+                patterns::cylinderRRRBackward>("cylinderRRR"),
+    drivenEntry<patterns::CylinderDyadTerms, patterns::matchCylinderDyad, patterns::cylinderDyadForward,
+                patterns::cylinderDyadBackward>("cylinderDyad"),
     KernelEntry{"numeric", AngleUse::allRows},
 };
 static_assert(kKernels.size() == static_cast<std::size_t>(KernelKind::numeric) + 1);
