@@ -9,8 +9,8 @@
 #            O4                 the lever rocks about O4, 0.3 m below O2
 #
 # The crank turns at constant speed; the lever swings slowly forward and fast back (the
-# "quick return"). With the motor at O2 the groups are crank{crank}, unit{lever} (the
-# lever is placed by the pin in its slot) and RRP{rod, ram}. Driving the lever instead
+# "quick return"). With the motor at O2 the groups are crank{crank}, revoluteSlot{lever}
+# (the lever is placed by the pin in its slot) and RRP{rod, ram}. Driving the lever instead
 # (`leverMotor` at O4) exchanges the roles of crank and lever; the joints that condition
 # the motion are then O4 instead of O2, and the pair's rule adds the slot.
 name: Quick-return mechanism (crank 0.18 m, lever 0.94 m)

@@ -7,6 +7,9 @@
 // The random cases (namespace closed_form_test) are in support/closed_form_cases.hpp.
 #include <doctest/doctest.h>
 
+#include <array>
+#include <utility>
+
 #include "dyad/assur/kinematics.hpp"
 #include "support/closed_form_cases.hpp"
 #include "support/mechanisms.hpp"
@@ -283,7 +286,7 @@ TEST_CASE("closed forms: toggles are singular, short dyads cannot assemble, noth
                                      .link("b", {"O", "E"})
                                      .revolute("O", "ground", "b")
                                      .distance("cylinder", "F", "ground", "E", "b"),
-                                 GroupKind::unit, {"b"}, {"cylinder"});
+                                 GroupKind::revoluteDistance, {"b"}, {"cylinder"});
         const States q = drawnStates(cs.mechanism);
         const std::vector<double> stretched{2.0};
         expectPosition(cs, q, stretched, StepStatus::singular);
@@ -302,7 +305,7 @@ TEST_CASE("closed forms: toggles are singular, short dyads cannot assemble, noth
                                       .link("b", {"O", "P"})
                                       .revolute("O", "ground", "b")
                                       .slot("S", "ground", "b", "P", 1, 0),
-                                  GroupKind::unit, {"b"});
+                                  GroupKind::revoluteSlot, {"b"});
         expectPosition(pin, drawnStates(pin.mechanism), {}, StepStatus::singular);
         const Case lever = handCase(MechanismBuilder("toggle")
                                         .point("O", 0, 0)
@@ -314,7 +317,7 @@ TEST_CASE("closed forms: toggles are singular, short dyads cannot assemble, noth
                                         .link("c", {"Oc", "Q"})
                                         .revolute("O", "ground", "b")
                                         .slot("S", "b", "c", "Q", 1, 0),
-                                    GroupKind::unit, {"b"});
+                                    GroupKind::revoluteSlot, {"b"});
         States q = drawnStates(lever.mechanism);
         expectPosition(lever, q, {}, StepStatus::singular);
         q[lever.mechanism.linkId("c").index()].r.y() -= 0.5;
@@ -339,6 +342,29 @@ TEST_CASE("closed forms: which groups have one")
     Group missing = cs.group();
     missing.rows.pop_back();
     CHECK_FALSE(hasClosedForm(cs.mechanism, cs.plan, missing));
+
+    // A one-body group's kind is read off its rows; a unit kind its rows do not fit has none.
+    CHECK_FALSE(closedFormUnitKind(cs.mechanism, cs.plan, cs.group()).has_value());  // a dyad
+    const std::array<std::pair<Case, GroupKind>, 5> units{{{crankCase(rng), GroupKind::crank},
+                                                           {sliderCase(rng), GroupKind::slider},
+                                                           {revoluteDistanceCase(rng), GroupKind::revoluteDistance},
+                                                           {revoluteSlotCase(rng), GroupKind::revoluteSlot},
+                                                           {prismaticSlotCase(rng), GroupKind::prismaticSlot}}};
+    for (const auto& [unit, kind] : units) {
+        CAPTURE(toString(kind));
+        CHECK((closedFormUnitKind(unit.mechanism, unit.plan, unit.group()) == kind));
+        CHECK(hasClosedForm(unit.mechanism, unit.plan, unit.group()));
+        for (const auto& [other, otherKind] : units) {
+            (void)other;
+            if (otherKind == kind) continue;
+            Group renamed = unit.group();
+            renamed.kind = otherKind;
+            CHECK_FALSE(hasClosedForm(unit.mechanism, unit.plan, renamed));
+        }
+        Group unknown = unit.group();
+        unknown.kind = GroupKind::unit;
+        CHECK_FALSE(hasClosedForm(unit.mechanism, unit.plan, unknown));
+    }
 
     // A dyad with a driver inside (7 rows) and PPP have no closed form.
     const Case ppp = handCase(MechanismBuilder("PPP")

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <random>
 #include <set>
+#include <utility>
 
 #include "dyad/assur/closed_form.hpp"
 #include "dyad/assur/data.hpp"
@@ -200,15 +201,20 @@ TEST_CASE("four-bar: groups for a crank motor, a cylinder ram and a passive cyli
         CHECK(plan.rows.size() == 9);
         checkInvariants(m, plan);
     }
-    SUBCASE("cylinder on the crank: a one-body unit, then RRR")
+    SUBCASE("cylinder on the crank: a one-body revoluteDistance, then RRR")
     {
         const Plan plan = planFor(m, {"cylinder"});
-        CHECK(labels(m, plan) == std::vector<std::string>{"unit{crank}", "RRR{coupler, rocker}"});
+        CHECK(labels(m, plan) == std::vector<std::string>{"revoluteDistance{crank}", "RRR{coupler, rocker}"});
+        CHECK(plan.groups[0].assurClass == 1);
+        CHECK((plan.groups[0].solver == SolverKind::closedForm));
         CHECK(actuatorNames(m, plan.groups[0].drivers) == std::vector<std::string>{"cylinder"});
     }
-    SUBCASE("torque on the crank: a unit")
+    SUBCASE("torque on the crank: a unit (no closed-form pattern)")
     {
-        CHECK(labels(m, planFor(m, {"shaft"})) == std::vector<std::string>{"unit{crank}", "RRR{coupler, rocker}"});
+        const Plan plan = planFor(m, {"shaft"});
+        CHECK(labels(m, plan) == std::vector<std::string>{"unit{crank}", "RRR{coupler, rocker}"});
+        CHECK(plan.groups[0].assurClass == 1);
+        CHECK((plan.groups[0].solver == SolverKind::numeric));
     }
     SUBCASE("actuators on the coupler: one group")
     {
@@ -260,10 +266,10 @@ TEST_CASE("Stephenson III: coupler angle, link-5 angle, crank, linear actuators 
     CHECK(jointNames(m, tilt3.groups[1].externalJoints) == std::vector<std::string>{"C", "O6"});
     CHECK(labels(m, planFor(m, {"tilt5"})) ==
           std::vector<std::string>{"generic{crank, coupler, rocker, link5, link6}"});
-    for (const std::string a : {"ram", "thrust"}) {
+    for (const auto& [a, unit] : {std::pair{"ram", "revoluteDistance{link6}"}, std::pair{"thrust", "unit{link6}"}}) {
         CAPTURE(a);
         const Plan plan = planFor(m, {a});
-        CHECK(labels(m, plan) == std::vector<std::string>{"unit{link6}", "triad{coupler, crank, rocker, link5}"});
+        CHECK(labels(m, plan) == std::vector<std::string>{unit, "triad{coupler, crank, rocker, link5}"});
         const Group& triad = plan.groups[1];
         CHECK(triad.assurClass == 3);
         CHECK(jointNames(m, triad.internalJoints) == std::vector<std::string>{"A", "B", "C"});
@@ -303,10 +309,10 @@ TEST_CASE("quick-return with a slot, triad, five-bar, folding shelf, RPR, RPP, P
 {
     const Mechanism qr = mech::quickReturn().build();
     const Plan motor = planFor(qr, {"motor"});
-    CHECK(labels(qr, motor) == std::vector<std::string>{"crank{crank}", "unit{lever}", "RRP{rod, ram}"});
+    CHECK(labels(qr, motor) == std::vector<std::string>{"crank{crank}", "revoluteSlot{lever}", "RRP{rod, ram}"});
     CHECK(jointNames(qr, motor.groups[1].externalJoints) == std::vector<std::string>{"O4", "slot"});
     CHECK(labels(qr, planFor(qr, {"leverMotor"})) ==
-          std::vector<std::string>{"crank{lever}", "unit{crank}", "RRP{rod, ram}"});
+          std::vector<std::string>{"crank{lever}", "revoluteSlot{crank}", "RRP{rod, ram}"});
 
     const Mechanism triad = mech::triadMechanism().build();
     const Plan t = planFor(triad, {"motor"});
@@ -653,7 +659,8 @@ TEST_CASE("groupLabel: the class name for triads and higher groups, the kind for
 {
     const Mechanism s = mech::stephensonIII().build();
     const Plan ram = planFor(s, {"ram"});
-    CHECK(groupLabel(s, ram.groups[0]) == "unit{link6}");
+    CHECK(groupLabel(s, ram.groups[0]) == "revoluteDistance{link6}");
+    CHECK(groupLabel(s, planFor(s, {"thrust"}).groups[0]) == "unit{link6}");
     CHECK(groupLabel(s, ram.groups[1]) == "class-III triad{coupler, crank, rocker, link5}");
     const Plan tilt = planFor(s, {"tilt3"});
     CHECK(groupLabel(s, tilt.groups[0]) == "driven group{crank, coupler, rocker}");

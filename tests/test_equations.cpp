@@ -226,7 +226,7 @@ TEST_CASE("every row's quadratic term is d/dt(J)·q̇, and Φ̈ = J q̈ + c")
     }
 }
 
-TEST_CASE("drawn coordinates follow the README's Conventions, and every joint row is zero as drawn")
+TEST_CASE("drawn coordinates follow the README's Conventions; a rigid motion of the drawing keeps relative rows")
 {
     const Mechanism m = allRowKinds();
     const auto id = [&](const char* name) { return m.actuatorId(name); };
@@ -238,17 +238,32 @@ TEST_CASE("drawn coordinates follow the README's Conventions, and every joint ro
     CHECK(drawnCoordinate(m, id("cyl")) == doctest::Approx(std::hypot(0.2, 1.1)));
     CHECK(drawnCoordinate(m, id("ram")) == 0.0);
 
-    std::vector<BodyState> drawn(m.links().size());
-    for (std::size_t l = 0; l < drawn.size(); ++l) drawn[l].r = m.links()[l].origin;
-    const std::vector<ActuatorId> actuators = allActuators(m);
-    for (const Row& row : constraintRows(m, actuators)) {
-        INFO(kindName(row.kind));
-        if (row.kind == RowKind::parallel || row.kind == RowKind::onLine || row.kind == RowKind::pinX ||
-            row.kind == RowKind::pinY) {
-            // only the joints that are assembled as drawn (all of them: points are shared)
-            CHECK(std::abs(evaluateRow(m, row, drawn, 0.0).residual) < 1e-15);
-        }
+    // Every moving body carried by one rigid motion (turn by theta, then shift) of the
+    // drawing: a row between two moving bodies measures their relative geometry, which the
+    // motion keeps (the joint rows vanish, the drivers keep their drawn coordinate); a row
+    // to ground sees the turn (the motor's and the tilt's angles grow by theta).
+    const double theta = 0.7;
+    const Vec2 shift(0.25, -0.4);
+    std::vector<BodyState> moved(m.links().size());
+    for (std::size_t l = 1; l < moved.size(); ++l) {
+        moved[l].setAngle(theta);
+        moved[l].r = moved[l].turn(m.links()[l].origin) + shift;
     }
+    int relative = 0;
+    for (const Row& row : constraintRows(m, allActuators(m))) {
+        INFO(kindName(row.kind));
+        if (!row.holonomic()) continue;
+        const bool coordinate = row.actuator && m.actuator(*row.actuator).hasCoordinate();
+        const double x = coordinate ? drawnCoordinate(m, *row.actuator) : 0.0;
+        const double residual = evaluateRow(m, row, moved, x).residual;
+        if (row.links[0] != kGround && row.links[1] != kGround) {
+            CHECK(std::abs(residual) < 1e-14);
+            ++relative;
+        }
+        else if (row.kind == RowKind::driveAngle || row.kind == RowKind::driveOrientation)
+            CHECK(residual == doctest::Approx(theta));
+    }
+    CHECK(relative >= 8);  // P (2), pr (2), sl (1), elbow, cyl, ram
 }
 
 TEST_CASE("residual values by hand, and angle residuals wrap whole turns")

@@ -16,6 +16,7 @@
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/dynamics/global.hpp"
 #include "support/builder.hpp"
+#include "support/fallback_log.hpp"
 #include "support/mechanisms.hpp"
 
 using namespace dyad;
@@ -177,9 +178,10 @@ TEST_CASE("four-bar: group-by-group equals one global group and the global refer
     }
 }
 
-TEST_CASE("a closed-form plan (or its numeric fallback) gives the numeric plan's kinematics")
+TEST_CASE("a closed-form plan gives the numeric plan's kinematics, no group handed to the Newton solve")
 {
     const Mechanism m = fourBar();
+    const test::FallbackLog fallbacks;
     Plan closed = handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}});
     closed.method = Method::plan;
     closed.groups[0].kind = GroupKind::crank;
@@ -190,6 +192,7 @@ TEST_CASE("a closed-form plan (or its numeric fallback) gives the numeric plan's
     closed.groups[1].internalJoints = {m.jointId("Q")};
     closed.groups[1].dependsOn = {0};
     for (Group& g : closed.groups) {
+        REQUIRE(hasClosedForm(m, closed, g));
         g.solver = SolverKind::closedForm;
         g.branch = closedFormBranch(m, closed, g);
     }
@@ -204,6 +207,7 @@ TEST_CASE("a closed-form plan (or its numeric fallback) gives the numeric plan's
         REQUIRE_MESSAGE(outcome.ok(), describe(outcome));
         CHECK(stateDifference(a.bodies, b.bodies) <= 1e-9);
     }
+    CHECK(fallbacks.count() == 0);
 }
 
 TEST_CASE("slider-crank: the piston follows the analytic formula, crank- or piston-driven")

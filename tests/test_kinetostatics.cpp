@@ -15,7 +15,9 @@
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/dynamics/global.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
+#include "dyad/dynamics/program.hpp"
 #include "support/builder.hpp"
+#include "support/fallback_log.hpp"
 #include "support/mechanisms.hpp"
 
 using namespace dyad;
@@ -304,9 +306,10 @@ TEST_CASE("virtual power: the cylinder, the hand and the shaft give the motor's 
     CHECK(compared > 10);
 }
 
-TEST_CASE("a closed-form plan (or its numeric fallback) gives the numeric reactions")
+TEST_CASE("a closed-form plan gives the numeric reactions, its program the crank and RRR kernels")
 {
     const Mechanism m = loadedFourBar();
+    const test::FallbackLog fallbacks;
     const Plan numeric = handPlan(m, {"motor"}, {{"crank"}, {"coupler", "rocker"}});
     Plan closed = numeric;
     closed.method = Method::plan;
@@ -318,9 +321,13 @@ TEST_CASE("a closed-form plan (or its numeric fallback) gives the numeric reacti
     closed.groups[1].internalJoints = {m.jointId("Q")};
     closed.groups[1].dependsOn = {0};
     for (Group& g : closed.groups) {
+        REQUIRE(hasClosedForm(m, closed, g));
         g.solver = SolverKind::closedForm;
         g.branch = closedFormBranch(m, closed, g);
     }
+    const Program program = compile(m, closed);
+    CHECK(toString(program.kernel(0)) == "crank");
+    CHECK(toString(program.kernel(1)) == "RRR");
     Data data(m, numeric);
     Reactions a, b;
     for (double angle = 60; angle < 420; angle += 40) {
@@ -336,6 +343,7 @@ TEST_CASE("a closed-form plan (or its numeric fallback) gives the numeric reacti
             CHECK(reactionDifference(a.reactions, b.reactions, j) <= 1e-9 * scale);
         CHECK(a.efforts[0] == doctest::Approx(b.efforts[0]).epsilon(1e-9).scale(scale));
     }
+    CHECK(fallbacks.count() == 0);
 }
 
 TEST_CASE("slider-crank: piston force by virtual power, guide normal and couple by hand")

@@ -31,23 +31,6 @@ namespace {
 
 namespace mech = dyad::test::mechanisms;
 
-std::string_view patternName(ClosedFormPattern pattern)
-{
-    switch (pattern) {
-    case ClosedFormPattern::crank: return "crank";
-    case ClosedFormPattern::slider: return "slider";
-    case ClosedFormPattern::revoluteDistance: return "revoluteDistance";
-    case ClosedFormPattern::revoluteSlot: return "revoluteSlot";
-    case ClosedFormPattern::prismaticSlot: return "prismaticSlot";
-    case ClosedFormPattern::RRR: return "RRR";
-    case ClosedFormPattern::RRP: return "RRP";
-    case ClosedFormPattern::RPR: return "RPR";
-    case ClosedFormPattern::PRP: return "PRP";
-    case ClosedFormPattern::RPP: return "RPP";
-    }
-    return "";
-}
-
 struct Subject {
     std::string name;
     MechanismSpec spec;
@@ -163,12 +146,12 @@ bool sweep(const Subject& subject, const Mechanism& m, int steps, Tally& tally)
     ProgramState forceState(forceProgram);
     for (std::size_t g = 0; g < forcePlan.groups.size(); ++g)
         CHECK(std::string(toString(forceProgram.kernel(g))) ==
-              std::string(patternName(forcePlan.closedForms[g]->pattern)));
+              std::string(toString(forcePlan.closedForms[g]->kind)));
     // The pattern's kernel, never the fallback, in every closed-form group.
     for (std::size_t g = 0; g < plan.groups.size(); ++g) {
         CAPTURE(plan.groups[g].label(m));
         REQUIRE(plan.closedForms[g].has_value());
-        CHECK(std::string(toString(program.kernel(g))) == std::string(patternName(plan.closedForms[g]->pattern)));
+        CHECK(std::string(toString(program.kernel(g))) == std::string(toString(plan.closedForms[g]->kind)));
     }
     ProgramState state(program);
     auto data = std::make_unique<Data>(m, plan);

@@ -517,6 +517,13 @@ TEST_CASE("the kernels: closed forms where the plan has them, the local Newton s
     CHECK(kernels(mech::sliderCrank().build(), {"motor"}) == V{"crank", "RRP"});
     CHECK(kernels(mech::sliderCrank().build(), {"piston"}) == V{"slider", "RRR"});
     CHECK(kernels(mech::triadMechanism().build(), {"motor"}) == V{"crank", "triad"});
+    CHECK(kernels(mech::quickReturn().build(), {"motor"}) == V{"crank", "revoluteSlot", "RRP"});
+    CHECK(kernels(mech::stephensonIII().build(), {"thrust"}) == V{"numeric", "triad"});  // unit{link6}
+    // One catalogue: the kernels of the group kinds crank … triad are those kinds, by value
+    // and by name; drivenDyad and numeric are no group kind.
+    for (int k = 0; k <= static_cast<int>(GroupKind::triad); ++k)
+        CHECK(toString(static_cast<KernelKind>(k)) == toString(static_cast<GroupKind>(k)));
+    CHECK(toString(KernelKind::drivenDyad) == "drivenDyad");
     CHECK(toString(KernelKind::numeric) == "numeric");
     // The numeric method's plan solves every group by the local Newton solve.
     const Mechanism triad = mech::triadMechanism().build();
@@ -527,8 +534,8 @@ TEST_CASE("the kernels: closed forms where the plan has them, the local Newton s
 TEST_CASE("the closed forms run where the plan has them: no group falls back to the Newton solve")
 {
     // The plan's passes log every closed form that hands a group to the numeric solver; on
-    // the regular steps of every test mechanism none does, and the program runs the
-    // closed-form kernel of every crank and RRR group.
+    // the regular steps of every test mechanism none does, and the program runs every
+    // closed-form group's own kernel (the one named as its kind).
     const auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
     const auto log = std::make_shared<spdlog::logger>("dyad", sink);
     log->set_level(spdlog::level::debug);
@@ -545,8 +552,7 @@ TEST_CASE("the closed forms run where the plan has them: no group falls back to 
             const GroupKind kind = forcePlan.groups[g].kind;
             if (forcePlan.groups[g].solver != SolverKind::closedForm) continue;
             ++closedFormGroups;
-            CHECK(toString(program.kernel(g)) != "numeric");
-            if (kind == GroupKind::RRR) CHECK(toString(program.kernel(g)) == "RRR");
+            CHECK(toString(program.kernel(g)) == toString(kind));  // the kind's own kernel, not numeric
         }
         Data data(m, motionPlan);
         ProgramState forces(program);

@@ -28,6 +28,8 @@ TEST_CASE("Simbody's four-bar: the program's torque, pin forces, rates and accel
     const Mechanism m = bench::grashofFourBar();
     const bench::Pass pass = bench::motionPass(m);
     const Program program = compile(m, decompose(m, bench::motionActuators(m)));
+    REQUIRE(toString(program.kernel(0)) == "crank");  // the closed-form kernels, not the Newton solve
+    REQUIRE(toString(program.kernel(1)) == "RRR");
     ProgramState state(program);
     bench::FourBarModel model;
     const auto point = [&](const char* name) {

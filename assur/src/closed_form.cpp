@@ -88,7 +88,14 @@ LinkId otherLink(const std::array<LinkId, 2>& links, LinkId body) { return links
 
 bool isUnitKind(GroupKind kind)
 {
-    return kind == GroupKind::crank || kind == GroupKind::slider || kind == GroupKind::unit;
+    switch (kind) {
+    case GroupKind::crank:
+    case GroupKind::slider:
+    case GroupKind::revoluteDistance:
+    case GroupKind::revoluteSlot:
+    case GroupKind::prismaticSlot: return true;
+    default: return false;
+    }
 }
 
 bool isDyadKind(GroupKind kind)
@@ -179,6 +186,7 @@ bool distinctPoints(const Mechanism& mechanism, const Vec2& a, const Vec2& b)
     return (a - b).norm() > 1e-9 * mechanism.lengthScale();
 }
 
+/// The layout of a one-body group with its kind read off its rows (whatever group.kind says).
 std::optional<ClosedFormLayout> unitLayout(const Mechanism& mechanism, const Plan& plan, const Group& group)
 {
     const LinkId b = group.links[0];
@@ -211,7 +219,7 @@ std::optional<ClosedFormLayout> unitLayout(const Mechanism& mechanism, const Pla
         const Row& row = plan.rows[*driverRow];
         if (joint.type == JointType::revolute &&
             (row.kind == RowKind::driveAngle || row.kind == RowKind::driveOrientation)) {
-            layout.pattern = ClosedFormPattern::crank;
+            layout.kind = GroupKind::crank;
             return layout;
         }
         if (joint.type == JointType::revolute && row.kind == RowKind::driveDistance) {
@@ -220,12 +228,12 @@ std::optional<ClosedFormLayout> unitLayout(const Mechanism& mechanism, const Pla
             if (!distinctPoints(mechanism, mechanism.point(actuator.points[side]).position,
                                 mechanism.point(joint.at).position))
                 return std::nullopt;  // the driven point is the pivot: the distance cannot turn the body
-            layout.pattern = ClosedFormPattern::revoluteDistance;
+            layout.kind = GroupKind::revoluteDistance;
             return layout;
         }
         if (joint.type == JointType::prismatic && row.kind == RowKind::driveSlide &&
             mechanism.actuator(*row.actuator).joint == joints[0].joint) {
-            layout.pattern = ClosedFormPattern::slider;
+            layout.kind = GroupKind::slider;
             return layout;
         }
         return std::nullopt;
@@ -245,10 +253,10 @@ std::optional<ClosedFormLayout> unitLayout(const Mechanism& mechanism, const Pla
             if (slotJoint.links[1] == b &&
                 !distinctPoints(mechanism, mechanism.point(slotJoint.at).position, mechanism.point(joint.at).position))
                 return std::nullopt;  // the pin sits on the pivot: the slot cannot turn the body
-            layout.pattern = ClosedFormPattern::revoluteSlot;
+            layout.kind = GroupKind::revoluteSlot;
             return layout;
         }
-        layout.pattern = ClosedFormPattern::prismaticSlot;
+        layout.kind = GroupKind::prismaticSlot;
         return layout;
     }
     return std::nullopt;
@@ -316,29 +324,8 @@ std::optional<ClosedFormLayout> dyadLayout(const Mechanism& mechanism, const Pla
 
     ClosedFormLayout layout;
     const std::array<int, 3> order{ei, internal, ej};
-    if (kind == "RRR") {
-        layout.pattern = ClosedFormPattern::RRR;
-        layout.bodies = {i, j};
-    }
-    else if (kind == "RRP") {
-        layout.pattern = ClosedFormPattern::RRP;
-        layout.bodies = {i, j};
-    }
-    else if (kind == "RPR") {
-        layout.pattern = ClosedFormPattern::RPR;
-        layout.bodies = {i, j};
-    }
-    else if (kind == "PRP") {
-        layout.pattern = ClosedFormPattern::PRP;
-        layout.bodies = {i, j};
-    }
-    else if (kind == "RPP") {
-        layout.pattern = ClosedFormPattern::RPP;
-        layout.bodies = {i, j};
-    }
-    else {
-        return std::nullopt;
-    }
+    layout.kind = group.kind;
+    layout.bodies = {i, j};
     for (int k = 0; k < 3; ++k) {
         layout.joints[k] = joints[order[k]].joint;
         if (!orderedJointRows(mechanism, joints[order[k]], layout.jointRows[k])) return std::nullopt;
@@ -346,13 +333,13 @@ std::optional<ClosedFormLayout> dyadLayout(const Mechanism& mechanism, const Pla
 
     // A link between two of its revolute joints at the same point has no length.
     const auto pinPoint = [&](int k) { return mechanism.point(mechanism.joint(layout.joints[k]).at).position; };
-    switch (layout.pattern) {
-    case ClosedFormPattern::RRR:
+    switch (layout.kind) {
+    case GroupKind::RRR:
         if (!distinctPoints(mechanism, pinPoint(0), pinPoint(1)) ||
             !distinctPoints(mechanism, pinPoint(1), pinPoint(2)))
             return std::nullopt;
         break;
-    case ClosedFormPattern::RRP:
+    case GroupKind::RRP:
         if (!distinctPoints(mechanism, pinPoint(0), pinPoint(1))) return std::nullopt;
         break;
     default: break;
@@ -368,19 +355,19 @@ namespace {
 void fillGeometry(const Mechanism& mechanism, const Plan& plan, ClosedFormLayout& layout)
 {
     const int jointCount =
-        layout.pattern == ClosedFormPattern::crank || layout.pattern == ClosedFormPattern::slider ||
-                layout.pattern == ClosedFormPattern::revoluteDistance
+        layout.kind == GroupKind::crank || layout.kind == GroupKind::slider ||
+                layout.kind == GroupKind::revoluteDistance
             ? 1
-        : layout.pattern == ClosedFormPattern::revoluteSlot || layout.pattern == ClosedFormPattern::prismaticSlot ? 2
+        : layout.kind == GroupKind::revoluteSlot || layout.kind == GroupKind::prismaticSlot ? 2
                                                                                                                   : 3;
     for (int k = 0; k < jointCount; ++k) {
         const Joint& joint = mechanism.joint(layout.joints[k]);
         layout.geometry[k] = ClosedFormJoint{mechanism.point(joint.at).position, joint.axis, joint.links, joint.type};
     }
-    if (layout.pattern == ClosedFormPattern::RRR)
+    if (layout.kind == GroupKind::RRR)
         layout.lengths = {(layout.geometry[1].point - layout.geometry[0].point).norm(),
                           (layout.geometry[1].point - layout.geometry[2].point).norm()};
-    if (layout.pattern == ClosedFormPattern::RRP)
+    if (layout.kind == GroupKind::RRP)
         layout.lengths = {(layout.geometry[1].point - layout.geometry[0].point).norm(), 0.0};
     if (!layout.hasDriver) return;
     const Row& row = plan.rows[layout.driverRow];
@@ -405,7 +392,10 @@ std::optional<ClosedFormLayout> closedFormLayout(const Mechanism& mechanism, con
     for (LinkId l : group.links)
         if (l.index() >= mechanism.links().size()) return std::nullopt;
     std::optional<ClosedFormLayout> layout;
-    if (group.links.size() == 1 && isUnitKind(group.kind)) layout = unitLayout(mechanism, plan, group);
+    if (group.links.size() == 1 && isUnitKind(group.kind)) {
+        layout = unitLayout(mechanism, plan, group);
+        if (layout && layout->kind != group.kind) layout.reset();  // the rows say another pattern
+    }
     if (group.links.size() == 2 && isDyadKind(group.kind)) layout = dyadLayout(mechanism, plan, group);
     if (layout) fillGeometry(mechanism, plan, *layout);
     return layout;
@@ -428,6 +418,14 @@ void cacheClosedFormLayouts(const Mechanism& mechanism, Plan& plan)
             plan.closedForms[g] = closedFormLayout(mechanism, plan, plan.groups[g]);
 }
 
+std::optional<GroupKind> closedFormUnitKind(const Mechanism& mechanism, const Plan& plan, const Group& group)
+{
+    if (group.links.size() != 1 || group.links[0].index() >= mechanism.links().size()) return std::nullopt;
+    const auto layout = unitLayout(mechanism, plan, group);
+    if (!layout) return std::nullopt;
+    return layout->kind;
+}
+
 bool hasClosedForm(const Mechanism& mechanism, const Plan& plan, const Group& group)
 {
     return closedFormLayout(mechanism, plan, group).has_value();
@@ -445,11 +443,11 @@ int closedFormBranch(const Mechanism& mechanism, const Plan& plan, const Group& 
     if (!layout) return 1;
     const auto pin = [&](int k) { return mechanism.point(mechanism.joint(layout->joints[k]).at).position; };
     const auto axis = [&](int k) { return mechanism.joint(layout->joints[k]).axis; };
-    switch (layout->pattern) {
-    case ClosedFormPattern::RRR: return signOf(cross(pin(2) - pin(0), pin(1) - pin(0)));  // σ = sign(d×(B−A))
-    case ClosedFormPattern::RRP: return signOf((pin(1) - pin(0)).dot(axis(2)));           // σ = sign((B−A)·u)
-    case ClosedFormPattern::RPR: return signOf((pin(2) - pin(0)).dot(axis(1)));           // σ = sign(ρ)
-    case ClosedFormPattern::revoluteDistance: {
+    switch (layout->kind) {
+    case GroupKind::RRR: return signOf(cross(pin(2) - pin(0), pin(1) - pin(0)));  // σ = sign(d×(B−A))
+    case GroupKind::RRP: return signOf((pin(1) - pin(0)).dot(axis(2)));           // σ = sign((B−A)·u)
+    case GroupKind::RPR: return signOf((pin(2) - pin(0)).dot(axis(1)));           // σ = sign(ρ)
+    case GroupKind::revoluteDistance: {
         const Row& row = plan.rows[layout->driverRow];
         const Actuator& actuator = mechanism.actuator(*row.actuator);
         const int side = row.links[1] == layout->bodies[0] ? 1 : 0;
@@ -457,7 +455,7 @@ int closedFormBranch(const Mechanism& mechanism, const Plan& plan, const Group& 
         const Vec2 far = mechanism.point(actuator.points[1 - side]).position;
         return signOf(cross(far - pin(0), driven - pin(0)));
     }
-    case ClosedFormPattern::revoluteSlot: return signOf((pin(1) - pin(0)).dot(axis(1)));
+    case GroupKind::revoluteSlot: return signOf((pin(1) - pin(0)).dot(axis(1)));
     default: return 1;  // linear closed forms: one solution
     }
 }
@@ -1348,50 +1346,50 @@ void checkSpans(const Mechanism& mechanism, const ClosedFormLayout& layout, std:
 
 constexpr Finding kNoClosedForm{StepStatus::noConvergence, "no closed form", 0.0};
 
-/// The closed form of the solver's pattern at the solver's stage (`value`: the driver's
+/// The closed form of the solver's kind at the solver's stage (`value`: the driver's
 /// coordinate, rate or acceleration; `driver`: its row, or nullptr).
 Finding dispatch(const Solver& s, const Row* driver, double value)
 {
-    switch (s.layout.pattern) {
-    case ClosedFormPattern::crank:
+    switch (s.layout.kind) {
+    case GroupKind::crank:
         if (s.stage == Stage::position) return positionsCrank(s, *driver, value);
         if (s.stage == Stage::velocity) return velocitiesCrank(s, *driver, value);
         return accelerationsCrank(s, *driver, value);
-    case ClosedFormPattern::slider:
+    case GroupKind::slider:
         if (s.stage == Stage::position) return positionsSlider(s, value);
         if (s.stage == Stage::velocity) return velocitiesSlider(s, value);
         return accelerationsSlider(s, value);
-    case ClosedFormPattern::revoluteDistance:
+    case GroupKind::revoluteDistance:
         if (s.stage == Stage::position) return positionsRevoluteDistance(s, *driver, value);
         return ratesRevoluteDistance(s, *driver, value, s.stage == Stage::acceleration);
-    case ClosedFormPattern::revoluteSlot:
+    case GroupKind::revoluteSlot:
         if (s.stage == Stage::position) return positionsRevoluteSlot(s);
         return ratesRevoluteSlot(s, s.stage == Stage::acceleration);
-    case ClosedFormPattern::prismaticSlot:
+    case GroupKind::prismaticSlot:
         if (s.stage == Stage::position) return positionsPrismaticSlot(s);
         return ratesPrismaticSlot(s, s.stage == Stage::acceleration);
-    case ClosedFormPattern::RRR:
+    case GroupKind::RRR:
         if (s.stage == Stage::position) return positionsRRR(s);
         if (s.stage == Stage::velocity) return velocitiesRRR(s);
         return accelerationsRRR(s);
-    case ClosedFormPattern::RRP:
+    case GroupKind::RRP:
         if (s.stage == Stage::position) return positionsRRP(s);
         if (s.stage == Stage::velocity) return velocitiesRRP(s);
         return accelerationsRRP(s);
-    case ClosedFormPattern::RPR:
+    case GroupKind::RPR:
         if (s.stage == Stage::position) return positionsRPR(s);
         if (s.stage == Stage::velocity) return velocitiesRPR(s);
         return accelerationsRPR(s);
-    case ClosedFormPattern::PRP:
+    case GroupKind::PRP:
         if (s.stage == Stage::position) return positionsPRP(s);
         if (s.stage == Stage::velocity) return velocitiesPRP(s);
         return accelerationsPRP(s);
-    case ClosedFormPattern::RPP:
+    case GroupKind::RPP:
         if (s.stage == Stage::position) return positionsRPP(s);
         if (s.stage == Stage::velocity) return velocitiesRPP(s);
         return accelerationsRPP(s);
+    default: return kNoClosedForm;  // not a closed-form kind
     }
-    return kNoClosedForm;
 }
 
 Outcome solveWithLayout(const Mechanism& mechanism, const Plan& plan, const Group& group,

@@ -7,14 +7,15 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseQR>
 #include <algorithm>
+#include <array>
 #include <functional>
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/strong_components.hpp>
-#include <map>
 #include <numeric>
 #include <queue>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dyad/assur/closed_form.hpp"
@@ -387,29 +388,16 @@ int artobolevskyClass(const Mechanism& m, const Group& g)
 }
 
 /// Classification of the groups and the closed-form contract of closed_form.hpp.
-void classifyKind(const Mechanism& m, const std::vector<Row>& rows, Group& g)
+void classifyKind(const Mechanism& m, const Plan& plan, Group& g)
 {
+    const std::vector<Row>& rows = plan.rows;
     g.kind = GroupKind::generic;
     g.assurClass = 0;
     const auto inGroup = [&](LinkId l) { return std::find(g.links.begin(), g.links.end(), l) != g.links.end(); };
 
     if (g.links.size() == 1) {
         g.assurClass = 1;
-        if (g.externalJoints.size() != 1 || g.drivers.size() != 1) {
-            g.kind = GroupKind::unit;
-            return;
-        }
-        const Joint& joint = m.joint(g.externalJoints[0]);
-        const Actuator& driver = m.actuator(g.drivers[0]);
-        const bool revoluteDrive = driver.type == ActuatorType::orientation ||
-                                   (driver.type == ActuatorType::angle && driver.joint == g.externalJoints[0]);
-        const bool slideDrive = driver.type == ActuatorType::slide && driver.joint == g.externalJoints[0];
-        if (joint.type == JointType::revolute && revoluteDrive)
-            g.kind = GroupKind::crank;
-        else if (joint.type == JointType::prismatic && slideDrive)
-            g.kind = GroupKind::slider;
-        else
-            g.kind = GroupKind::unit;
+        g.kind = closedFormUnitKind(m, plan, g).value_or(GroupKind::unit);
         return;
     }
 
@@ -444,14 +432,19 @@ void classifyKind(const Mechanism& m, const std::vector<Row>& rows, Group& g)
         const auto letter = [&](JointId joint) { return m.joint(joint).type == JointType::revolute ? 'R' : 'P'; };
         const std::string name{letter(onFirst), letter(g.internalJoints[0]), letter(onSecond)};
         // (i carries the revolute external joint when one is: never PRR or PPR)
-        static const std::map<std::string, GroupKind> kinds{{"RRR", GroupKind::RRR},
-                                                            {"RRP", GroupKind::RRP},
-                                                            {"RPR", GroupKind::RPR},
-                                                            {"PRP", GroupKind::PRP},
-                                                            {"RPP", GroupKind::RPP}};
-        const auto found = kinds.find(name);
-        if (found == kinds.end()) return;
-        g.kind = found->second;
+        struct Word {
+            std::string_view letters;
+            GroupKind kind;
+        };
+        static constexpr std::array<Word, 5> kDyads{{{"RRR", GroupKind::RRR},
+                                                     {"RRP", GroupKind::RRP},
+                                                     {"RPR", GroupKind::RPR},
+                                                     {"PRP", GroupKind::PRP},
+                                                     {"RPP", GroupKind::RPP}}};
+        const auto found =
+            std::find_if(kDyads.begin(), kDyads.end(), [&](const Word& w) { return w.letters == name; });
+        if (found == kDyads.end()) return;
+        g.kind = found->kind;
         g.assurClass = 2;
         g.links = {i, j};
         g.externalJoints = {onFirst, onSecond};
@@ -499,9 +492,10 @@ void classifyKind(const Mechanism& m, const std::vector<Row>& rows, Group& g)
 
 /// Kind and class: a generic group of links and joints only (no driver's row) gets its
 /// Assur class; one holding a driver's locked coordinate keeps class 0 (not an Assur group).
-void classify(const Mechanism& m, const std::vector<Row>& rows, Group& g)
+void classify(const Mechanism& m, const Plan& plan, Group& g)
 {
-    classifyKind(m, rows, g);
+    const std::vector<Row>& rows = plan.rows;
+    classifyKind(m, plan, g);
     if (g.kind != GroupKind::generic || g.links.size() < 2) return;
     for (std::uint32_t r : g.rows)
         if (!rows[r].joint) return;
@@ -656,7 +650,7 @@ Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators
     }
 
     for (Group& g : plan.groups) {
-        classify(mechanism, rows, g);
+        classify(mechanism, plan, g);
         if (method == Method::plan && hasClosedForm(mechanism, plan, g)) {
             g.solver = SolverKind::closedForm;
             g.branch = closedFormBranch(mechanism, plan, g);

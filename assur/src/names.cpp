@@ -9,13 +9,16 @@ std::string_view toString(GroupKind kind)
     switch (kind) {
     case GroupKind::crank: return "crank";
     case GroupKind::slider: return "slider";
-    case GroupKind::unit: return "unit";
+    case GroupKind::revoluteDistance: return "revoluteDistance";
+    case GroupKind::revoluteSlot: return "revoluteSlot";
+    case GroupKind::prismaticSlot: return "prismaticSlot";
     case GroupKind::RRR: return "RRR";
     case GroupKind::RRP: return "RRP";
     case GroupKind::RPR: return "RPR";
     case GroupKind::PRP: return "PRP";
     case GroupKind::RPP: return "RPP";
     case GroupKind::triad: return "triad";
+    case GroupKind::unit: return "unit";
     case GroupKind::generic: return "generic";
     }
     return "unknown";
@@ -52,6 +55,9 @@ std::string groupName(const Group& group)
     switch (group.kind) {
     case GroupKind::crank:
     case GroupKind::slider:
+    case GroupKind::revoluteDistance:
+    case GroupKind::revoluteSlot:
+    case GroupKind::prismaticSlot:
     case GroupKind::unit: return std::string(toString(group.kind));
     case GroupKind::triad: return "class-III triad";
     case GroupKind::generic:

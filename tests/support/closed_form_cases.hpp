@@ -367,7 +367,7 @@ inline Case revoluteDistanceCase(Rng& rng)
         return std::array<Vec2, 3>{pointOn(m, q, k, "O"), pointOn(m, q, "b", "E"), pointOn(m, q, far, "F")};
     };
     return makeCase(
-        b, GroupKind::unit, {"b"}, {"cylinder"},
+        b, GroupKind::revoluteDistance, {"b"}, {"cylinder"},
         [points](const Mechanism& m, StateView q) {
             const auto [O, E, F] = points(m, q);
             return signOf(cross(F - O, E - O));
@@ -397,7 +397,7 @@ inline Case revoluteSlotCase(Rng& rng)
         return std::pair{Vec2(pin - pointOn(mech, q, k, "O")), axisNow(mech, q, "S")};
     };
     return makeCase(
-        b, GroupKind::unit, {"b"}, {},
+        b, GroupKind::revoluteSlot, {"b"}, {},
         [terms](const Mechanism& mech, StateView q) {
             const auto [r, u] = terms(mech, q);
             return signOf(r.dot(u));
@@ -425,7 +425,7 @@ inline Case prismaticSlotCase(Rng& rng)
         b.slot("S", m, "b", rng.coin() ? "P" : "E", uS.x(), uS.y());
     else
         b.slot("S", "b", m, "R", uS.x(), uS.y());
-    return makeCase(b, GroupKind::unit, {"b"}, {}, one, [](const Mechanism& mech, StateView q) {
+    return makeCase(b, GroupKind::prismaticSlot, {"b"}, {}, one, [](const Mechanism& mech, StateView q) {
         return std::abs(cross(axisNow(mech, q, "J"), axisNow(mech, q, "S")));
     });
 }

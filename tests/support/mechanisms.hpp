@@ -131,7 +131,7 @@ inline Plan handPlan(const Mechanism& m, const std::vector<std::string>& actuato
 /// Links: crank {O, P}, coupler {P, Q, E}, rocker {R, Q}. Joints: O, P, Q, R (revolute).
 /// Ground points O, R, A, G. Actuators:
 ///   motor    angle at O              → crank{crank}; RRR{coupler, rocker}
-///   cylinder distance A(ground)–P(crank) → unit{crank}; RRR{coupler, rocker}
+///   cylinder distance A(ground)–P(crank) → revoluteDistance{crank}; RRR{coupler, rocker}
 ///   tilt     orientation of coupler  → generic{crank, coupler, rocker}
 ///   hand     force on coupler at E, direction (0, 1) → generic{crank, coupler, rocker}
 ///   shaft    torque on crank         → unit{crank}; RRR{coupler, rocker}
@@ -219,7 +219,7 @@ inline MechanismBuilder deadCentreSliderCrank(const char* by)
 ///   tilt3 orientation of coupler → generic{crank, coupler, rocker}; RRR{link5, link6}
 ///   tilt5 orientation of link5   → generic{crank, coupler, rocker, link5, link6}
 ///   ram   distance G(ground)–E(link6), a linear actuator on link6
-///                                → unit{link6}; triad{coupler, crank, rocker, link5}
+///                                → revoluteDistance{link6}; triad{coupler, crank, rocker, link5}
 ///   thrust force on link6 at D, fixed direction (−1, 0.2) (a linear actuator pushing at D)
 ///                                → unit{link6}; triad{coupler, crank, rocker, link5}
 inline MechanismBuilder stephensonIII()
@@ -314,8 +314,8 @@ inline MechanismBuilder crankTree()
 /// drives a rod and a ram. Links: crank {O2, A}, lever {O4, C}, rod {C, D}, ram {D}.
 /// Joints: O2, O4, C, D revolute; slot: pin A (crank) in the lever's slot along O4→A;
 /// guide prismatic ground–ram along x. Actuators:
-///   motor      angle at O2 → crank{crank}; unit{lever}; RRP{rod, ram}
-///   leverMotor angle at O4 → crank{lever}; unit{crank}; RRP{rod, ram}
+///   motor      angle at O2 → crank{crank}; revoluteSlot{lever}; RRP{rod, ram}
+///   leverMotor angle at O4 → crank{lever}; revoluteSlot{crank}; RRP{rod, ram}
 /// Conditioning: motor {O2}, leverMotor {O4}; the pair {O2, O4, slot} (docs/theory.md).
 inline MechanismBuilder quickReturn()
 {
@@ -398,7 +398,7 @@ inline MechanismBuilder shortSliderCrank()
 /// slot of the lever {C, D} (2 kg) along C→A; O = (0, 0), A = (0.2, 0.1), C = (0, −0.5),
 /// D = C + 0.9·(A − C)/|A − C|. Joints O, C revolute, slot (lever carries the line, pin A
 /// on the crank). Actuator motor (angle at O), no motion.
-///   motor → crank{crank}; unit{lever}
+///   motor → crank{crank}; revoluteSlot{lever}
 inline MechanismBuilder slottedLever()
 {
     const Vec2 C(0.0, -0.5), A(0.2, 0.1);

@@ -17,7 +17,7 @@ std::uint32_t otherLink(const std::array<LinkId, 2>& links, std::uint32_t body)
 
 bool matchCrank(const ClosedFormLayout& layout)
 {
-    return layout.pattern == ClosedFormPattern::crank && layout.hasDriver &&
+    return layout.kind == GroupKind::crank && layout.hasDriver &&
            (layout.driverKind == RowKind::driveAngle || layout.driverKind == RowKind::driveOrientation);
 }
 

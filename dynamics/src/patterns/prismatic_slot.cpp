@@ -6,7 +6,7 @@
 
 namespace dyad::patterns {
 
-bool matchPrismaticSlot(const ClosedFormLayout& layout) { return layout.pattern == ClosedFormPattern::prismaticSlot; }
+bool matchPrismaticSlot(const ClosedFormLayout& layout) { return layout.kind == GroupKind::prismaticSlot; }
 
 PrismaticSlotTerms compilePrismaticSlot(const Mechanism& mechanism, const Plan&, const Group&,
                                         const ClosedFormLayout& layout, std::span<const char>)

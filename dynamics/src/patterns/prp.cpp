@@ -5,7 +5,7 @@
 
 namespace dyad::patterns {
 
-bool matchPRP(const ClosedFormLayout& layout) { return layout.pattern == ClosedFormPattern::PRP; }
+bool matchPRP(const ClosedFormLayout& layout) { return layout.kind == GroupKind::PRP; }
 
 PRPTerms compilePRP(const Mechanism& mechanism, const Plan&, const Group&, const ClosedFormLayout& layout,
                     std::span<const char>)

@@ -7,7 +7,7 @@ namespace dyad::patterns {
 
 bool matchRevoluteDistance(const ClosedFormLayout& layout)
 {
-    return layout.pattern == ClosedFormPattern::revoluteDistance && layout.hasDriver &&
+    return layout.kind == GroupKind::revoluteDistance && layout.hasDriver &&
            layout.driverKind == RowKind::driveDistance;
 }
 

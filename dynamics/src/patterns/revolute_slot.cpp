@@ -6,7 +6,7 @@
 
 namespace dyad::patterns {
 
-bool matchRevoluteSlot(const ClosedFormLayout& layout) { return layout.pattern == ClosedFormPattern::revoluteSlot; }
+bool matchRevoluteSlot(const ClosedFormLayout& layout) { return layout.kind == GroupKind::revoluteSlot; }
 
 RevoluteSlotTerms compileRevoluteSlot(const Mechanism& mechanism, const Plan&, const Group& group,
                                       const ClosedFormLayout& layout, std::span<const char> keepAngle)

@@ -6,7 +6,7 @@
 
 namespace dyad::patterns {
 
-bool matchRPP(const ClosedFormLayout& layout) { return layout.pattern == ClosedFormPattern::RPP; }
+bool matchRPP(const ClosedFormLayout& layout) { return layout.kind == GroupKind::RPP; }
 
 RPPTerms compileRPP(const Mechanism& mechanism, const Plan&, const Group&, const ClosedFormLayout& layout,
                     std::span<const char>)

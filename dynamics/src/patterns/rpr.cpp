@@ -6,7 +6,7 @@
 
 namespace dyad::patterns {
 
-bool matchRPR(const ClosedFormLayout& layout) { return layout.pattern == ClosedFormPattern::RPR; }
+bool matchRPR(const ClosedFormLayout& layout) { return layout.kind == GroupKind::RPR; }
 
 RPRTerms compileRPR(const Mechanism& mechanism, const Plan&, const Group& group, const ClosedFormLayout& layout,
                     std::span<const char> keepAngle)

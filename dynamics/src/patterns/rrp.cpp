@@ -6,7 +6,7 @@
 
 namespace dyad::patterns {
 
-bool matchRRP(const ClosedFormLayout& layout) { return layout.pattern == ClosedFormPattern::RRP; }
+bool matchRRP(const ClosedFormLayout& layout) { return layout.kind == GroupKind::RRP; }
 
 RRPTerms compileRRP(const Mechanism& mechanism, const Plan&, const Group& group, const ClosedFormLayout& layout,
                     std::span<const char> keepAngle)

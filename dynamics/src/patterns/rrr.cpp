@@ -21,7 +21,7 @@ ForwardResult fail(StepStatus status, std::string_view measureName, double measu
 
 }  // namespace
 
-bool matchRRR(const ClosedFormLayout& layout) { return layout.pattern == ClosedFormPattern::RRR; }
+bool matchRRR(const ClosedFormLayout& layout) { return layout.kind == GroupKind::RRR; }
 
 RRRTerms compileRRR(const Mechanism& mechanism, const Plan&, const Group& group, const ClosedFormLayout& layout)
 {

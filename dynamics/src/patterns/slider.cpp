@@ -8,7 +8,7 @@ namespace dyad::patterns {
 
 bool matchSlider(const ClosedFormLayout& layout)
 {
-    return layout.pattern == ClosedFormPattern::slider && layout.hasDriver && layout.driverKind == RowKind::driveSlide;
+    return layout.kind == GroupKind::slider && layout.hasDriver && layout.driverKind == RowKind::driveSlide;
 }
 
 SliderTerms compileSlider(const Mechanism& mechanism, const Plan& plan, const Group&, const ClosedFormLayout& layout,

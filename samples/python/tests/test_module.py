@@ -52,7 +52,7 @@ def test_decompose_and_conditioning(fourbar):
     assert motor.actuators == ["motor"] and motor.method == "plan"
     assert repr(motor) == "<dyad.Plan crank{crank} → RRR{coupler, rocker}>"
     cylinder = dyad.decompose(fourbar, ["cylinder"], method="numeric")
-    assert [g.kind for g in cylinder.groups] == ["unit", "RRR"]
+    assert [g.kind for g in cylinder.groups] == ["revoluteDistance", "RRR"]
     assert {g.solver for g in cylinder.groups} == {"numeric"}
     c = motor.conditioning()
     assert (c.actuators, c.acted_links, c.conditioning, c.non_conditioning) == (["motor"], ["crank"], ["O"], ["P", "Q", "R"])
@@ -88,7 +88,7 @@ def test_analysis_columns_are_zero_copy_views_pandas_takes(fourbar):
 
 def test_analysis_structure(fourbar):
     a = fourbar.analyze()
-    assert [g.kind for g in a.plans["cylinder"].groups] == ["unit", "RRR"]
+    assert [g.kind for g in a.plans["cylinder"].groups] == ["revoluteDistance", "RRR"]
     assert [g.kind for g in a.motion_plan.groups] == ["crank", "RRR"]
     assert a.conditioning["cylinder"].non_conditioning == ["P", "Q", "R"]
     (pair,) = a.pairs

@@ -1,4 +1,4 @@
-# Regression case (tests/reference/check.py): angles continuous through a dead centre in the driver unit unit{crank}
+# Regression case (tests/reference/check.py): angles continuous through a dead centre in the driver unit revoluteDistance{crank}
 # (revolute + distance). The crank is drawn 0.01 rad before the cylinder G-P reaches its
 # longest stroke (theta = pi); the cylinder shortens 1 cm per step, so the crank turns back
 # continuously: expected theta(crank) 3.1316 -> 2.7754 -> 2.6225.

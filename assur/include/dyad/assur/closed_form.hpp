@@ -127,11 +127,16 @@ TwoSlides twoSlides(const Vec2& delta, const Vec2& u1, const Vec2& u2);
 // The structure of a closed-form group, as read off its rows (shared with the compiled
 // program's kernels, dynamics/src/patterns/).
 
-// ClosedFormPattern and ClosedFormLayout are defined in dyad/assur/plan.hpp (the plan
-// caches one layout per closed-form group, Plan::closedForms).
+// ClosedFormLayout is defined in dyad/assur/plan.hpp (the plan caches one layout per
+// closed-form group, Plan::closedForms); its kind is the group's (GroupKind).
 
-/// The layout of a group that has a closed form, or nullopt.
+/// The layout of a group that has a closed form (its rows fit group.kind), or nullopt.
 std::optional<ClosedFormLayout> closedFormLayout(const Mechanism& mechanism, const Plan& plan, const Group& group);
+
+/// The closed-form kind a one-body group's rows fit (crank, slider, revoluteDistance,
+/// revoluteSlot, prismaticSlot), whatever group.kind says; nullopt for any other group.
+/// decompose() names one-body groups by it (GroupKind::unit when none fits).
+std::optional<GroupKind> closedFormUnitKind(const Mechanism& mechanism, const Plan& plan, const Group& group);
 
 /// The layout cached by decompose() for `group` (which must be an element of
 /// plan.groups), or nullptr when the plan holds none for it (a plan built by hand, or a

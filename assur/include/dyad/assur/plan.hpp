@@ -15,16 +15,24 @@
 
 namespace dyad {
 
+/// The catalogue of group patterns the decomposition recognises, one name each. The
+/// closed-form patterns (crank … RPP) and the triad come first, in the order of the
+/// compiled program's kernels (dyad/dynamics/program.hpp, KernelKind: same values, same
+/// spellings); a group of one of these kinds whose geometry allows it is solved in
+/// closed form (Group::solver).
 enum class GroupKind {
-    crank,   ///< one body: revolute to a known body + angle/orientation driver
-    slider,  ///< one body: prismatic to a known body + slide driver
-    unit,    ///< any other one-body group (e.g. R + slot, R + distance driver)
-    RRR,
+    crank,             ///< one body: revolute to a known body + angle/orientation driver
+    slider,            ///< one body: prismatic to a known body + slide driver of that joint
+    revoluteDistance,  ///< one body: revolute + distance driver (circle–circle)
+    revoluteSlot,      ///< one body: revolute + slot, the pin on either side (circle–line, slotted lever)
+    prismaticSlot,     ///< one body: prismatic + slot (e.g. the yoke of a Scotch yoke)
+    RRR,               ///< dyads by their joints, Group's ordering contract (never PRR or PPR)
     RRP,
     RPR,
     PRP,
     RPP,
     triad,    ///< class III: one ternary + three binary links, three external joints
+    unit,     ///< any other one-body group (e.g. a force or torque actuator's body): Newton
     generic,  ///< anything else (solved by the local Newton solver)
 };
 std::string_view toString(GroupKind kind);
@@ -64,7 +72,8 @@ struct Group {
     [[nodiscard]] std::string label(const Mechanism& mechanism) const;
 };
 
-/// A group's name by kind and Assur class, for people: "crank", "slider", "unit", "RRR dyad",
+/// A group's name by kind and Assur class, for people: "crank", "slider", "revoluteDistance",
+/// "revoluteSlot", "prismaticSlot", "unit", "RRR dyad",
 /// "class-III triad", "class-III group", "class-IV group", or "driven group" (assurClass 0:
 /// it holds a driver's locked coordinate, or is the global method's single group).
 std::string groupName(const Group& group);
@@ -82,19 +91,6 @@ enum class Method {
 };
 std::string_view toString(Method method);
 
-enum class ClosedFormPattern {
-    crank,             ///< revolute to a known body + driveAngle or driveOrientation
-    slider,            ///< prismatic to a known body + driveSlide of that joint
-    revoluteDistance,  ///< revolute + distance driver (circle–circle)
-    revoluteSlot,      ///< revolute + slot, the pin on either side (circle–line or slotted lever)
-    prismaticSlot,     ///< prismatic + slot (e.g. the yoke of a Scotch yoke)
-    RRR,
-    RRP,  ///< also PRR (bodies reordered)
-    RPR,
-    PRP,
-    RPP,  ///< also PPR (bodies reordered)
-};
-
 /// The drawn geometry of one joint of a closed-form layout (copied from the Mechanism so
 /// that a solve needs no lookups): its links, its `at` point as drawn and its axis.
 struct ClosedFormJoint {
@@ -104,7 +100,7 @@ struct ClosedFormJoint {
     JointType type = JointType::revolute;  // (the vectors first: 48 bytes, not 64)
 };
 
-/// Roles by pattern (a "known" body is one outside the group):
+/// Roles by kind (a "known" body is one outside the group):
 /// - units: bodies = {b, b}; joints[0] = the revolute/prismatic joint, joints[1] = the slot
 ///   (slot patterns); driverRow = the actuator row (crank, slider, revoluteDistance).
 /// - RRR: bodies {i, j}, joints {A (i–a), B (i–j), C (j–c)}.
@@ -115,7 +111,7 @@ struct ClosedFormJoint {
 /// jointRows[k] are the plan rows of joints[k]: {pinX, pinY} or {parallel, onLine}; a
 /// slot's single onLine row is stored twice.
 struct ClosedFormLayout {
-    ClosedFormPattern pattern = ClosedFormPattern::RRR;
+    GroupKind kind = GroupKind::RRR;  ///< the group's kind: one of the closed-form patterns crank … RPP
     std::array<LinkId, 2> bodies{};
     std::array<JointId, 3> joints{};
     std::array<std::array<std::uint32_t, 2>, 3> jointRows{};

@@ -20,6 +20,7 @@
 
 #include "dyad/assur/data.hpp"
 #include "dyad/assur/kinematics.hpp"
+#include "dyad/assur/plan.hpp"
 #include "dyad/core/status.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
 
@@ -53,23 +54,28 @@ struct Outputs {
 };
 
 /// The kernel a group runs in a program: one closed-form kernel per pattern (fused forward
-/// and backward passes, docs/program.md), else the local Newton solve.
+/// and backward passes, docs/program.md), the triad's, else the local Newton solve. The
+/// kernels of the group kinds crank … triad are those kinds (same values and spellings as
+/// GroupKind, dyad/assur/plan.hpp); drivenDyad and numeric are kernels that are no group
+/// kind. A group runs its kind's kernel when it has one and the kernel takes the group; a
+/// generic group holding a driver's row may run drivenDyad; any other group runs numeric.
 enum class KernelKind {
-    crank,             ///< revolute + angle/orientation driver
-    slider,            ///< prismatic + slide driver
-    revoluteDistance,  ///< revolute + distance driver
-    revoluteSlot,      ///< revolute + slot
-    prismaticSlot,     ///< prismatic + slot
-    RRR,               ///< dyads by their joints (RRP also PRR, RPP also PPR)
-    RRP,
-    RPR,
-    PRP,
-    RPP,
-    triad,       ///< class-III triad: warm-started Newton on its closure f(θ1)
+    crank = static_cast<int>(GroupKind::crank),
+    slider = static_cast<int>(GroupKind::slider),
+    revoluteDistance = static_cast<int>(GroupKind::revoluteDistance),
+    revoluteSlot = static_cast<int>(GroupKind::revoluteSlot),
+    prismaticSlot = static_cast<int>(GroupKind::prismaticSlot),
+    RRR = static_cast<int>(GroupKind::RRR),
+    RRP = static_cast<int>(GroupKind::RRP),
+    RPR = static_cast<int>(GroupKind::RPR),
+    PRP = static_cast<int>(GroupKind::PRP),
+    RPP = static_cast<int>(GroupKind::RPP),
+    triad = static_cast<int>(GroupKind::triad),  ///< class-III triad: warm-started Newton on its closure f(θ1)
     drivenDyad,  ///< two bodies holding a driver's row (the ping-pong table's {bar, wing})
     numeric,     ///< local Newton solve (generic groups; configurations the kernels decline)
 };
-/// The pattern's name ("crank", "revoluteSlot", "RRP", ...) or "numeric".
+/// The kernel's name: its group kind's ("crank", "revoluteSlot", "RRP", "triad"),
+/// "drivenDyad" or "numeric".
 std::string_view toString(KernelKind kind);
 
 namespace detail {
