@@ -145,8 +145,7 @@ bool sweep(const Subject& subject, const Mechanism& m, int steps, Tally& tally)
     const Program forceProgram = compile(m, forcePlan);
     ProgramState forceState(forceProgram);
     for (std::size_t g = 0; g < forcePlan.groups.size(); ++g)
-        CHECK(std::string(toString(forceProgram.kernel(g))) ==
-              std::string(toString(forcePlan.closedForms[g]->kind)));
+        CHECK(std::string(toString(forceProgram.kernel(g))) == std::string(toString(forcePlan.closedForms[g]->kind)));
     // The pattern's kernel, never the fallback, in every closed-form group.
     for (std::size_t g = 0; g < plan.groups.size(); ++g) {
         CAPTURE(plan.groups[g].label(m));

@@ -354,12 +354,11 @@ namespace {
 /// Copies the drawn geometry the solvers need into the layout (no lookups per solve).
 void fillGeometry(const Mechanism& mechanism, const Plan& plan, ClosedFormLayout& layout)
 {
-    const int jointCount =
-        layout.kind == GroupKind::crank || layout.kind == GroupKind::slider ||
-                layout.kind == GroupKind::revoluteDistance
-            ? 1
-        : layout.kind == GroupKind::revoluteSlot || layout.kind == GroupKind::prismaticSlot ? 2
-                                                                                                                  : 3;
+    const int jointCount = layout.kind == GroupKind::crank || layout.kind == GroupKind::slider ||
+                                   layout.kind == GroupKind::revoluteDistance
+                               ? 1
+                           : layout.kind == GroupKind::revoluteSlot || layout.kind == GroupKind::prismaticSlot ? 2
+                                                                                                               : 3;
     for (int k = 0; k < jointCount; ++k) {
         const Joint& joint = mechanism.joint(layout.joints[k]);
         layout.geometry[k] = ClosedFormJoint{mechanism.point(joint.at).position, joint.axis, joint.links, joint.type};

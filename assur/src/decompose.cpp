@@ -441,8 +441,7 @@ void classifyKind(const Mechanism& m, const Plan& plan, Group& g)
                                                      {"RPR", GroupKind::RPR},
                                                      {"PRP", GroupKind::PRP},
                                                      {"RPP", GroupKind::RPP}}};
-        const auto found =
-            std::find_if(kDyads.begin(), kDyads.end(), [&](const Word& w) { return w.letters == name; });
+        const auto found = std::find_if(kDyads.begin(), kDyads.end(), [&](const Word& w) { return w.letters == name; });
         if (found == kDyads.end()) return;
         g.kind = found->kind;
         g.assurClass = 2;
