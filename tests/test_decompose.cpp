@@ -54,15 +54,21 @@ std::vector<std::string> actuatorNames(const Mechanism& m, const std::vector<Act
     return out;
 }
 
+/// The message decompose() throws, checked to be the failure tryDecompose() returns.
 std::string errorOf(const Mechanism& m, const std::vector<std::string>& actuators)
 {
+    const Decomposition tried = tryDecompose(m, ids(m, actuators));
+    std::string thrown = "no error";
     try {
         (void)planFor(m, actuators);
     }
     catch (const ModelError& e) {
-        return e.what();
+        thrown = e.what();
     }
-    return "no error";
+    CHECK(tried.ok() == (thrown == "no error"));
+    CHECK(tried.plan.has_value() != tried.failure.has_value());
+    if (tried.failure) CHECK(std::string(tried.failure->what()) == thrown);
+    return thrown;
 }
 
 /// The scaled Jacobian at the drawn configuration of `rows` with respect to the bodies in
@@ -610,6 +616,41 @@ TEST_CASE("a large group: one loop of 60 bodies, rank-checked by the sparse QR")
     CHECK_THROWS_WITH_AS((void)decompose(small, smallAll), doctest::Contains("its 36 constraint rows have rank 35"),
                          ModelError);
     CHECK(decompose(drivenLoop(12, false), smallAll).groups.size() == 1);
+}
+
+TEST_CASE("tryDecompose returns the plan of decompose(), or its ModelError as a value")
+{
+    const Mechanism m = mech::stephensonIII().build();
+    const std::vector<ActuatorId> motor{m.actuatorId("motor")};
+    for (Method method : {Method::plan, Method::numeric, Method::global}) {
+        const Decomposition tried = tryDecompose(m, motor, method);
+        REQUIRE(tried.ok());
+        CHECK_FALSE(tried.failure.has_value());
+        const Plan thrown = decompose(m, motor, method);
+        CHECK(labels(m, *tried.plan) == labels(m, thrown));
+        CHECK(tried.plan->rows.size() == thrown.rows.size());
+        CHECK(tried.plan->groupOfLink == thrown.groupOfLink);
+        CHECK(tried.plan->closedForms.size() == thrown.closedForms.size());
+    }
+    // Missing drivers: a value, for every method (the structural checks run first).
+    const Mechanism four = mech::fourBar().build();
+    for (Method method : {Method::plan, Method::global}) {
+        const Decomposition none = tryDecompose(four, std::vector<ActuatorId>{}, method);
+        CHECK_FALSE(none.ok());
+        REQUIRE(none.failure.has_value());
+        CHECK(std::string(none.failure->what()).find("1 driver missing") != std::string::npos);
+    }
+    // A group singular at the drawn configuration (the rank check after the game).
+    const Mechanism singular = drivenLoop(12, true);
+    std::vector<ActuatorId> all;
+    for (std::uint32_t a = 0; a < singular.actuators().size(); ++a) all.push_back(ActuatorId{a});
+    const Decomposition rank = tryDecompose(singular, all);
+    REQUIRE(rank.failure.has_value());
+    CHECK(std::string(rank.failure->what()).find("its 36 constraint rows have rank 35") != std::string::npos);
+    CHECK(rank.failure->element() == "links.b1");
+    // Misuse still throws.
+    const std::vector<ActuatorId> bad{ActuatorId{99}};
+    CHECK_THROWS_AS((void)tryDecompose(four, bad), std::invalid_argument);
 }
 
 TEST_CASE("groups are named by Assur class: class-III triad, class-IV group, a driven group has no class")

@@ -108,10 +108,12 @@ std::vector<std::uint32_t> minimalBlock(const std::vector<Row>& rows, const std:
     return block;
 }
 
-/// The pebble game (docs/theory.md): plays every row; throws on redundant rows. Returns edge id per row.
-std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& rows, PebbleGame& game)
+/// The pebble game (docs/theory.md): plays every row, filling the edge id of each row;
+/// returns the error naming the first redundant row, if any.
+std::optional<ModelError> playRows(const Mechanism& m, const std::vector<Row>& rows, PebbleGame& game,
+                                   std::vector<std::uint32_t>& edgeOfRow)
 {
-    std::vector<std::uint32_t> edgeOfRow(rows.size(), PebbleGame::kNone);
+    edgeOfRow.assign(rows.size(), PebbleGame::kNone);
     std::vector<std::uint32_t> rejected;
     std::vector<std::uint32_t> block;  // rigid block holding the ends of the first rejected row
     for (std::uint32_t r = 0; r < rows.size(); ++r) {
@@ -125,7 +127,7 @@ std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& 
         }
         rejected.push_back(r);
     }
-    if (rejected.empty()) return edgeOfRow;
+    if (rejected.empty()) return std::nullopt;
 
     const std::uint32_t first = rejected.front();
     const Row& row = rows[first];
@@ -146,33 +148,34 @@ std::vector<std::uint32_t> playRows(const Mechanism& m, const std::vector<Row>& 
         // loop, whose last joint in file order is the one that closed it; the actuator
         // (played after every joint) only finds it.
         const Row& closing = rows[through.back()];
-        throw ModelError(ownerWhere(m, closing), ownerElement(m, closing),
-                         fmt::format("redundant constraint: {} closes a loop of {} that holds links {} rigid by the "
-                                     "constraint count, so actuator '{}' has nothing to drive there ({}; if the "
-                                     "loop moves, its geometry is special, e.g. parallel bars: remove a joint of "
-                                     "the loop or make one a slot)",
-                                     ownerName(m, closing), ownerList(m, rows, through), linkList(m, blockLinks),
-                                     m.actuator(*row.actuator).name, excess));
+        return ModelError(ownerWhere(m, closing), ownerElement(m, closing),
+                          fmt::format("redundant constraint: {} closes a loop of {} that holds links {} rigid by the "
+                                      "constraint count, so actuator '{}' has nothing to drive there ({}; if the "
+                                      "loop moves, its geometry is special, e.g. parallel bars: remove a joint of "
+                                      "the loop or make one a slot)",
+                                      ownerName(m, closing), ownerList(m, rows, through), linkList(m, blockLinks),
+                                      m.actuator(*row.actuator).name, excess));
     }
     if (row.joint) {
         std::vector<std::uint32_t> others;  // the loop without the closing joint's own rows
         for (std::uint32_t r : through)
             if (rows[r].joint != row.joint) others.push_back(r);
-        throw ModelError(ownerWhere(m, row), ownerElement(m, row),
-                         fmt::format("redundant constraint: {} closes a loop through {}, which already holds links "
-                                     "'{}' and '{}' rigid relative to each other by the constraint count ({})",
-                                     ownerName(m, row), ownerList(m, rows, others), m.link(row.links[0]).name,
-                                     m.link(row.links[1]).name, excess));
+        return ModelError(ownerWhere(m, row), ownerElement(m, row),
+                          fmt::format("redundant constraint: {} closes a loop through {}, which already holds links "
+                                      "'{}' and '{}' rigid relative to each other by the constraint count ({})",
+                                      ownerName(m, row), ownerList(m, rows, others), m.link(row.links[0]).name,
+                                      m.link(row.links[1]).name, excess));
     }
-    throw ModelError(
+    return ModelError(
         ownerWhere(m, row), ownerElement(m, row),
         fmt::format("redundant constraint: by the constraint count, links '{}' and '{}' are already "
                     "rigid relative to each other through {} ({})",
                     m.link(row.links[0]).name, m.link(row.links[1]).name, ownerList(m, rows, through), excess));
 }
 
-/// The angle-type rows must form a forest, else a rotation is fixed twice (PPP).
-void checkAngleForest(const Mechanism& m, const std::vector<Row>& rows)
+/// The angle-type rows must form a forest, else a rotation is fixed twice (PPP): the error
+/// naming the loop, if any.
+std::optional<ModelError> checkAngleForest(const Mechanism& m, const std::vector<Row>& rows)
 {
     const std::size_t n = m.links().size();
     std::vector<std::uint32_t> parent(n);
@@ -222,19 +225,21 @@ void checkAngleForest(const Mechanism& m, const std::vector<Row>& rows)
         }
         std::sort(loopRows.begin(), loopRows.end());
         std::sort(loopLinks.begin(), loopLinks.end());
-        throw ModelError(ownerWhere(m, rows[r]), ownerElement(m, rows[r]),
-                         fmt::format("redundant rotation constraint: with {} it closes a loop of angle constraints "
-                                     "through links {}, which fixes a relative rotation twice and leaves a motion "
-                                     "free (e.g. three prismatic joints in a loop, PPP)",
-                                     ownerList(m, rows, loopRows), linkList(m, loopLinks)));
+        return ModelError(ownerWhere(m, rows[r]), ownerElement(m, rows[r]),
+                          fmt::format("redundant rotation constraint: with {} it closes a loop of angle constraints "
+                                      "through links {}, which fixes a relative rotation twice and leaves a motion "
+                                      "free (e.g. three prismatic joints in a loop, PPP)",
+                                      ownerList(m, rows, loopRows), linkList(m, loopLinks)));
     }
+    return std::nullopt;
 }
 
-/// After the game: every body pinned, else name the missing drivers and the loose links.
-void checkDeterminate(const Mechanism& m, PebbleGame& game, std::span<const ActuatorId> actuators)
+/// After the game: every body pinned, else the error naming the missing drivers and the
+/// loose links.
+std::optional<ModelError> checkDeterminate(const Mechanism& m, PebbleGame& game, std::span<const ActuatorId> actuators)
 {
     const std::size_t freePebbles = game.freePebbles();
-    if (freePebbles <= PebbleGame::kTrivial) return;
+    if (freePebbles <= PebbleGame::kTrivial) return std::nullopt;
     const std::size_t missing = freePebbles - PebbleGame::kTrivial;
     const std::size_t locked = actuators.size();
 
@@ -267,12 +272,12 @@ void checkDeterminate(const Mechanism& m, PebbleGame& game, std::span<const Actu
     const SourceLocation where = looseLinks.empty() ? fileOnly(m) : m.link(LinkId{looseLinks.front()}).where;
     const std::string element =
         looseLinks.empty() ? std::string("actuators") : "links." + m.link(LinkId{looseLinks.front()}).name;
-    throw ModelError(where.line > 0 ? where : fileOnly(m), where.line > 0 ? element : std::string("actuators"),
-                     fmt::format("{} driver{} missing: the mechanism has {} DOF but {} (links not positioned: {})",
-                                 missing, missing == 1 ? "" : "s", missing + locked,
-                                 locked == 1 ? std::string("1 actuator locks a coordinate")
-                                             : fmt::format("{} actuators lock coordinates", locked),
-                                 linkList(m, looseLinks)));
+    return ModelError(where.line > 0 ? where : fileOnly(m), where.line > 0 ? element : std::string("actuators"),
+                      fmt::format("{} driver{} missing: the mechanism has {} DOF but {} (links not positioned: {})",
+                                  missing, missing == 1 ? "" : "s", missing + locked,
+                                  locked == 1 ? std::string("1 actuator locks a coordinate")
+                                              : fmt::format("{} actuators lock coordinates", locked),
+                                  linkList(m, looseLinks)));
 }
 
 /// Rank of the group's square Jacobian at the drawn configuration, angle columns scaled by
@@ -531,7 +536,7 @@ void fillJoints(const Mechanism& m, const std::vector<Row>& rows, Group& g)
 
 }  // namespace
 
-Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators, Method method)
+Decomposition tryDecompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators, Method method)
 {
     Plan plan;
     plan.method = method;
@@ -543,9 +548,10 @@ Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators
 
     // The game, its checks, then drain the 3 free pebbles onto ground.
     PebbleGame game(n);
-    const std::vector<std::uint32_t> edgeOfRow = playRows(mechanism, rows, game);
-    checkAngleForest(mechanism, rows);
-    checkDeterminate(mechanism, game, actuators);
+    std::vector<std::uint32_t> edgeOfRow;
+    if (auto error = playRows(mechanism, rows, game, edgeOfRow)) return {std::nullopt, std::move(error)};
+    if (auto error = checkAngleForest(mechanism, rows)) return {std::nullopt, std::move(error)};
+    if (auto error = checkDeterminate(mechanism, game, actuators)) return {std::nullopt, std::move(error)};
     game.gather(0);
 
     // Step 4: strongly connected components of the orientation (ground alone: no out-arcs).
@@ -633,11 +639,13 @@ Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators
         std::vector<std::uint32_t> linkIndices;
         for (LinkId l : g.links) linkIndices.push_back(l.index());
         const Link& first = mechanism.link(g.links.front());
-        throw ModelError(first.where, "links." + first.name,
-                         fmt::format("the group of links {} (with {}) is singular at the drawn configuration: its "
-                                     "{} constraint rows have rank {} (special geometry: a redundant constraint, "
-                                     "e.g. a parallelogram with an extra bar, or a toggle position)",
-                                     linkList(mechanism, linkIndices), ownerList(mechanism, rows, g.rows), size, rank));
+        return {
+            std::nullopt,
+            ModelError(first.where, "links." + first.name,
+                       fmt::format("the group of links {} (with {}) is singular at the drawn configuration: its "
+                                   "{} constraint rows have rank {} (special geometry: a redundant constraint, "
+                                   "e.g. a parallelogram with an extra bar, or a toggle position)",
+                                   linkList(mechanism, linkIndices), ownerList(mechanism, rows, g.rows), size, rank))};
     }
 
     if (method == Method::global) {
@@ -652,7 +660,7 @@ Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators
         plan.groups.clear();
         if (!all.links.empty()) plan.groups.push_back(std::move(all));
         for (std::uint32_t v = 1; v < n; ++v) plan.groupOfLink[v] = 0;
-        return plan;
+        return {std::move(plan), std::nullopt};
     }
 
     for (Group& g : plan.groups) {
@@ -666,7 +674,14 @@ Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators
         }
     }
     cacheClosedFormLayouts(mechanism, plan);  // each closed-form group's layout, derived once
-    return plan;
+    return {std::move(plan), std::nullopt};
+}
+
+Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators, Method method)
+{
+    Decomposition result = tryDecompose(mechanism, actuators, method);
+    if (!result.plan) throw std::move(*result.failure);
+    return std::move(*result.plan);
 }
 
 }  // namespace dyad

@@ -55,7 +55,7 @@ std::vector<ActuatorSet> actuatorSets(const Mechanism& mechanism, const std::vec
         return sets;
     }
     // n DOF: the motion's set, then each other actuator swapped in for one of the motion's
-    // actuators, where the swap still drives the mechanism (checked by decompose()).
+    // actuators, where the swap still drives the mechanism (checked by tryDecompose()).
     std::string name;
     for (ActuatorId id : motionActuators) name += (name.empty() ? "" : "+") + mechanism.actuator(id).name;
     sets.push_back({name, motionActuators});
@@ -66,12 +66,7 @@ std::vector<ActuatorSet> actuatorSets(const Mechanism& mechanism, const std::vec
         for (std::size_t k = 0; k < motionActuators.size(); ++k) {
             std::vector<ActuatorId> swapped = motionActuators;
             swapped[k] = id;
-            try {
-                (void)decompose(mechanism, swapped, Method::plan);
-            }
-            catch (const ModelError&) {
-                continue;
-            }
+            if (!tryDecompose(mechanism, swapped, Method::plan).ok()) continue;
             std::string setName;
             for (ActuatorId s : swapped) setName += (setName.empty() ? "" : "+") + mechanism.actuator(s).name;
             sets.push_back({setName, swapped});

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dyad/assur/constraints.hpp"
+#include "dyad/core/errors.hpp"
 #include "dyad/core/mechanism.hpp"
 
 namespace dyad {
@@ -153,5 +154,20 @@ struct Plan {
 /// constraints (with the rows rejected), missing drivers (with the count), angle rows
 /// that close a cycle (e.g. PPP), a group singular at the drawn configuration.
 Plan decompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators, Method method = Method::plan);
+
+/// What tryDecompose found: a plan, or (`failure`) the ModelError that decompose() would
+/// throw, for actuators that cannot drive the mechanism (redundant or missing constraints,
+/// a rotation fixed twice, a group singular at the drawn configuration).
+struct Decomposition {
+    std::optional<Plan> plan;
+    std::optional<ModelError> failure;  ///< set exactly when `plan` is not
+    [[nodiscard]] bool ok() const { return plan.has_value(); }
+};
+
+/// decompose() for probing candidate actuator sets: the structural problems decompose()
+/// throws as ModelError are returned as a value. Misuse (an actuator id out of range)
+/// still throws std::invalid_argument.
+Decomposition tryDecompose(const Mechanism& mechanism, std::span<const ActuatorId> actuators,
+                           Method method = Method::plan);
 
 }  // namespace dyad
