@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <string>
 #include <cmath>
+#include <map>
 #include <random>
+#include <set>
 #include <numbers>
 #include <stdexcept>
 #include <tuple>
@@ -556,4 +558,106 @@ TEST_CASE("no allocation inside a sweep step: kinematics and reactions, every me
             CHECK(steps >= m.motion().steps / 2);
         }
     }
+}
+
+TEST_CASE("determinant signs read off the geometry (crank, slider, RRR) are the LU's in any state, both branches")
+{
+    const Vec2 P = 0.3 * Vec2(std::cos(kPi / 3), std::sin(kPi / 3));
+    const std::vector<Mechanism> mechanisms{
+        mech::grashofCrankRocker().build(),
+        mech::fourBarThrough("other branch", P, circles(P, 0.9, Vec2(1, 0), 0.7, +1)).build(),
+        mech::nonGrashofFourBar().build(),
+        mech::sliderCrank().build(),
+        mech::stephensonIII().build(),
+        mech::wattII().build(),
+        mech::crankTree().build(),
+        mech::twoCrankFiveBar().build(),
+        mech::quickReturn().build(),
+        mech::scotchYoke().build(),
+    };
+    std::mt19937 rng(16);
+    std::uniform_real_distribution<double> angle(-kPi, kPi), place(-1.0, 1.0);
+    std::map<SignSource, int> groupsBySource;
+    int geometricSigns[2] = {0, 0};  // geometry groups: states of negative / positive sign
+    int gatedOnlyGeometric = 0;      // gated: a geometric sign where the LU's rcond is below the threshold
+    for (const Mechanism& m : mechanisms) {
+        for (std::uint32_t a = 0; a < m.actuators().size(); ++a) {
+            const std::vector<ActuatorId> actuator{ActuatorId{a}};
+            const Decomposition decomposition = tryDecompose(m, actuator);
+            if (!decomposition.ok()) continue;
+            const Plan& plan = *decomposition.plan;
+            const Data drawn(m, plan);
+            DeterminantSigns determinants(m, plan, drawn.bodies, drawn.x);
+            for (std::size_t g = 0; g < plan.groups.size(); ++g) ++groupsBySource[determinants.source(g)];
+            std::vector<int> signs(plan.groups.size()), reference(plan.groups.size());
+            std::vector<BodyState> bodies = drawn.bodies;
+            for (int trial = 0; trial < 2000; ++trial) {
+                for (std::size_t l = 1; l < bodies.size(); ++l) {
+                    bodies[l].r = Vec2(place(rng), place(rng));
+                    bodies[l].setAngle(angle(rng));
+                }
+                INFO(m.name(), " under ", m.actuator(actuator[0]).name, ", trial ", trial);
+                determinants.compute(bodies, drawn.x, signs, false);
+                determinants.factorized(bodies, drawn.x, reference, false);
+                CHECK(signs == reference);
+                determinants.compute(bodies, drawn.x, signs, true);
+                determinants.factorized(bodies, drawn.x, reference, true);
+                for (std::size_t g = 0; g < signs.size(); ++g) {
+                    if (reference[g] != 0) CHECK(signs[g] == reference[g]);
+                    if (determinants.source(g) == SignSource::factorization) CHECK(signs[g] == reference[g]);
+                    if (determinants.source(g) == SignSource::geometry && signs[g] != 0) {
+                        ++geometricSigns[signs[g] > 0 ? 1 : 0];
+                        if (reference[g] == 0) ++gatedOnlyGeometric;
+                    }
+                }
+            }
+        }
+    }
+    CHECK(groupsBySource[SignSource::constant] >= 5);
+    CHECK(groupsBySource[SignSource::geometry] >= 8);
+    CHECK(groupsBySource[SignSource::factorization] >= 3);
+    CHECK(geometricSigns[0] > 1000);
+    CHECK(geometricSigns[1] > 1000);
+    MESSAGE("geometric signs where the LU's rcond is below the threshold: ", gatedOnlyGeometric);
+
+    // Along sweeps through the toggles of a non-Grashof four-bar, on both branches of a
+    // Grashof one: every state the sweep reaches, and every other configuration of the
+    // crank-rocker between them, has the LU's sign.
+    const Mechanism nonGrashofSweep = nonGrashof().drive("motor", deg(56.31), deg(56.31 + 360), 361, 10.0).build();
+    const Mechanism grashofSweep = fourBar().drive("motor", deg(60), deg(60 + 360), 361, 10.0).build();
+    const Mechanism otherSweep = mech::fourBarThrough("other branch", P, circles(P, 0.9, Vec2(1, 0), 0.7, +1))
+                                     .drive("motor", deg(60), deg(60 + 360), 361, 10.0)
+                                     .build();
+    std::set<int> branches;
+    for (const Mechanism* m : {&nonGrashofSweep, &grashofSweep, &otherSweep}) {
+        const Plan plan = decompose(*m, std::vector<ActuatorId>{m->actuatorId("motor")});
+        const Data drawn(*m, plan);
+        DeterminantSigns determinants(*m, plan, drawn.bodies, drawn.x);
+        REQUIRE(determinants.source(1) == SignSource::geometry);
+        std::vector<int> signs(plan.groups.size()), reference(plan.groups.size());
+        int compared = 0;
+        SweepOptions options;
+        options.onStep = [&](int, const Data& data, const Outcome&) {
+            for (bool gated : {false, true}) {
+                determinants.compute(data.bodies, data.x, signs, gated);
+                determinants.factorized(data.bodies, data.x, reference, gated);
+                for (std::size_t g = 0; g < signs.size(); ++g)
+                    if (reference[g] != 0 || !gated) CHECK(signs[g] == reference[g]);
+            }
+            determinants.compute(data.bodies, data.x, signs, true);
+            if (signs[1] != 0) branches.insert(signs[1]);
+            // The coupler turned through the toggle with the rocker held: both signs.
+            std::vector<BodyState> turned = data.bodies;
+            for (int k = 0; k < 64; ++k) {
+                turned[2].setAngle(data.bodies[2].phi + 2 * kPi * k / 64.0);
+                determinants.compute(turned, data.x, signs, false);
+                determinants.factorized(turned, data.x, reference, false);
+                CHECK(signs == reference);
+            }
+            ++compared;
+        };
+        (void)sweep(*m, plan, options);
+        CHECK(compared == 361);
+    }
+    CHECK(branches.size() >= 2);
 }

@@ -83,6 +83,96 @@ double elbowSine(const Elbow& e, std::span<const BodyState> bodies)
 
 int sign(double v) { return v > 0.0 ? 1 : (v < 0.0 ? -1 : 0); }
 
+}  // namespace
+
+DeterminantSigns::DeterminantSigns(const Mechanism& mechanism, const Plan& plan, std::span<const BodyState> drawn,
+                                   std::span<const double> x)
+    : mechanism_(mechanism), plan_(plan), groups_(plan.groups.size()), probes_(Data(mechanism, plan).groups)
+{
+    for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+        const ClosedFormLayout* layout =
+            plan.groups[g].solver == SolverKind::closedForm ? cachedClosedFormLayout(plan, plan.groups[g]) : nullptr;
+        if (!layout) continue;
+        GroupSign& group = groups_[g];
+        const int drawnSign = factorizedSign(g, drawn, x, false);
+        if (layout->pattern == ClosedFormPattern::crank || layout->pattern == ClosedFormPattern::slider) {
+            // The driver row and the joint's rows: a unit triangular (crank) or an
+            // orthonormal (slider: the guide's axis and normal) 3×3 block, up to the rows' order.
+            if (drawnSign != 0) {
+                group.source = SignSource::constant;
+                group.constant = drawnSign;
+            }
+            continue;
+        }
+        if (layout->pattern != ClosedFormPattern::RRR) continue;
+        // The RRR's pin rows depend on the orientations only: det J_kk is (B−A)×(C−B) of the
+        // bodies' vectors A→B (on i) and B→C (on j) times a constant (rows' order and signs,
+        // the positive length scales), whose sign is read off the drawing.
+        const LinkId i = layout->bodies[0], j = layout->bodies[1];
+        const auto local = [&](LinkId link, std::size_t joint) {
+            return mechanism.local(link, mechanism.joint(layout->joints[joint]).at);
+        };
+        GroupSign geometric;
+        geometric.source = SignSource::geometry;
+        geometric.i = i;
+        geometric.j = j;
+        geometric.a = local(i, 0);
+        geometric.b0 = local(i, 1);
+        geometric.b1 = local(j, 1);
+        geometric.c = local(j, 2);
+        const BodyState& bi = drawn[i.index()];
+        const BodyState& bj = drawn[j.index()];
+        const Vec2 ab = bi.turn(geometric.b0 - geometric.a);
+        const Vec2 bc = bj.turn(geometric.c - geometric.b1);
+        const double norms = ab.norm() * bc.norm();
+        if (!(norms > 0.0) || drawnSign == 0 || !(std::abs(cross(ab, bc)) >= kGeometricSignSine * norms)) continue;
+        geometric.constant = drawnSign * sign(cross(ab, bc));
+        group = geometric;
+    }
+}
+
+int DeterminantSigns::factorizedSign(std::size_t g, std::span<const BodyState> bodies, std::span<const double> x,
+                                     bool gated)
+{
+    GroupWorkspace& w = probes_[g];
+    if (w.jacobian.rows() != w.jacobian.cols() || w.jacobian.rows() == 0) return 0;
+    assembleGroup(mechanism_, plan_, plan_.groups[g], bodies, x, w, true);
+    if (!w.jacobian.allFinite()) return 0;
+    w.lu.compute(w.jacobian);
+    if (gated && !(reciprocalCondition(w.lu, w.jacobian, w.scratch) >= kSingularRcond)) return 0;
+    return sign(w.lu.determinant());
+}
+
+void DeterminantSigns::compute(std::span<const BodyState> bodies, std::span<const double> x, std::vector<int>& signs,
+                               bool gated)
+{
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+        const GroupSign& group = groups_[g];
+        if (group.source == SignSource::constant) {
+            signs[g] = group.constant;
+            continue;
+        }
+        if (group.source == SignSource::geometry) {
+            const Vec2 ab = bodies[group.i.index()].turn(group.b0 - group.a);
+            const Vec2 bc = bodies[group.j.index()].turn(group.c - group.b1);
+            const double sine = cross(ab, bc);
+            if (std::abs(sine) >= kGeometricSignSine * ab.norm() * bc.norm()) {
+                signs[g] = group.constant * sign(sine);
+                continue;
+            }
+        }
+        signs[g] = factorizedSign(g, bodies, x, gated);
+    }
+}
+
+void DeterminantSigns::factorized(std::span<const BodyState> bodies, std::span<const double> x, std::vector<int>& signs,
+                                  bool gated)
+{
+    for (std::size_t g = 0; g < groups_.size(); ++g) signs[g] = factorizedSign(g, bodies, x, gated);
+}
+
+namespace {
+
 /// Measure names of a sub-step rejected for a sign change of det(J_kk).
 constexpr std::string_view kSignChange = "determinant sign change";
 constexpr std::string_view kPredictedSignChange = "predicted determinant sign change";
@@ -98,6 +188,7 @@ public:
           data_(mechanism, plan),
           elbows_(findElbows(mechanism, plan)),
           probes_(data_.groups),
+          determinants_(mechanism, plan, data_.bodies, data_.x),
           detSigns_(plan.groups.size(), 0),
           signs_(plan.groups.size(), 0),
           predictedSigns_(plan.groups.size(), 0)
@@ -209,7 +300,8 @@ private:
     /// even where a Newton solve stalled near it).
     Outcome continueTo(const std::vector<double>& target, int& substeps, bool& blocked)
     {
-        const std::vector<double> start = x_;
+        std::vector<double>& start = pathStart_;
+        start = x_;
         double largest = 0.0;
         for (std::size_t d = 0; d < target.size(); ++d)
             largest = std::max(largest, std::abs(target[d] - start[d]) / maxStep_[d]);
@@ -217,7 +309,8 @@ private:
         const double smallest = full / std::ldexp(1.0, options_.maxHalvings);
         double t = 0.0;
         double dt = full;
-        std::vector<double> trial(target.size());
+        std::vector<double>& trial = trial_;
+        trial.resize(target.size());
         Outcome last = Outcome::success();
         bool unassembled = false;  // a sub-step from the current good state could not assemble
         bool crossed = false;      // ... or was past a sign change of det(J_kk): solutions exist beyond
@@ -337,23 +430,14 @@ private:
         return Outcome::success();
     }
 
-    /// The signs of det(J_kk) of every group in the state `bodies` (the scaled block,
-    /// sweep.hpp), 0 where it is not known: with `gated`, where the block's rcond is below
-    /// kSingularRcond; without, only where det is exactly 0. For a closed-form dyad this is
-    /// the sign of its transmission (the RRR's h, the 2×2 determinant of the other dyads).
+    /// The signs of det(J_kk) of every group in the state `bodies` (DeterminantSigns), 0
+    /// where it is not known: with `gated`, where the block's rcond is below kSingularRcond;
+    /// without, only where det is exactly 0. For a closed-form dyad this is the sign of its
+    /// transmission (the RRR's h, the 2×2 determinant of the other dyads).
     void determinantSigns(std::span<const BodyState> bodies, const std::vector<double>& x, std::vector<int>& signs,
                           bool gated)
     {
-        for (std::size_t g = 0; g < plan_.groups.size(); ++g) {
-            GroupWorkspace& w = probes_[g];
-            signs[g] = 0;
-            if (w.jacobian.rows() != w.jacobian.cols() || w.jacobian.rows() == 0) continue;
-            assembleGroup(mechanism_, plan_, plan_.groups[g], bodies, x, w, true);
-            if (!w.jacobian.allFinite()) continue;
-            w.lu.compute(w.jacobian);
-            if (gated && !(reciprocalCondition(w.lu, w.jacobian, w.scratch) >= kSingularRcond)) continue;
-            signs[g] = sign(w.lu.determinant());
-        }
+        determinants_.compute(bodies, x, signs, gated);
     }
 
     /// Scaled distance between two states of the moving bodies (phi × L).
@@ -373,7 +457,8 @@ private:
     Outcome attempt(const std::vector<double>& x, bool finest)
     {
         // Predictor: the velocity solve at unit time for the rates Δx gives dq = (dq/dx)Δx.
-        std::vector<double> delta(x.size());
+        std::vector<double>& delta = delta_;
+        delta.resize(x.size());
         for (std::size_t d = 0; d < x.size(); ++d) delta[d] = x[d] - x_[d];
         if (solveVelocities(mechanism_, plan_, data_, delta).ok()) {
             // Every body's predicted turn must stay small: the solved angles are unwrapped
@@ -469,14 +554,16 @@ private:
     const SweepOptions& options_;
     Data data_;
     std::vector<std::vector<Elbow>> elbows_;
-    std::vector<GroupWorkspace> probes_;  ///< workspaces of the determinant signs (the solves keep data_'s)
-    std::vector<int> detSigns_;           ///< the last known sign of each group's det(J_kk), 0 if never known
+    std::vector<GroupWorkspace> probes_;  ///< workspaces of a rejection's rcond (the solves keep data_'s)
+    DeterminantSigns determinants_;
+    std::vector<int> detSigns_;  ///< the last known sign of each group's det(J_kk), 0 if never known
     std::vector<int> signs_, predictedSigns_;
     /// Every group has at most two assemblies for given inputs, of opposite det(J_kk) sign
     /// (the units and dyads that have a closed form, whichever method solves them): a sign
     /// identifies the assembly. Not so for triads (up to six) and other numeric groups.
     bool signIdentified_ = true;
     std::vector<double> x_;
+    std::vector<double> pathStart_, trial_, delta_;  ///< buffers of continueTo and attempt
     std::vector<double> maxStep_;
     std::vector<BodyState> good_, predicted_, drawn_;
     std::vector<double> drawnX_;
@@ -525,10 +612,12 @@ SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptio
     }
 
     SweepResult result;
-    result.steps.reserve(static_cast<std::size_t>(motion.steps));
+    if (options.storeSteps) result.steps.reserve(static_cast<std::size_t>(motion.steps));
     std::vector<double> target(drivers);
+    SweepStep step;  // reused when the steps are not stored
     for (int k = 0; k < motion.steps; ++k) {
-        SweepStep step;
+        step.substeps = 0;
+        step.bodies.clear();
         step.x.resize(drivers);
         step.xd.resize(drivers);
         step.xdd.resize(drivers);
@@ -554,7 +643,7 @@ SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptio
         if (!step.outcome.ok()) ++result.failures;
         if (options.storeBodies) step.bodies = data.bodies;
         if (options.onStep) options.onStep(k, data, step.outcome);
-        result.steps.push_back(std::move(step));
+        if (options.storeSteps) result.steps.push_back(std::move(step));
     }
     return result;
 }

@@ -514,6 +514,7 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
     analysis.steps.reserve(static_cast<std::size_t>(std::max(mechanism.motion().steps, 0)));
     SweepOptions sweepOptions;
     sweepOptions.storeBodies = false;
+    sweepOptions.storeSteps = false;  // recorded by onStep
     sweepOptions.onStep = [&](int k, const Data& data, const Outcome& outcome) {
         recordStep(sweep, k, data, outcome, forces);
         if (options.onProgress)

@@ -43,6 +43,46 @@ void assembleGroup(const Mechanism& mechanism, const Plan& plan, const Group& gr
 /// Divides the phi entries (every third, from index 2) by `length`.
 void unscaleColumns(Eigen::VectorXd& v, double length);
 
+/// Where DeterminantSigns reads a group's sign of det(J_kk) from.
+enum class SignSource {
+    constant,  ///< crank, slider: |det J_kk| = 1 in every state, its sign is the drawn one
+    geometry,  ///< RRR: det J_kk = κ·(B−A)×(C−B) of the bodies' vectors, κ of one sign (calibrated on the drawing)
+    factorization,  ///< any other group: the LU of the scaled block
+};
+
+/// The signs of det(J_kk) of every group of a plan, as the sweep checks them (docs/numerics.md).
+/// A `geometry` group whose sine |(B−A)×(C−B)|/(|B−A||C−B|) is below kGeometricSignSine,
+/// and every `factorization` group, is read off the LU of its scaled block: 0 where the
+/// block's rcond is below kSingularRcond (`gated`) or det is exactly 0.
+class DeterminantSigns {
+public:
+    /// The sources are chosen in the state `drawn` (the drawn configuration, coordinates `x`).
+    DeterminantSigns(const Mechanism& mechanism, const Plan& plan, std::span<const BodyState> drawn,
+                     std::span<const double> x);
+    /// The sign of every group in the state `bodies` (any state: it need not satisfy the constraints).
+    void compute(std::span<const BodyState> bodies, std::span<const double> x, std::vector<int>& signs, bool gated);
+    /// The same from the LU of every group (the reference of the other sources).
+    void factorized(std::span<const BodyState> bodies, std::span<const double> x, std::vector<int>& signs, bool gated);
+    [[nodiscard]] SignSource source(std::size_t group) const { return groups_[group].source; }
+
+private:
+    struct GroupSign {
+        SignSource source = SignSource::factorization;
+        int constant = 0;  ///< constant: the sign; geometry: κ's sign
+        LinkId i, j;
+        Vec2 a{0.0, 0.0}, b0{0.0, 0.0}, b1{0.0, 0.0}, c{0.0, 0.0};  ///< geometry: local A and B on i, B and C on j
+    };
+    int factorizedSign(std::size_t group, std::span<const BodyState> bodies, std::span<const double> x, bool gated);
+    const Mechanism& mechanism_;
+    const Plan& plan_;
+    std::vector<GroupSign> groups_;
+    std::vector<GroupWorkspace> probes_;
+};
+
+/// The sine below which a `geometry` group's sign is taken from its LU (close to a toggle,
+/// where only the LU's rcond tells whether the sign is known).
+inline constexpr double kGeometricSignSine = 1e-3;
+
 // ---------------------------------------------------------------------------------------
 // Sweep.
 
@@ -55,6 +95,9 @@ struct SweepOptions {
     /// near a dead centre, would put a body on a whole-turn equivalent).
     double maxPredictedTurn = 0.5;
     bool storeBodies = true;  ///< keep every step's BodyStates in SweepResult
+    /// Keep every step in SweepResult::steps (else it stays empty: the steps are seen
+    /// through onStep only, and a step's bookkeeping allocates nothing after the first).
+    bool storeSteps = true;
     /// Called after every step with the state reached (see SweepStep::bodies) and its outcome.
     std::function<void(int step, const Data& data, const Outcome& outcome)> onStep;
 };
@@ -114,7 +157,8 @@ struct SweepResult {
 /// the list of all the triad's assemblies at the start (a warning if it is none of them).
 /// The per-step solves (solvePositions/Velocities/Accelerations, solveReactions) allocate
 /// nothing once the Data exists (tests/test_sweep.cpp counts allocations); the sweep's own
-/// bookkeeping (SweepStep, sub-step vectors, the determinant signs) does allocate.
+/// bookkeeping allocates the SweepSteps it stores (none without storeSteps) and, at a
+/// failed step, the states of the restarts.
 SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptions& options = {});
 
 }  // namespace dyad
