@@ -630,58 +630,15 @@ void writeStep(PrettyWriter& json, const Mechanism& m, const Analysis& analysis,
     json.endObject();
 }
 
-}  // namespace
+/// 10^k for k = 0…15, exact in a double.
+constexpr std::array<double, 16> kExactPowersOfTen = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                                      1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
 
-char* formatGeneral12(char* out, double value)
+/// The text of a value rounded to `count` ≤ 12 significant `digits` with the leading
+/// digit's decimal `exponent`, as {:.12g} lays it out (sign already written).
+char* writeDigitsOf12(char* out, std::uint64_t digits, int count, int exponent)
 {
     constexpr int kPrecision = 12;
-    if (!std::isfinite(value)) return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
-    if (std::signbit(value)) *out++ = '-';
-    if (value == 0.0) {
-        *out++ = '0';
-        return out;
-    }
-    if (std::fabs(value) < std::numeric_limits<double>::min()) {  // subnormal: see below
-        if (std::signbit(value)) --out;
-        return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
-    }
-    // A normal double (a binary ulp below 10^-15 of it, far below the 12-digit grid): the shortest decimal that reads
-    // back as `value` (Dragonbox: digits·10^e, no trailing zeros), rounded to 12 digits. That is the exact value
-    // rounded to 12 digits: with 12 digits or fewer it is on the 12-digit grid, less than half a binary ulp from the
-    // value; with 14 or more, no 13-digit tie lies between it and the value (that tie would
-    // be a shorter decimal reading back as the value); with 13 it is the nearest 13-digit
-    // decimal, so only a 13-digit tie itself (…5) leaves the side open: fmt decides.
-    const auto decimal = fmt::detail::dragonbox::to_decimal(std::fabs(value));
-    std::uint64_t digits = decimal.significand;
-    int count = digitCount(digits);
-    int exponent = decimal.exponent + count - 1;  // of the leading digit
-    if (count > kPrecision) {
-        // Shortest digits have at most 17: a constant divisor per case (a multiplication).
-        std::uint64_t kept = 0, rest = 0, half = 0;
-        const auto split = [&](auto dropped) {
-            kept = digits / dropped;
-            rest = digits - kept * dropped;
-            half = dropped / 2;
-        };
-        switch (count - kPrecision) {
-        case 1: split(std::integral_constant<std::uint64_t, 10>{}); break;
-        case 2: split(std::integral_constant<std::uint64_t, 100>{}); break;
-        case 3: split(std::integral_constant<std::uint64_t, 1000>{}); break;
-        case 4: split(std::integral_constant<std::uint64_t, 10000>{}); break;
-        case 5: split(std::integral_constant<std::uint64_t, 100000>{}); break;
-        default: split(kPowersOfTen[static_cast<std::size_t>(count - kPrecision)]); break;
-        }
-        if (rest == half) {
-            if (std::signbit(value)) --out;
-            return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
-        }
-        digits = kept + (rest > half ? 1 : 0);
-        count = kPrecision;
-        if (digits == 1'000'000'000'000ULL) {
-            digits = 100'000'000'000ULL;
-            ++exponent;
-        }
-    }
     while (digits % 10 == 0 && count > 1) {  // the trailing zeros a rounding up leaves
         digits /= 10;
         --count;
@@ -722,6 +679,88 @@ char* formatGeneral12(char* out, double value)
     return writeDigits(out, static_cast<std::uint64_t>(e), e >= 100 ? 3 : 2);
 }
 
+/// writeDigitsOf12 for exactly 12 digits.
+char* writeRounded12(char* out, std::uint64_t digits, int exponent)
+{
+    return writeDigitsOf12(out, digits, 12, exponent);
+}
+
+}  // namespace
+
+char* formatGeneral12(char* out, double value)
+{
+    constexpr int kPrecision = 12;
+    if (!std::isfinite(value)) return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
+    if (std::signbit(value)) *out++ = '-';
+    if (value == 0.0) {
+        *out++ = '0';
+        return out;
+    }
+    if (std::fabs(value) < std::numeric_limits<double>::min()) {  // subnormal: see below
+        if (std::signbit(value)) --out;
+        return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
+    }
+    // Fixed notation (a leading digit of exponent e in −4…11), the common case: with k = 11 − e ≤ 15, 10^k is exact and
+    // p = fl(|v|·10^k) < 2^40 is within 2^-14 of the exact product, so when p's fraction is farther than 2^-13 from
+    // one half, nearbyint(p) is the exact value rounded to 12 digits; it is taken when it has 12 digits (else the
+    // estimate of e was one off: the other e is tried once).
+    {
+        int e = 0;
+        (void)std::frexp(value, &e);                   // 2^(e−1) ≤ |v| < 2^e
+        int decimalExponent = ((e - 1) * 1233) >> 12;  // ⌊(e−1)·log10 2⌋: the leading digit's, or one below it
+        for (int attempt = 0; attempt < 2; ++attempt) {
+            if (decimalExponent < -4 || decimalExponent > 11) break;
+            const double scaled = std::fabs(value) * kExactPowersOfTen[static_cast<std::size_t>(11 - decimalExponent)];
+            if (std::fabs(scaled - std::floor(scaled) - 0.5) <= 0x1p-13) break;  // near a tie
+            const double rounded = std::nearbyint(scaled);
+            if (rounded >= 1e12) {
+                ++decimalExponent;
+                continue;
+            }
+            if (rounded < 1e11) break;
+            return writeRounded12(out, static_cast<std::uint64_t>(rounded), decimalExponent);
+        }
+    }
+    // A normal double (a binary ulp below 10^-15 of it, far below the 12-digit grid): the shortest decimal that reads
+    // back as `value` (Dragonbox: digits·10^e, no trailing zeros), rounded to 12 digits. That is the exact value
+    // rounded to 12 digits: with 12 digits or fewer it is on the 12-digit grid, less than half a binary ulp from the
+    // value; with 14 or more, no 13-digit tie lies between it and the value (that tie would
+    // be a shorter decimal reading back as the value); with 13 it is the nearest 13-digit
+    // decimal, so only a 13-digit tie itself (…5) leaves the side open: fmt decides.
+    const auto decimal = fmt::detail::dragonbox::to_decimal(std::fabs(value));
+    std::uint64_t digits = decimal.significand;
+    int count = digitCount(digits);
+    int exponent = decimal.exponent + count - 1;  // of the leading digit
+    if (count > kPrecision) {
+        // Shortest digits have at most 17: a constant divisor per case (a multiplication).
+        std::uint64_t kept = 0, rest = 0, half = 0;
+        const auto split = [&](auto dropped) {
+            kept = digits / dropped;
+            rest = digits - kept * dropped;
+            half = dropped / 2;
+        };
+        switch (count - kPrecision) {
+        case 1: split(std::integral_constant<std::uint64_t, 10>{}); break;
+        case 2: split(std::integral_constant<std::uint64_t, 100>{}); break;
+        case 3: split(std::integral_constant<std::uint64_t, 1000>{}); break;
+        case 4: split(std::integral_constant<std::uint64_t, 10000>{}); break;
+        case 5: split(std::integral_constant<std::uint64_t, 100000>{}); break;
+        default: split(kPowersOfTen[static_cast<std::size_t>(count - kPrecision)]); break;
+        }
+        if (rest == half) {
+            if (std::signbit(value)) --out;
+            return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
+        }
+        digits = kept + (rest > half ? 1 : 0);
+        count = kPrecision;
+        if (digits == 1'000'000'000'000ULL) {
+            digits = 100'000'000'000ULL;
+            ++exponent;
+        }
+    }
+    return writeDigitsOf12(out, digits, count, exponent);
+}
+
 void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis, const WriteProgress& progress)
 {
     const DeadPointIndex deadPoints(analysis);
@@ -735,19 +774,22 @@ void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis, c
     }
     buffer.push_back('\n');
     const std::size_t total = analysis.steps.size();
+    const std::size_t rowRoom = 33 * cols.size() + 1;
     for (std::size_t k = 0; k < total; ++k) {
         const AnalysisStep& step = analysis.steps[k];
         fmt::format_to(std::back_inserter(buffer), FMT_COMPILE("{},{}"), k, statusOf(step));
+        // The cells formatted in place: room for a comma and 32 characters each, then the length.
+        const std::size_t at = buffer.size();
+        buffer.resize(at + rowRoom);
+        char* const begin = buffer.data() + at;
+        char* end = begin;
         for (const Column& c : cols) {
-            buffer.push_back(',');
+            *end++ = ',';
             const std::optional<double> v = c.value(step);
-            if (v && std::isfinite(*v)) {  // formatted in place: room for 32 characters, then the length
-                const std::size_t at = buffer.size();
-                buffer.resize(at + 32);
-                buffer.resize(static_cast<std::size_t>(formatGeneral12(buffer.data() + at, *v) - buffer.data()));
-            }
+            if (v && std::isfinite(*v)) end = formatGeneral12(end, *v);
         }
-        buffer.push_back('\n');
+        *end++ = '\n';
+        buffer.resize(at + static_cast<std::size_t>(end - begin));
         flushIfFull(out, buffer);
         if (progress) progress(k + 1, total);
     }
