@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -72,9 +73,12 @@ std::string_view statusOf(const AnalysisStep& step)
 
 // ---------------------------------------------------------------------------------- CSV
 
+/// The value of an empty cell (a non-finite value is written as an empty cell).
+constexpr double kEmpty = std::numeric_limits<double>::quiet_NaN();
+
 struct Column {
     std::string header;
-    std::function<std::optional<double>(const AnalysisStep&)> value;
+    std::function<double(const AnalysisStep&)> value;  ///< kEmpty where there is none
 };
 
 std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const DeadPointIndex& deadPoints)
@@ -83,11 +87,11 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
     for (std::size_t d = 0; d < m.motion().drivers.size(); ++d) {
         const Actuator& a = m.actuator(m.motion().drivers[d].actuator);
         cols.push_back({fmt::format("{} [{}]", a.name, coordinateUnit(a)),
-                        [d](const AnalysisStep& s) -> std::optional<double> { return s.coordinates.at(d); }});
+                        [d](const AnalysisStep& s) -> double { return s.coordinates.at(d); }});
     }
     const auto kinematic = [](auto get) {
-        return [get](const AnalysisStep& s) -> std::optional<double> {
-            if (!s.kinematics.ok()) return std::nullopt;
+        return [get](const AnalysisStep& s) -> double {
+            if (!s.kinematics.ok()) return kEmpty;
             return get(s);
         };
     };
@@ -137,43 +141,42 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
         for (std::size_t k = 0; k < analysis.sets[set].actuators.size(); ++k) {
             const Actuator& a = m.actuator(analysis.sets[set].actuators[k]);
             const std::string prefix = analysis.sets[set].actuators.size() == 1 ? setName : setName + "." + a.name;
-            cols.push_back({fmt::format("{}.effort [{}]", prefix, effortUnit(a)),
-                            [set, k](const AnalysisStep& s) -> std::optional<double> {
-                                if (s.forces.size() <= set) return std::nullopt;
-                                return s.forces[set].efforts.at(k);
-                            }});
+            cols.push_back(
+                {fmt::format("{}.effort [{}]", prefix, effortUnit(a)), [set, k](const AnalysisStep& s) -> double {
+                     if (s.forces.size() <= set) return kEmpty;
+                     return s.forces[set].efforts.at(k).value_or(kEmpty);
+                 }});
             if (analysis.sets[set].actuators.size() == 1) {
-                cols.push_back(
-                    {fmt::format("{}.rate_ratio", prefix), [set, k](const AnalysisStep& s) -> std::optional<double> {
-                         if (s.forces.size() <= set || s.forces[set].rateRatios.size() <= k) return std::nullopt;
-                         return s.forces[set].rateRatios[k];
-                     }});
+                cols.push_back({fmt::format("{}.rate_ratio", prefix), [set, k](const AnalysisStep& s) -> double {
+                                    if (s.forces.size() <= set || s.forces[set].rateRatios.size() <= k) return kEmpty;
+                                    return s.forces[set].rateRatios[k];
+                                }});
                 continue;
             }
             // n DOF: row k of ∂x_set/∂x_motion, one column per motion driver.
             const std::size_t dof = m.motion().drivers.size();
             for (std::size_t i = 0; i < dof; ++i) {
                 const std::string& driver = m.actuator(analysis.motionPlan.actuators[i]).name;
-                cols.push_back({fmt::format("{}.rate[{}]", prefix, driver),
-                                [set, k, i, dof](const AnalysisStep& s) -> std::optional<double> {
-                                    if (s.forces.size() <= set) return std::nullopt;
-                                    const std::vector<double>& rates = s.forces[set].rates;
-                                    if (rates.size() <= k * dof + i) return std::nullopt;
-                                    return rates[k * dof + i];
-                                }});
+                cols.push_back(
+                    {fmt::format("{}.rate[{}]", prefix, driver), [set, k, i, dof](const AnalysisStep& s) -> double {
+                         if (s.forces.size() <= set) return kEmpty;
+                         const std::vector<double>& rates = s.forces[set].rates;
+                         if (rates.size() <= k * dof + i) return kEmpty;
+                         return rates[k * dof + i];
+                     }});
             }
         }
         if (analysis.sets[set].actuators.size() > 1)
-            cols.push_back({setName + ".rate_conditioning", [set](const AnalysisStep& s) -> std::optional<double> {
-                                if (s.forces.size() <= set || s.forces[set].rates.empty()) return std::nullopt;
+            cols.push_back({setName + ".rate_conditioning", [set](const AnalysisStep& s) -> double {
+                                if (s.forces.size() <= set || s.forces[set].rates.empty()) return kEmpty;
                                 return s.forces[set].rateConditioning;
                             }});
         // Dead points: 1 at a dead-point step (0 at another step with forces), and where one lies
         // between this step and the next, its motion coordinates (interpolated), else empty.
         const std::vector<const DeadPoint*>& at = deadPoints.at[set];
         const std::vector<const DeadPoint*>& after = deadPoints.afterStep[set];
-        cols.push_back({setName + ".dead_point", [set, &at, &analysis](const AnalysisStep& s) -> std::optional<double> {
-                            if (s.forces.size() <= set) return std::nullopt;
+        cols.push_back({setName + ".dead_point", [set, &at, &analysis](const AnalysisStep& s) -> double {
+                            if (s.forces.size() <= set) return kEmpty;
                             const auto k = static_cast<std::size_t>(&s - analysis.steps.data());
                             return at[k] ? 1.0 : 0.0;
                         }});
@@ -184,24 +187,24 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
                 drivers == 1
                     ? fmt::format("{}.dead_point_before_next [{}]", setName, coordinateUnit(driver))
                     : fmt::format("{}.dead_point_before_next[{}] [{}]", setName, driver.name, coordinateUnit(driver));
-            cols.push_back({header, [d, &after, &analysis](const AnalysisStep& s) -> std::optional<double> {
+            cols.push_back({header, [d, &after, &analysis](const AnalysisStep& s) -> double {
                                 const auto k = static_cast<std::size_t>(&s - analysis.steps.data());
-                                if (!after[k] || after[k]->coordinates.size() <= d) return std::nullopt;
+                                if (!after[k] || after[k]->coordinates.size() <= d) return kEmpty;
                                 return after[k]->coordinates[d];
                             }});
         }
         if (set > 0)
-            cols.push_back({setName + ".virtual_power_residual", [set](const AnalysisStep& s) -> std::optional<double> {
-                                if (s.forces.size() <= set) return std::nullopt;
-                                return s.forces[set].virtualPowerResidual;
+            cols.push_back({setName + ".virtual_power_residual", [set](const AnalysisStep& s) -> double {
+                                if (s.forces.size() <= set) return kEmpty;
+                                return s.forces[set].virtualPowerResidual.value_or(kEmpty);
                             }});
         for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
             const Joint& joint = m.joints()[j];
             const auto reaction = [set, j](auto get) {
-                return [set, j, get](const AnalysisStep& s) -> std::optional<double> {
-                    if (s.forces.size() <= set) return std::nullopt;
+                return [set, j, get](const AnalysisStep& s) -> double {
+                    if (s.forces.size() <= set) return kEmpty;
                     const ForceStep& f = s.forces[set];
-                    if (!f.outcome.ok() || f.reactions.size() <= j) return std::nullopt;
+                    if (!f.outcome.ok() || f.reactions.size() <= j) return kEmpty;
                     return get(f.reactions[j]);
                 };
             };
@@ -679,10 +682,29 @@ char* writeDigitsOf12(char* out, std::uint64_t digits, int count, int exponent)
     return writeDigits(out, static_cast<std::uint64_t>(e), e >= 100 ? 3 : 2);
 }
 
-/// writeDigitsOf12 for exactly 12 digits.
+/// writeDigitsOf12 for exactly 12 digits in fixed notation (exponent −4…11), the
+/// trailing zeros found in the text.
 char* writeRounded12(char* out, std::uint64_t digits, int exponent)
 {
-    return writeDigitsOf12(out, digits, 12, exponent);
+    std::array<char, 12> text{};
+    writeDigits(text.data(), digits, 12);
+    int significant = 12;
+    while (significant > 1 && text[static_cast<std::size_t>(significant - 1)] == '0') --significant;
+    if (exponent < 0) {
+        std::memcpy(out, "0.0000", static_cast<std::size_t>(1 - exponent));
+        out += 1 - exponent;
+        std::memcpy(out, text.data(), static_cast<std::size_t>(significant));
+        return out + significant;
+    }
+    const int integer = exponent + 1;
+    std::memcpy(out, text.data(), static_cast<std::size_t>(integer));
+    out += integer;
+    if (significant > integer) {
+        *out++ = '.';
+        std::memcpy(out, text.data() + integer, static_cast<std::size_t>(significant - integer));
+        out += significant - integer;
+    }
+    return out;
 }
 
 }  // namespace
@@ -705,20 +727,24 @@ char* formatGeneral12(char* out, double value)
     // one half, nearbyint(p) is the exact value rounded to 12 digits; it is taken when it has 12 digits (else the
     // estimate of e was one off: the other e is tried once).
     {
-        int e = 0;
-        (void)std::frexp(value, &e);                   // 2^(e−1) ≤ |v| < 2^e
-        int decimalExponent = ((e - 1) * 1233) >> 12;  // ⌊(e−1)·log10 2⌋: the leading digit's, or one below it
+        const double magnitude = std::fabs(value);
+        // 2^b ≤ |v| < 2^(b+1) for a normal double: b from the exponent bits.
+        const int binaryExponent = static_cast<int>((std::bit_cast<std::uint64_t>(magnitude) >> 52) & 0x7ff) - 1023;
+        int decimalExponent = (binaryExponent * 1233) >> 12;  // ⌊b·log10 2⌋: the leading digit's, or one below it
         for (int attempt = 0; attempt < 2; ++attempt) {
             if (decimalExponent < -4 || decimalExponent > 11) break;
-            const double scaled = std::fabs(value) * kExactPowersOfTen[static_cast<std::size_t>(11 - decimalExponent)];
-            if (std::fabs(scaled - std::floor(scaled) - 0.5) <= 0x1p-13) break;  // near a tie
-            const double rounded = std::nearbyint(scaled);
-            if (rounded >= 1e12) {
+            const double scaled = magnitude * kExactPowersOfTen[static_cast<std::size_t>(11 - decimalExponent)];
+            if (!(scaled < 0x1p52)) break;
+            const auto whole = static_cast<std::uint64_t>(scaled);  // ⌊p⌋
+            const double fraction = scaled - static_cast<double>(whole);
+            if (std::fabs(fraction - 0.5) <= 0x1p-13) break;  // near a tie
+            const std::uint64_t rounded = whole + (fraction > 0.5 ? 1 : 0);
+            if (rounded >= 1'000'000'000'000ULL) {
                 ++decimalExponent;
                 continue;
             }
-            if (rounded < 1e11) break;
-            return writeRounded12(out, static_cast<std::uint64_t>(rounded), decimalExponent);
+            if (rounded < 100'000'000'000ULL) break;
+            return writeRounded12(out, rounded, decimalExponent);
         }
     }
     // A normal double (a binary ulp below 10^-15 of it, far below the 12-digit grid): the shortest decimal that reads
@@ -785,8 +811,8 @@ void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis, c
         char* end = begin;
         for (const Column& c : cols) {
             *end++ = ',';
-            const std::optional<double> v = c.value(step);
-            if (v && std::isfinite(*v)) end = formatGeneral12(end, *v);
+            const double v = c.value(step);
+            if (std::isfinite(v)) end = formatGeneral12(end, v);
         }
         *end++ = '\n';
         buffer.resize(at + static_cast<std::size_t>(end - begin));
