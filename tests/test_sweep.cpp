@@ -661,3 +661,31 @@ TEST_CASE("determinant signs read off the geometry (crank, slider, RRR) are the 
     }
     CHECK(branches.size() >= 2);
 }
+
+TEST_CASE("storeSteps = false: no steps kept, the same states and outcomes through onStep")
+{
+    const Mechanism m = nonGrashof().drive("motor", deg(56.31), deg(56.31 + 360), 73, 10.0).build();
+    const Plan plan = decompose(m, std::vector<ActuatorId>{m.actuatorId("motor")});
+    std::vector<std::vector<BodyState>> seen[2];
+    std::vector<std::string> outcomes[2];
+    SweepResult results[2];
+    for (int keep = 0; keep < 2; ++keep) {
+        SweepOptions options;
+        options.storeSteps = keep == 1;
+        options.onStep = [&](int, const Data& data, const Outcome& outcome) {
+            seen[keep].push_back(data.bodies);
+            outcomes[keep].push_back(describe(outcome));
+        };
+        results[keep] = sweep(m, plan, options);
+    }
+    CHECK(results[0].steps.empty());
+    REQUIRE(results[1].steps.size() == 73);
+    CHECK(results[0].failures == results[1].failures);
+    CHECK(results[0].failures > 5);
+    CHECK(outcomes[0] == outcomes[1]);
+    REQUIRE(seen[0].size() == 73);
+    for (std::size_t k = 0; k < seen[0].size(); ++k) {
+        CHECK(positionDifference(seen[0][k], seen[1][k]) == 0.0);
+        CHECK(describe(results[1].steps[k].outcome) == outcomes[1][k]);
+    }
+}
