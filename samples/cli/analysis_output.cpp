@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -72,9 +73,12 @@ std::string_view statusOf(const AnalysisStep& step)
 
 // ---------------------------------------------------------------------------------- CSV
 
+/// The value of an empty cell (a non-finite value is written as an empty cell).
+constexpr double kEmpty = std::numeric_limits<double>::quiet_NaN();
+
 struct Column {
     std::string header;
-    std::function<std::optional<double>(const AnalysisStep&)> value;
+    std::function<double(const AnalysisStep&)> value;  ///< kEmpty where there is none
 };
 
 std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const DeadPointIndex& deadPoints)
@@ -83,11 +87,11 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
     for (std::size_t d = 0; d < m.motion().drivers.size(); ++d) {
         const Actuator& a = m.actuator(m.motion().drivers[d].actuator);
         cols.push_back({fmt::format("{} [{}]", a.name, coordinateUnit(a)),
-                        [d](const AnalysisStep& s) -> std::optional<double> { return s.coordinates.at(d); }});
+                        [d](const AnalysisStep& s) -> double { return s.coordinates.at(d); }});
     }
     const auto kinematic = [](auto get) {
-        return [get](const AnalysisStep& s) -> std::optional<double> {
-            if (!s.kinematics.ok()) return std::nullopt;
+        return [get](const AnalysisStep& s) -> double {
+            if (!s.kinematics.ok()) return kEmpty;
             return get(s);
         };
     };
@@ -137,43 +141,42 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
         for (std::size_t k = 0; k < analysis.sets[set].actuators.size(); ++k) {
             const Actuator& a = m.actuator(analysis.sets[set].actuators[k]);
             const std::string prefix = analysis.sets[set].actuators.size() == 1 ? setName : setName + "." + a.name;
-            cols.push_back({fmt::format("{}.effort [{}]", prefix, effortUnit(a)),
-                            [set, k](const AnalysisStep& s) -> std::optional<double> {
-                                if (s.forces.size() <= set) return std::nullopt;
-                                return s.forces[set].efforts.at(k);
-                            }});
+            cols.push_back(
+                {fmt::format("{}.effort [{}]", prefix, effortUnit(a)), [set, k](const AnalysisStep& s) -> double {
+                     if (s.forces.size() <= set) return kEmpty;
+                     return s.forces[set].efforts.at(k).value_or(kEmpty);
+                 }});
             if (analysis.sets[set].actuators.size() == 1) {
-                cols.push_back(
-                    {fmt::format("{}.rate_ratio", prefix), [set, k](const AnalysisStep& s) -> std::optional<double> {
-                         if (s.forces.size() <= set || s.forces[set].rateRatios.size() <= k) return std::nullopt;
-                         return s.forces[set].rateRatios[k];
-                     }});
+                cols.push_back({fmt::format("{}.rate_ratio", prefix), [set, k](const AnalysisStep& s) -> double {
+                                    if (s.forces.size() <= set || s.forces[set].rateRatios.size() <= k) return kEmpty;
+                                    return s.forces[set].rateRatios[k];
+                                }});
                 continue;
             }
             // n DOF: row k of ∂x_set/∂x_motion, one column per motion driver.
             const std::size_t dof = m.motion().drivers.size();
             for (std::size_t i = 0; i < dof; ++i) {
                 const std::string& driver = m.actuator(analysis.motionPlan.actuators[i]).name;
-                cols.push_back({fmt::format("{}.rate[{}]", prefix, driver),
-                                [set, k, i, dof](const AnalysisStep& s) -> std::optional<double> {
-                                    if (s.forces.size() <= set) return std::nullopt;
-                                    const std::vector<double>& rates = s.forces[set].rates;
-                                    if (rates.size() <= k * dof + i) return std::nullopt;
-                                    return rates[k * dof + i];
-                                }});
+                cols.push_back(
+                    {fmt::format("{}.rate[{}]", prefix, driver), [set, k, i, dof](const AnalysisStep& s) -> double {
+                         if (s.forces.size() <= set) return kEmpty;
+                         const std::vector<double>& rates = s.forces[set].rates;
+                         if (rates.size() <= k * dof + i) return kEmpty;
+                         return rates[k * dof + i];
+                     }});
             }
         }
         if (analysis.sets[set].actuators.size() > 1)
-            cols.push_back({setName + ".rate_conditioning", [set](const AnalysisStep& s) -> std::optional<double> {
-                                if (s.forces.size() <= set || s.forces[set].rates.empty()) return std::nullopt;
+            cols.push_back({setName + ".rate_conditioning", [set](const AnalysisStep& s) -> double {
+                                if (s.forces.size() <= set || s.forces[set].rates.empty()) return kEmpty;
                                 return s.forces[set].rateConditioning;
                             }});
         // Dead points: 1 at a dead-point step (0 at another step with forces), and where one lies
         // between this step and the next, its motion coordinates (interpolated), else empty.
         const std::vector<const DeadPoint*>& at = deadPoints.at[set];
         const std::vector<const DeadPoint*>& after = deadPoints.afterStep[set];
-        cols.push_back({setName + ".dead_point", [set, &at, &analysis](const AnalysisStep& s) -> std::optional<double> {
-                            if (s.forces.size() <= set) return std::nullopt;
+        cols.push_back({setName + ".dead_point", [set, &at, &analysis](const AnalysisStep& s) -> double {
+                            if (s.forces.size() <= set) return kEmpty;
                             const auto k = static_cast<std::size_t>(&s - analysis.steps.data());
                             return at[k] ? 1.0 : 0.0;
                         }});
@@ -184,24 +187,24 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
                 drivers == 1
                     ? fmt::format("{}.dead_point_before_next [{}]", setName, coordinateUnit(driver))
                     : fmt::format("{}.dead_point_before_next[{}] [{}]", setName, driver.name, coordinateUnit(driver));
-            cols.push_back({header, [d, &after, &analysis](const AnalysisStep& s) -> std::optional<double> {
+            cols.push_back({header, [d, &after, &analysis](const AnalysisStep& s) -> double {
                                 const auto k = static_cast<std::size_t>(&s - analysis.steps.data());
-                                if (!after[k] || after[k]->coordinates.size() <= d) return std::nullopt;
+                                if (!after[k] || after[k]->coordinates.size() <= d) return kEmpty;
                                 return after[k]->coordinates[d];
                             }});
         }
         if (set > 0)
-            cols.push_back({setName + ".virtual_power_residual", [set](const AnalysisStep& s) -> std::optional<double> {
-                                if (s.forces.size() <= set) return std::nullopt;
-                                return s.forces[set].virtualPowerResidual;
+            cols.push_back({setName + ".virtual_power_residual", [set](const AnalysisStep& s) -> double {
+                                if (s.forces.size() <= set) return kEmpty;
+                                return s.forces[set].virtualPowerResidual.value_or(kEmpty);
                             }});
         for (std::uint32_t j = 0; j < m.joints().size(); ++j) {
             const Joint& joint = m.joints()[j];
             const auto reaction = [set, j](auto get) {
-                return [set, j, get](const AnalysisStep& s) -> std::optional<double> {
-                    if (s.forces.size() <= set) return std::nullopt;
+                return [set, j, get](const AnalysisStep& s) -> double {
+                    if (s.forces.size() <= set) return kEmpty;
                     const ForceStep& f = s.forces[set];
-                    if (!f.outcome.ok() || f.reactions.size() <= j) return std::nullopt;
+                    if (!f.outcome.ok() || f.reactions.size() <= j) return kEmpty;
                     return get(f.reactions[j]);
                 };
             };
@@ -630,58 +633,15 @@ void writeStep(PrettyWriter& json, const Mechanism& m, const Analysis& analysis,
     json.endObject();
 }
 
-}  // namespace
+/// 10^k for k = 0…15, exact in a double.
+constexpr std::array<double, 16> kExactPowersOfTen = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                                      1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
 
-char* formatGeneral12(char* out, double value)
+/// The text of a value rounded to `count` ≤ 12 significant `digits` with the leading
+/// digit's decimal `exponent`, as {:.12g} lays it out (sign already written).
+char* writeDigitsOf12(char* out, std::uint64_t digits, int count, int exponent)
 {
     constexpr int kPrecision = 12;
-    if (!std::isfinite(value)) return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
-    if (std::signbit(value)) *out++ = '-';
-    if (value == 0.0) {
-        *out++ = '0';
-        return out;
-    }
-    if (std::fabs(value) < std::numeric_limits<double>::min()) {  // subnormal: see below
-        if (std::signbit(value)) --out;
-        return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
-    }
-    // A normal double (a binary ulp below 10^-15 of it, far below the 12-digit grid): the shortest decimal that reads
-    // back as `value` (Dragonbox: digits·10^e, no trailing zeros), rounded to 12 digits. That is the exact value
-    // rounded to 12 digits: with 12 digits or fewer it is on the 12-digit grid, less than half a binary ulp from the
-    // value; with 14 or more, no 13-digit tie lies between it and the value (that tie would
-    // be a shorter decimal reading back as the value); with 13 it is the nearest 13-digit
-    // decimal, so only a 13-digit tie itself (…5) leaves the side open: fmt decides.
-    const auto decimal = fmt::detail::dragonbox::to_decimal(std::fabs(value));
-    std::uint64_t digits = decimal.significand;
-    int count = digitCount(digits);
-    int exponent = decimal.exponent + count - 1;  // of the leading digit
-    if (count > kPrecision) {
-        // Shortest digits have at most 17: a constant divisor per case (a multiplication).
-        std::uint64_t kept = 0, rest = 0, half = 0;
-        const auto split = [&](auto dropped) {
-            kept = digits / dropped;
-            rest = digits - kept * dropped;
-            half = dropped / 2;
-        };
-        switch (count - kPrecision) {
-        case 1: split(std::integral_constant<std::uint64_t, 10>{}); break;
-        case 2: split(std::integral_constant<std::uint64_t, 100>{}); break;
-        case 3: split(std::integral_constant<std::uint64_t, 1000>{}); break;
-        case 4: split(std::integral_constant<std::uint64_t, 10000>{}); break;
-        case 5: split(std::integral_constant<std::uint64_t, 100000>{}); break;
-        default: split(kPowersOfTen[static_cast<std::size_t>(count - kPrecision)]); break;
-        }
-        if (rest == half) {
-            if (std::signbit(value)) --out;
-            return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
-        }
-        digits = kept + (rest > half ? 1 : 0);
-        count = kPrecision;
-        if (digits == 1'000'000'000'000ULL) {
-            digits = 100'000'000'000ULL;
-            ++exponent;
-        }
-    }
     while (digits % 10 == 0 && count > 1) {  // the trailing zeros a rounding up leaves
         digits /= 10;
         --count;
@@ -722,6 +682,111 @@ char* formatGeneral12(char* out, double value)
     return writeDigits(out, static_cast<std::uint64_t>(e), e >= 100 ? 3 : 2);
 }
 
+/// writeDigitsOf12 for exactly 12 digits in fixed notation (exponent −4…11), the
+/// trailing zeros found in the text.
+char* writeRounded12(char* out, std::uint64_t digits, int exponent)
+{
+    std::array<char, 12> text{};
+    writeDigits(text.data(), digits, 12);
+    int significant = 12;
+    while (significant > 1 && text[static_cast<std::size_t>(significant - 1)] == '0') --significant;
+    if (exponent < 0) {
+        std::memcpy(out, "0.0000", static_cast<std::size_t>(1 - exponent));
+        out += 1 - exponent;
+        std::memcpy(out, text.data(), static_cast<std::size_t>(significant));
+        return out + significant;
+    }
+    const int integer = exponent + 1;
+    std::memcpy(out, text.data(), static_cast<std::size_t>(integer));
+    out += integer;
+    if (significant > integer) {
+        *out++ = '.';
+        std::memcpy(out, text.data() + integer, static_cast<std::size_t>(significant - integer));
+        out += significant - integer;
+    }
+    return out;
+}
+
+}  // namespace
+
+char* formatGeneral12(char* out, double value)
+{
+    constexpr int kPrecision = 12;
+    if (!std::isfinite(value)) return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
+    if (std::signbit(value)) *out++ = '-';
+    if (value == 0.0) {
+        *out++ = '0';
+        return out;
+    }
+    if (std::fabs(value) < std::numeric_limits<double>::min()) {  // subnormal: see below
+        if (std::signbit(value)) --out;
+        return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
+    }
+    // Fixed notation (a leading digit of exponent e in −4…11), the common case: with k = 11 − e ≤ 15, 10^k is exact and
+    // p = fl(|v|·10^k) < 2^40 is within 2^-14 of the exact product, so when p's fraction is farther than 2^-13 from
+    // one half, nearbyint(p) is the exact value rounded to 12 digits; it is taken when it has 12 digits (else the
+    // estimate of e was one off: the other e is tried once).
+    {
+        const double magnitude = std::fabs(value);
+        // 2^b ≤ |v| < 2^(b+1) for a normal double: b from the exponent bits.
+        const int binaryExponent = static_cast<int>((std::bit_cast<std::uint64_t>(magnitude) >> 52) & 0x7ff) - 1023;
+        int decimalExponent = (binaryExponent * 1233) >> 12;  // ⌊b·log10 2⌋: the leading digit's, or one below it
+        for (int attempt = 0; attempt < 2; ++attempt) {
+            if (decimalExponent < -4 || decimalExponent > 11) break;
+            const double scaled = magnitude * kExactPowersOfTen[static_cast<std::size_t>(11 - decimalExponent)];
+            if (!(scaled < 0x1p52)) break;
+            const auto whole = static_cast<std::uint64_t>(scaled);  // ⌊p⌋
+            const double fraction = scaled - static_cast<double>(whole);
+            if (std::fabs(fraction - 0.5) <= 0x1p-13) break;  // near a tie
+            const std::uint64_t rounded = whole + (fraction > 0.5 ? 1 : 0);
+            if (rounded >= 1'000'000'000'000ULL) {
+                ++decimalExponent;
+                continue;
+            }
+            if (rounded < 100'000'000'000ULL) break;
+            return writeRounded12(out, rounded, decimalExponent);
+        }
+    }
+    // A normal double (a binary ulp below 10^-15 of it, far below the 12-digit grid): the shortest decimal that reads
+    // back as `value` (Dragonbox: digits·10^e, no trailing zeros), rounded to 12 digits. That is the exact value
+    // rounded to 12 digits: with 12 digits or fewer it is on the 12-digit grid, less than half a binary ulp from the
+    // value; with 14 or more, no 13-digit tie lies between it and the value (that tie would
+    // be a shorter decimal reading back as the value); with 13 it is the nearest 13-digit
+    // decimal, so only a 13-digit tie itself (…5) leaves the side open: fmt decides.
+    const auto decimal = fmt::detail::dragonbox::to_decimal(std::fabs(value));
+    std::uint64_t digits = decimal.significand;
+    int count = digitCount(digits);
+    int exponent = decimal.exponent + count - 1;  // of the leading digit
+    if (count > kPrecision) {
+        // Shortest digits have at most 17: a constant divisor per case (a multiplication).
+        std::uint64_t kept = 0, rest = 0, half = 0;
+        const auto split = [&](auto dropped) {
+            kept = digits / dropped;
+            rest = digits - kept * dropped;
+            half = dropped / 2;
+        };
+        switch (count - kPrecision) {
+        case 1: split(std::integral_constant<std::uint64_t, 10>{}); break;
+        case 2: split(std::integral_constant<std::uint64_t, 100>{}); break;
+        case 3: split(std::integral_constant<std::uint64_t, 1000>{}); break;
+        case 4: split(std::integral_constant<std::uint64_t, 10000>{}); break;
+        case 5: split(std::integral_constant<std::uint64_t, 100000>{}); break;
+        default: split(kPowersOfTen[static_cast<std::size_t>(count - kPrecision)]); break;
+        }
+        if (rest == half) {
+            if (std::signbit(value)) --out;
+            return fmt::format_to(out, FMT_COMPILE("{:.12g}"), value);
+        }
+        digits = kept + (rest > half ? 1 : 0);
+        count = kPrecision;
+        if (digits == 1'000'000'000'000ULL) {
+            digits = 100'000'000'000ULL;
+            ++exponent;
+        }
+    }
+    return writeDigitsOf12(out, digits, count, exponent);
+}
+
 void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis, const WriteProgress& progress)
 {
     const DeadPointIndex deadPoints(analysis);
@@ -735,19 +800,22 @@ void writeCsv(std::ostream& out, const Mechanism& m, const Analysis& analysis, c
     }
     buffer.push_back('\n');
     const std::size_t total = analysis.steps.size();
+    const std::size_t rowRoom = 33 * cols.size() + 1;
     for (std::size_t k = 0; k < total; ++k) {
         const AnalysisStep& step = analysis.steps[k];
         fmt::format_to(std::back_inserter(buffer), FMT_COMPILE("{},{}"), k, statusOf(step));
+        // The cells formatted in place: room for a comma and 32 characters each, then the length.
+        const std::size_t at = buffer.size();
+        buffer.resize(at + rowRoom);
+        char* const begin = buffer.data() + at;
+        char* end = begin;
         for (const Column& c : cols) {
-            buffer.push_back(',');
-            const std::optional<double> v = c.value(step);
-            if (v && std::isfinite(*v)) {  // formatted in place: room for 32 characters, then the length
-                const std::size_t at = buffer.size();
-                buffer.resize(at + 32);
-                buffer.resize(static_cast<std::size_t>(formatGeneral12(buffer.data() + at, *v) - buffer.data()));
-            }
+            *end++ = ',';
+            const double v = c.value(step);
+            if (std::isfinite(v)) end = formatGeneral12(end, v);
         }
-        buffer.push_back('\n');
+        *end++ = '\n';
+        buffer.resize(at + static_cast<std::size_t>(end - begin));
         flushIfFull(out, buffer);
         if (progress) progress(k + 1, total);
     }
