@@ -95,7 +95,7 @@ DeterminantSigns::DeterminantSigns(const Mechanism& mechanism, const Plan& plan,
         if (!layout) continue;
         GroupSign& group = groups_[g];
         const int drawnSign = factorizedSign(g, drawn, x, false);
-        if (layout->pattern == ClosedFormPattern::crank || layout->pattern == ClosedFormPattern::slider) {
+        if (layout->kind == GroupKind::crank || layout->kind == GroupKind::slider) {
             // The driver row and the joint's rows: a unit triangular (crank) or an
             // orthonormal (slider: the guide's axis and normal) 3×3 block, up to the rows' order.
             if (drawnSign != 0) {
@@ -104,7 +104,7 @@ DeterminantSigns::DeterminantSigns(const Mechanism& mechanism, const Plan& plan,
             }
             continue;
         }
-        if (layout->pattern != ClosedFormPattern::RRR) continue;
+        if (layout->kind != GroupKind::RRR) continue;
         // The RRR's pin rows depend on the orientations only: det J_kk is (B−A)×(C−B) of the
         // bodies' vectors A→B (on i) and B→C (on j) times a constant (rows' order and signs,
         // the positive length scales), whose sign is read off the drawing.
