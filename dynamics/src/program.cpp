@@ -124,6 +124,9 @@ struct KernelEntry {
     patterns::ForwardResult (*forward)(const void* terms, const MotionPass&, Stage last) = nullptr;
     /// False at a singular equilibrium (the caller solves the group's rows instead).
     bool (*backward)(const void* terms, const ForcePass&) = nullptr;
+    /// The backward pass adds the group's gravity and inertia itself (its terms hold them),
+    /// so the pass adds no masses before it.
+    bool weighsItsBodies = false;
 };
 
 template <class Terms>
@@ -140,6 +143,43 @@ const void* termsAt(const detail::ProgramData& p, std::uint32_t slot)
     return &std::get<std::vector<Terms>>(p.terms)[slot];
 }
 
+/// The gravity and inertia of one body as its kernel adds them in the program's mode.
+patterns::BodyWeight bodyWeight(const detail::ProgramData& p, std::uint32_t body)
+{
+    const Link& link = p.mechanism.links()[body];
+    patterns::BodyWeight w;
+    w.weighed = link.mass.has_value() && p.mode != AnalysisMode::kinematic;
+    w.inertial = p.mode == AnalysisMode::kinetostatic;
+    if (link.mass) w.term = {body, link.mass->mass, link.mass->com - link.origin, link.mass->inertia};
+    w.gravity = p.mechanism.gravity();
+    return w;
+}
+
+// The kernels that weigh their own bodies (the crank and the RRR dyad: the four-bar's
+// backward pass without a separate mass loop); the others' masses are added by the pass.
+template <class Terms>
+constexpr bool weighsItsBodies = false;
+template <>
+constexpr bool weighsItsBodies<patterns::CrankTerms> = true;
+template <>
+constexpr bool weighsItsBodies<patterns::RRRTerms> = true;
+
+template <class Terms>
+void weighBodies(const detail::ProgramData&, Terms&)
+{
+}
+template <>
+void weighBodies(const detail::ProgramData& p, patterns::CrankTerms& t)
+{
+    t.weight = bodyWeight(p, t.body);
+}
+template <>
+void weighBodies(const detail::ProgramData& p, patterns::RRRTerms& t)
+{
+    t.weightI = bodyWeight(p, t.i);
+    t.weightJ = bodyWeight(p, t.j);
+}
+
 template <class Terms,
           Terms (*Compile)(const Mechanism&, const Plan&, const Group&, const ClosedFormLayout&, std::span<const char>),
           patterns::ForwardResult (*Forward)(const Terms&, std::span<BodyState>, const patterns::Drivers&, Stage),
@@ -153,7 +193,9 @@ constexpr KernelEntry entry(std::string_view name, AngleUse angles, bool (*match
         match,
         nullptr,
         [](detail::ProgramData& p, const Group& group, const ClosedFormLayout* layout, std::span<const char> keep) {
-            return store(p, Compile(p.mechanism, p.plan, group, *layout, keep));
+            Terms terms = Compile(p.mechanism, p.plan, group, *layout, keep);
+            weighBodies(p, terms);
+            return store(p, std::move(terms));
         },
         termsAt<Terms>,
         [](const void* terms, const MotionPass& pass, Stage last) {
@@ -163,6 +205,7 @@ constexpr KernelEntry entry(std::string_view name, AngleUse angles, bool (*match
             return Backward(*static_cast<const Terms*>(terms), pass.bodies, pass.effective, pass.reactions,
                             pass.efforts);
         },
+        weighsItsBodies<Terms>,
     };
 }
 
@@ -548,8 +591,8 @@ void clearForces(ProgramState& state)
 /// Every backward group writes all of its joints' reactions and its efforts (the others
 /// stay zero), so a pass needs no clearing first; a failure clears everything.
 /// The outcome is written only on failure (the caller's stays ok otherwise).
-void backwardPass(const detail::ProgramData& p, ProgramState& state, std::span<const BodyState> bodies,
-                  Outcome& outcome)
+[[gnu::always_inline]] inline void backwardPass(const detail::ProgramData& p, ProgramState& state,
+                                                std::span<const BodyState> bodies, Outcome& outcome)
 {
     std::vector<Wrench>& effective = StateAccess::effective(state);
     std::vector<JointReaction>& reactions = StateAccess::reactions(state);
@@ -571,7 +614,15 @@ void backwardPass(const detail::ProgramData& p, ProgramState& state, std::span<c
         // The closed-form kernels' singular cases fall back to the numeric equilibrium
         // (which tells a dead point from a singularity of the motion).
         if (!step.kernel || !step.kernel->backward(step.terms, pass)) {
-            if (step.kernel) logSingularEquilibrium(p.labels[step.group]);
+            if (step.kernel) {
+                logSingularEquilibrium(p.labels[step.group]);
+                // A kernel declines before it weighs its bodies: the rows' solve needs their masses.
+                if (step.kernel->weighsItsBodies)
+                    for (std::uint32_t k = p.massBegin[step.group]; k < p.massBegin[step.group + 1]; ++k) {
+                        const MassTerm& term = p.masses[k];
+                        addMassWrench(term, bodies[term.link], gravity, inertial, effective[term.link]);
+                    }
+            }
             Outcome rows = rowBackward(p, state, step.group, bodies);
             if (!rows.ok()) {
                 clearForces(state);
@@ -811,7 +862,7 @@ Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& out
     }
     const auto step = [&](std::uint32_t g) {
         const KernelEntry& kernel = kernelOf(p->kinds[g]);
-        const bool weighed = p->mode != AnalysisMode::kinematic;
+        const bool weighed = p->mode != AnalysisMode::kinematic && !kernel.weighsItsBodies;
         return detail::ProgramStep{kernel.forward ? &kernel : nullptr,
                                    p->termsOf[g],
                                    g,
@@ -872,8 +923,9 @@ void ProgramState::reset()
 namespace {
 
 /// The forward pass (solveMotion without its checks); the outcome is written only on failure.
-void forwardPass(const detail::ProgramData& p, ProgramState& state, std::span<const double> x,
-                 std::span<const double> xd, std::span<const double> xdd, Outcome& failure)
+[[gnu::always_inline]] inline void forwardPass(const detail::ProgramData& p, ProgramState& state,
+                                               std::span<const double> x, std::span<const double> xd,
+                                               std::span<const double> xdd, Outcome& failure)
 {
     const MotionPass pass{StateAccess::bodies(state), patterns::Drivers{x, xd, xdd}};
     std::size_t failedAt = 3;  // the first stage that failed in some group
@@ -898,11 +950,17 @@ void forwardPass(const detail::ProgramData& p, ProgramState& state, std::span<co
     double* storedX = StateAccess::x(state).data();
     double* storedXd = StateAccess::xd(state).data();
     double* storedXdd = StateAccess::xdd(state).data();
-    for (std::size_t k = 0; k < x.size(); ++k) {
-        if (failedAt > 0) storedX[k] = x[k];
-        if (failedAt > 1) storedXd[k] = xd[k];
-        if (failedAt > 2) storedXdd[k] = xdd[k];
-    }
+    if (failedAt == 3)
+        for (std::size_t k = 0; k < x.size(); ++k) {
+            storedX[k] = x[k];
+            storedXd[k] = xd[k];
+            storedXdd[k] = xdd[k];
+        }
+    else
+        for (std::size_t k = 0; k < x.size(); ++k) {
+            if (failedAt > 0) storedX[k] = x[k];
+            if (failedAt > 1) storedXd[k] = xd[k];
+        }
 }
 
 }  // namespace

@@ -78,7 +78,7 @@ void crankBackward(const CrankTerms& t, std::span<const BodyState> bodies, std::
                    std::span<JointReaction> reactions, std::span<double> efforts)
 {
     const BodyState& b = bodies[t.body];
-    const Wrench w = effective[t.body];
+    const Wrench w = weighed(t.weight, b, effective[t.body]);
     const Vec2 onBody = t.originAtPin ? Vec2(0.0, 0.0) : b.turn(t.pinOnBody);  // O − r_b
     // Equilibrium of b: the pin's force −W.f, the driver's couple −M_W(O).
     const double torque = t.originAtPin ? -w.moment : cross(onBody, w.force) - w.moment;

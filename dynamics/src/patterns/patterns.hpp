@@ -95,6 +95,23 @@ struct ForwardResult {
     bool handOver = false;
 };
 
+/// A body's gravity and inertia, added by its group's kernel (addMassWrench's terms,
+/// fixed per program: nothing in kinematic mode or for a massless body).
+struct BodyWeight {
+    bool weighed = false;
+    bool inertial = false;  ///< kinetostatic mode: the d'Alembert force and couple too
+    MassTerm term;
+    Vec2 gravity{0.0, 0.0};
+};
+
+/// `wrench` with the body's gravity and inertia added (the order of addMassWrench on the
+/// effective wrench: the same sums).
+inline Wrench weighed(const BodyWeight& weight, const BodyState& body, Wrench wrench)
+{
+    if (weight.weighed) addMassWrench(weight.term, body, weight.gravity, weight.inertial, wrench);
+    return wrench;
+}
+
 // ----- crank ------------------------------------------------------------------------------
 
 struct CrankTerms {
@@ -110,6 +127,7 @@ struct CrankTerms {
     Vec2 pinOnKnown{0.0, 0.0};  ///< the pin in k's frame (ground: global)
     Vec2 pinOnBody{0.0, 0.0};   ///< the pin in b's frame
     bool originAtPin = false;   ///< b's frame origin is the pin (pinOnBody zero)
+    BodyWeight weight;          ///< b's
 };
 
 bool matchCrank(const ClosedFormLayout& layout);
@@ -137,6 +155,7 @@ struct RRRTerms {
     double sigma = 1.0;         ///< branch
     bool keepAngleI = true, keepAngleJ = true;
     bool iOriginAtA = false, jOriginAtC = false;  ///< the body's frame origin is its pin (no arm to turn)
+    BodyWeight weightI, weightJ;
 };
 
 bool matchRRR(const ClosedFormLayout& layout);

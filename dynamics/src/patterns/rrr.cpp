@@ -146,8 +146,8 @@ bool rrrBackward(const RRRTerms& t, std::span<const BodyState> bodies, std::span
     const Vec2 rc = t.jOriginAtC ? Vec2(bj.r - B) : bj.turn(t.BtoC);
     const double det = cross(ra, rc);
     if (!(std::abs(det * t.invL1L2) > kClosedFormSingularSine)) return false;
-    const Wrench wi = effective[t.i];
-    const Wrench wj = effective[t.j];
+    const Wrench wi = weighed(t.weightI, bi, effective[t.i]);
+    const Wrench wj = weighed(t.weightJ, bj, effective[t.j]);
     const Vec2 F = wi.force + wj.force;
     // Moments about B: of i (fA and W_i), of j (fC = −F − fA and W_j).
     const double p = -(wi.moment + cross(bi.r - B, wi.force));
