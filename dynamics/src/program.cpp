@@ -148,10 +148,13 @@ patterns::BodyWeight bodyWeight(const detail::ProgramData& p, std::uint32_t body
 {
     const Link& link = p.mechanism.links()[body];
     patterns::BodyWeight w;
-    w.weighed = link.mass.has_value() && p.mode != AnalysisMode::kinematic;
-    w.inertial = p.mode == AnalysisMode::kinetostatic;
-    if (link.mass) w.term = {body, link.mass->mass, link.mass->com - link.origin, link.mass->inertia};
-    w.gravity = p.mechanism.gravity();
+    if (!link.mass || p.mode == AnalysisMode::kinematic) return w;
+    w.weight = link.mass->mass * p.mechanism.gravity();
+    w.com = link.mass->com - link.origin;
+    if (p.mode == AnalysisMode::kinetostatic) {
+        w.inertialMass = link.mass->mass;
+        w.inertia = link.mass->inertia;
+    }
     return w;
 }
 

@@ -95,20 +95,23 @@ struct ForwardResult {
     bool handOver = false;
 };
 
-/// A body's gravity and inertia, added by its group's kernel (addMassWrench's terms,
-/// fixed per program: nothing in kinematic mode or for a massless body).
+/// A body's gravity and inertia, added by its group's kernel: addMassWrench's terms fixed
+/// per program (zero for a massless body, the inertial ones zero unless kinetostatic).
 struct BodyWeight {
-    bool weighed = false;
-    bool inertial = false;  ///< kinetostatic mode: the d'Alembert force and couple too
-    MassTerm term;
-    Vec2 gravity{0.0, 0.0};
+    Vec2 weight{0.0, 0.0};      ///< m·g (zero in kinematic mode)
+    double inertialMass = 0.0;  ///< m in kinetostatic mode, else 0
+    double inertia = 0.0;       ///< I_G in kinetostatic mode, else 0
+    Vec2 com{0.0, 0.0};         ///< G − r in the body's frame
 };
 
-/// `wrench` with the body's gravity and inertia added (the order of addMassWrench on the
-/// effective wrench: the same sums).
-inline Wrench weighed(const BodyWeight& weight, const BodyState& body, Wrench wrench)
+/// `wrench` with the body's gravity and inertia added: force m(g − a_G) at G and couple
+/// −I·α, reduced to the frame origin (addMassWrench's sums, without its branches).
+inline Wrench weighed(const BodyWeight& w, const BodyState& body, Wrench wrench)
 {
-    if (weight.weighed) addMassWrench(weight.term, body, weight.gravity, weight.inertial, wrench);
+    const Vec2 arm = body.turn(w.com);  // G − r
+    const Vec2 force = w.weight - w.inertialMass * (body.a + body.alpha * perp(arm) - body.omega * body.omega * arm);
+    wrench.force += force;
+    wrench.moment += -w.inertia * body.alpha + cross(arm, force);
     return wrench;
 }
 
