@@ -1,8 +1,10 @@
 // analyze() on threads (AnalysisOptions::threads): every recorded number and status bitwise
-// the serial run's, for every sample and method, through failures and dead points. Runs
-// under ThreadSanitizer (preset tsan).
+// the serial run's, for every sample and method, through failures and dead points; without
+// the steps kept (AnalysisOptions::keepSteps), the same summaries. Runs under
+// ThreadSanitizer (preset tsan).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <fstream>
@@ -11,6 +13,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dyad/core/load.hpp"
@@ -60,23 +63,26 @@ bool same(const ForceStep& a, const ForceStep& b)
            same(a.virtualPowerResidual, b.virtualPowerResidual);
 }
 
-/// Every recorded number and status of two analyses, bitwise; the step of a mismatch in CHECKs.
-void checkSame(const Analysis& serial, const Analysis& threaded)
+/// What two analyses hold beside their steps (the summaries, failures, pairs and dead
+/// points), bitwise.
+void checkSameSummaries(const Analysis& serial, const Analysis& threaded)
 {
-    REQUIRE(serial.steps.size() == threaded.steps.size());
     REQUIRE(serial.sets.size() == threaded.sets.size());
-    for (std::size_t k = 0; k < serial.steps.size(); ++k) {
-        CAPTURE(k);
-        const AnalysisStep& a = serial.steps[k];
-        const AnalysisStep& b = threaded.steps[k];
-        REQUIRE(same(a.coordinates, b.coordinates));
-        REQUIRE(same(a.kinematics, b.kinematics));
-        REQUIRE(same(a.bodies, b.bodies));
-        REQUIRE(a.forces.size() == b.forces.size());
-        for (std::size_t s = 0; s < a.forces.size(); ++s) {
-            CAPTURE(s);
-            REQUIRE(same(a.forces[s], b.forces[s]));
-        }
+    CHECK(serial.stepCount == threaded.stepCount);
+    REQUIRE(serial.failures.size() == threaded.failures.size());
+    for (std::size_t f = 0; f < serial.failures.size(); ++f) {
+        CHECK(serial.failures[f].first == threaded.failures[f].first);
+        CHECK(same(serial.failures[f].second, threaded.failures[f].second));
+    }
+    REQUIRE(serial.summaries.size() == threaded.summaries.size());
+    for (std::size_t s = 0; s < serial.summaries.size(); ++s) {
+        const SetSummary& a = serial.summaries[s];
+        const SetSummary& b = threaded.summaries[s];
+        CHECK(same(a.minEffort, b.minEffort));
+        CHECK(same(a.maxEffort, b.maxEffort));
+        CHECK(same(a.maxVirtualPowerResidual, b.maxVirtualPowerResidual));
+        CHECK(a.solvedSteps == b.solvedSteps);
+        CHECK(a.deadPointSteps == b.deadPointSteps);
     }
     REQUIRE(serial.pairs.size() == threaded.pairs.size());
     for (std::size_t p = 0; p < serial.pairs.size(); ++p) {
@@ -103,6 +109,67 @@ void checkSame(const Analysis& serial, const Analysis& threaded)
     }
 }
 
+/// The summaries and failures of an analysis with its steps kept against the same read
+/// off its steps: the extremes of the solved efforts, the largest residual, the counts.
+void checkSummariesOfSteps(const Analysis& analysis)
+{
+    REQUIRE(analysis.stepCount == analysis.steps.size());
+    std::vector<std::pair<std::size_t, Outcome>> failures;
+    for (std::size_t k = 0; k < analysis.steps.size(); ++k)
+        if (!analysis.steps[k].kinematics.ok()) failures.emplace_back(k, analysis.steps[k].kinematics);
+    REQUIRE(failures.size() == analysis.failures.size());
+    for (std::size_t f = 0; f < failures.size(); ++f) {
+        CHECK(failures[f].first == analysis.failures[f].first);
+        CHECK(same(failures[f].second, analysis.failures[f].second));
+    }
+    for (std::size_t s = 0; s < analysis.summaries.size(); ++s) {
+        CAPTURE(s);
+        const std::size_t n = analysis.sets[s].actuators.size();
+        std::vector<std::optional<double>> low(n), high(n);
+        std::optional<double> residual;
+        std::size_t solved = 0, dead = 0;
+        for (const AnalysisStep& step : analysis.steps) {
+            if (step.forces.size() <= s) continue;
+            const ForceStep& f = step.forces[s];
+            solved += f.outcome.ok() ? 1 : 0;
+            dead += f.outcome.status == StepStatus::deadPoint ? 1 : 0;
+            if (f.virtualPowerResidual) residual = std::max(residual.value_or(0.0), *f.virtualPowerResidual);
+            for (std::size_t a = 0; a < n; ++a) {
+                if (!f.efforts[a]) continue;
+                if (!low[a] || *f.efforts[a] < *low[a]) low[a] = f.efforts[a];
+                if (!high[a] || *f.efforts[a] > *high[a]) high[a] = f.efforts[a];
+            }
+        }
+        const SetSummary& summary = analysis.summaries[s];
+        CHECK(same(summary.minEffort, low));
+        CHECK(same(summary.maxEffort, high));
+        CHECK(same(summary.maxVirtualPowerResidual, residual));
+        CHECK(summary.solvedSteps == solved);
+        CHECK(summary.deadPointSteps == dead);
+    }
+}
+
+/// Every recorded number and status of two analyses, bitwise; the step of a mismatch in CHECKs.
+void checkSame(const Analysis& serial, const Analysis& threaded)
+{
+    REQUIRE(serial.steps.size() == threaded.steps.size());
+    REQUIRE(serial.sets.size() == threaded.sets.size());
+    for (std::size_t k = 0; k < serial.steps.size(); ++k) {
+        CAPTURE(k);
+        const AnalysisStep& a = serial.steps[k];
+        const AnalysisStep& b = threaded.steps[k];
+        REQUIRE(same(a.coordinates, b.coordinates));
+        REQUIRE(same(a.kinematics, b.kinematics));
+        REQUIRE(same(a.bodies, b.bodies));
+        REQUIRE(a.forces.size() == b.forces.size());
+        for (std::size_t s = 0; s < a.forces.size(); ++s) {
+            CAPTURE(s);
+            REQUIRE(same(a.forces[s], b.forces[s]));
+        }
+    }
+    checkSameSummaries(serial, threaded);
+}
+
 /// What the comparison must have seen for the threads to have mattered: statuses other than
 /// ok, counted over the steps and sets.
 struct Seen {
@@ -125,11 +192,22 @@ Seen analyzeOnThreads(const Mechanism& mechanism, Method method)
         }
     }
     seen.deadPoints += serial.deadPoints.size();
+    checkSummariesOfSteps(serial);
     for (unsigned threads : {2u, 0u}) {
         CAPTURE(threads);
         AnalysisOptions options = serialOptions;
         options.threads = threads;
         checkSame(serial, analyze(mechanism, options));
+    }
+    // Without the steps kept: no step, the same summaries on any thread count.
+    for (unsigned threads : {1u, 2u}) {
+        CAPTURE(threads);
+        AnalysisOptions options = serialOptions;
+        options.threads = threads;
+        options.keepSteps = false;
+        const Analysis summaries = analyze(mechanism, options);
+        CHECK(summaries.steps.empty());
+        checkSameSummaries(serial, summaries);
     }
     return seen;
 }

@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <string>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <random>
 #include <set>
+#include <sstream>
 #include <numbers>
 #include <stdexcept>
 #include <tuple>
@@ -21,6 +23,7 @@
 #include "dyad/core/load.hpp"
 #include "dyad/assur/kinematics.hpp"
 #include "dyad/assur/sweep.hpp"
+#include "dyad/dynamics/analysis.hpp"
 #include "dyad/dynamics/kinetostatics.hpp"
 #include "dyad/dynamics/program.hpp"
 #include "support/builder.hpp"
@@ -687,5 +690,46 @@ TEST_CASE("storeSteps = false: no steps kept, the same states and outcomes throu
     for (std::size_t k = 0; k < seen[0].size(); ++k) {
         CHECK(positionDifference(seen[0][k], seen[1][k]) == 0.0);
         CHECK(describe(results[1].steps[k].outcome) == outcomes[1][k]);
+    }
+}
+
+TEST_CASE("analyze without the steps kept: no allocation per step (the same at N and 2N steps)")
+{
+    std::ifstream in(std::string(DYAD_SAMPLES_DIR) + "/fourbar.yaml");
+    REQUIRE(in);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string model = text.str();
+    const std::size_t at = model.find("steps: 49");
+    REQUIRE(at != std::string::npos);
+    const auto withSteps = [&](int steps) {
+        std::string changed = model;
+        changed.replace(at, 9, "steps: " + std::to_string(steps));
+        return loadMechanismFromString(changed, "fourbar.yaml");
+    };
+    // The paper's four-bar with both actuators (two force plans, one pair, the cylinder's
+    // unit-rate solve), over several blocks of the force pass.
+    const Mechanism shorter = withSteps(2000), longer = withSteps(4000);
+    for (Method method : {Method::plan, Method::numeric, Method::global}) {
+        const std::string methodName(toString(method));
+        CAPTURE(methodName);
+        AnalysisOptions options;
+        options.method = method;
+        options.threads = 1;
+        options.keepSteps = false;
+        Analysis analysis = analyze(shorter, options);  // warm-up: what the first call sets up once
+        const long atShorter = allocationsIn([&] { analysis = analyze(shorter, options); });
+        CHECK(analysis.stepCount == 2000);
+        REQUIRE(analysis.failures.empty());
+        REQUIRE(analysis.summaries.size() == 2);
+        CHECK(analysis.summaries[1].solvedSteps == 2000);
+        const long atLonger = allocationsIn([&] { analysis = analyze(longer, options); });
+        CHECK(analysis.summaries[1].solvedSteps == 4000);
+        CHECK(atShorter > 0);
+        CHECK(atLonger == atShorter);
+        // The steps kept: every step holds its own vectors.
+        options.keepSteps = true;
+        const long kept = allocationsIn([&] { analysis = analyze(shorter, options); });
+        CHECK(kept > atShorter + 2000);
     }
 }

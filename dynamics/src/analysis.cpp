@@ -103,40 +103,6 @@ std::optional<double> rateSignMeasure(const ForceStep& f, std::size_t actuators,
     return determinant;
 }
 
-/// The dead points of set `s` over the sweep (DeadPoint): at the steps whose status says so,
-/// and between two steps where the rate measure changes sign.
-void findDeadPoints(Analysis& analysis, std::size_t s, std::span<const double> motionScales,
-                    std::span<const double> setScales)
-{
-    const std::size_t n = analysis.sets[s].actuators.size();
-    const auto forceAt = [&](std::size_t k) -> const ForceStep* {
-        const AnalysisStep& step = analysis.steps[k];
-        return step.kinematics.ok() && step.forces.size() > s ? &step.forces[s] : nullptr;
-    };
-    const auto isDead = [&](const ForceStep* f) { return f && f->outcome.status == StepStatus::deadPoint; };
-    for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
-        const ForceStep* here = forceAt(k);
-        if (isDead(here)) {
-            const double measure = n == 1 && !here->rateRatios.empty() ? here->rateRatios[0] : here->rateConditioning;
-            analysis.deadPoints.push_back({s, k, false, 0.0, analysis.steps[k].coordinates, measure, measure});
-            continue;
-        }
-        if (k + 1 >= analysis.steps.size()) continue;
-        const ForceStep* next = forceAt(k + 1);
-        if (!here || !next || isDead(next)) continue;
-        const auto m0 = rateSignMeasure(*here, n, motionScales, setScales);
-        const auto m1 = rateSignMeasure(*next, n, motionScales, setScales);
-        if (!m0 || !m1 || !(*m0 * *m1 < 0.0)) continue;
-        // The zero of the straight line through (k, m0) and (k + 1, m1).
-        const double t = *m0 / (*m0 - *m1);
-        const std::vector<double>& x0 = analysis.steps[k].coordinates;
-        const std::vector<double>& x1 = analysis.steps[k + 1].coordinates;
-        std::vector<double> x(x0.size());
-        for (std::size_t d = 0; d < x.size(); ++d) x[d] = x0[d] + t * (x1[d] - x0[d]);
-        analysis.deadPoints.push_back({s, k, true, t, std::move(x), *m0, *m1});
-    }
-}
-
 }  // namespace
 
 std::optional<double> convertEffort(double effort, double rateFrom, double rateTo, double tolerance)
@@ -294,9 +260,53 @@ struct SetSolver {
 /// every set and measures the block's pair differences.
 constexpr std::size_t kForceBlock = 256;
 
+/// A value's extremes over a run of steps. A NaN is kept (min and max both NaN) once met:
+/// merging the runs of consecutive blocks in order gives the extremes of the whole run,
+/// whatever the blocks (the first value reaching the minimum or maximum is the one kept).
+struct Extremes {
+    double min = 0.0, max = 0.0;
+    bool any = false;
+
+    void add(double v)
+    {
+        if (!any || std::isnan(v)) {
+            if (!any || !std::isnan(min)) min = max = v;
+            any = true;
+            return;
+        }
+        if (std::isnan(min)) return;
+        if (v < min) min = v;
+        if (v > max) max = v;
+    }
+    void merge(const Extremes& other)
+    {
+        if (!other.any) return;
+        if (!any) {
+            *this = other;
+            return;
+        }
+        if (std::isnan(min)) return;
+        if (std::isnan(other.min)) {
+            *this = other;
+            return;
+        }
+        if (other.min < min) min = other.min;
+        if (other.max > max) max = other.max;
+    }
+};
+
+/// What the dead-point search reads of one set at one step (findDeadPoints).
+struct RateTrace {
+    bool solved = false;         ///< the step's kinematics solved (its forces were solved)
+    bool dead = false;           ///< the forces' status is deadPoint
+    double deadMeasure = 0.0;    ///< the rate ratio (1 DOF, rates solved) or the rate conditioning
+    std::optional<double> sign;  ///< rateSignMeasure
+};
+
 /// The sweep's shared part: the sets' solvers, the motion drivers' units, and the buffers
 /// of the unit-rate velocity solves, which read the sweep's Data and so run on the
-/// sweep's thread.
+/// sweep's thread. Without the steps kept (AnalysisOptions::keepSteps), the force pass
+/// reads the motion from flat arrays sized once for the sweep.
 struct Sweep {
     const Mechanism& mechanism;
     Analysis& analysis;
@@ -312,13 +322,31 @@ struct Sweep {
     /// recorded bodies and `driverValues` (by step, dof values each).
     bool ratesWithForces = false;
     std::vector<double> driverValues;
+    bool keepSteps = true;
+    std::size_t steps = 0;
+    std::size_t links = 0;            ///< bodies per step (ground included)
+    std::vector<char> solved;         ///< by step: the kinematics solved
+    std::vector<BodyState> bodies;    ///< without the steps kept: by step, `links` each
+    std::vector<std::size_t> rateAt;  ///< by set: its offset in a step's rates (n·dof values each)
+    std::size_t rateWidth = 0;        ///< a step's rates of every set
+    /// Without the steps kept and with the rates solved on the sweep's thread: by step, the
+    /// rates of every set (rateAt) and whether each set's were solved (by step, then set).
+    std::vector<double> recordedRates;
+    std::vector<char> ratesSolved;
+    std::vector<ForceStep> recordScratch;  ///< the sweep thread's rates before they are stored
+    std::vector<RateTrace> traces;         ///< by step, then set
+    std::vector<std::size_t> effortAt;     ///< by set: its offset in a block's effort extremes
+    std::size_t effortCount = 0;           ///< the actuators of every set
 
-    Sweep(const Mechanism& m, Analysis& a)
+    Sweep(const Mechanism& m, Analysis& a, bool keep, std::size_t stepCount, bool forces)
         : mechanism(m),
           analysis(a),
           rateBuffer(m, a.motionPlan),
           unit(a.motionPlan.actuators.size(), 0.0),
-          zeros(a.motionPlan.actuators.size(), 0.0)
+          zeros(a.motionPlan.actuators.size(), 0.0),
+          keepSteps(keep),
+          steps(stepCount),
+          links(rateBuffer.bodies.size())
     {
         const std::vector<ActuatorId>& drivers = a.motionPlan.actuators;
         for (ActuatorId id : drivers) motionScales.push_back(coordinateScale(m, id));
@@ -328,11 +356,34 @@ struct Sweep {
             for (std::size_t second = first + 1; second < a.sets.size(); ++second) pairs.emplace_back(first, second);
         ratesWithForces = std::none_of(a.motionPlan.groups.begin(), a.motionPlan.groups.end(),
                                        [](const Group& g) { return g.solver == SolverKind::numeric; });
+        for (const SetSolver& solver : sets) {
+            rateAt.push_back(rateWidth);
+            rateWidth += solver.rows.size() * drivers.size();
+            effortAt.push_back(effortCount);
+            effortCount += solver.rows.size();
+        }
+        solved.assign(steps, 0);
+        if (!forces) return;
+        traces.resize(steps * sets.size());
+        if (ratesWithForces) driverValues.assign(steps * drivers.size(), 0.0);
+        if (keepSteps) return;
+        bodies.resize(steps * links);
+        if (ratesWithForces) return;
+        recordedRates.assign(steps * rateWidth, 0.0);
+        ratesSolved.assign(steps * sets.size(), 0);
+        recordScratch.resize(sets.size());
+    }
+
+    [[nodiscard]] std::span<const BodyState> bodiesAt(std::size_t k) const
+    {
+        if (keepSteps) return analysis.steps[k].bodies;
+        return std::span<const BodyState>(bodies).subspan(k * links, links);
     }
 };
 
 /// One thread's workspace of the force pass: per set a program state and the rate matrix
-/// of the current step; the motion set's efforts at this step.
+/// of the current step; the motion set's efforts at this step; without the steps kept,
+/// the forces of the current step (reused from step to step).
 struct ForceWorkspace {
     std::vector<ProgramState> states;
     std::vector<Eigen::MatrixXd> rates;
@@ -341,32 +392,71 @@ struct ForceWorkspace {
     Data rateBuffer;            ///< the unit-rate solves' buffers (Sweep::ratesWithForces)
     std::vector<double> unit;
     Eigen::MatrixXd unitRates;
+    std::vector<ForceStep> forces;  ///< by set, without the steps kept
 
     explicit ForceWorkspace(const Sweep& sweep)
         : rates(sweep.sets.size()),
           motionEfforts(sweep.motionScales.size(), 0.0),
           rateBuffer(sweep.mechanism, sweep.analysis.motionPlan),
-          unit(sweep.motionScales.size(), 0.0)
+          unit(sweep.motionScales.size(), 0.0),
+          forces(sweep.keepSteps ? 0 : sweep.sets.size())
     {
         states.reserve(sweep.sets.size());
         for (const SetSolver& solver : sweep.sets) states.emplace_back(solver.program);
     }
 };
 
-/// What a block of steps contributes to the comparisons: the largest reaction magnitude of
-/// its solved force steps, and per pair the steps compared and the largest differences.
+/// What a block of steps contributes to the comparisons and the sets' summaries: the
+/// largest reaction magnitude of its solved force steps; per pair the steps compared and
+/// the largest differences; per set its efforts' and residuals' extremes and its step
+/// counts. Views into BlockStorage (sized once for the sweep).
 struct BlockSummary {
     double largestReaction = 0.0;
-    std::vector<std::size_t> compared;               ///< by pair
-    std::vector<std::vector<double>> maxDifference;  ///< by pair, by JointId
+    std::span<std::size_t> compared;   ///< by pair
+    std::span<double> maxDifference;   ///< by pair, then JointId
+    std::span<Extremes> efforts;       ///< by set, then set actuator (Sweep::effortAt)
+    std::span<Extremes> residuals;     ///< by set: the virtual-power residual
+    std::span<std::size_t> solved;     ///< by set: steps whose forces solved
+    std::span<std::size_t> deadSteps;  ///< by set: steps at a dead point
+};
+
+/// The arrays behind every block's BlockSummary.
+struct BlockStorage {
+    std::vector<std::size_t> counts;
+    std::vector<double> differences;
+    std::vector<Extremes> extremes;
+
+    BlockStorage(const Sweep& sweep, std::vector<BlockSummary>& blocks)
+    {
+        const std::size_t pairs = sweep.pairs.size(), joints = sweep.mechanism.joints().size();
+        const std::size_t sets = sweep.sets.size();
+        const std::size_t countsPerBlock = pairs + 2 * sets, extremesPerBlock = sweep.effortCount + sets;
+        counts.assign(blocks.size() * countsPerBlock, 0);
+        differences.assign(blocks.size() * pairs * joints, 0.0);
+        extremes.assign(blocks.size() * extremesPerBlock, Extremes{});
+        for (std::size_t b = 0; b < blocks.size(); ++b) {
+            const std::span<std::size_t> blockCounts = std::span(counts).subspan(b * countsPerBlock, countsPerBlock);
+            const std::span<Extremes> blockExtremes =
+                std::span(extremes).subspan(b * extremesPerBlock, extremesPerBlock);
+            blocks[b].compared = blockCounts.subspan(0, pairs);
+            blocks[b].solved = blockCounts.subspan(pairs, sets);
+            blocks[b].deadSteps = blockCounts.subspan(pairs + sets, sets);
+            blocks[b].maxDifference = std::span(differences).subspan(b * pairs * joints, pairs * joints);
+            blocks[b].efforts = blockExtremes.subspan(0, sweep.effortCount);
+            blocks[b].residuals = blockExtremes.subspan(sweep.effortCount, sets);
+        }
+    }
 };
 
 /// The virtual-power conversion of the motion's efforts to one set (convertEfforts): its
-/// rate conditioning, whether it is regular, and the converted efforts.
+/// rate conditioning, whether it is regular, and the converted efforts (one DOF: `scalar`,
+/// without a vector).
 struct Conversion {
     bool ok = false;
     double rateConditioning = 1.0;
-    std::vector<std::optional<double>> efforts;
+    std::vector<std::optional<double>> efforts;  ///< n DOF
+    bool isScalar = false;
+    double scalar = 0.0;  ///< one DOF: the converted effort
 };
 
 /// convertEfforts for one DOF without an SVD or an LU: R̂ = r·s_from/s_to, conditioning
@@ -374,6 +464,7 @@ struct Conversion {
 Conversion convertScalar(double effort, double rate, double scaleFrom, double scaleTo)
 {
     Conversion result;
+    result.isScalar = true;
     const double scaled = rate * scaleFrom / scaleTo;
     double measure = 0.0;
     if (std::isfinite(scaled)) {
@@ -385,7 +476,7 @@ Conversion convertScalar(double effort, double rate, double scaleFrom, double sc
     const double y = effort * scaleFrom / scaled;
     if (!std::isfinite(y)) return result;
     result.ok = true;
-    result.efforts.assign(1, y / scaleTo);
+    result.scalar = y / scaleTo;
     return result;
 }
 
@@ -396,7 +487,11 @@ Conversion convertToSet(const Sweep& sweep, const ForceWorkspace& workspace, std
     const SetSolver& solver = sweep.sets[s];
     if (rates.size() == 1) return convertScalar(from[0], rates(0, 0), sweep.motionScales[0], solver.scales[0]);
     EffortConversion conversion = convertEfforts(from, rates, sweep.motionScales, solver.scales, kDeadPointRatio);
-    return {conversion.outcome.ok(), conversion.rateConditioning, std::move(conversion.efforts)};
+    Conversion result;
+    result.ok = conversion.outcome.ok();
+    result.rateConditioning = conversion.rateConditioning;
+    result.efforts = std::move(conversion.efforts);
+    return result;
 }
 
 /// Virtual power per unit rate of each motion driver i: Σ_k τ_k·R_ki = τ_motion,i (made
@@ -420,19 +515,18 @@ double virtualPowerResidual(const Sweep& sweep, const ForceWorkspace& workspace,
 
 /// ∂x_set/∂x_motion of every set at this step, from velocity solves at unit rate of each
 /// motion driver — the distribution of virtual displacements (paper §2.1); the motion
-/// set's is I. Recorded in ForceStep::rates (left empty where the velocity solve failed).
-/// In the positions `bodies` and driver coordinates `x` of the step (`factorized`: as
-/// rateMatrix), with the buffers given.
+/// set's is I. Recorded in ForceStep::rates of `forces` (by set; left empty where the
+/// velocity solve failed). In the positions `bodies` and driver coordinates `x` of the
+/// step (`factorized`: as rateMatrix), with the buffers given.
 void recordRates(const Sweep& sweep, std::span<const BodyState> bodies, std::span<const double> x,
                  const Data* factorized, Data& buffer, std::vector<double>& unit, Eigen::MatrixXd& unitRates,
-                 AnalysisStep& step)
+                 std::span<ForceStep> forces)
 {
     const std::size_t dof = sweep.motionScales.size();
-    step.forces.resize(sweep.sets.size());
     for (std::size_t s = 0; s < sweep.sets.size(); ++s) {
         const SetSolver& solver = sweep.sets[s];
         const std::size_t n = solver.rows.size();
-        std::vector<double>& rates = step.forces[s].rates;
+        std::vector<double>& rates = forces[s].rates;
         if (solver.isMotion) {
             rates.assign(n * dof, 0.0);
             for (std::size_t k = 0; k < std::min(n, dof); ++k) rates[k * dof + k] = 1.0;
@@ -440,8 +534,10 @@ void recordRates(const Sweep& sweep, std::span<const BodyState> bodies, std::spa
         }
         if (!rateMatrix(sweep.mechanism, sweep.analysis.motionPlan, bodies, x, factorized, solver.rows, buffer, unit,
                         unitRates)
-                 .ok())
+                 .ok()) {
+            rates.clear();
             continue;
+        }
         rates.resize(n * dof);
         for (std::size_t k = 0; k < n; ++k)
             for (std::size_t i = 0; i < dof; ++i)
@@ -464,6 +560,9 @@ void solveSet(const Sweep& sweep, ForceWorkspace& workspace, std::size_t s, std:
     force.reactions.assign(state.reactions().begin(), state.reactions().end());
     const bool ratesSolved = !force.rates.empty();
     const bool square = n == dof;
+    force.rateRatios.clear();
+    force.rateConditioning = 1.0;
+    force.virtualPowerResidual.reset();
     Conversion conversion;
     if (ratesSolved) {
         Eigen::MatrixXd& rates = workspace.rates[s];
@@ -491,7 +590,9 @@ void solveSet(const Sweep& sweep, ForceWorkspace& workspace, std::size_t s, std:
         workspace.motionSolved = true;
     }
     const bool compared = workspace.motionSolved && solved && ratesSolved && square;
-    if (compared && conversion.ok)
+    if (compared && conversion.ok && conversion.isScalar)
+        force.convertedEfforts.assign(1, conversion.scalar);
+    else if (compared && conversion.ok)
         force.convertedEfforts = std::move(conversion.efforts);
     else
         force.convertedEfforts.assign(n, std::nullopt);
@@ -504,51 +605,104 @@ void solveSet(const Sweep& sweep, ForceWorkspace& workspace, std::size_t s, std:
 void recordStep(Sweep& sweep, int k, const Data& data, const Outcome& outcome, bool forces)
 {
     const Mechanism& mechanism = sweep.mechanism;
-    AnalysisStep& step = sweep.analysis.steps[static_cast<std::size_t>(k)];
-    step.coordinates.resize(mechanism.motion().drivers.size());
-    for (std::size_t d = 0; d < step.coordinates.size(); ++d) step.coordinates[d] = mechanism.motion().coordinate(d, k);
-    step.kinematics = outcome;
-    step.bodies = data.bodies;
+    const auto index = static_cast<std::size_t>(k);
+    sweep.solved[index] = outcome.ok() ? 1 : 0;
+    if (!outcome.ok()) sweep.analysis.failures.emplace_back(index, outcome);
+    AnalysisStep* step = sweep.keepSteps ? &sweep.analysis.steps[index] : nullptr;
+    if (step) {
+        step->coordinates.resize(mechanism.motion().drivers.size());
+        for (std::size_t d = 0; d < step->coordinates.size(); ++d)
+            step->coordinates[d] = mechanism.motion().coordinate(d, k);
+        step->kinematics = outcome;
+        step->bodies = data.bodies;
+    }
     if (!forces || !outcome.ok()) return;
+    if (!step)
+        std::copy(data.bodies.begin(), data.bodies.end(),
+                  sweep.bodies.begin() + static_cast<std::ptrdiff_t>(index * sweep.links));
+    const std::size_t dof = sweep.motionScales.size();
+    if (sweep.ratesWithForces) {
+        std::copy(data.x.begin(), data.x.end(), sweep.driverValues.begin() + static_cast<std::ptrdiff_t>(index * dof));
+        return;
+    }
+    // The numeric groups' factorizations at this step are in the sweep's Data.
+    if (step) {
+        step->forces.resize(sweep.sets.size());
+        recordRates(sweep, data.bodies, data.x, &data, sweep.rateBuffer, sweep.unit, sweep.rates, step->forces);
+        return;
+    }
+    recordRates(sweep, data.bodies, data.x, &data, sweep.rateBuffer, sweep.unit, sweep.rates, sweep.recordScratch);
+    for (std::size_t s = 0; s < sweep.sets.size(); ++s) {
+        const std::vector<double>& rates = sweep.recordScratch[s].rates;
+        sweep.ratesSolved[index * sweep.sets.size() + s] = rates.empty() ? 0 : 1;
+        std::copy(rates.begin(), rates.end(),
+                  sweep.recordedRates.begin() + static_cast<std::ptrdiff_t>(index * sweep.rateWidth + sweep.rateAt[s]));
+    }
+}
+
+/// The forces of step k under every set (the step's rates first, where they were not
+/// recorded with the step), in `forces` (by set).
+void solveStep(const Sweep& sweep, ForceWorkspace& workspace, std::size_t k, std::span<const BodyState> bodies,
+               std::span<ForceStep> forces)
+{
     const std::size_t dof = sweep.motionScales.size();
     if (sweep.ratesWithForces)
-        std::copy(data.x.begin(), data.x.end(),
-                  sweep.driverValues.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(k) * dof));
-    else  // the numeric groups' factorizations at this step are in the sweep's Data
-        recordRates(sweep, data.bodies, data.x, &data, sweep.rateBuffer, sweep.unit, sweep.rates, step);
+        recordRates(sweep, bodies, std::span<const double>(sweep.driverValues).subspan(k * dof, dof), nullptr,
+                    workspace.rateBuffer, workspace.unit, workspace.unitRates, forces);
+    else if (!sweep.keepSteps)
+        for (std::size_t s = 0; s < sweep.sets.size(); ++s) {
+            std::vector<double>& rates = forces[s].rates;
+            if (sweep.ratesSolved[k * sweep.sets.size() + s] == 0) {
+                rates.clear();
+                continue;
+            }
+            const auto from =
+                sweep.recordedRates.begin() + static_cast<std::ptrdiff_t>(k * sweep.rateWidth + sweep.rateAt[s]);
+            rates.assign(from, from + static_cast<std::ptrdiff_t>(sweep.sets[s].rows.size() * dof));
+        }
+    workspace.motionSolved = false;
+    for (std::size_t s = 0; s < forces.size(); ++s) solveSet(sweep, workspace, s, bodies, forces[s]);
 }
 
 /// The forces of steps [begin, end) under every set (the steps recorded with their rates),
-/// and what the block contributes to the pair comparisons. Each step depends on its own
-/// motion only: any split of the steps into blocks and threads gives the same values.
-void solveBlock(const Sweep& sweep, ForceWorkspace& workspace, std::size_t begin, std::size_t end,
-                BlockSummary& summary)
+/// and what the block contributes to the pair comparisons and the sets' summaries. Each
+/// step depends on its own motion only: any split of the steps into blocks and threads
+/// gives the same values.
+void solveBlock(Sweep& sweep, ForceWorkspace& workspace, std::size_t begin, std::size_t end, BlockSummary& summary)
 {
     const Mechanism& mechanism = sweep.mechanism;
     const double length = mechanism.lengthScale();
     const std::size_t joints = mechanism.joints().size();
-    summary.compared.assign(sweep.pairs.size(), 0);
-    summary.maxDifference.assign(sweep.pairs.size(), std::vector<double>(joints, 0.0));
+    const std::size_t setCount = sweep.sets.size();
     for (std::size_t k = begin; k < end; ++k) {
-        AnalysisStep& step = sweep.analysis.steps[k];
-        if (!step.kinematics.ok()) continue;
-        if (sweep.ratesWithForces) {
-            const std::size_t dof = sweep.motionScales.size();
-            recordRates(sweep, step.bodies, std::span<const double>(sweep.driverValues).subspan(k * dof, dof), nullptr,
-                        workspace.rateBuffer, workspace.unit, workspace.unitRates, step);
+        if (sweep.solved[k] == 0) continue;
+        if (sweep.keepSteps && sweep.ratesWithForces) sweep.analysis.steps[k].forces.resize(setCount);
+        const std::span<ForceStep> forces = sweep.keepSteps ? std::span<ForceStep>(sweep.analysis.steps[k].forces)
+                                                            : std::span<ForceStep>(workspace.forces);
+        solveStep(sweep, workspace, k, sweep.bodiesAt(k), forces);
+        for (std::size_t s = 0; s < setCount; ++s) {
+            const ForceStep& f = forces[s];
+            const std::size_t n = sweep.sets[s].rows.size();
+            RateTrace& trace = sweep.traces[k * setCount + s];
+            trace.solved = true;
+            trace.dead = f.outcome.status == StepStatus::deadPoint;
+            trace.deadMeasure = n == 1 && !f.rateRatios.empty() ? f.rateRatios[0] : f.rateConditioning;
+            trace.sign = rateSignMeasure(f, n, sweep.motionScales, sweep.sets[s].scales);
+            if (trace.dead) ++summary.deadSteps[s];
+            if (f.virtualPowerResidual) summary.residuals[s].add(*f.virtualPowerResidual);
+            if (!f.outcome.ok()) continue;
+            ++summary.solved[s];
+            for (std::size_t a = 0; a < n; ++a)
+                if (f.efforts[a]) summary.efforts[sweep.effortAt[s] + a].add(*f.efforts[a]);
+            for (const JointReaction& r : f.reactions)
+                summary.largestReaction = std::max(summary.largestReaction, reactionMagnitude(r, length));
         }
-        workspace.motionSolved = false;
-        for (std::size_t s = 0; s < step.forces.size(); ++s) solveSet(sweep, workspace, s, step.bodies, step.forces[s]);
-        for (const ForceStep& f : step.forces)
-            if (f.outcome.ok())
-                for (const JointReaction& r : f.reactions)
-                    summary.largestReaction = std::max(summary.largestReaction, reactionMagnitude(r, length));
         for (std::size_t p = 0; p < sweep.pairs.size(); ++p) {
-            const ForceStep& fa = step.forces[sweep.pairs[p].first];
-            const ForceStep& fb = step.forces[sweep.pairs[p].second];
+            const ForceStep& fa = forces[sweep.pairs[p].first];
+            const ForceStep& fb = forces[sweep.pairs[p].second];
             if (!fa.outcome.ok() || !fb.outcome.ok()) continue;
             ++summary.compared[p];
-            std::vector<double>& maxDifference = summary.maxDifference[p];
+            const std::span<double> maxDifference = summary.maxDifference.subspan(p * joints, joints);
             for (std::size_t j = 0; j < joints; ++j) {
                 const JointReaction& ra = fa.reactions[j];
                 const JointReaction& rb = fb.reactions[j];
@@ -556,6 +710,63 @@ void solveBlock(const Sweep& sweep, ForceWorkspace& workspace, std::size_t begin
                 maxDifference[j] = std::max(maxDifference[j], difference);
             }
         }
+    }
+}
+
+/// The dead points of set `s` over the sweep (DeadPoint): at the steps whose status says so,
+/// and between two steps where the rate measure changes sign.
+void findDeadPoints(const Sweep& sweep, std::size_t s)
+{
+    Analysis& analysis = sweep.analysis;
+    const Motion& motion = sweep.mechanism.motion();
+    const std::size_t setCount = sweep.sets.size();
+    const auto coordinatesAt = [&](std::size_t k) {
+        std::vector<double> x(motion.drivers.size());
+        for (std::size_t d = 0; d < x.size(); ++d) x[d] = motion.coordinate(d, static_cast<int>(k));
+        return x;
+    };
+    for (std::size_t k = 0; k < sweep.steps; ++k) {
+        const RateTrace& here = sweep.traces[k * setCount + s];
+        if (here.solved && here.dead) {
+            analysis.deadPoints.push_back({s, k, false, 0.0, coordinatesAt(k), here.deadMeasure, here.deadMeasure});
+            continue;
+        }
+        if (k + 1 >= sweep.steps) continue;
+        const RateTrace& next = sweep.traces[(k + 1) * setCount + s];
+        if (!here.solved || !next.solved || next.dead) continue;
+        const std::optional<double>& m0 = here.sign;
+        const std::optional<double>& m1 = next.sign;
+        if (!m0 || !m1 || !(*m0 * *m1 < 0.0)) continue;
+        // The zero of the straight line through (k, m0) and (k + 1, m1).
+        const double t = *m0 / (*m0 - *m1);
+        const std::vector<double> x0 = coordinatesAt(k);
+        const std::vector<double> x1 = coordinatesAt(k + 1);
+        std::vector<double> x(x0.size());
+        for (std::size_t d = 0; d < x.size(); ++d) x[d] = x0[d] + t * (x1[d] - x0[d]);
+        analysis.deadPoints.push_back({s, k, true, t, std::move(x), *m0, *m1});
+    }
+}
+
+/// The sets' summaries: the blocks' extremes and counts combined in block order (the same
+/// whatever the blocks).
+void summarizeSets(const Sweep& sweep, std::span<const BlockSummary> blocks)
+{
+    for (std::size_t s = 0; s < sweep.sets.size(); ++s) {
+        const std::size_t n = sweep.sets[s].rows.size();
+        SetSummary& summary = sweep.analysis.summaries.emplace_back();
+        std::vector<Extremes> efforts(n);
+        Extremes residual;
+        for (const BlockSummary& block : blocks) {
+            summary.solvedSteps += block.solved[s];
+            summary.deadPointSteps += block.deadSteps[s];
+            residual.merge(block.residuals[s]);
+            for (std::size_t a = 0; a < n; ++a) efforts[a].merge(block.efforts[sweep.effortAt[s] + a]);
+        }
+        for (const Extremes& e : efforts) {
+            summary.minEffort.push_back(e.any ? std::optional<double>(e.min) : std::nullopt);
+            summary.maxEffort.push_back(e.any ? std::optional<double>(e.max) : std::nullopt);
+        }
+        if (residual.any) summary.maxVirtualPowerResidual = residual.max;
     }
 }
 
@@ -590,7 +801,8 @@ void comparePairs(const Sweep& sweep, std::vector<std::vector<JointId>>& predict
         for (const BlockSummary& block : blocks) {
             pair.stepsCompared += block.compared[p];
             for (std::size_t j = 0; j < pair.maxDifference.size(); ++j)
-                pair.maxDifference[j] = std::max(pair.maxDifference[j], block.maxDifference[p][j]);
+                pair.maxDifference[j] =
+                    std::max(pair.maxDifference[j], block.maxDifference[p * pair.maxDifference.size() + j]);
         }
     }
 }
@@ -670,7 +882,7 @@ void sweepInParallel(const Mechanism& mechanism, Sweep& sweep, SweepOptions& swe
                      const std::function<void(int, const Data&, const Outcome&)>& record, unsigned threads,
                      std::vector<BlockSummary>& blocks, const std::function<void()>& beside)
 {
-    const std::size_t steps = sweep.analysis.steps.size();
+    const std::size_t steps = sweep.steps;
     tbb::enumerable_thread_specific<ForceWorkspace> workspaces([&] { return ForceWorkspace(sweep); });
     std::vector<std::function<void()>> jobs(blocks.size());
     std::atomic<std::size_t> done{0};
@@ -717,14 +929,15 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
     const std::vector<Plan> structuralPlans = decomposeSets(mechanism, drivers, options.method, analysis);
     const std::vector<Plan>& groupPlans = options.method == Method::global ? structuralPlans : analysis.forcePlans;
 
-    Sweep sweep(mechanism, analysis);
     const auto steps = static_cast<std::size_t>(std::max(mechanism.motion().steps, 0));
-    analysis.steps.resize(steps);
-    if (forces && sweep.ratesWithForces) sweep.driverValues.assign(steps * sweep.motionScales.size(), 0.0);
+    analysis.stepCount = steps;
+    if (options.keepSteps) analysis.steps.resize(steps);
+    Sweep sweep(mechanism, analysis, options.keepSteps, steps, forces);
     // The motion and the rates step after step on this thread; the forces of each block of
     // steps (solveBlock) on this thread right after it, or on the others while the motion
     // goes on.
     std::vector<BlockSummary> blocks(forces ? (steps + kForceBlock - 1) / kForceBlock : 0);
+    const BlockStorage blockStorage(sweep, blocks);
     const auto record = [&](int k, const Data& data, const Outcome& outcome) {
         recordStep(sweep, k, data, outcome, forces);
         if (options.onProgress) options.onProgress(static_cast<std::size_t>(k) + 1, steps);
@@ -759,8 +972,8 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
 
     // Pairwise comparison of reactions against the prediction, then the dead points.
     comparePairs(sweep, predicted, blocks);
-    for (std::size_t s = 0; s < analysis.sets.size(); ++s)
-        findDeadPoints(analysis, s, sweep.motionScales, sweep.sets[s].scales);
+    summarizeSets(sweep, blocks);
+    for (std::size_t s = 0; s < analysis.sets.size(); ++s) findDeadPoints(sweep, s);
     return analysis;
 }
 

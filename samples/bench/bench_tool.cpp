@@ -3,6 +3,8 @@
 //   tool/kernels/<steps>      what the analysis runs per step: the motion plan's kinematics
 //                             and the reactions of every actuator set's force plan
 //   tool/analyze/<steps>      dyad::analyze()
+//   tool/summaries/<steps>    dyad::analyze() without the steps kept (AnalysisOptions::keepSteps),
+//                             as `dyad report` runs it
 //   tool/report/<steps>       `dyad report` (load, analyze, the text report) into a null stream
 //   tool/csv/<steps>, tool/json/<steps>                the buffered writers of `analyze`
 //   tool/csv_stream/<steps>, tool/json_stream/<steps>  the std::ostream reference writers
@@ -131,6 +133,19 @@ void analyzeSweep(benchmark::State& state)
     perStep(state, static_cast<std::size_t>(steps));
 }
 
+void summaries(benchmark::State& state)
+{
+    const auto steps = static_cast<int>(state.range(0));
+    const Mechanism& m = fixture(steps).mechanism;
+    AnalysisOptions options;
+    options.keepSteps = false;
+    for (auto _ : state) {
+        Analysis analysis = analyze(m, options);
+        benchmark::DoNotOptimize(analysis.summaries.data());
+    }
+    perStep(state, static_cast<std::size_t>(steps));
+}
+
 void report(benchmark::State& state)
 {
     const auto steps = static_cast<int>(state.range(0));
@@ -183,6 +198,7 @@ void jsonStream(benchmark::State& state)
 
 BENCHMARK(kernels)->Name("tool/kernels")->Arg(20000)->Unit(benchmark::kMillisecond);
 BENCHMARK(analyzeSweep)->Name("tool/analyze")->Arg(20000)->Unit(benchmark::kMillisecond);
+BENCHMARK(summaries)->Name("tool/summaries")->Arg(20000)->Unit(benchmark::kMillisecond);
 BENCHMARK(report)->Name("tool/report")->Arg(20000)->Unit(benchmark::kMillisecond);
 BENCHMARK(csv)->Name("tool/csv")->Arg(20000)->Arg(200000)->Unit(benchmark::kMillisecond);
 BENCHMARK(json)->Name("tool/json")->Arg(20000)->Arg(200000)->Unit(benchmark::kMillisecond);

@@ -36,22 +36,15 @@ struct EffortSummary {
 EffortSummary summarize(const Analysis& analysis, std::size_t set)
 {
     EffortSummary s;
+    const SetSummary& summary = analysis.summaries[set];
     s.ranges.resize(analysis.sets[set].actuators.size());
     for (const DeadPoint& d : analysis.deadPoints)
         if (d.set == set) s.deadPoints.push_back(&d);
-    for (const AnalysisStep& step : analysis.steps) {
-        if (step.forces.size() <= set) continue;
-        const ForceStep& f = step.forces[set];
-        for (std::size_t a = 0; a < f.efforts.size() && a < s.ranges.size(); ++a) {
-            if (!f.efforts[a]) continue;
-            EffortRange& r = s.ranges[a];
-            const double e = *f.efforts[a];
-            r.min = r.any ? std::min(r.min, e) : e;
-            r.max = r.any ? std::max(r.max, e) : e;
-            r.any = true;
-        }
-        if (f.virtualPowerResidual) s.virtualPower = std::max(s.virtualPower.value_or(0.0), *f.virtualPowerResidual);
+    for (std::size_t a = 0; a < s.ranges.size() && a < summary.minEffort.size(); ++a) {
+        if (!summary.minEffort[a] || !summary.maxEffort[a]) continue;
+        s.ranges[a] = {*summary.minEffort[a], *summary.maxEffort[a], true};
     }
+    s.virtualPower = summary.maxVirtualPowerResidual;
     return s;
 }
 
@@ -252,16 +245,10 @@ ordered_json toJson(const Mechanism& m, const Analysis& analysis)
         out["comparison"] = {{"joints", joints}, {"pairs", pairs}};
     }
     ordered_json problems = ordered_json::array();
-    std::size_t ok = 0;
-    for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
-        const Outcome& o = analysis.steps[k].kinematics;
-        if (o.ok()) {
-            ++ok;
-            continue;
-        }
+    for (const auto& [k, o] : analysis.failures)
         problems.push_back({{"step", k}, {"status", std::string(toString(o.status))}, {"detail", describe(o)}});
-    }
-    out["steps"] = {{"total", analysis.steps.size()}, {"ok", ok}, {"problems", problems}};
+    out["steps"] = {
+        {"total", analysis.stepCount}, {"ok", analysis.stepCount - analysis.failures.size()}, {"problems", problems}};
     return out;
 }
 
@@ -337,7 +324,7 @@ void printText(const Mechanism& m, const Analysis& analysis)
                 std::cout << fmt::format("  {}: not compared (no step solved under both)\n", name);
             else
                 std::cout << fmt::format("  {}: compared over {} of {} steps\n", name, pair.stepsCompared,
-                                         analysis.steps.size());
+                                         analysis.stepCount);
             std::cout << fmt::format("    predicted to differ (conditioning for the pair): {}\n",
                                      joinNames(jointNames(m, pair.predictedConditioning)));
             std::cout << fmt::format("    predicted the same (invariant for the pair):     {}\n",
@@ -358,12 +345,10 @@ void printText(const Mechanism& m, const Analysis& analysis)
             std::cout << fmt::format("    verdict: {}\n", violated ? "PREDICTION VIOLATED" : "prediction confirmed");
         }
     }
-    std::size_t failed = 0;
-    for (const AnalysisStep& step : analysis.steps) failed += step.kinematics.ok() ? 0 : 1;
-    std::cout << fmt::format("\nSteps: {} of {} solved\n", analysis.steps.size() - failed, analysis.steps.size());
-    for (std::size_t k = 0; k < analysis.steps.size(); ++k)
-        if (!analysis.steps[k].kinematics.ok())
-            std::cout << fmt::format("  step {}: {}\n", k, describe(analysis.steps[k].kinematics));
+    std::cout << fmt::format("\nSteps: {} of {} solved\n", analysis.stepCount - analysis.failures.size(),
+                             analysis.stepCount);
+    for (const auto& [k, outcome] : analysis.failures)
+        std::cout << fmt::format("  step {}: {}\n", k, describe(outcome));
 }
 
 }  // namespace
@@ -374,6 +359,7 @@ int runReport(const Options& options)
     AnalysisOptions analysisOptions;
     analysisOptions.method = parseMethod(options.method);
     analysisOptions.threads = options.threads;
+    analysisOptions.keepSteps = false;  // the report prints the summaries only
     TerminalProgress progress(options.quiet);
     analysisOptions.onProgress = [&](std::size_t done, std::size_t total) { progress.update("report", done, total); };
     const Analysis analysis = analyze(m, analysisOptions);
@@ -382,17 +368,15 @@ int runReport(const Options& options)
         writeOutput(options.jsonFile, [&](std::ostream& o) { o << toJson(m, analysis).dump(2) << '\n'; });
     else
         printText(m, analysis);
-    std::size_t failed = 0, dead = 0, between = 0;
-    for (const AnalysisStep& step : analysis.steps) {
-        failed += step.kinematics.ok() ? 0 : 1;
-        for (const ForceStep& f : step.forces) dead += f.outcome.status == StepStatus::deadPoint ? 1 : 0;
-    }
+    const std::size_t failed = analysis.failures.size();
+    std::size_t dead = 0, between = 0;
+    for (const SetSummary& summary : analysis.summaries) dead += summary.deadPointSteps;
     for (const DeadPoint& d : analysis.deadPoints) between += d.betweenSteps ? 1 : 0;
     if (failed + dead + between == 0) return 0;
     std::cerr << fmt::format(
         "dyad: {}: {} of {} steps not solved, {} dead-point step(s), {} dead point(s) between steps (see the "
         "report)\n",
-        m.sourceFile(), failed, analysis.steps.size(), dead, between);
+        m.sourceFile(), failed, analysis.stepCount, dead, between);
     return 1;
 }
 

@@ -10,6 +10,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dyad/assur/conditioning.hpp"
@@ -36,6 +37,10 @@ struct AnalysisOptions {
     /// Called after each step of the sweep (on the calling thread) with the steps done and
     /// the motion's step count.
     std::function<void(std::size_t done, std::size_t total)> onProgress = {};
+    /// Keep every step's record in Analysis::steps. false: `steps` stays empty and nothing
+    /// is allocated per step; the summaries (Analysis::stepCount, failures, summaries,
+    /// pairs, deadPoints) are the same as with the steps kept (what `dyad report` prints).
+    bool keepSteps = true;
 };
 
 /// The forces under one actuator set at one step.
@@ -100,12 +105,28 @@ struct DeadPoint {
     double measureAfter = 0.0;  ///< between steps: the measure at `step + 1`; at a step: = measure
 };
 
+/// One actuator set's forces over the sweep: the extremes of its efforts and of its
+/// virtual-power residual, and its step counts. A value never computed is nullopt.
+struct SetSummary {
+    /// By set actuator: the smallest and largest effort over the steps whose forces solved
+    /// (nullopt: none solved; NaN when a solved effort was NaN).
+    std::vector<std::optional<double>> minEffort, maxEffort;
+    /// The largest ForceStep::virtualPowerResidual over the steps (nullopt: computed at none).
+    std::optional<double> maxVirtualPowerResidual;
+    std::size_t solvedSteps = 0;     ///< steps whose forces solved (outcome ok)
+    std::size_t deadPointSteps = 0;  ///< steps whose status is deadPoint
+};
+
 struct Analysis {
     Plan motionPlan;
     std::vector<ActuatorSet> sets;
     std::vector<Plan> forcePlans;               ///< by set
     std::vector<ConditioningSet> conditioning;  ///< by set
-    std::vector<AnalysisStep> steps;
+    std::vector<AnalysisStep> steps;            ///< by step (empty with AnalysisOptions::keepSteps false)
+    std::size_t stepCount = 0;                  ///< the motion's steps (also when `steps` is not kept)
+    /// The steps whose kinematics did not solve, with their outcomes, in step order.
+    std::vector<std::pair<std::size_t, Outcome>> failures;
+    std::vector<SetSummary> summaries;  ///< by set (empty in kinematic mode)
     std::vector<PairComparison> pairs;
     std::vector<DeadPoint> deadPoints;  ///< by set, then by step (empty in kinematic mode)
 };
