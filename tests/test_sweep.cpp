@@ -5,7 +5,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <fstream>
+#include <functional>
+#include <regex>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <cmath>
 #include <map>
 #include <random>
@@ -688,4 +695,132 @@ TEST_CASE("storeSteps = false: no steps kept, the same states and outcomes throu
         CHECK(positionDifference(seen[0][k], seen[1][k]) == 0.0);
         CHECK(describe(results[1].steps[k].outcome) == outcomes[1][k]);
     }
+}
+
+namespace {
+
+bool sameBits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+bool sameBits(const std::vector<double>& a, const std::vector<double>& b)
+{
+    return a.size() == b.size() &&
+           std::equal(a.begin(), a.end(), b.begin(), [](double x, double y) { return sameBits(x, y); });
+}
+bool sameBits(const BodyState& a, const BodyState& b)
+{
+    const double x[] = {a.r.x(), a.r.y(), a.v.x(), a.v.y(), a.a.x(), a.a.y(), a.phi, a.c, a.s, a.omega, a.alpha};
+    const double y[] = {b.r.x(), b.r.y(), b.v.x(), b.v.y(), b.a.x(), b.a.y(), b.phi, b.c, b.s, b.omega, b.alpha};
+    return std::equal(std::begin(x), std::end(x), std::begin(y), [](double p, double q) { return sameBits(p, q); });
+}
+
+/// Every field of every step of two sweeps, bitwise; the tasks a parallelFor was asked to run.
+void checkSameSweep(const SweepResult& serial, const SweepResult& parallel)
+{
+    REQUIRE(serial.steps.size() == parallel.steps.size());
+    CHECK(serial.failures == parallel.failures);
+    for (std::size_t k = 0; k < serial.steps.size(); ++k) {
+        CAPTURE(k);
+        const SweepStep& a = serial.steps[k];
+        const SweepStep& b = parallel.steps[k];
+        REQUIRE(describe(a.outcome) == describe(b.outcome));
+        REQUIRE(sameBits(a.outcome.measure, b.outcome.measure));
+        REQUIRE(a.substeps == b.substeps);
+        REQUIRE(sameBits(a.x, b.x));
+        REQUIRE(sameBits(a.xd, b.xd));
+        REQUIRE(sameBits(a.xdd, b.xdd));
+        REQUIRE(sameBits(a.reached, b.reached));
+        REQUIRE(a.bodies.size() == b.bodies.size());
+        for (std::size_t l = 0; l < a.bodies.size(); ++l) {
+            CAPTURE(l);
+            REQUIRE(sameBits(a.bodies[l], b.bodies[l]));
+        }
+    }
+}
+
+/// The sweep without and with SweepOptions::parallelFor (the tasks run in reverse order on
+/// this thread, then on two threads): bitwise the same. Returns the tasks run.
+std::size_t sweepInChunks(const Mechanism& m, const Plan& plan, SweepOptions options = {})
+{
+    const SweepResult serial = sweep(m, plan, options);
+    std::size_t tasks = 0;
+    options.parallelFor = [&](std::size_t count, const std::function<void(std::size_t)>& task) {
+        for (std::size_t i = count; i-- > 0;) task(i);
+        tasks += count;
+    };
+    checkSameSweep(serial, sweep(m, plan, options));
+    const std::size_t reversed = tasks;
+    options.parallelFor = [&](std::size_t count, const std::function<void(std::size_t)>& task) {
+        std::thread other([&] {
+            for (std::size_t i = 1; i < count; i += 2) task(i);
+        });
+        for (std::size_t i = 0; i < count; i += 2) task(i);
+        other.join();
+        tasks += count;
+    };
+    checkSameSweep(serial, sweep(m, plan, options));
+    CHECK(tasks == 2 * reversed);
+    return reversed;
+}
+
+Mechanism sampleWithSteps(const std::string& name, int steps)
+{
+    std::ifstream in(std::string(DYAD_SAMPLES_DIR) + "/" + name + ".yaml");
+    REQUIRE(in);
+    std::stringstream text;
+    text << in.rdbuf();
+    return loadMechanismFromString(
+        std::regex_replace(text.str(), std::regex(R"(steps: *[0-9]+)"), "steps: " + std::to_string(steps)),
+        name + ".yaml");
+}
+
+std::vector<ActuatorId> motionDrivers(const Mechanism& m)
+{
+    std::vector<ActuatorId> drivers;
+    for (const Driver& d : m.motion().drivers) drivers.push_back(d.actuator);
+    return drivers;
+}
+
+}  // namespace
+
+TEST_CASE("parallelFor: the steps solved in chunks are bitwise the continuation's, every sample and method")
+{
+    std::size_t chunked = 0;
+    for (const char* name :
+         {"five-bar", "fourbar-coupler", "fourbar", "offset-slider", "pingpong", "quick-return", "shelf-alias", "shelf",
+          "slider-crank", "stephenson3-aux", "stephenson3", "triad", "watt2"}) {
+        CAPTURE(name);
+        const Mechanism m = sampleWithSteps(name, 3000);
+        for (Method method : {Method::plan, Method::numeric, Method::global}) {
+            CAPTURE(static_cast<int>(method));
+            const Plan plan = decompose(m, motionDrivers(m), method);
+            const std::size_t tasks = sweepInChunks(m, plan);
+            const bool closed = std::all_of(plan.groups.begin(), plan.groups.end(),
+                                            [](const Group& g) { return g.solver == SolverKind::closedForm; });
+            if (!closed) CHECK(tasks == 0);  // a numeric group: the continuation alone
+            chunked += tasks;
+        }
+    }
+    CHECK(chunked > 0);
+    // The paper's four-bar: every step after the first is solved in chunks.
+    const Mechanism fourbar = sampleWithSteps("fourbar", 3000);
+    CHECK(sweepInChunks(fourbar, decompose(fourbar, motionDrivers(fourbar))) >= 3000 / 128);
+}
+
+TEST_CASE("parallelFor: where a check fails the continuation goes on, bitwise its own sweep")
+{
+    // Past the toggle of a non-Grashof four-bar the steps fail; they resume in chunks after it.
+    const Mechanism pastToggle = nonGrashof().drive("motor", deg(56.31), deg(56.31 + 720), 2000, 10.0).build();
+    CHECK(sweepInChunks(pastToggle, decompose(pastToggle, std::vector<ActuatorId>{pastToggle.actuatorId("motor")})) >
+          0);
+    // Steps of 7.2° against sub-steps of at most 5°: every chunk fails its first check (two
+    // sub-steps), and the continuation takes the steps; with sub-steps of 60° the chunks pass.
+    const Mechanism coarse = fourBar().drive("motor", deg(60), deg(60 + 3600), 500, 10.0, 2.0).build();
+    const Plan coarsePlan = decompose(coarse, std::vector<ActuatorId>{coarse.actuatorId("motor")});
+    CHECK(sweepInChunks(coarse, coarsePlan) > 0);
+    SweepOptions wide;
+    wide.maxAngleStep = deg(60);
+    CHECK(sweepInChunks(coarse, coarsePlan, wide) >= 500 / 128);
+    // A step exactly at the toggle (singular), then steps that cannot assemble.
+    const double limit = toggle();
+    const Mechanism at = nonGrashof().drive("motor", limit - 0.5, limit + 0.5, 1001, 1.0).build();
+    CHECK(sweepInChunks(at, decompose(at, std::vector<ActuatorId>{at.actuatorId("motor")})) > 0);
 }

@@ -491,12 +491,7 @@ void setRotation(BodyState& body, double c, double s)
     const double norm = std::sqrt(c * c + s * s);  // c, s are products of lengths: no overflow
     c /= norm;
     s /= norm;
-    // The turn δ from the previous state: atan2(sin δ, cos δ). A step turns a body by far
-    // less than π/2, and there atan(sin δ / cos δ) is the same angle at a fraction of the
-    // cost of glibc's atan2 (within an ulp of δ: one more rounding, of the quotient).
-    const double sine = s * body.c - c * body.s;
-    const double cosine = c * body.c + s * body.s;
-    body.phi += cosine > 0.0 ? std::atan(sine / cosine) : std::atan2(sine, cosine);
+    body.phi = turnedAngle(body.phi, body.c, body.s, c, s);
     body.c = c;
     body.s = s;
 }
@@ -1482,6 +1477,35 @@ Outcome solveClosedFormAccelerations(const Mechanism& mechanism, const Plan& pla
                                      std::span<BodyState> bodies, std::span<const double> xdd)
 {
     return solve(mechanism, plan, group, bodies, xdd, Stage::acceleration, "solveClosedFormAccelerations");
+}
+
+std::vector<ClosedFormAngle> closedFormAngles(const Plan& plan, const ClosedFormLayout& layout)
+{
+    using Rule = ClosedFormAngle::Rule;
+    const LinkId first = layout.bodies[0], second = layout.bodies[1];
+    const auto known = [&](int joint, LinkId body) { return otherLink(layout.geometry[joint].links, body); };
+    switch (layout.kind) {
+    case GroupKind::crank: {
+        // As crankAngle: the orientation is measured from the ground, an angle from the
+        // driver joint's other link.
+        const Row& row = plan.rows[layout.driverRow];
+        const LinkId reference = row.kind == RowKind::driveOrientation ? kGround : otherLink(row.links, first);
+        return {{Rule::driven, first, reference}};
+    }
+    case GroupKind::slider:
+    case GroupKind::prismaticSlot: return {{Rule::copied, first, known(0, first)}};
+    case GroupKind::revoluteDistance:
+    case GroupKind::revoluteSlot: return {{Rule::turned, first, first}};
+    case GroupKind::RRR: return {{Rule::turned, first, first}, {Rule::turned, second, second}};
+    case GroupKind::RRP: return {{Rule::copied, second, known(2, second)}, {Rule::turned, first, first}};
+    case GroupKind::RPR: return {{Rule::turned, first, first}, {Rule::copied, second, first}};
+    case GroupKind::PRP: return {{Rule::copied, first, known(0, first)}, {Rule::copied, second, known(2, second)}};
+    case GroupKind::RPP: {
+        const LinkId frame = known(2, second);
+        return {{Rule::copied, second, frame}, {Rule::copied, first, frame}};
+    }
+    default: return {};
+    }
 }
 
 }  // namespace dyad

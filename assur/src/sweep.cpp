@@ -4,7 +4,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
@@ -82,6 +84,20 @@ double elbowSine(const Elbow& e, std::span<const BodyState> bodies)
 }
 
 int sign(double v) { return v > 0.0 ? 1 : (v < 0.0 ? -1 : 0); }
+
+bool sameBits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+
+/// Scaled distance between two states of the moving bodies (phi × L).
+double stateDistance(std::span<const BodyState> a, std::span<const BodyState> b, double length)
+{
+    double sum = 0.0;
+    for (std::size_t l = 1; l < a.size(); ++l) {
+        sum += (a[l].r - b[l].r).squaredNorm();
+        const double dphi = length * (a[l].phi - b[l].phi);
+        sum += dphi * dphi;
+    }
+    return std::sqrt(sum);
+}
 
 }  // namespace
 
@@ -212,6 +228,27 @@ public:
 
     Data& data() { return data_; }
     const std::vector<double>& coordinates() const { return x_; }
+    /// The last advance() reached its target by the continuation from the step before: its
+    /// final sub-step solved the positions at exactly the target coordinates.
+    [[nodiscard]] bool plain() const { return plain_; }
+    [[nodiscard]] const std::vector<BodyState>& good() const { return good_; }
+    [[nodiscard]] const std::vector<int>& knownSigns() const { return detSigns_; }
+    [[nodiscard]] const DeterminantSigns& determinants() const { return determinants_; }
+    [[nodiscard]] double maxStep(std::size_t d) const { return maxStep_[d]; }
+    [[nodiscard]] const SweepOptions& options() const { return options_; }
+
+    /// Takes over a step reached as the continuation would have reached it (ParallelSteps):
+    /// the coordinates `x`, the solved state `good`, the known signs; data().bodies already
+    /// holds the step's state with its rates.
+    void resume(const std::vector<double>& x, std::span<const BodyState> good, const std::vector<int>& signs)
+    {
+        x_ = x;
+        good_.assign(good.begin(), good.end());
+        detSigns_ = signs;
+        gap_ = false;
+        blocked_ = false;
+        plain_ = true;
+    }
 
     /// Moves from the last good state to `target`; returns the outcome and the number of
     /// sub-steps tried. On failure the state is the last good one (at coordinates()).
@@ -239,9 +276,11 @@ public:
             if (outcome.ok() || (!blocked && !first)) {
                 gap_ = !outcome.ok();
                 blocked_ = false;
+                plain_ = outcome.ok();
                 return outcome;
             }
         }
+        plain_ = false;
         // Past a gap a direct solve may be taken (by its signs); the first step's path that
         // failed otherwise (e.g. at a change point) is only retried the other way round.
         const Outcome restarted = restart(target, substeps, first, blocked);
@@ -443,14 +482,7 @@ private:
     /// Scaled distance between two states of the moving bodies (phi × L).
     double distance(std::span<const BodyState> a, std::span<const BodyState> b) const
     {
-        double sum = 0.0;
-        const double length = mechanism_.lengthScale();
-        for (std::size_t l = 1; l < a.size(); ++l) {
-            sum += (a[l].r - b[l].r).squaredNorm();
-            const double dphi = length * (a[l].phi - b[l].phi);
-            sum += dphi * dphi;
-        }
-        return std::sqrt(sum);
+        return stateDistance(a, b, mechanism_.lengthScale());
     }
 
     /// One sub-step from the good state to coordinates `x`.
@@ -571,6 +603,7 @@ private:
     bool gap_ = false;      ///< the previous step failed
     bool blocked_ = false;  ///< ... at a region without assemblies (its path is not retried)
     bool started_ = false;  ///< a step was tried
+    bool plain_ = false;    ///< see plain()
 };
 
 void zeroRates(std::vector<BodyState>& bodies)
@@ -582,6 +615,259 @@ void zeroRates(std::vector<BodyState>& bodies)
         b.alpha = 0.0;
     }
 }
+
+/// The steps of a sweep solved in chunks on SweepOptions::parallelFor (see there): each
+/// step's configuration, predictor and rates by tasks (solveRange), then on the calling
+/// thread the angles unwrapped and the continuation's checks, step after step (take).
+class ParallelSteps {
+public:
+    /// The angle rules of every group (closedFormAngles), or nothing when the plan does not
+    /// qualify: a group without a cached closed form, or a crank measured from a moving link
+    /// (its c, s would follow the unwrapped angle of that link).
+    static std::optional<std::vector<std::vector<ClosedFormAngle>>> angleRules(const Plan& plan)
+    {
+        std::vector<std::vector<ClosedFormAngle>> rules;
+        for (std::size_t g = 0; g < plan.groups.size(); ++g) {
+            if (plan.groups[g].solver != SolverKind::closedForm || plan.closedForms.size() != plan.groups.size() ||
+                !plan.closedForms[g])
+                return std::nullopt;
+            rules.push_back(closedFormAngles(plan, *plan.closedForms[g]));
+            if (rules.back().empty()) return std::nullopt;
+            for (const ClosedFormAngle& angle : rules.back())
+                if (angle.rule == ClosedFormAngle::Rule::driven && angle.from != kGround) return std::nullopt;
+        }
+        return rules;
+    }
+
+    ParallelSteps(const Mechanism& mechanism, const Plan& plan, Continuation& continuation,
+                  std::span<const double> turns, std::vector<std::vector<ClosedFormAngle>> rules)
+        : mechanism_(mechanism),
+          plan_(plan),
+          options_(continuation.options()),
+          continuation_(continuation),
+          turns_(turns),
+          rules_(std::move(rules)),
+          links_(mechanism.links().size()),
+          groups_(plan.groups.size()),
+          drivers_(plan.actuators.size()),
+          determinants_(continuation.determinants()),
+          states_(kMaxChunk * links_),
+          predictions_(kMaxChunk * links_),
+          start_(links_),
+          signs_(kMaxChunk * groups_),
+          positioned_(kMaxChunk),
+          predictorSolved_(kMaxChunk),
+          rates_(kMaxChunk),
+          target_(drivers_),
+          previousTarget_(drivers_),
+          prediction_(links_),
+          predictedSigns_(groups_)
+    {
+    }
+
+    /// Whether step k may be solved here: the continuation reached step k − 1 plainly and
+    /// no failure asked for a pause.
+    [[nodiscard]] bool due(int k) const { return k >= resumeAt_ && continuation_.plain(); }
+
+    /// Solves steps first … first + n − 1 (n = the chunk size, at most `steps − first`) and
+    /// takes them in order through `take(k, state, outcome)` (the state with its rates) until
+    /// a check fails. Returns the steps taken; the continuation then stands at the last of them.
+    template <class Take>
+    int run(int first, int steps, const Take& take)
+    {
+        const int count = std::min(chunk_, steps - first);
+        const auto tasks = static_cast<std::size_t>((count + kTaskSteps - 1) / kTaskSteps);
+        options_.parallelFor(tasks, [&](std::size_t task) {
+            const int begin = first + static_cast<int>(task) * kTaskSteps;
+            solveRange(first, begin, std::min(begin + kTaskSteps, first + count));
+        });
+        good_ = continuation_.good();
+        known_ = continuation_.knownSigns();
+        int taken = 0;
+        while (taken < count && check(first, taken)) {
+            take(first + taken, std::span<const BodyState>(&states_[static_cast<std::size_t>(taken) * links_], links_),
+                 rates_[static_cast<std::size_t>(taken)]);
+            ++taken;
+        }
+        if (taken > 0) {
+            targetAt(first + taken - 1, target_);
+            continuation_.resume(target_, good_, known_);
+        }
+        if (taken == count) {
+            chunk_ = std::min(2 * chunk_, kMaxChunk);
+            pause_ = 0;
+        }
+        else {
+            // Stay with the continuation for a while where the checks fail at once.
+            chunk_ = std::clamp(2 * taken, kMinChunk, kMaxChunk);
+            pause_ = taken == 0 ? std::min(std::max(1, 2 * pause_), kMaxChunk) : 0;
+            resumeAt_ = first + taken + 1 + pause_;
+        }
+        return taken;
+    }
+
+private:
+    static constexpr int kTaskSteps = 128;  ///< steps per task
+    static constexpr int kMinChunk = 32;
+    static constexpr int kMaxChunk = 1024;  ///< steps per chunk (the buffers' size)
+
+    /// The continuation's target of step k: the motion's coordinates plus the free turns.
+    void targetAt(int k, std::vector<double>& x) const
+    {
+        const Motion& motion = mechanism_.motion();
+        for (std::size_t d = 0; d < drivers_; ++d) x[d] = motion.coordinate(d, k) + turns_[d];
+    }
+
+    /// Steps [begin, end) of the chunk starting at `first`, from the positions at step
+    /// begin − 1 (solved here again, from its target: a closed form's r, c, s depend on the
+    /// driver values only). Writes only the entries of these steps (and start_ for the
+    /// chunk's first task).
+    void solveRange(int first, int begin, int end) const
+    {
+        const Motion& motion = mechanism_.motion();
+        Data work(mechanism_, plan_);
+        Data rated(mechanism_, plan_);
+        DeterminantSigns determinants = determinants_;
+        std::vector<double> x(drivers_), previous(drivers_), delta(drivers_), xd(drivers_), xdd(drivers_);
+        std::vector<int> signs(groups_);
+        for (std::size_t d = 0; d < drivers_; ++d) {
+            xd[d] = motion.drivers[d].speed;
+            xdd[d] = motion.drivers[d].acceleration;
+        }
+        targetAt(begin - 1, previous);
+        bool previousSolved = solvePositions(mechanism_, plan_, work, previous).ok();
+        if (begin == first) {
+            std::copy(work.bodies.begin(), work.bodies.end(), start_.begin());
+            startSolved_ = previousSolved;
+        }
+        for (int k = begin; k < end; ++k) {
+            const auto i = static_cast<std::size_t>(k - first);
+            targetAt(k, x);
+            // The predictor of the continuation's single sub-step: the velocity solve for the
+            // rates Δx in the state of the step before.
+            for (std::size_t d = 0; d < drivers_; ++d) delta[d] = x[d] - previous[d];
+            predictorSolved_[i] = solveVelocities(mechanism_, plan_, work, delta).ok() ? 1 : 0;
+            std::copy(work.bodies.begin(), work.bodies.end(),
+                      predictions_.begin() + static_cast<std::ptrdiff_t>(i * links_));
+            const bool solved = solvePositions(mechanism_, plan_, work, x).ok();
+            positioned_[i] = solved && previousSolved ? 1 : 0;
+            if (solved) {
+                determinants.compute(work.bodies, x, signs, true);
+                std::copy(signs.begin(), signs.end(), signs_.begin() + static_cast<std::ptrdiff_t>(i * groups_));
+            }
+            std::copy(work.bodies.begin(), work.bodies.end(), rated.bodies.begin());
+            rates_[i] = solveRates(mechanism_, plan_, rated, xd, xdd);
+            if (!rates_[i].ok()) zeroRates(rated.bodies);
+            std::copy(rated.bodies.begin(), rated.bodies.end(),
+                      states_.begin() + static_cast<std::ptrdiff_t>(i * links_));
+            std::swap(previous, x);
+            previousSolved = solved;
+        }
+    }
+
+    /// Step `first + i` checked as Continuation::attempt checks its single sub-step from the
+    /// last good state (good_, known_); on success its angles are unwrapped in states_ and
+    /// good_, known_ advanced to it.
+    bool check(int first, int i)
+    {
+        const auto at = static_cast<std::size_t>(i);
+        const std::span<BodyState> state(&states_[at * links_], links_);
+        const std::span<const BodyState> prediction(&predictions_[at * links_], links_);
+        if (i == 0) {
+            // The chunk starts where the continuation stands: the same positions, bitwise.
+            if (!startSolved_) return false;
+            for (std::size_t l = 1; l < links_; ++l) {
+                const BodyState& a = start_[l];
+                const BodyState& b = good_[l];
+                if (!sameBits(a.r.x(), b.r.x()) || !sameBits(a.r.y(), b.r.y()) || !sameBits(a.c, b.c) ||
+                    !sameBits(a.s, b.s))
+                    return false;
+            }
+        }
+        if (!positioned_[at]) return false;
+        const int k = first + i;
+        targetAt(k, target_);
+        targetAt(k - 1, previousTarget_);
+        // One sub-step (continueTo's `full` is 1) that is not the finest one.
+        double largest = 0.0;
+        for (std::size_t d = 0; d < drivers_; ++d)
+            largest = std::max(largest, std::abs(target_[d] - previousTarget_[d]) / continuation_.maxStep(d));
+        const double full = 1.0 / std::max(1.0, std::ceil(largest));
+        if (full < 1.0) return false;
+        const double smallest = full / std::ldexp(1.0, options_.maxHalvings);
+        const bool finest = full <= smallest * 1.000001;
+        // The predicted state (attempt's predictor).
+        prediction_ = good_;
+        if (predictorSolved_[at]) {
+            double turn = 0.0;
+            for (std::size_t l = 1; l < links_; ++l) turn = std::max(turn, std::abs(prediction[l].omega));
+            if (turn > options_.maxPredictedTurn && !finest) return false;
+            const double scale = turn > options_.maxPredictedTurn ? options_.maxPredictedTurn / turn : 1.0;
+            for (std::size_t l = 1; l < links_; ++l) {
+                BodyState& b = prediction_[l];
+                b.r += scale * prediction[l].v;
+                b.setAngle(b.phi + scale * prediction[l].omega);
+            }
+        }
+        determinants_.compute(prediction_, target_, predictedSigns_, false);
+        // The angles the closed forms give from the predicted state.
+        for (const std::vector<ClosedFormAngle>& group : rules_) {
+            for (const ClosedFormAngle& angle : group) {
+                BodyState& body = state[angle.body.index()];
+                if (angle.rule == ClosedFormAngle::Rule::turned) {
+                    const BodyState& before = prediction_[angle.body.index()];
+                    body.phi = turnedAngle(before.phi, before.c, before.s, body.c, body.s);
+                }
+                else if (angle.rule == ClosedFormAngle::Rule::copied) {
+                    body.phi = state[angle.from.index()].phi;
+                }
+            }
+        }
+        const std::span<const int> signs(&signs_[at * groups_], groups_);
+        for (std::size_t g = 0; g < groups_; ++g) {
+            const int known = known_[g];
+            if (known == 0) continue;
+            if ((signs[g] != 0 && signs[g] != known) || (predictedSigns_[g] != 0 && predictedSigns_[g] != known))
+                return false;
+        }
+        const double length = mechanism_.lengthScale();
+        const double predictedStep = stateDistance(prediction_, good_, length);
+        const double correction = stateDistance(state, prediction_, length);
+        if (correction > 0.5 * predictedStep + 1e-9 * length) {
+            if (!finest) return false;
+            logger()->debug("sweep: accepting a correction of {:.3g} for a predicted step of {:.3g}", correction,
+                            predictedStep);
+        }
+        for (std::size_t g = 0; g < groups_; ++g)
+            if (signs[g] != 0) known_[g] = signs[g];
+        std::copy(state.begin(), state.end(), good_.begin());
+        return true;
+    }
+
+    const Mechanism& mechanism_;
+    const Plan& plan_;
+    const SweepOptions& options_;
+    Continuation& continuation_;
+    std::span<const double> turns_;
+    std::vector<std::vector<ClosedFormAngle>> rules_;
+    std::size_t links_, groups_, drivers_;
+    DeterminantSigns determinants_;  ///< the calling thread's (each task copies it)
+    // Written by the tasks, by step of the chunk: the state with its rates (phi unwrapped by
+    // check()), the predictor's velocities in the state before, the solved signs, whether
+    // the positions solved and the velocity solve of the predictor succeeded, the rates' outcome.
+    mutable std::vector<BodyState> states_, predictions_, start_;
+    mutable std::vector<int> signs_;
+    mutable std::vector<char> positioned_, predictorSolved_;
+    mutable std::vector<Outcome> rates_;
+    mutable bool startSolved_ = false;
+    // The calling thread's.
+    std::vector<double> target_, previousTarget_;
+    std::vector<BodyState> good_, prediction_;
+    std::vector<int> known_, predictedSigns_;
+    int chunk_ = kMaxChunk;
+    int pause_ = 0;
+    int resumeAt_ = 0;
+};
 
 }  // namespace
 
@@ -615,7 +901,8 @@ SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptio
     if (options.storeSteps) result.steps.reserve(static_cast<std::size_t>(motion.steps));
     std::vector<double> target(drivers);
     SweepStep step;  // reused when the steps are not stored
-    for (int k = 0; k < motion.steps; ++k) {
+    // Step k's coordinates, rates and target.
+    const auto begin = [&](int k) {
         step.substeps = 0;
         step.bodies.clear();
         step.x.resize(drivers);
@@ -627,23 +914,51 @@ SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptio
             step.xdd[d] = motion.drivers[d].acceleration;
             target[d] = step.x[d] + turns[d];
         }
+    };
+    // The bookkeeping of step k: its state (with the rates) in `data`, its outcome in `step`.
+    const auto finish = [&](int k) {
+        data.x = step.reached;
+        data.xd = step.xd;
+        data.xdd = step.xdd;
+        if (!step.outcome.ok()) ++result.failures;
+        if (options.storeBodies) step.bodies = data.bodies;
+        if (options.onStep) options.onStep(k, data, step.outcome);
+        if (options.storeSteps) result.steps.push_back(std::move(step));
+    };
+    const auto continued = [&](int k) {
+        begin(k);
         step.outcome = continuation.advance(target, step.substeps);
         if (k == 0) step.outcome = continuation.startOnDrawnAssembly(step.outcome);
         const bool positioned = step.outcome.ok();
         step.reached = continuation.coordinates();
         for (std::size_t d = 0; d < drivers; ++d) step.reached[d] -= turns[d];
-
         Outcome rates = solveRates(mechanism, plan, data, step.xd, step.xdd);
         if (!rates.ok()) zeroRates(data.bodies);
         if (positioned && !rates.ok()) step.outcome = rates;
-        data.x = step.reached;
-        data.xd = step.xd;
-        data.xdd = step.xdd;
+        finish(k);
+    };
+    const auto takeStep = [&](int k, std::span<const BodyState> state, const Outcome& rates) {
+        begin(k);
+        step.substeps = 1;
+        step.outcome = rates;
+        step.reached.resize(drivers);
+        for (std::size_t d = 0; d < drivers; ++d) step.reached[d] = target[d] - turns[d];
+        std::copy(state.begin(), state.end(), data.bodies.begin());
+        finish(k);
+    };
 
-        if (!step.outcome.ok()) ++result.failures;
-        if (options.storeBodies) step.bodies = data.bodies;
-        if (options.onStep) options.onStep(k, data, step.outcome);
-        if (options.storeSteps) result.steps.push_back(std::move(step));
+    std::optional<ParallelSteps> parallel;
+    if (options.parallelFor)
+        if (auto rules = ParallelSteps::angleRules(plan))
+            parallel.emplace(mechanism, plan, continuation, turns, *rules);
+    for (int k = 0; k < motion.steps;) {
+        if (parallel && k > 0 && parallel->due(k)) {
+            const int taken = parallel->run(k, motion.steps, takeStep);
+            k += taken;
+            if (taken > 0) continue;  // the next chunk, or the continuation where a check failed
+        }
+        continued(k);
+        ++k;
     }
     return result;
 }

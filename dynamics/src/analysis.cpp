@@ -17,6 +17,7 @@
 
 #ifdef DYAD_HAS_TBB
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 #endif
@@ -663,6 +664,32 @@ private:
     std::atomic<std::atomic<std::size_t>*> done_;
 };
 
+/// The tasks of SweepOptions::parallelFor, handed over as JobTask hands its job: the caller's
+/// writes before the loop are acquired by every task, each task's writes released to the caller.
+class IndexTask {
+public:
+    struct Context {
+        const std::function<void(std::size_t)>* task;
+        std::atomic<std::size_t> done{0};
+    };
+    explicit IndexTask(Context* context) { context_.store(context, std::memory_order_release); }
+    IndexTask(const IndexTask& other)
+    {
+        context_.store(other.context_.load(std::memory_order_acquire), std::memory_order_release);
+    }
+    IndexTask& operator=(const IndexTask&) = delete;
+    ~IndexTask() = default;
+    void operator()(std::size_t i) const
+    {
+        Context* context = context_.load(std::memory_order_acquire);
+        (*context->task)(i);
+        (void)context->done.fetch_add(1, std::memory_order_acq_rel);
+    }
+
+private:
+    std::atomic<Context*> context_;
+};
+
 /// The sweep on the calling thread, each block of recorded steps handed to a task as soon
 /// as it is recorded: the force solves run on the other threads while the motion goes on,
 /// as does `beside` (work that does not depend on the sweep).
@@ -690,6 +717,13 @@ void sweepInParallel(const Mechanism& mechanism, Sweep& sweep, SweepOptions& swe
             record(k, data, outcome);
             const auto recorded = static_cast<std::size_t>(k) + 1;
             if (recorded % kForceBlock == 0 || recorded == steps) handOut(recorded);
+        };
+        // The sweep's chunks of steps (closed-form plans) on every thread of the arena; a
+        // thread waiting for them takes force blocks meanwhile.
+        sweepOptions.parallelFor = [](std::size_t count, const std::function<void(std::size_t)>& task) {
+            IndexTask::Context context{&task};
+            tbb::parallel_for(std::size_t{0}, count, IndexTask(&context));
+            (void)context.done.load(std::memory_order_acquire);
         };
         try {
             (void)dyad::sweep(mechanism, sweep.analysis.motionPlan, sweepOptions);

@@ -28,9 +28,11 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "dyad/assur/data.hpp"
 #include "dyad/core/status.hpp"
@@ -61,6 +63,35 @@ Outcome solveClosedFormVelocities(const Mechanism& mechanism, const Plan& plan, 
 Outcome solveClosedFormAccelerations(const Mechanism& mechanism, const Plan& plan, const Group& group,
                                      const ClosedFormLayout& layout, std::span<BodyState> bodies,
                                      std::span<const double> xdd);
+
+/// How the position solve of a closed-form group sets the angle phi of one of its bodies
+/// (the Conventions above). Its r, c and s follow from the known bodies' r, c, s and the
+/// driver value alone; phi also depends on the body's previous state when it is `turned`.
+struct ClosedFormAngle {
+    enum class Rule {
+        turned,  ///< from direction cosines: phi = turnedAngle(the previous phi, c, s; the new c, s)
+        driven,  ///< phi = phi of `from` (the reference) + sign·(x − offset); c, s from phi
+        copied,  ///< phi, c, s of `from` (a known body, or one set before in the same solve)
+    };
+    Rule rule = Rule::turned;
+    LinkId body;
+    LinkId from;
+};
+
+/// The rules of the group's bodies in the order its position solve sets them (one or two
+/// entries; none for a kind without a closed form).
+std::vector<ClosedFormAngle> closedFormAngles(const Plan& plan, const ClosedFormLayout& layout);
+
+/// The unwrapped angle of a body turned from the state (phi0, c0, s0) to the direction
+/// cosines (c, s) (normalised): phi0 + atan2(sin δ, cos δ) of the turn δ, as
+/// atan(sin δ / cos δ) where cos δ > 0 (a step turns a body by far less than π/2, and there
+/// it is the same angle within an ulp at a fraction of glibc's atan2 cost).
+inline double turnedAngle(double phi0, double c0, double s0, double c, double s)
+{
+    const double sine = s * c0 - c * s0;
+    const double cosine = c * c0 + s * s0;
+    return phi0 + (cosine > 0.0 ? std::atan(sine / cosine) : std::atan2(sine, cosine));
+}
 
 /// The stages of a kinematic solve, in the order they are solved.
 enum class KinematicStage { position, velocity, acceleration };

@@ -100,6 +100,19 @@ struct SweepOptions {
     bool storeSteps = true;
     /// Called after every step with the state reached (see SweepStep::bodies) and its outcome.
     std::function<void(int step, const Data& data, const Outcome& outcome)> onStep;
+    /// Runs task(i) once for every i in [0, count), in any order and possibly on several
+    /// threads at once; returns when every task is done, its writes visible to the caller
+    /// (analyze() passes oneTBB's parallel_for). Where it is set and every group of the plan
+    /// has a closed form whose angles follow from the driver values alone (no crank measured
+    /// from a moving link), the steps after the first are solved in chunks on it, each step
+    /// from its own driver values: its configuration, the predictor's velocities from the
+    /// step before and its rates. The calling thread then unwraps the angles (a prefix pass:
+    /// each turned body's phi from the predicted state, as the closed form does), checks each
+    /// step as the continuation does (one sub-step, the predicted turn, the signs of det(J_kk)
+    /// in the prediction and the solved state, the correction against the predicted step)
+    /// and, from the first step where a check fails, goes on with the continuation itself.
+    /// Every result is bitwise that of the sweep without it.
+    std::function<void(std::size_t count, const std::function<void(std::size_t)>& task)> parallelFor;
 };
 
 struct SweepStep {
