@@ -606,7 +606,7 @@ private:
     bool plain_ = false;    ///< see plain()
 };
 
-void zeroRates(std::vector<BodyState>& bodies)
+void zeroRates(std::span<BodyState> bodies)
 {
     for (BodyState& b : bodies) {
         b.v = Vec2::Zero();
@@ -661,7 +661,8 @@ public:
           target_(drivers_),
           previousTarget_(drivers_),
           prediction_(links_),
-          predictedSigns_(groups_)
+          predictedSigns_(groups_),
+          smallest_(1.0 / std::ldexp(1.0, options_.maxHalvings))
     {
     }
 
@@ -726,7 +727,6 @@ private:
     {
         const Motion& motion = mechanism_.motion();
         Data work(mechanism_, plan_);
-        Data rated(mechanism_, plan_);
         DeterminantSigns determinants = determinants_;
         std::vector<double> x(drivers_), previous(drivers_), delta(drivers_), xd(drivers_), xdd(drivers_);
         std::vector<int> signs(groups_);
@@ -749,17 +749,20 @@ private:
             predictorSolved_[i] = solveVelocities(mechanism_, plan_, work, delta).ok() ? 1 : 0;
             std::copy(work.bodies.begin(), work.bodies.end(),
                       predictions_.begin() + static_cast<std::ptrdiff_t>(i * links_));
-            const bool solved = solvePositions(mechanism_, plan_, work, x).ok();
+            // The positions and the rates in one pass (the same values as solvePositions, then
+            // solveRates: each group's stages need its own positions and the earlier groups'
+            // states only); a failure of the positions is reported before any of the rates.
+            const Outcome kinematics = solveKinematics(mechanism_, plan_, work, x, xd, xdd);
+            const bool solved = kinematics.ok() || kinematics.stage != "position";
             positioned_[i] = solved && previousSolved ? 1 : 0;
             if (solved) {
                 determinants.compute(work.bodies, x, signs, true);
                 std::copy(signs.begin(), signs.end(), signs_.begin() + static_cast<std::ptrdiff_t>(i * groups_));
             }
-            std::copy(work.bodies.begin(), work.bodies.end(), rated.bodies.begin());
-            rates_[i] = solveRates(mechanism_, plan_, rated, xd, xdd);
-            if (!rates_[i].ok()) zeroRates(rated.bodies);
-            std::copy(rated.bodies.begin(), rated.bodies.end(),
-                      states_.begin() + static_cast<std::ptrdiff_t>(i * links_));
+            const auto state = states_.begin() + static_cast<std::ptrdiff_t>(i * links_);
+            std::copy(work.bodies.begin(), work.bodies.end(), state);
+            rates_[i] = kinematics;
+            if (!kinematics.ok()) zeroRates(std::span<BodyState>(&*state, links_));
             std::swap(previous, x);
             previousSolved = solved;
         }
@@ -794,8 +797,7 @@ private:
             largest = std::max(largest, std::abs(target_[d] - previousTarget_[d]) / continuation_.maxStep(d));
         const double full = 1.0 / std::max(1.0, std::ceil(largest));
         if (full < 1.0) return false;
-        const double smallest = full / std::ldexp(1.0, options_.maxHalvings);
-        const bool finest = full <= smallest * 1.000001;
+        const bool finest = full <= smallest_ * 1.000001;
         // The predicted state (attempt's predictor).
         prediction_ = good_;
         if (predictorSolved_[at]) {
@@ -864,6 +866,7 @@ private:
     std::vector<double> target_, previousTarget_;
     std::vector<BodyState> good_, prediction_;
     std::vector<int> known_, predictedSigns_;
+    double smallest_;  ///< continueTo's smallest sub-step of a one-sub-step step
     int chunk_ = kMaxChunk;
     int pause_ = 0;
     int resumeAt_ = 0;

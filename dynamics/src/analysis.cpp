@@ -104,10 +104,12 @@ std::optional<double> rateSignMeasure(const ForceStep& f, std::size_t actuators,
     return determinant;
 }
 
-/// The dead points of set `s` over the sweep (DeadPoint): at the steps whose status says so,
-/// and between two steps where the rate measure changes sign.
-void findDeadPoints(Analysis& analysis, std::size_t s, std::span<const double> motionScales,
-                    std::span<const double> setScales)
+/// The dead points of set `s` at steps [begin, end) of the sweep (DeadPoint), in step order:
+/// at the steps whose status says so, and between step k and k + 1 (k + 1 may be `end`)
+/// where the rate measure changes sign. Reads the steps only: ranges may run side by side.
+void findDeadPoints(const Analysis& analysis, std::size_t s, std::span<const double> motionScales,
+                    std::span<const double> setScales, std::size_t begin, std::size_t end,
+                    std::vector<DeadPoint>& found)
 {
     const std::size_t n = analysis.sets[s].actuators.size();
     const auto forceAt = [&](std::size_t k) -> const ForceStep* {
@@ -115,11 +117,11 @@ void findDeadPoints(Analysis& analysis, std::size_t s, std::span<const double> m
         return step.kinematics.ok() && step.forces.size() > s ? &step.forces[s] : nullptr;
     };
     const auto isDead = [&](const ForceStep* f) { return f && f->outcome.status == StepStatus::deadPoint; };
-    for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
+    for (std::size_t k = begin; k < end; ++k) {
         const ForceStep* here = forceAt(k);
         if (isDead(here)) {
             const double measure = n == 1 && !here->rateRatios.empty() ? here->rateRatios[0] : here->rateConditioning;
-            analysis.deadPoints.push_back({s, k, false, 0.0, analysis.steps[k].coordinates, measure, measure});
+            found.push_back({s, k, false, 0.0, analysis.steps[k].coordinates, measure, measure});
             continue;
         }
         if (k + 1 >= analysis.steps.size()) continue;
@@ -134,7 +136,7 @@ void findDeadPoints(Analysis& analysis, std::size_t s, std::span<const double> m
         const std::vector<double>& x1 = analysis.steps[k + 1].coordinates;
         std::vector<double> x(x0.size());
         for (std::size_t d = 0; d < x.size(); ++d) x[d] = x0[d] + t * (x1[d] - x0[d]);
-        analysis.deadPoints.push_back({s, k, true, t, std::move(x), *m0, *m1});
+        found.push_back({s, k, true, t, std::move(x), *m0, *m1});
     }
 }
 
@@ -690,6 +692,15 @@ private:
     std::atomic<Context*> context_;
 };
 
+/// task(i) for every i in [0, count) on up to `threads` threads (IndexTask's hand-over).
+void forEachIndex(unsigned threads, std::size_t count, const std::function<void(std::size_t)>& task)
+{
+    IndexTask::Context context{&task};
+    tbb::task_arena arena(static_cast<int>(threads));
+    arena.execute([&] { tbb::parallel_for(std::size_t{0}, count, IndexTask(&context)); });
+    (void)context.done.load(std::memory_order_acquire);
+}
+
 /// The sweep on the calling thread, each block of recorded steps handed to a task as soon
 /// as it is recorded: the force solves run on the other threads while the motion goes on,
 /// as does `beside` (work that does not depend on the sweep).
@@ -788,13 +799,28 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
         };
         (void)dyad::sweep(mechanism, analysis.motionPlan, sweepOptions);
     }
-    (void)threads;
     if (!forces) return analysis;
 
-    // Pairwise comparison of reactions against the prediction, then the dead points.
+    // Pairwise comparison of reactions against the prediction, then the dead points: by set
+    // and block of steps (on every thread), joined in that order, the order of one search.
     comparePairs(sweep, predicted, blocks);
-    for (std::size_t s = 0; s < analysis.sets.size(); ++s)
-        findDeadPoints(analysis, s, sweep.motionScales, sweep.sets[s].scales);
+    const std::size_t perSet = blocks.size();
+    std::vector<std::vector<DeadPoint>> found(analysis.sets.size() * perSet);
+    const std::function<void(std::size_t)> search = [&](std::size_t i) {
+        const std::size_t s = i / perSet;
+        const std::size_t block = i % perSet;
+        findDeadPoints(analysis, s, sweep.motionScales, sweep.sets[s].scales, block * kForceBlock,
+                       std::min(steps, (block + 1) * kForceBlock), found[i]);
+    };
+#ifdef DYAD_HAS_TBB
+    if (threads > 1 && found.size() > 1)
+        forEachIndex(threads, found.size(), search);
+    else
+#endif
+        for (std::size_t i = 0; i < found.size(); ++i) search(i);
+    for (std::vector<DeadPoint>& points : found)
+        for (DeadPoint& point : points) analysis.deadPoints.push_back(std::move(point));
+    (void)threads;
     return analysis;
 }
 
