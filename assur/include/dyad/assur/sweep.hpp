@@ -111,7 +111,8 @@ struct SweepOptions {
     /// step as the continuation does (one sub-step, the predicted turn, the signs of det(J_kk)
     /// in the prediction and the solved state, the correction against the predicted step)
     /// and, from the first step where a check fails, goes on with the continuation itself.
-    /// Every result is bitwise that of the sweep without it.
+    /// Every result is bitwise that of the sweep without it. Each task (128 steps) builds its
+    /// own Data; the chunks' buffers are allocated once per sweep.
     std::function<void(std::size_t count, const std::function<void(std::size_t)>& task)> parallelFor;
 };
 
