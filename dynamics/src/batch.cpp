@@ -16,6 +16,8 @@
 #include <optional>
 #include <stdexcept>
 
+#include "batch_blocks.hpp"
+
 #ifdef DYAD_HAS_TBB
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -71,6 +73,19 @@ struct BatchAccess {
     {
         return result.motion_[static_cast<std::size_t>(result.bodySlot_[link.index()])];
     }
+    /// The series of a link / joint, null when the result does not record it.
+    static MotionSeries* recorded(BatchResult& result, std::size_t link)
+    {
+        const int slot = result.bodySlot_[link];
+        return slot < 0 ? nullptr : &result.motion_[static_cast<std::size_t>(slot)];
+    }
+    static ReactionSeries* recordedReaction(BatchResult& result, std::size_t joint)
+    {
+        const int slot = result.jointSlot_[joint];
+        return slot < 0 ? nullptr : &result.reactions_[static_cast<std::size_t>(slot)];
+    }
+    static std::vector<ReactionSeries>& reactions(BatchResult& result) { return result.reactions_; }
+    static std::vector<std::vector<double>>& efforts(BatchResult& result) { return result.efforts_; }
     static std::vector<StepStatus>& status(BatchResult& result) { return result.status_; }
     static std::vector<std::pair<std::size_t, Outcome>>& failures(BatchResult& result) { return result.failures_; }
 };
@@ -78,6 +93,10 @@ struct BatchAccess {
 /// The unwrapped angles of a state, for a batch whose angles were unwrapped after its motion.
 struct BatchStateAccess {
     static double& phi(ProgramState& state, LinkId link) { return state.bodies_[link.index()].phi; }
+    static std::vector<BodyState>& bodies(ProgramState& state) { return state.bodies_; }
+    static std::vector<double>& x(ProgramState& state) { return state.x_; }
+    static std::vector<double>& xd(ProgramState& state) { return state.xd_; }
+    static std::vector<double>& xdd(ProgramState& state) { return state.xdd_; }
 };
 
 namespace {
@@ -197,20 +216,212 @@ void resetResult(BatchResult& result)
     BatchAccess::failures(result).clear();
 }
 
-void evaluateSerially(const Program& program, ProgramState& state, const BatchDrivers& drivers, BatchResult& result)
+/// Evaluates step k through evaluate() and records it; whether its motion solved.
+bool evaluateStep(const Program& program, ProgramState& state, const BatchDrivers& drivers, BatchResult& result,
+                  std::size_t k, Failures& failures)
 {
     const std::size_t n = program.plan().actuators.size();
-    const bool forces = program.computesForces();
-    for (std::size_t k = 0; k < result.steps(); ++k) {
-        Outcome outcome = evaluate(program, state, drivers.x.subspan(k * n, n), drivers.xd.subspan(k * n, n),
-                                   drivers.xdd.subspan(k * n, n));
-        BatchAccess::recordMotion(result, k, state.bodies());
-        if (forces) BatchAccess::recordForces(result, k, state);  // zero after a failure
-        if (!outcome.ok()) {
-            BatchAccess::status(result)[k] = outcome.status;
-            BatchAccess::failures(result).emplace_back(k, std::move(outcome));
+    Outcome outcome = evaluate(program, state, drivers.x.subspan(k * n, n), drivers.xd.subspan(k * n, n),
+                               drivers.xdd.subspan(k * n, n));
+    BatchAccess::recordMotion(result, k, state.bodies());
+    if (program.computesForces()) BatchAccess::recordForces(result, k, state);  // zero after a failure
+    BatchAccess::status(result)[k] = outcome.status;
+    const bool solved = outcome.ok() || outcome.stage == std::string_view("reactions");  // the motion solved
+    if (!outcome.ok()) failures.emplace_back(k, std::move(outcome));
+    return solved;
+}
+
+/// A crank/RRR program's group-major form for one result: its passes, the bodies they
+/// move and how their angles are set.
+struct BlockLayout {
+    detail::BlockProgram passes;
+    std::vector<std::uint32_t> moved;       ///< the bodies of the forward pass
+    std::vector<std::uint32_t> unwrapped;   ///< RRR bodies whose angle is kept (a prefix pass)
+    std::vector<std::uint32_t> fixedAngle;  ///< RRR bodies whose angle is not kept (it stays)
+};
+
+/// The layout when the program has a group-major form (detail::blockProgram) that writes
+/// everything the result records, and no dyad pushes its two pins' forces onto one body.
+std::optional<BlockLayout> blockLayout(const Program& program, BatchResult& result)
+{
+    std::optional<detail::BlockProgram> passes = detail::blockProgram(program);
+    if (!passes) return std::nullopt;
+    const Mechanism& mechanism = program.mechanism();
+    std::vector<char> moved(mechanism.links().size(), 0), written(mechanism.joints().size(), 0);
+    std::vector<char> effort(program.plan().actuators.size(), 0);
+    BlockLayout layout;
+    for (const detail::BlockStep& step : passes->forward) {
+        if (const patterns::CrankTerms* t = step.crank)
+            moved[t->body] = 1;
+        else {
+            const patterns::RRRTerms& r = *step.rrr;
+            moved[r.i] = moved[r.j] = 1;
+            (r.keepAngleI ? layout.unwrapped : layout.fixedAngle).push_back(r.i);
+            (r.keepAngleJ ? layout.unwrapped : layout.fixedAngle).push_back(r.j);
         }
     }
+    for (const detail::BlockStep& step : passes->backward) {
+        if (const patterns::CrankTerms* t = step.crank) {
+            written[t->joint] = 1;
+            effort[t->driver] = 1;
+        }
+        else {
+            const patterns::RRRTerms& r = *step.rrr;
+            if (r.a == r.c && r.a != 0) return std::nullopt;
+            for (std::uint32_t j : r.joints) written[j] = 1;
+        }
+    }
+    for (LinkId l : result.bodies())
+        if (!moved[l.index()]) return std::nullopt;
+    for (JointId j : result.joints())
+        if (!written[j.index()]) return std::nullopt;
+    if (result.recordsEfforts() && std::find(effort.begin(), effort.end(), 0) != effort.end()) return std::nullopt;
+    for (std::uint32_t l = 0; l < moved.size(); ++l)
+        if (moved[l]) layout.moved.push_back(l);
+    layout.passes = std::move(*passes);
+    return layout;
+}
+
+/// The scratch of one thread's blocks: the arrays of every value the result does not
+/// record (by link, joint and actuator) and the effective wrenches.
+class BlockWorkspace {
+public:
+    explicit BlockWorkspace(const Program& program, const ProgramState& state)
+        : links_(program.mechanism().links().size()),
+          joints_(program.mechanism().joints().size()),
+          actuators_(program.plan().actuators.size()),
+          storage_((links_ * 14 + joints_ * 2 + actuators_ + 1) * detail::kBlockSteps, 0.0)
+    {
+        arrays_.ground = state.bodies()[0];
+        arrays_.bodies.resize(links_);
+        arrays_.effective.resize(links_);
+        arrays_.reactions.resize(joints_);
+        arrays_.efforts.resize(actuators_);
+        arrays_.actuators = actuators_;
+    }
+
+    /// The operands of steps [first, first + n) (n ≤ kBlockSteps): the result's arrays
+    /// where it records a value, else scratch.
+    detail::BlockArrays& arrays(BatchResult& result, const BatchDrivers& drivers, std::size_t first, std::size_t n)
+    {
+        double* next = storage_.data();
+        const auto scratch = [&] {
+            double* at = next;
+            next += detail::kBlockSteps;
+            return at;
+        };
+        for (std::size_t l = 0; l < links_; ++l) {
+            detail::MotionArrays& m = arrays_.bodies[l];
+            double* own[11];
+            for (double*& a : own) a = scratch();
+            MotionSeries* series = l == 0 ? nullptr : BatchAccess::recorded(result, l);
+            const auto at = [&](std::vector<double>& v, int k) { return series ? v.data() + first : own[k]; };
+            if (series)
+                m = {at(series->x, 0),  at(series->y, 1),  at(series->phi, 2),   at(series->c, 3),
+                     at(series->s, 4),  at(series->vx, 5), at(series->vy, 6),    at(series->omega, 7),
+                     at(series->ax, 8), at(series->ay, 9), at(series->alpha, 10)};
+            else
+                m = {own[0], own[1], own[2], own[3], own[4], own[5], own[6], own[7], own[8], own[9], own[10]};
+            arrays_.effective[l] = {scratch(), scratch(), scratch()};
+            std::fill_n(arrays_.effective[l].fx, n, 0.0);
+            std::fill_n(arrays_.effective[l].fy, n, 0.0);
+            std::fill_n(arrays_.effective[l].moment, n, 0.0);
+        }
+        for (std::size_t j = 0; j < joints_; ++j) {
+            ReactionSeries* series = BatchAccess::recordedReaction(result, j);
+            double* fx = scratch();
+            double* fy = scratch();
+            arrays_.reactions[j] = series ? detail::ForceArrays{series->fx.data() + first, series->fy.data() + first}
+                                          : detail::ForceArrays{fx, fy};
+        }
+        std::vector<std::vector<double>>& efforts = BatchAccess::efforts(result);
+        for (std::size_t a = 0; a < actuators_; ++a) {
+            double* own = scratch();
+            arrays_.efforts[a] = efforts.empty() ? own : efforts[a].data() + first;
+        }
+        arrays_.failed = scratch();
+        std::fill_n(arrays_.failed, n, 0.0);
+        arrays_.x = drivers.x.data() + first * actuators_;
+        arrays_.xd = drivers.xd.data() + first * actuators_;
+        arrays_.xdd = drivers.xdd.data() + first * actuators_;
+        return arrays_;
+    }
+
+private:
+    std::size_t links_, joints_, actuators_;
+    std::vector<double> storage_;
+    detail::BlockArrays arrays_;
+};
+
+/// Steps [first, first + n) group-major, continuing from `state`. False (the state
+/// untouched) when a check failed at some step: the caller evaluates the block step by step.
+bool evaluateBlock(const Program& program, const BlockLayout& layout, BlockWorkspace& workspace, ProgramState& state,
+                   const BatchDrivers& drivers, BatchResult& result, std::size_t first, std::size_t n)
+{
+    const detail::BlockArrays& io = workspace.arrays(result, drivers, first, n);
+    detail::forwardBlock(layout.passes, io, n);
+    if (program.computesForces()) detail::backwardBlock(layout.passes, io, n);
+    if (std::any_of(io.failed, io.failed + n, [](double f) { return f != 0.0; })) return false;
+    std::vector<BodyState>& bodies = BatchStateAccess::bodies(state);
+    for (std::uint32_t l : layout.unwrapped) {
+        // The turn of each step from the previous one, as setRotation takes it (patterns.hpp).
+        const detail::MotionArrays& m = io.bodies[l];
+        double pc = bodies[l].c, ps = bodies[l].s, phi = bodies[l].phi;
+        for (std::size_t q = 0; q < n; ++q) {
+            const double sine = m.s[q] * pc - m.c[q] * ps;
+            const double cosine = m.c[q] * pc + m.s[q] * ps;
+            phi += cosine > 0.0 ? std::atan(sine / cosine) : std::atan2(sine, cosine);
+            m.phi[q] = phi;
+            pc = m.c[q];
+            ps = m.s[q];
+        }
+    }
+    for (std::uint32_t l : layout.fixedAngle) std::fill_n(io.bodies[l].phi, n, bodies[l].phi);
+    for (ReactionSeries& r : BatchAccess::reactions(result)) {  // revolutes: no normal force, no couple
+        std::fill_n(r.normal.data() + first, n, 0.0);
+        std::fill_n(r.moment.data() + first, n, 0.0);
+    }
+    // The state after the block's last step: its bodies and driver values.
+    const std::size_t last = n - 1;
+    for (std::uint32_t l : layout.moved) {
+        const detail::MotionArrays& m = io.bodies[l];
+        BodyState& b = bodies[l];
+        b.r = Vec2(m.x[last], m.y[last]);
+        b.v = Vec2(m.vx[last], m.vy[last]);
+        b.a = Vec2(m.ax[last], m.ay[last]);
+        b.phi = m.phi[last];
+        b.c = m.c[last];
+        b.s = m.s[last];
+        b.omega = m.omega[last];
+        b.alpha = m.alpha[last];
+    }
+    const std::size_t actuators = program.plan().actuators.size();
+    const std::size_t at = (first + last) * actuators;
+    for (std::size_t a = 0; a < actuators; ++a) {
+        BatchStateAccess::x(state)[a] = drivers.x[at + a];
+        BatchStateAccess::xd(state)[a] = drivers.xd[at + a];
+        BatchStateAccess::xdd(state)[a] = drivers.xdd[at + a];
+    }
+    return true;
+}
+
+/// Steps [begin, end) in order from `state`: with a layout, blocks of kBlockSteps
+/// group-major (a block where a check fails step by step instead), the last step through
+/// evaluate() (which leaves the state as the serial run does); without, step by step.
+void evaluateRange(const Program& program, const BlockLayout* layout, ProgramState& state, const BatchDrivers& drivers,
+                   BatchResult& result, std::size_t begin, std::size_t end, Failures& failures)
+{
+    std::size_t k = begin;
+    if (layout && end - begin > 1) {
+        BlockWorkspace workspace(program, state);
+        for (; k + 1 < end;) {
+            const std::size_t n = std::min(detail::kBlockSteps, end - 1 - k);
+            if (!evaluateBlock(program, *layout, workspace, state, drivers, result, k, n))
+                for (std::size_t j = k; j < k + n; ++j) evaluateStep(program, state, drivers, result, j, failures);
+            k += n;
+        }
+    }
+    for (; k < end; ++k) evaluateStep(program, state, drivers, result, k, failures);
 }
 
 #ifdef DYAD_HAS_TBB
@@ -254,7 +465,7 @@ std::optional<std::vector<LinkId>> statelessMotion(const Program& program)
 /// order, from the state the previous chunk ended with. Then the angles are unwrapped by the
 /// kernels' own formula: the turns from step to step in parallel, their sum as a prefix.
 void evaluateInChunks(const Program& program, ProgramState& state, const BatchDrivers& drivers, BatchResult& result,
-                      unsigned threads, const std::vector<LinkId>& unwrapped)
+                      unsigned threads, const std::vector<LinkId>& unwrapped, const BlockLayout* layout)
 {
     const std::size_t n = program.plan().actuators.size();
     const std::size_t steps = result.steps();
@@ -278,9 +489,15 @@ void evaluateInChunks(const Program& program, ProgramState& state, const BatchDr
     };
     forEach(threads, chunks, [&](std::size_t c) {
         ProgramState s = c == 0 ? state : ProgramState(program);
+        evaluateRange(program, layout, s, drivers, result, begin[c], begin[c + 1], failures[c]);
+        // The first step whose motion solved: not a failure, or a failure of the reactions.
         firstSolved[c] = begin[c + 1];
-        for (std::size_t k = begin[c]; k < begin[c + 1]; ++k)
-            if (step(s, k, failures[c]) && firstSolved[c] == begin[c + 1]) firstSolved[c] = k;
+        std::size_t k = begin[c];
+        for (const auto& [failed, outcome] : failures[c]) {
+            if (failed > k || outcome.stage == std::string_view("reactions")) break;
+            k = failed + 1;
+        }
+        firstSolved[c] = std::min(k, begin[c + 1]);
         ends[c].emplace(std::move(s));
     });
     for (std::size_t c = 1; c < chunks; ++c) {
@@ -483,10 +700,11 @@ void evaluateBatch(const Program& program, ProgramState& state, const BatchDrive
     checkDrivers(program, drivers, result.steps(), "evaluateBatch");
     resetResult(result);
     const unsigned n = threadCount(threads);
+    const std::optional<BlockLayout> layout = blockLayout(program, result);
 #ifdef DYAD_HAS_TBB
     if (n > 1 && result.steps() >= 2 * kBlock) {
         if (const std::optional<std::vector<LinkId>> unwrapped = statelessMotion(program)) {
-            evaluateInChunks(program, state, drivers, result, n, *unwrapped);
+            evaluateInChunks(program, state, drivers, result, n, *unwrapped, layout ? &*layout : nullptr);
             return;
         }
         if (program.computesForces()) {
@@ -496,7 +714,8 @@ void evaluateBatch(const Program& program, ProgramState& state, const BatchDrive
     }
 #endif
     (void)n;
-    evaluateSerially(program, state, drivers, result);
+    evaluateRange(program, layout ? &*layout : nullptr, state, drivers, result, 0, result.steps(),
+                  BatchAccess::failures(result));
 }
 
 void solveForcesOver(const Program& program, std::span<const BodyState> motion, BatchResult& result, unsigned threads,

@@ -16,6 +16,7 @@
 #include "dyad/assur/linear_algebra.hpp"
 #include "dyad/assur/sweep.hpp"
 #include "dyad/core/log.hpp"
+#include "block_program.hpp"
 #include "patterns/patterns.hpp"
 #include "row_reaction.hpp"
 #include "singular_groups.hpp"
@@ -706,6 +707,31 @@ KernelKind Program::kernel(std::size_t group) const { return programData(*this).
 bool Program::runsForward(std::size_t group) const { return programData(*this).forwardNeeded.at(group) != 0; }
 bool Program::runsBackward(std::size_t group) const { return programData(*this).backwardNeeded.at(group) != 0; }
 bool Program::computesForces() const { return programData(*this).forces; }
+
+std::optional<detail::BlockProgram> detail::blockProgram(const Program& program)
+{
+    const ProgramData& p = programData(program);
+    if (p.loads) return std::nullopt;
+    const auto convert = [&](const std::vector<ProgramStep>& steps, std::vector<BlockStep>& into) {
+        for (const ProgramStep& step : steps) {
+            if (!step.kernel || step.massBegin != step.massEnd) return false;
+            const KernelKind kind = p.kinds[step.group];
+            if (kind == KernelKind::crank) {
+                const auto* crank = static_cast<const patterns::CrankTerms*>(step.terms);
+                if (crank->reference != 0) return false;
+                into.push_back({crank, nullptr});
+            }
+            else if (kind == KernelKind::RRR)
+                into.push_back({nullptr, static_cast<const patterns::RRRTerms*>(step.terms)});
+            else
+                return false;
+        }
+        return true;
+    };
+    BlockProgram block;
+    if (!convert(p.forwardSteps, block.forward) || !convert(p.backwardSteps, block.backward)) return std::nullopt;
+    return block;
+}
 
 Program compile(const Mechanism& mechanism, const Plan& plan, const Outputs& outputs)
 {
