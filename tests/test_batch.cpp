@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -137,6 +138,15 @@ void checkBatch(const Program& program, const Drivers& d, std::size_t steps, uns
     for (std::size_t j = 0; j < state.reactions().size(); ++j)
         stateSame = stateSame && sameReaction(state.reactions()[j], r.reactions.back()[j]);
     CHECK(stateSame);
+    for (std::size_t a = 0; a < state.efforts().size(); ++a) CHECK(same(state.efforts()[a], r.efforts.back()[a]));
+    if (!r.outcomes.empty() && r.outcomes.back().ok()) {  // the driver values of the last step
+        const std::size_t n = program.plan().actuators.size();
+        for (std::size_t a = 0; a < n; ++a) {
+            CHECK(same(state.x()[a], d.x[(steps - 1) * n + a]));
+            CHECK(same(state.xd()[a], d.xd[(steps - 1) * n + a]));
+            CHECK(same(state.xdd()[a], d.xdd[(steps - 1) * n + a]));
+        }
+    }
 }
 
 }  // namespace
@@ -412,4 +422,113 @@ TEST_CASE("misuse of a batch throws before evaluating anything")
     BatchResult none(motor, 0);
     evaluateBatch(motor, state, {}, none, 2);
     CHECK(none.steps() == 0);
+}
+
+TEST_CASE("group-major batches of crank and RRR programs: bitwise the step-by-step values")
+{
+    // A full turn, rates and accelerations varying: several blocks of 256 steps, the last
+    // partial, and on two threads several chunks.
+    const std::size_t steps = 2500;
+    const Mechanism m = mech::grashofCrankRocker().build();
+    const Plan plan = decompose(m, ids(m, {"motor"}));
+    const Drivers d = sweep(m, 1, steps, mech::kTurn);
+    Outputs lean = Outputs::effortsOnly();  // the benchmark's hand outputs
+    lean.allReactions = true;
+    lean.motionOf = {m.linkId("coupler"), m.linkId("rocker")};
+    Outputs statics = Outputs::everything();
+    statics.mode = AnalysisMode::statics;
+    for (const Outputs& outputs : {Outputs::everything(), lean, Outputs::kinematics(), Outputs::effortsOnly(),
+                                   Outputs::reactions({m.jointId("Q")}), statics}) {
+        const Program program = compile(m, plan, outputs);
+        REQUIRE(batchesGroupMajor(program));
+        for (unsigned threads : {1u, 2u}) checkBatch(program, d, steps, threads);
+    }
+
+    // Frame origins away from the pins (each link's first point is its origin), masses off
+    // the bars' lines: every arm of the kernels turned.
+    test::MechanismBuilder off("four-bar, origins off the pins");
+    off.point("O", 0, 0).point("P", 0.3, 0.4).point("Q", 1.1, 0.9).point("R", 1.2, 0).point("S", 0.6, 0.9);
+    off.ground({"O", "R"});
+    off.link("crank", {"P", "O"}, 1.0).mass(1.0, 0.1, 0.2, 0.05);
+    off.link("coupler", {"S", "P", "Q"}, 2.0).mass(2.0, 0.7, 0.6, 0.2);
+    off.link("rocker", {"Q", "R"}, 1.5);
+    off.revolute("O", "ground", "crank").revolute("P", "crank", "coupler");
+    off.revolute("Q", "coupler", "rocker").revolute("R", "ground", "rocker");
+    off.angle("motor", "O");
+    const Mechanism offPins = off.build();
+    const Program offProgram = compile(offPins, decompose(offPins, ids(offPins, {"motor"})));
+    REQUIRE(batchesGroupMajor(offProgram));
+    const Drivers turn = sweep(offPins, 1, steps, 2.0 * mech::kTurn);
+    for (unsigned threads : {1u, 2u}) checkBatch(offProgram, turn, steps, threads);
+
+    // A crank on a moving body (an orientation driver on the arm's second link) and an RRR
+    // dyad on both arms: the pins' motion and forces carried between moving bodies.
+    test::MechanismBuilder arm("arm and dyad");
+    arm.point("O", 0, 0)
+        .point("U", 0.2, -0.2)
+        .point("P", 0.5, 0.1)
+        .point("Q", 0.9, 0.5)
+        .point("S", 1.4, 1.0)
+        .point("R", 1.8, 0.2);
+    arm.ground({"O", "R"});
+    arm.link("upper", {"U", "O", "P"}, 1.0).link("lower", {"P", "Q"}, 0.8);
+    arm.link("bar", {"Q", "S"}, 0.6).link("strut", {"R", "S"}, 0.9);
+    arm.revolute("O", "ground", "upper").revolute("P", "upper", "lower");
+    arm.revolute("Q", "lower", "bar").revolute("S", "bar", "strut").revolute("R", "ground", "strut");
+    arm.angle("shoulder", "O").orientation("wrist", "lower");
+    const Mechanism armMechanism = arm.build();
+    const Program armProgram = compile(armMechanism, decompose(armMechanism, ids(armMechanism, {"shoulder", "wrist"})));
+    REQUIRE(toString(armProgram.kernel(0)) == "crank");
+    REQUIRE(toString(armProgram.kernel(1)) == "crank");
+    REQUIRE(toString(armProgram.kernel(2)) == "RRR");
+    REQUIRE(batchesGroupMajor(armProgram));
+    Drivers small;  // the arm swings ±0.2 rad about its drawn pose: the dyad assembles throughout
+    const ProgramState drawn(armProgram);
+    for (std::size_t k = 0; k < steps; ++k) {
+        const double t = static_cast<double>(k) / static_cast<double>(steps);
+        small.x.push_back(drawn.x()[0] + 0.2 * std::sin(mech::kTurn * t));
+        small.x.push_back(drawn.x()[1] + 0.2 * std::cos(mech::kTurn * t) - 0.2);
+        small.xd.push_back(1.0 + 0.5 * std::sin(3.0 * t));
+        small.xd.push_back(-0.7 + 0.2 * std::cos(4.0 * t));
+        small.xdd.push_back(0.3 * std::cos(5.0 * t));
+        small.xdd.push_back(0.1 * std::sin(6.0 * t));
+    }
+    const Reference armReference = stepByStep(armProgram, small, steps);
+    REQUIRE(std::all_of(armReference.outcomes.begin(), armReference.outcomes.end(),
+                        [](const Outcome& o) { return o.ok(); }));
+    for (unsigned threads : {1u, 2u}) checkBatch(armProgram, small, steps, threads);
+
+    // A non-Grashof four-bar swinging through its toggle inside blocks: the blocks with a
+    // failed check run step by step, the others group-major.
+    test::MechanismBuilder builder = mech::nonGrashofFourBar();
+    const double toggle = mech::nonGrashofToggle();
+    builder.drive("motor", toggle - 0.3, toggle + 0.3, 5, 1.0);
+    const Mechanism toggling = builder.build();
+    const Program past = compile(toggling, decompose(toggling, motionDrivers(toggling)));
+    REQUIRE(batchesGroupMajor(past));
+    Drivers through;  // one excursion past the toggle, about step 1500
+    for (std::size_t k = 0; k < steps; ++k) {
+        const double t = static_cast<double>(k) / static_cast<double>(steps);
+        through.x.push_back(toggle - 0.2 + 0.3 * std::exp(-std::pow((t - 0.6) / 0.03, 2.0)));
+        through.xd.push_back(1.0 + t);
+        through.xdd.push_back(0.5 - t);
+    }
+    const Reference pastReference = stepByStep(past, through, steps);
+    std::size_t failed = 0;
+    for (const Outcome& o : pastReference.outcomes) failed += o.ok() ? 0 : 1;
+    REQUIRE(failed > 10);
+    REQUIRE(pastReference.outcomes[1280].ok());
+    REQUIRE(!pastReference.outcomes[1500].ok());
+    for (unsigned threads : {1u, 2u}) checkBatch(past, through, steps, threads);
+
+    // A group of another kernel (the slider-crank's RRP dyad), a mechanism with a load:
+    // step by step.
+    const Mechanism slider = mech::sliderCrank().build();
+    const Program sliderProgram = compile(slider, decompose(slider, ids(slider, {"motor"})));
+    CHECK_FALSE(batchesGroupMajor(sliderProgram));
+    for (unsigned threads : {1u, 2u}) checkBatch(sliderProgram, sweep(slider, 1, steps, mech::kTurn), steps, threads);
+    test::MechanismBuilder sprung = mech::grashofCrankRocker();
+    sprung.spring("crank", "P", "rocker", "Q", 10.0, 0.5);
+    const Mechanism loaded = sprung.build();
+    CHECK_FALSE(batchesGroupMajor(compile(loaded, decompose(loaded, ids(loaded, {"motor"})))));
 }

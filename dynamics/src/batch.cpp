@@ -692,6 +692,12 @@ bool parallelBuild()
 #endif
 }
 
+bool batchesGroupMajor(const Program& program)
+{
+    BatchResult probe(program, 0);
+    return blockLayout(program, probe).has_value();
+}
+
 void evaluateBatch(const Program& program, ProgramState& state, const BatchDrivers& drivers, BatchResult& result,
                    unsigned threads)
 {

@@ -100,6 +100,12 @@ private:
 /// if not, every `threads` argument is accepted and the work runs on the calling thread.
 [[nodiscard]] bool parallelBuild();
 
+/// Whether evaluateBatch runs this program group-major: every group of its passes a crank
+/// driven from ground or an RRR dyad (whose outer pins are not on one moving body) and the
+/// mechanism without loads. Such a batch runs each kernel over blocks of steps in plain
+/// arrays (docs/program.md, "Batches"); any other program runs step by step.
+[[nodiscard]] bool batchesGroupMajor(const Program& program);
+
 /// Evaluates the program over the batch's steps in order, continuing from `state` (the
 /// angle unwrap and the numeric groups' warm starts run from step to step), into `result`
 /// (steps from its first). The motion runs serially; the force solves of solved steps run
