@@ -8,6 +8,16 @@
 #include <cmath>
 #include <type_traits>
 
+// The arrays of a loop are distinct, or one array at the same step (never overlapping at an
+// offset): no step depends on another, which the compiler cannot prove for so many arrays.
+#if defined(__clang__)
+#define DYAD_INDEPENDENT_STEPS _Pragma("clang loop vectorize(assume_safety)")
+#elif defined(__GNUC__)
+#define DYAD_INDEPENDENT_STEPS _Pragma("GCC ivdep")
+#else
+#define DYAD_INDEPENDENT_STEPS
+#endif
+
 namespace dyad::detail {
 
 namespace {
@@ -28,25 +38,28 @@ void withFlags(F&& f, bool first, Flags... rest)
         withFlags([&](auto... tail) { f(std::false_type{}, tail...); }, rest...);
 }
 
-/// addMassWrench on the components: the body's gravity and inertia added to (fx, fy, moment).
+/// addMassWrench on the components: the body's gravity and inertia (Inertial: kinetostatic
+/// mode) added to (fx, fy, moment) when the body is Weighed.
+template <bool Weighed, bool Inertial>
 inline void addMass(const patterns::BodyWeight& w, double c, double s, double ax, double ay, double omega, double alpha,
                     double& fx, double& fy, double& moment)
 {
-    if (!w.weighed) return;
-    const double armX = c * w.term.comLocal.x() - s * w.term.comLocal.y();  // G − r
-    const double armY = s * w.term.comLocal.x() + c * w.term.comLocal.y();
-    double forceX = w.term.mass * w.gravity.x();
-    double forceY = w.term.mass * w.gravity.y();
-    double couple = 0.0;
-    if (w.inertial) {
-        const double omegaSq = omega * omega;
-        forceX -= w.term.mass * ((ax + alpha * -armY) - omegaSq * armX);
-        forceY -= w.term.mass * ((ay + alpha * armX) - omegaSq * armY);
-        couple -= w.term.inertia * alpha;
+    if constexpr (Weighed) {
+        const double armX = c * w.term.comLocal.x() - s * w.term.comLocal.y();  // G − r
+        const double armY = s * w.term.comLocal.x() + c * w.term.comLocal.y();
+        double forceX = w.term.mass * w.gravity.x();
+        double forceY = w.term.mass * w.gravity.y();
+        double couple = 0.0;
+        if constexpr (Inertial) {
+            const double omegaSq = omega * omega;
+            forceX -= w.term.mass * ((ax + alpha * -armY) - omegaSq * armX);
+            forceY -= w.term.mass * ((ay + alpha * armX) - omegaSq * armY);
+            couple -= w.term.inertia * alpha;
+        }
+        fx += forceX;
+        fy += forceY;
+        moment += couple + (armX * forceY - armY * forceX);
     }
-    fx += forceX;
-    fy += forceY;
-    moment += couple + (armX * forceY - armY * forceX);
 }
 
 template <bool OnGround, bool OriginAtPin>
@@ -56,34 +69,35 @@ void crankForward(const patterns::CrankTerms& t, const BlockArrays& io, std::siz
     const MotionArrays& k = io.bodies[t.known];
     const BodyState& ref = io.ground;
     {
-        double* __restrict phi = b.phi;
-        double* __restrict c = b.c;
-        double* __restrict s = b.s;
-        double* __restrict omega = b.omega;
-        double* __restrict alpha = b.alpha;
+        double* phi = b.phi;
+        double* c = b.c;
+        double* s = b.s;
+        double* omega = b.omega;
+        double* alpha = b.alpha;
         const double* x = io.x + t.driver;
         const double* xd = io.xd + t.driver;
         const double* xdd = io.xdd + t.driver;
         const std::size_t stride = io.actuators;
+        const double sign = t.sign, offset = t.offset, refPhi = ref.phi, refOmega = ref.omega, refAlpha = ref.alpha;
         for (std::size_t q = 0; q < n; ++q) {  // the sines and cosines: libm, step by step
-            const double angle = ref.phi + t.sign * (x[q * stride] - t.offset);
+            const double angle = refPhi + sign * (x[q * stride] - offset);
             phi[q] = angle;
             c[q] = std::cos(angle);
             s[q] = std::sin(angle);
-            omega[q] = ref.omega + t.sign * xd[q * stride];
-            alpha[q] = ref.alpha + t.sign * xdd[q * stride];
+            omega[q] = refOmega + sign * xd[q * stride];
+            alpha[q] = refAlpha + sign * xdd[q * stride];
         }
     }
-    const double* __restrict c = b.c;
-    const double* __restrict s = b.s;
-    const double* __restrict omega = b.omega;
-    const double* __restrict alpha = b.alpha;
-    double* __restrict rx = b.x;
-    double* __restrict ry = b.y;
-    double* __restrict vx = b.vx;
-    double* __restrict vy = b.vy;
-    double* __restrict ax = b.ax;
-    double* __restrict ay = b.ay;
+    const double* c = b.c;
+    const double* s = b.s;
+    const double* omega = b.omega;
+    const double* alpha = b.alpha;
+    double* rx = b.x;
+    double* ry = b.y;
+    double* vx = b.vx;
+    double* vy = b.vy;
+    double* ax = b.ax;
+    double* ay = b.ay;
     const double* kc = k.c;
     const double* ks = k.s;
     const double* krx = k.x;
@@ -96,6 +110,7 @@ void crankForward(const patterns::CrankTerms& t, const BlockArrays& io, std::siz
     const double* kal = k.alpha;
     const double pkx = t.pinOnKnown.x(), pky = t.pinOnKnown.y();
     const double pbx = t.pinOnBody.x(), pby = t.pinOnBody.y();
+    DYAD_INDEPENDENT_STEPS
     for (std::size_t q = 0; q < n; ++q) {
         double onKnownX = pkx, onKnownY = pky;  // O − r_k
         if constexpr (!OnGround) {
@@ -154,27 +169,27 @@ void rrrForward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t 
     const double* kcAy = kc.ay;
     const double* kcW = kc.omega;
     const double* kcAl = kc.alpha;
-    double* __restrict iC = bi.c;
-    double* __restrict iS = bi.s;
-    double* __restrict iX = bi.x;
-    double* __restrict iY = bi.y;
-    double* __restrict iVx = bi.vx;
-    double* __restrict iVy = bi.vy;
-    double* __restrict iAx = bi.ax;
-    double* __restrict iAy = bi.ay;
-    double* __restrict iW = bi.omega;
-    double* __restrict iAl = bi.alpha;
-    double* __restrict jC = bj.c;
-    double* __restrict jS = bj.s;
-    double* __restrict jX = bj.x;
-    double* __restrict jY = bj.y;
-    double* __restrict jVx = bj.vx;
-    double* __restrict jVy = bj.vy;
-    double* __restrict jAx = bj.ax;
-    double* __restrict jAy = bj.ay;
-    double* __restrict jW = bj.omega;
-    double* __restrict jAl = bj.alpha;
-    double* __restrict failed = io.failed;
+    double* iC = bi.c;
+    double* iS = bi.s;
+    double* iX = bi.x;
+    double* iY = bi.y;
+    double* iVx = bi.vx;
+    double* iVy = bi.vy;
+    double* iAx = bi.ax;
+    double* iAy = bi.ay;
+    double* iW = bi.omega;
+    double* iAl = bi.alpha;
+    double* jC = bj.c;
+    double* jS = bj.s;
+    double* jX = bj.x;
+    double* jY = bj.y;
+    double* jVx = bj.vx;
+    double* jVy = bj.vy;
+    double* jAx = bj.ax;
+    double* jAy = bj.ay;
+    double* jW = bj.omega;
+    double* jAl = bj.alpha;
+    double* failed = io.failed;
     const double pax = t.pinAOnKnown.x(), pay = t.pinAOnKnown.y();
     const double pcx = t.pinCOnKnown.x(), pcy = t.pinCOnKnown.y();
     const double pix = t.pinAOnI.x(), piy = t.pinAOnI.y();
@@ -182,6 +197,9 @@ void rrrForward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t 
     const double uABx = t.unitAB.x(), uABy = t.unitAB.y();
     const double uCBx = t.unitCB.x(), uCBy = t.unitCB.y();
     const double lengths = t.L1sq - t.L2sq;
+    const double L1sq = t.L1sq, invL1sq = t.invL1sq, invL1 = t.invL1, invL2 = t.invL2, invL1L2 = t.invL1L2;
+    const double degenerateSq = t.degenerateSq, sigma = t.sigma;
+    DYAD_INDEPENDENT_STEPS
     for (std::size_t q = 0; q < n; ++q) {
         double armAx = pax, armAy = pay, armCx = pcx, armCy = pcy;  // A − r_a, C − r_c
         if constexpr (!AGround) {
@@ -198,13 +216,13 @@ void rrrForward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t 
         const double distanceSq = dx * dx + dy * dy;
         const double inverseSq = 1.0 / distanceSq;
         const double along = 0.5 * (lengths + distanceSq) * inverseSq;
-        const double heightSq = t.L1sq * inverseSq - along * along;
-        const double relative = heightSq * distanceSq * t.invL1sq;
+        const double heightSq = L1sq * inverseSq - along * along;
+        const double relative = heightSq * distanceSq * invL1sq;
         const double height = std::sqrt(heightSq > 0.0 ? heightSq : 0.0);
-        const double h = t.sigma * height;
+        const double h = sigma * height;
         const double Bx = (Ax + along * dx) + h * -dy, By = (Ay + along * dy) + h * dx;
         const double r1x = Bx - Ax, r1y = By - Ay, r2x = Bx - Cx, r2y = By - Cy;
-        const double e1x = r1x * t.invL1, e1y = r1y * t.invL1, e2x = r2x * t.invL2, e2y = r2y * t.invL2;
+        const double e1x = r1x * invL1, e1y = r1y * invL1, e2x = r2x * invL2, e2y = r2y * invL2;
         const double ci = uABx * e1x + uABy * e1y, si = uABx * e1y - uABy * e1x;
         const double cj = uCBx * e2x + uCBy * e2y, sj = uCBx * e2y - uCBy * e2x;
         iC[q] = ci;
@@ -225,11 +243,10 @@ void rrrForward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t 
         jX[q] = JAtC ? Cx : Cx - armJx;
         jY[q] = JAtC ? Cy : Cy - armJy;
         const double det = r1x * r2y - r1y * r2x;
-        const double sine = det * t.invL1L2;
+        const double sine = det * invL1L2;
         // rrrForward's checks: concentric circles, no assembly or a toggle, a singular velocity.
-        const bool bad = !(distanceSq > t.degenerateSq) || !(relative > kClosedFormEpsilon) ||
-                         !(std::abs(sine) > kClosedFormSingularSine);
-        failed[q] = bad ? 1.0 : failed[q];
+        failed[q] += (distanceSq > degenerateSq ? 0.0 : 1.0) + (relative > kClosedFormEpsilon ? 0.0 : 1.0) +
+                     (std::abs(sine) > kClosedFormSingularSine ? 0.0 : 1.0);
         const double inverseDet = 1.0 / det;
         double vAx = 0.0, vAy = 0.0, vCx = 0.0, vCy = 0.0, aAx = 0.0, aAy = 0.0, aCx = 0.0, aCy = 0.0;
         if constexpr (!AGround) {
@@ -269,7 +286,7 @@ void rrrForward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t 
     }
 }
 
-template <bool OriginAtPin, bool Push>
+template <bool OriginAtPin, bool Weighed, bool Inertial>
 void crankBackward(const patterns::CrankTerms& t, const BlockArrays& io, std::size_t n)
 {
     const MotionArrays& b = io.bodies[t.body];
@@ -289,17 +306,19 @@ void crankBackward(const patterns::CrankTerms& t, const BlockArrays& io, std::si
     const double* em = e.moment;
     const double* krx = k.x;
     const double* kry = k.y;
-    double* __restrict kfx = ek.fx;
-    double* __restrict kfy = ek.fy;
-    double* __restrict km = ek.moment;
-    double* __restrict reactionX = io.reactions[t.joint].fx;
-    double* __restrict reactionY = io.reactions[t.joint].fy;
-    double* __restrict effort = io.efforts[t.driver];
+    double* kfx = ek.fx;
+    double* kfy = ek.fy;
+    double* km = ek.moment;
+    double* reactionX = io.reactions[t.joint].fx;
+    double* reactionY = io.reactions[t.joint].fy;
+    double* effort = io.efforts[t.driver];
     const double pbx = t.pinOnBody.x(), pby = t.pinOnBody.y();
-    const double reactionSign = -t.reactionSign;
+    const double reactionSign = -t.reactionSign, effortSign = t.effortSign;
+    const patterns::BodyWeight weight = t.weight;
+    DYAD_INDEPENDENT_STEPS
     for (std::size_t q = 0; q < n; ++q) {
         double fx = efx[q], fy = efy[q], moment = em[q];
-        addMass(t.weight, c[q], s[q], ax[q], ay[q], omega[q], alpha[q], fx, fy, moment);
+        addMass<Weighed, Inertial>(weight, c[q], s[q], ax[q], ay[q], omega[q], alpha[q], fx, fy, moment);
         double onBodyX = 0.0, onBodyY = 0.0;  // O − r_b
         if constexpr (!OriginAtPin) {
             onBodyX = c[q] * pbx - s[q] * pby;
@@ -308,17 +327,16 @@ void crankBackward(const patterns::CrankTerms& t, const BlockArrays& io, std::si
         const double torque = OriginAtPin ? -moment : (onBodyX * fy - onBodyY * fx) - moment;
         reactionX[q] = reactionSign * fx;
         reactionY[q] = reactionSign * fy;
-        effort[q] = t.effortSign * torque;
-        if constexpr (Push) {
-            kfx[q] += fx;
-            kfy[q] += fy;
-            const double dx = (rx[q] + onBodyX) - krx[q], dy = (ry[q] + onBodyY) - kry[q];
-            km[q] += dx * fy - dy * fx;
-        }
+        effort[q] = effortSign * torque;
+        // b pushes on k at O with W.f (on ground: into the ground's arrays, which no step reads)
+        kfx[q] += fx;
+        kfy[q] += fy;
+        const double dx = (rx[q] + onBodyX) - krx[q], dy = (ry[q] + onBodyY) - kry[q];
+        km[q] += dx * fy - dy * fx;
     }
 }
 
-template <bool IAtA, bool JAtC, bool PushA, bool PushC>
+template <bool IAtA, bool JAtC, bool WeighedI, bool WeighedJ, bool Inertial>
 void rrrBackward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t n)
 {
     const MotionArrays& bi = io.bodies[t.i];
@@ -351,21 +369,25 @@ void rrrBackward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t
     const double* aY = io.bodies[t.a].y;
     const double* cX = io.bodies[t.c].x;
     const double* cY = io.bodies[t.c].y;
-    double* __restrict eaX = io.effective[t.a].fx;
-    double* __restrict eaY = io.effective[t.a].fy;
-    double* __restrict eaM = io.effective[t.a].moment;
-    double* __restrict ecX = io.effective[t.c].fx;
-    double* __restrict ecY = io.effective[t.c].fy;
-    double* __restrict ecM = io.effective[t.c].moment;
-    double* __restrict fAx = io.reactions[t.joints[0]].fx;
-    double* __restrict fAy = io.reactions[t.joints[0]].fy;
-    double* __restrict fBx = io.reactions[t.joints[1]].fx;
-    double* __restrict fBy = io.reactions[t.joints[1]].fy;
-    double* __restrict fCx = io.reactions[t.joints[2]].fx;
-    double* __restrict fCy = io.reactions[t.joints[2]].fy;
-    double* __restrict failed = io.failed;
+    double* eaX = io.effective[t.a].fx;
+    double* eaY = io.effective[t.a].fy;
+    double* eaM = io.effective[t.a].moment;
+    double* ecX = io.effective[t.c].fx;
+    double* ecY = io.effective[t.c].fy;
+    double* ecM = io.effective[t.c].moment;
+    double* fAx = io.reactions[t.joints[0]].fx;
+    double* fAy = io.reactions[t.joints[0]].fy;
+    double* fBx = io.reactions[t.joints[1]].fx;
+    double* fBy = io.reactions[t.joints[1]].fy;
+    double* fCx = io.reactions[t.joints[2]].fx;
+    double* fCy = io.reactions[t.joints[2]].fy;
+    double* failed = io.failed;
     const double pBx = t.pinBOnI.x(), pBy = t.pinBOnI.y();
     const double toAx = t.BtoA.x(), toAy = t.BtoA.y(), toCx = t.BtoC.x(), toCy = t.BtoC.y();
+    const double invL1L2 = t.invL1L2;
+    const double signA = t.reactionSign[0], signB = t.reactionSign[1], signC = t.reactionSign[2];
+    const patterns::BodyWeight weightI = t.weightI, weightJ = t.weightJ;
+    DYAD_INDEPENDENT_STEPS
     for (std::size_t q = 0; q < n; ++q) {
         const double ci = iC[q], si = iS[q], cj = jC[q], sj = jS[q];
         const double Bx = iX[q] + (ci * pBx - si * pBy), By = iY[q] + (si * pBx + ci * pBy);
@@ -375,11 +397,11 @@ void rrrBackward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t
         const double rcx = JAtC ? jX[q] - Bx : cj * toCx - sj * toCy;
         const double rcy = JAtC ? jY[q] - By : sj * toCx + cj * toCy;
         const double det = rax * rcy - ray * rcx;
-        failed[q] = !(std::abs(det * t.invL1L2) > kClosedFormSingularSine) ? 1.0 : failed[q];
+        failed[q] += std::abs(det * invL1L2) > kClosedFormSingularSine ? 0.0 : 1.0;
         double wix = eiX[q], wiy = eiY[q], wim = eiM[q];
         double wjx = ejX[q], wjy = ejY[q], wjm = ejM[q];
-        addMass(t.weightI, ci, si, iAx[q], iAy[q], iW[q], iAl[q], wix, wiy, wim);
-        addMass(t.weightJ, cj, sj, jAx[q], jAy[q], jW[q], jAl[q], wjx, wjy, wjm);
+        addMass<WeighedI, Inertial>(weightI, ci, si, iAx[q], iAy[q], iW[q], iAl[q], wix, wiy, wim);
+        addMass<WeighedJ, Inertial>(weightJ, cj, sj, jAx[q], jAy[q], jW[q], jAl[q], wjx, wjy, wjm);
         const double Fx = wix + wjx, Fy = wiy + wjy;
         // Moments about B: of i (fA and W_i), of j (fC = −F − fA and W_j).
         const double p = -(wim + ((iX[q] - Bx) * wiy - (iY[q] - By) * wix));
@@ -387,22 +409,19 @@ void rrrBackward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t
         const double ax = (p * rcx - m * rax) / det, ay = (p * rcy - m * ray) / det;  // on i from a
         const double bx = -wix - ax, by = -wiy - ay;                                  // on i from j
         const double cx = -Fx - ax, cy = -Fy - ay;                                    // on j from c
-        fAx[q] = t.reactionSign[0] * ax;
-        fAy[q] = t.reactionSign[0] * ay;
-        fBx[q] = t.reactionSign[1] * bx;
-        fBy[q] = t.reactionSign[1] * by;
-        fCx[q] = t.reactionSign[2] * cx;
-        fCy[q] = t.reactionSign[2] * cy;
-        if constexpr (PushA) {  // i pushes on a at A with −fA
-            eaX[q] -= ax;
-            eaY[q] -= ay;
-            eaM[q] -= ((Bx + rax) - aX[q]) * ay - ((By + ray) - aY[q]) * ax;
-        }
-        if constexpr (PushC) {
-            ecX[q] -= cx;
-            ecY[q] -= cy;
-            ecM[q] -= ((Bx + rcx) - cX[q]) * cy - ((By + rcy) - cY[q]) * cx;
-        }
+        fAx[q] = signA * ax;
+        fAy[q] = signA * ay;
+        fBx[q] = signB * bx;
+        fBy[q] = signB * by;
+        fCx[q] = signC * cx;
+        fCy[q] = signC * cy;
+        // i pushes on a at A with −fA, j on c at C with −fC (ground: its arrays, which no step reads)
+        eaX[q] -= ax;
+        eaY[q] -= ay;
+        eaM[q] -= ((Bx + rax) - aX[q]) * ay - ((By + ray) - aY[q]) * ax;
+        ecX[q] -= cx;
+        ecY[q] -= cy;
+        ecM[q] -= ((Bx + rcx) - cX[q]) * cy - ((By + rcy) - cY[q]) * cx;
     }
 }
 
@@ -427,13 +446,14 @@ void backwardBlock(const BlockProgram& program, const BlockArrays& arrays, std::
 {
     for (const BlockStep& step : program.backward) {
         if (const patterns::CrankTerms* t = step.crank)
-            withFlags([&](auto originAtPin, auto push) { crankBackward<originAtPin, push>(*t, arrays, n); },
-                      t->originAtPin, t->known != 0);
+            withFlags([&](auto originAtPin, auto weighed,
+                          auto inertial) { crankBackward<originAtPin, weighed, inertial>(*t, arrays, n); },
+                      t->originAtPin, t->weight.weighed, t->weight.inertial);
         else {
             const patterns::RRRTerms& r = *step.rrr;
-            withFlags([&](auto iAtA, auto jAtC, auto pushA,
-                          auto pushC) { rrrBackward<iAtA, jAtC, pushA, pushC>(r, arrays, n); },
-                      r.iOriginAtA, r.jOriginAtC, r.a != 0, r.c != 0);
+            withFlags([&](auto iAtA, auto jAtC, auto weighedI, auto weighedJ,
+                          auto inertial) { rrrBackward<iAtA, jAtC, weighedI, weighedJ, inertial>(r, arrays, n); },
+                      r.iOriginAtA, r.jOriginAtC, r.weightI.weighed, r.weightJ.weighed, r.weightI.inertial);
         }
     }
 }
