@@ -23,7 +23,7 @@ endif()
 # loops: no floating-point contraction in any of these units (bitwise the same values on
 # targets with FMA), and no errno from sqrt in the passes (their square root vectorises).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(src/patterns/crank.cpp src/patterns/rrr.cpp src/batch_blocks.cpp
-                              PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+  set_source_files_properties(src/patterns/crank.cpp src/patterns/rrr.cpp PROPERTIES COMPILE_OPTIONS
+                                                                                "-ffp-contract=off")
   set_source_files_properties(src/batch_blocks.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 endif()

@@ -7,6 +7,11 @@ foreach(name bench_kinematics bench_scaling bench_batch)
   target_link_libraries(${name} PRIVATE dyad::dynamics benchmark::benchmark dyad_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 endforeach()
+# The hand-written batched four-bar of bench_batch: without errno from sqrt its loop
+# vectorises (SSE2) and its cos and sin are one sincos, as in the library's batch passes.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(bench_batch.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+endif()
 
 # The four-bar in Simbody against the compiled program (optional: Debian libsimbody-dev).
 # Simbody 3.7's headers need C++17 (its index types' operator== is ambiguous in C++20):

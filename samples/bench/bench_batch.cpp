@@ -86,13 +86,16 @@ struct HandBatch {
                 v->assign(n, 0.0);
         }
     };
-    void solve(const double* theta, const double* omega, const double* alpha, std::size_t n, Arrays& o) const
+    /// Out of line: callgrind counts it alone (--toggle-collect='*HandBatch::solve*').
+    [[gnu::noinline]] void solve(const double* theta, const double* omega, const double* alpha, std::size_t n,
+                                 Arrays& o) const
     {
         double* __restrict c = o.c.data();
         double* __restrict s = o.s.data();
         for (std::size_t k = 0; k < n; ++k) {
-            c[k] = std::cos(theta[k]);
-            s[k] = std::sin(theta[k]);
+            const double angle = theta[k];  // one load: the two calls fuse into one sincos
+            c[k] = std::cos(angle);
+            s[k] = std::sin(angle);
         }
         double* __restrict w2o = o.omega2.data();
         double* __restrict w3o = o.omega3.data();
@@ -107,6 +110,9 @@ struct HandBatch {
         double* __restrict FQy = o.FQy.data();
         double* __restrict FRx = o.FRx.data();
         double* __restrict FRy = o.FRy.data();
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC ivdep  // the arrays are distinct: no run-time alias checks (more than GCC's ten)
+#endif
         for (std::size_t k = 0; k < n; ++k) {
             const double w = omega[k], al = alpha[k];
             const double px = a * c[k], py = a * s[k];  // P − O
