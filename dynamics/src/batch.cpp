@@ -286,11 +286,13 @@ std::optional<BlockLayout> blockLayout(const Program& program, BatchResult& resu
 /// record (by link, joint and actuator) and the effective wrenches.
 class BlockWorkspace {
 public:
-    explicit BlockWorkspace(const Program& program, const ProgramState& state)
+    /// For blocks of up to `blockSteps` steps (at most kBlockSteps).
+    BlockWorkspace(const Program& program, const ProgramState& state, std::size_t blockSteps)
         : links_(program.mechanism().links().size()),
           joints_(program.mechanism().joints().size()),
           actuators_(program.plan().actuators.size()),
-          storage_((links_ * 14 + joints_ * 2 + actuators_ + 1) * detail::kBlockSteps, 0.0)
+          blockSteps_(blockSteps),
+          storage_((links_ * 14 + joints_ * 2 + actuators_ + 1) * blockSteps, 0.0)
     {
         arrays_.ground = state.bodies()[0];
         arrays_.bodies.resize(links_);
@@ -300,14 +302,14 @@ public:
         arrays_.actuators = actuators_;
     }
 
-    /// The operands of steps [first, first + n) (n ≤ kBlockSteps): the result's arrays
+    /// The operands of steps [first, first + n) (n ≤ blockSteps): the result's arrays
     /// where it records a value, else scratch.
     detail::BlockArrays& arrays(BatchResult& result, const BatchDrivers& drivers, std::size_t first, std::size_t n)
     {
         double* next = storage_.data();
         const auto scratch = [&] {
             double* at = next;
-            next += detail::kBlockSteps;
+            next += blockSteps_;
             return at;
         };
         for (std::size_t l = 0; l < links_; ++l) {
@@ -348,7 +350,7 @@ public:
     }
 
 private:
-    std::size_t links_, joints_, actuators_;
+    std::size_t links_, joints_, actuators_, blockSteps_;
     std::vector<double> storage_;
     detail::BlockArrays arrays_;
 };
@@ -413,7 +415,7 @@ void evaluateRange(const Program& program, const BlockLayout* layout, ProgramSta
 {
     std::size_t k = begin;
     if (layout && end - begin > 1) {
-        BlockWorkspace workspace(program, state);
+        BlockWorkspace workspace(program, state, std::min(detail::kBlockSteps, end - 1 - begin));
         for (; k + 1 < end;) {
             const std::size_t n = std::min(detail::kBlockSteps, end - 1 - k);
             if (!evaluateBlock(program, *layout, workspace, state, drivers, result, k, n))
