@@ -10,7 +10,10 @@
 
 // The arrays of a loop are distinct, or one array at the same step (never overlapping at an
 // offset): no step depends on another, which the compiler cannot prove for so many arrays.
-#if defined(__clang__)
+// (WebAssembly without its SIMD extension has no vectors: no pragma there.)
+#if defined(__clang__) && defined(__wasm__) && !defined(__wasm_simd128__)
+#define DYAD_INDEPENDENT_STEPS
+#elif defined(__clang__)
 #define DYAD_INDEPENDENT_STEPS _Pragma("clang loop vectorize(assume_safety)")
 #elif defined(__GNUC__)
 #define DYAD_INDEPENDENT_STEPS _Pragma("GCC ivdep")
