@@ -41,28 +41,19 @@ void withFlags(F&& f, bool first, Flags... rest)
         withFlags([&](auto... tail) { f(std::false_type{}, tail...); }, rest...);
 }
 
-/// addMassWrench on the components: the body's gravity and inertia (Inertial: kinetostatic
-/// mode) added to (fx, fy, moment) when the body is Weighed.
-template <bool Weighed, bool Inertial>
+/// patterns::weighed on the components, the same expressions in the same order: the body's
+/// gravity and inertia added to (fx, fy, moment).
 inline void addMass(const patterns::BodyWeight& w, double c, double s, double ax, double ay, double omega, double alpha,
                     double& fx, double& fy, double& moment)
 {
-    if constexpr (Weighed) {
-        const double armX = c * w.term.comLocal.x() - s * w.term.comLocal.y();  // G − r
-        const double armY = s * w.term.comLocal.x() + c * w.term.comLocal.y();
-        double forceX = w.term.mass * w.gravity.x();
-        double forceY = w.term.mass * w.gravity.y();
-        double couple = 0.0;
-        if constexpr (Inertial) {
-            const double omegaSq = omega * omega;
-            forceX -= w.term.mass * ((ax + alpha * -armY) - omegaSq * armX);
-            forceY -= w.term.mass * ((ay + alpha * armX) - omegaSq * armY);
-            couple -= w.term.inertia * alpha;
-        }
-        fx += forceX;
-        fy += forceY;
-        moment += couple + (armX * forceY - armY * forceX);
-    }
+    const double armX = c * w.com.x() - s * w.com.y();  // G − r
+    const double armY = s * w.com.x() + c * w.com.y();
+    const double omegaSq = omega * omega;
+    const double forceX = w.weight.x() - w.inertialMass * ((ax + alpha * -armY) - omegaSq * armX);
+    const double forceY = w.weight.y() - w.inertialMass * ((ay + alpha * armX) - omegaSq * armY);
+    fx += forceX;
+    fy += forceY;
+    moment += -w.inertia * alpha + (armX * forceY - armY * forceX);
 }
 
 template <bool OnGround, bool OriginAtPin>
@@ -289,7 +280,7 @@ void rrrForward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t 
     }
 }
 
-template <bool OriginAtPin, bool Weighed, bool Inertial>
+template <bool OriginAtPin>
 void crankBackward(const patterns::CrankTerms& t, const BlockArrays& io, std::size_t n)
 {
     const MotionArrays& b = io.bodies[t.body];
@@ -321,7 +312,7 @@ void crankBackward(const patterns::CrankTerms& t, const BlockArrays& io, std::si
     DYAD_INDEPENDENT_STEPS
     for (std::size_t q = 0; q < n; ++q) {
         double fx = efx[q], fy = efy[q], moment = em[q];
-        addMass<Weighed, Inertial>(weight, c[q], s[q], ax[q], ay[q], omega[q], alpha[q], fx, fy, moment);
+        addMass(weight, c[q], s[q], ax[q], ay[q], omega[q], alpha[q], fx, fy, moment);
         double onBodyX = 0.0, onBodyY = 0.0;  // O − r_b
         if constexpr (!OriginAtPin) {
             onBodyX = c[q] * pbx - s[q] * pby;
@@ -339,7 +330,7 @@ void crankBackward(const patterns::CrankTerms& t, const BlockArrays& io, std::si
     }
 }
 
-template <bool IAtA, bool JAtC, bool WeighedI, bool WeighedJ, bool Inertial>
+template <bool IAtA, bool JAtC>
 void rrrBackward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t n)
 {
     const MotionArrays& bi = io.bodies[t.i];
@@ -403,8 +394,8 @@ void rrrBackward(const patterns::RRRTerms& t, const BlockArrays& io, std::size_t
         failed[q] += std::abs(det * invL1L2) > kClosedFormSingularSine ? 0.0 : 1.0;
         double wix = eiX[q], wiy = eiY[q], wim = eiM[q];
         double wjx = ejX[q], wjy = ejY[q], wjm = ejM[q];
-        addMass<WeighedI, Inertial>(weightI, ci, si, iAx[q], iAy[q], iW[q], iAl[q], wix, wiy, wim);
-        addMass<WeighedJ, Inertial>(weightJ, cj, sj, jAx[q], jAy[q], jW[q], jAl[q], wjx, wjy, wjm);
+        addMass(weightI, ci, si, iAx[q], iAy[q], iW[q], iAl[q], wix, wiy, wim);
+        addMass(weightJ, cj, sj, jAx[q], jAy[q], jW[q], jAl[q], wjx, wjy, wjm);
         const double Fx = wix + wjx, Fy = wiy + wjy;
         // Moments about B: of i (fA and W_i), of j (fC = −F − fA and W_j).
         const double p = -(wim + ((iX[q] - Bx) * wiy - (iY[q] - By) * wix));
@@ -449,14 +440,10 @@ void backwardBlock(const BlockProgram& program, const BlockArrays& arrays, std::
 {
     for (const BlockStep& step : program.backward) {
         if (const patterns::CrankTerms* t = step.crank)
-            withFlags([&](auto originAtPin, auto weighed,
-                          auto inertial) { crankBackward<originAtPin, weighed, inertial>(*t, arrays, n); },
-                      t->originAtPin, t->weight.weighed, t->weight.inertial);
+            withFlags([&](auto originAtPin) { crankBackward<originAtPin>(*t, arrays, n); }, t->originAtPin);
         else {
             const patterns::RRRTerms& r = *step.rrr;
-            withFlags([&](auto iAtA, auto jAtC, auto weighedI, auto weighedJ,
-                          auto inertial) { rrrBackward<iAtA, jAtC, weighedI, weighedJ, inertial>(r, arrays, n); },
-                      r.iOriginAtA, r.jOriginAtC, r.weightI.weighed, r.weightJ.weighed, r.weightI.inertial);
+            withFlags([&](auto iAtA, auto jAtC) { rrrBackward<iAtA, jAtC>(r, arrays, n); }, r.iOriginAtA, r.jOriginAtC);
         }
     }
 }
