@@ -74,15 +74,16 @@ def speed_accuracy():
                 n = b["name"].split("/")
                 if len(n) == 3 and n[0] == "kinematics" and n[1] == mech:
                     marker = {"plan": "*", "numeric": "o", "global": "s", "hand": "P", "hand-full": "X",
-                              "lean": "D", "program": "^", "program-lean": "v"}[n[2]]
+                              "lean": "D", "program": "^", "program-lean": "v", "program-numeric": "<"}[n[2]]
                     size = 14 if n[2] in ("plan", "hand", "hand-full", "program") else 8
-                    label = {"hand": "hand-written closed form",
-                             "hand-full": "hand-written, the plan's outputs",
-                             "lean": "lean hand-written closed form",
-                             "program": "compiled program (everything)",
-                             "program-lean": "compiled program (the lean form's outputs)"}.get(n[2], f"{n[2]} (library default)")
+                    name = {"hand": "hand-written closed form",
+                            "hand-full": "hand-written, the plan's outputs",
+                            "lean": "lean hand-written closed form",
+                            "program": "compiled program (everything)",
+                            "program-lean": "compiled program (the lean form's outputs)",
+                            "program-numeric": "compiled program, numeric method"}.get(n[2], f"{n[2]} (library default)")
                     ax.plot(b["s_per_config"] * 1e6, max(b[key], floor), marker, markersize=size,
-                            markerfacecolor="none" if n[2] in ("numeric", "global") else None, label=label)
+                            markerfacecolor="none" if n[2] in ("numeric", "global") else None, label=name)
             ax.set_xscale("log")
             ax.set_yscale("log")
             ax.xaxis.set_minor_formatter(NullFormatter())
