@@ -4,7 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <bit>
+#include <cstring>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -85,7 +85,8 @@ double elbowSine(const Elbow& e, std::span<const BodyState> bodies)
 
 int sign(double v) { return v > 0.0 ? 1 : (v < 0.0 ? -1 : 0); }
 
-bool sameBits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+/// a and b have the same bits (std::memcmp: the WebAssembly toolchain's library has no std::bit_cast).
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
 
 /// Scaled distance between two states of the moving bodies (phi × L).
 double stateDistance(std::span<const BodyState> a, std::span<const BodyState> b, double length)

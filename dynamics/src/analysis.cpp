@@ -978,8 +978,8 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
     };
     SweepOptions sweepOptions;
     sweepOptions.storeBodies = false;
-    sweepOptions.storeSteps = false;  // recorded by onStep
-    const unsigned threads = analysisThreads(options.threads);
+    sweepOptions.storeSteps = false;                                             // recorded by onStep
+    [[maybe_unused]] const unsigned threads = analysisThreads(options.threads);  // serial without oneTBB
     std::vector<std::vector<JointId>> predicted;
 #ifdef DYAD_HAS_TBB
     if (forces && threads > 1 && blocks.size() > 1) {
