@@ -27,11 +27,6 @@ constexpr double kFallbackSineSq = 1e-2;
 /// (warm-started from there) may not follow; it decides (as the drivenDyad kernel).
 constexpr double kMaxTurn = 0.25;
 
-bool inGroup(const Group& group, LinkId link)
-{
-    return std::find(group.links.begin(), group.links.end(), link) != group.links.end();
-}
-
 bool smallTurn(const BodyState& body, double c, double s) { return c * body.c + s * body.s > std::cos(kMaxTurn); }
 
 }  // namespace

@@ -29,11 +29,6 @@ constexpr double kFallbackSineSq = 1e-2;
 /// numeric solve may not follow; it decides (as the triad and drivenDyad kernels).
 constexpr double kMaxTurn = 0.25;
 
-bool inGroup(const Group& group, LinkId link)
-{
-    return std::find(group.links.begin(), group.links.end(), link) != group.links.end();
-}
-
 bool joins(const Joint& joint, LinkId a, LinkId b)
 {
     return (joint.links[0] == a && joint.links[1] == b) || (joint.links[0] == b && joint.links[1] == a);

@@ -24,11 +24,6 @@ constexpr double kFallbackSineSq = 1e-2;
 /// (warm-started from there) may not follow; it decides (as the triad kernel's limit).
 constexpr double kMaxTurn = 0.25;
 
-bool inGroup(const Group& group, LinkId link)
-{
-    return std::find(group.links.begin(), group.links.end(), link) != group.links.end();
-}
-
 }  // namespace
 
 std::optional<DrivenDyadTerms> matchDrivenDyad(const Mechanism& mechanism, const Plan& plan, const Group& group)

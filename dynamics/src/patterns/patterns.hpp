@@ -37,6 +37,7 @@
 // Newton solver (program.cpp).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -94,6 +95,12 @@ struct ForwardResult {
     Stage stage = Stage::position;
     bool handOver = false;
 };
+
+/// Whether `link` is one of the group's bodies (the kernels matched from a group's rows).
+inline bool inGroup(const Group& group, LinkId link)
+{
+    return std::find(group.links.begin(), group.links.end(), link) != group.links.end();
+}
 
 /// A body's gravity and inertia, added by its group's kernel: addMassWrench's terms fixed
 /// per program (zero for a massless body, the inertial ones zero unless kinetostatic).
