@@ -580,8 +580,8 @@ void checkBetween(const Analysis& a, const DeadPoint& d, double exactAngle, doub
 {
     REQUIRE(d.betweenSteps);
     REQUIRE(d.step + 1 < a.steps.size());
-    const double r0 = a.steps[d.step].forces[d.set].rateRatios.at(0);
-    const double r1 = a.steps[d.step + 1].forces[d.set].rateRatios.at(0);
+    const double r0 = a.steps[d.step].forces[d.set].rateRatios[0];
+    const double r1 = a.steps[d.step + 1].forces[d.set].rateRatios[0];
     CHECK(r0 * r1 < 0.0);
     CHECK(d.measure == r0);
     CHECK(d.measureAfter == r1);
@@ -652,7 +652,7 @@ TEST_CASE("dead points at a step are listed once, without a second one between t
         CHECK_FALSE(d.betweenSteps);
         CHECK(d.fraction == 0.0);
         CHECK((a.steps[d.step].forces[d.set].outcome.status == StepStatus::deadPoint));
-        CHECK(d.coordinates == a.steps[d.step].coordinates);
+        CHECK(std::ranges::equal(d.coordinates, a.steps[d.step].coordinates));
         steps.push_back(d.step);
     }
     CHECK(steps == std::vector<std::size_t>{18, 54});
@@ -710,7 +710,7 @@ analysis: static
             CHECK(d->coordinates[i] == doctest::Approx(x0 + d->fraction * (x1 - x0)).epsilon(1e-14));
         }
         // The determinant is the second piston's dimensionless rate (row 2, column 2 of R̂).
-        const std::vector<double>& rates = a.steps[d->step].forces[set].rates;
+        const std::span<const double> rates = a.steps[d->step].forces[set].rates;
         REQUIRE(rates.size() == 4);
         CHECK(d->measure == doctest::Approx(rates[0] * rates[3] / m.lengthScale()).epsilon(1e-9));
     }

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <numbers>
 #include <optional>
+#include <ranges>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -47,8 +48,8 @@ bool same(const JointReaction& a, const JointReaction& b)
 {
     return same(a.force, b.force) && same(a.normal, b.normal) && same(a.moment, b.moment);
 }
-template <class T>
-bool same(const std::vector<T>& a, const std::vector<T>& b)
+template <std::ranges::range A, std::ranges::range B>
+bool same(const A& a, const B& b)
 {
     if (a.size() != b.size()) return false;
     for (std::size_t i = 0; i < a.size(); ++i)

@@ -346,7 +346,8 @@ TEST_CASE("analyze --csv/--json: the same bytes for any double, over more than o
         }
     };
     const auto replace = [&](dyad::Vec2& v) { v = dyad::Vec2(value(), value()); };
-    for (dyad::AnalysisStep& step : analysis.steps) {
+    for (std::size_t k = 0; k < analysis.steps.size(); ++k) {
+        const dyad::BasicAnalysisStep<true> step = analysis.steps.edit(k);
         for (double& c : step.coordinates) c = value();
         for (dyad::BodyState& b : step.bodies) {
             replace(b.r);
@@ -356,7 +357,7 @@ TEST_CASE("analyze --csv/--json: the same bytes for any double, over more than o
             b.omega = value();
             b.alpha = value();
         }
-        for (dyad::ForceStep& f : step.forces) {
+        for (const dyad::BasicForceStep<true> f : step.forces) {
             for (auto& e : f.efforts) e = value();
             for (double& r : f.rateRatios) r = value();
             for (auto& c : f.convertedEfforts) c = value();

@@ -924,16 +924,20 @@ std::string dyadChain(int dyads, int steps, std::string_view analysis, int extra
     return text;
 }
 
-/// Bytes in use on the heap (glibc); 0 where a sanitizer replaces the allocator.
-std::size_t heapInUse() { return mallinfo2().uordblks; }
+/// Bytes in use on the heap (glibc: the arenas' chunks and the blocks mapped on their own);
+/// 0 where a sanitizer replaces the allocator.
+std::size_t heapInUse()
+{
+    const struct mallinfo2 info = mallinfo2();
+    return info.uordblks + info.hblkhd;
+}
 
 }  // namespace
 
 TEST_CASE("the analysis footprint mirrors the sizes of the stored structures")
 {
     // analysisFootprint() (core) counts these sizes without seeing the dynamics headers.
-    CHECK(sizeof(AnalysisStep) <= 256);
-    CHECK(sizeof(ForceStep) <= 384);
+    CHECK(sizeof(Outcome) <= 96);
     CHECK(sizeof(BodyState) <= 128);
     CHECK(sizeof(JointReaction) <= 48);
     CHECK(sizeof(std::optional<double>) <= 16);

@@ -698,7 +698,7 @@ TEST_CASE("storeSteps = false: no steps kept, the same states and outcomes throu
     }
 }
 
-TEST_CASE("analyze without the steps kept: no allocation per step (the same at N and 2N steps)")
+TEST_CASE("analyze: no allocation per step, with the steps kept or not (a few per block of steps)")
 {
     std::ifstream in(std::string(DYAD_SAMPLES_DIR) + "/fourbar.yaml");
     REQUIRE(in);
@@ -715,28 +715,35 @@ TEST_CASE("analyze without the steps kept: no allocation per step (the same at N
     // The paper's four-bar with both actuators (two force plans, one pair, the cylinder's
     // unit-rate solve), over several blocks of the force pass.
     const Mechanism shorter = withSteps(2000), longer = withSteps(4000);
-    for (Method method : {Method::plan, Method::numeric, Method::global}) {
-        const std::string methodName(toString(method));
-        CAPTURE(methodName);
-        AnalysisOptions options;
-        options.method = method;
-        options.threads = 1;
-        options.keepSteps = false;
-        Analysis analysis = analyze(shorter, options);  // warm-up: what the first call sets up once
-        const long atShorter = allocationsIn([&] { analysis = analyze(shorter, options); });
-        CHECK(analysis.stepCount == 2000);
-        REQUIRE(analysis.failures.empty());
-        REQUIRE(analysis.summaries.size() == 2);
-        CHECK(analysis.summaries[1].solvedSteps == 2000);
-        const long atLonger = allocationsIn([&] { analysis = analyze(longer, options); });
-        CHECK(analysis.summaries[1].solvedSteps == 4000);
-        CHECK(atShorter > 0);
-        CHECK(atLonger == atShorter);
-        // The steps kept: every step holds its own vectors.
-        options.keepSteps = true;
-        const long kept = allocationsIn([&] { analysis = analyze(shorter, options); });
-        CHECK(kept > atShorter + 2000);
-    }
+    const auto blocks = [](std::size_t steps) {
+        return (steps + StepRecord::kBlockSteps - 1) / StepRecord::kBlockSteps;
+    };
+    const auto moreBlocks = static_cast<long>(blocks(4000) - blocks(2000));
+    for (Method method : {Method::plan, Method::numeric, Method::global})
+        for (bool keepSteps : {false, true}) {
+            const std::string methodName(toString(method));
+            CAPTURE(methodName);
+            CAPTURE(keepSteps);
+            AnalysisOptions options;
+            options.method = method;
+            options.threads = 1;
+            options.keepSteps = keepSteps;
+            Analysis analysis = analyze(shorter, options);  // warm-up: what the first call sets up once
+            const long atShorter = allocationsIn([&] { analysis = analyze(shorter, options); });
+            CHECK(analysis.stepCount == 2000);
+            CHECK(analysis.steps.size() == (keepSteps ? 2000 : 0));
+            REQUIRE(analysis.failures.empty());
+            REQUIRE(analysis.summaries.size() == 2);
+            CHECK(analysis.summaries[1].solvedSteps == 2000);
+            const long atLonger = allocationsIn([&] { analysis = analyze(longer, options); });
+            CHECK(analysis.summaries[1].solvedSteps == 4000);
+            CHECK(atShorter > 0);
+            // 2 000 steps more: the record's blocks of steps (3 arrays of the motion, 8 of
+            // the forces kept), nothing per step.
+            const long more = atLonger - atShorter;
+            CHECK(more >= 0);
+            CHECK(more <= (keepSteps ? 11 : 3) * moreBlocks);
+        }
 }
 
 namespace {

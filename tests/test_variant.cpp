@@ -78,7 +78,7 @@ void checkSameAnalysis(const Analysis& a, const Analysis& b)
         }
         REQUIRE(a.steps[k].forces.size() == b.steps[k].forces.size());
         for (std::size_t s = 0; s < a.steps[k].forces.size(); ++s) {
-            CHECK(a.steps[k].forces[s].efforts == b.steps[k].forces[s].efforts);
+            CHECK(std::ranges::equal(a.steps[k].forces[s].efforts, b.steps[k].forces[s].efforts));
             for (std::size_t j = 0; j < a.steps[k].forces[s].reactions.size(); ++j)
                 CHECK(a.steps[k].forces[s].reactions[j].force == b.steps[k].forces[s].reactions[j].force);
         }

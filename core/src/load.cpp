@@ -1388,14 +1388,13 @@ Mechanism loadText(const std::string& text, const std::string& file, std::string
 
 AnalysisFootprint analysisFootprint(const Mechanism& m)
 {
-    // Mirrors dynamics/include/dyad/dynamics/analysis.hpp with room to grow (64-bit
-    // libstdc++; tests/test_load.cpp asserts the sizes are within these): an AnalysisStep
-    // ≤ 256 bytes, a ForceStep ≤ 384 with ≤ 6 vectors of per-actuator values (≤ D² values
-    // of ≤ 16 bytes), a BodyState ≤ 128, a JointReaction ≤ 48. A heap block is its size + 8
-    // rounded up to 16, at least 32; a vector grown by push_back may hold twice its size.
-    // In double (exact below 2^53), saturated: with 10^5 actuators and drivers the products
-    // exceed 64 bits.
-    const auto block = [](double bytes) {
+    // Mirrors the record of dynamics/include/dyad/dynamics/analysis.hpp (StepRecord: flat
+    // arrays in blocks of steps, reserved once per block) with room to grow (64-bit
+    // libstdc++; tests/test_load.cpp asserts the sizes are within these): a BodyState ≤ 128
+    // bytes, a JointReaction ≤ 48, an optional<double> ≤ 16, an Outcome ≤ 96 (with ≤ 96 of
+    // text where a step failed). In double (exact below 2^53), saturated: with 10^5
+    // actuators and drivers the products exceed 64 bits.
+    const auto block = [](double bytes) {  // a heap block: its size + 8 rounded up to 16, at least 32
         return bytes <= 0.0 ? 0.0 : std::max(32.0, std::ceil((bytes + 8) / 16) * 16);
     };
     const auto saturated = [](double bytes) {
@@ -1410,13 +1409,22 @@ AnalysisFootprint analysisFootprint(const Mechanism& m)
     const double sets =
         drivers == 1.0 ? std::max(1.0, actuators) : 1.0 + (actuators > drivers ? (actuators - drivers) * drivers : 0.0);
     const bool forces = m.analysis() != AnalysisMode::kinematic;
-    constexpr double kOutcomeText = 96;  // a failed step's group, stage and measure names
+    constexpr double kFailedOutcome = 96 + 96;  // a failed step's Outcome and its text
+    constexpr double kTrace = 48;               // the dead-point search's record of a set at a step
 
-    // The steps vector may be reallocating (old and new buffers: 3 records per step).
-    double perStep = 3 * 256 + block(8 * drivers) + block(128 * links) + kOutcomeText;
+    // By step: the coordinates, the kinematic outcome's index, the bodies, the kinematics'
+    // flag, a failure; by step and set: the outcome's index, the efforts and the converted
+    // efforts (≤ drivers each), the rates (≤ drivers² each, twice: the rates solved on the
+    // sweep's thread), the rates' flag, the rate conditioning, the residual, the reactions,
+    // the dead-point trace, a failure.
+    double perStep = 8 * drivers + 4 + 128 * links + 1 + kFailedOutcome;
     if (forces)
-        perStep +=
-            block(2 * 384 * sets) + sets * (6 * block(2 * 16 * drivers * drivers) + block(48 * joints) + kOutcomeText);
+        perStep += sets * (4 + 2 * 16 * drivers + 2 * 8 * drivers * drivers + 2 + 8 + 16 + 48 * joints + kTrace +
+                           kFailedOutcome);
+    // By block of 256 steps: the record's 11 arrays and the block's share of the summaries
+    // (per pair its count and differences by joint, per set its counts and extremes).
+    const double pairs = sets * (sets - 1) / 2;
+    perStep += (11 * 32 + (forces ? 8 * (pairs * (joints + 1) + 2 * sets) + 24 * sets * (drivers + 1) : 0.0)) / 256;
     // Plans (rows, groups, per link), conditioning and the force buffers of every set, the
     // motion plan, the sweep's data; in force modes the pair comparisons (per joint: the
     // measured difference and the predicted class).

@@ -258,8 +258,8 @@ struct SetSolver {
 };
 
 /// Steps per task of the force pass: one task solves the forces of a block of steps under
-/// every set and measures the block's pair differences.
-constexpr std::size_t kForceBlock = 256;
+/// every set and measures the block's pair differences (a block of the record).
+constexpr std::size_t kForceBlock = StepRecord::kBlockSteps;
 
 /// A value's extremes over a run of steps. A NaN is kept (min and max both NaN) once met:
 /// merging the runs of consecutive blocks in order gives the extremes of the whole run,
@@ -306,17 +306,19 @@ struct RateTrace {
 
 /// The sweep's shared part: the sets' solvers, the motion drivers' units, and the buffers
 /// of the unit-rate velocity solves, which read the sweep's Data and so run on the
-/// sweep's thread. Without the steps kept (AnalysisOptions::keepSteps), the force pass
-/// reads the motion from flat arrays sized once for the sweep.
+/// sweep's thread. The motion of every step is appended to the record (Analysis::steps),
+/// the force pass reads it there; without the steps kept the record is dropped at the end.
 struct Sweep {
     const Mechanism& mechanism;
     Analysis& analysis;
     std::vector<SetSolver> sets;
     std::vector<double> motionScales;
+    StepRecord::Shape shape;   ///< what a step holds per set (the record's shape)
     Data rateBuffer;           ///< velocity-only copy for the unit-rate solves (the sweep's Data stays untouched)
     std::vector<double> unit;  ///< the unit rates of the motion drivers
     Eigen::MatrixXd rates;     ///< the rate matrix of the unit-rate solves, before it is recorded
     std::vector<double> zeros;
+    std::vector<double> coordinates;                         ///< the current step's prescribed coordinates
     std::vector<std::pair<std::size_t, std::size_t>> pairs;  ///< the compared pairs of sets, in Analysis::pairs order
     /// No group of the motion plan is numeric: a velocity solve needs the positions and the
     /// driver coordinates only, so the rate matrices are solved with the forces, from the
@@ -324,20 +326,14 @@ struct Sweep {
     bool ratesWithForces = false;
     std::vector<double> driverValues;
     bool keepSteps = true;
+    bool recording = false;  ///< the steps are appended to the record (kept, or read by the force pass)
     std::size_t steps = 0;
-    std::size_t links = 0;            ///< bodies per step (ground included)
-    std::vector<char> solved;         ///< by step: the kinematics solved
-    std::vector<BodyState> bodies;    ///< without the steps kept: by step, `links` each
-    std::vector<std::size_t> rateAt;  ///< by set: its offset in a step's rates (n·dof values each)
-    std::size_t rateWidth = 0;        ///< a step's rates of every set
-    /// Without the steps kept and with the rates solved on the sweep's thread: by step, the
-    /// rates of every set (rateAt) and whether each set's were solved (by step, then set).
+    std::vector<char> solved;  ///< by step: the kinematics solved
+    /// With the rates solved on the sweep's thread: by step, the rates of every set
+    /// (Shape::rateAt) and whether each set's were solved (by step, then set).
     std::vector<double> recordedRates;
-    std::vector<char> ratesSolved;
-    std::vector<ForceStep> recordScratch;  ///< the sweep thread's rates before they are stored
-    std::vector<RateTrace> traces;         ///< by step, then set
-    std::vector<std::size_t> effortAt;     ///< by set: its offset in a block's effort extremes
-    std::size_t effortCount = 0;           ///< the actuators of every set
+    std::vector<unsigned char> ratesSolved;
+    std::vector<RateTrace> traces;  ///< by step, then set
 
     Sweep(const Mechanism& m, Analysis& a, bool keep, std::size_t stepCount, bool forces)
         : mechanism(m),
@@ -345,9 +341,10 @@ struct Sweep {
           rateBuffer(m, a.motionPlan),
           unit(a.motionPlan.actuators.size(), 0.0),
           zeros(a.motionPlan.actuators.size(), 0.0),
+          coordinates(m.motion().drivers.size(), 0.0),
           keepSteps(keep),
-          steps(stepCount),
-          links(rateBuffer.bodies.size())
+          recording(keep || forces),
+          steps(stepCount)
     {
         const std::vector<ActuatorId>& drivers = a.motionPlan.actuators;
         for (ActuatorId id : drivers) motionScales.push_back(coordinateScale(m, id));
@@ -357,28 +354,21 @@ struct Sweep {
             for (std::size_t second = first + 1; second < a.sets.size(); ++second) pairs.emplace_back(first, second);
         ratesWithForces = std::none_of(a.motionPlan.groups.begin(), a.motionPlan.groups.end(),
                                        [](const Group& g) { return g.solver == SolverKind::numeric; });
-        for (const SetSolver& solver : sets) {
-            rateAt.push_back(rateWidth);
-            rateWidth += solver.rows.size() * drivers.size();
-            effortAt.push_back(effortCount);
-            effortCount += solver.rows.size();
-        }
+        std::vector<std::size_t> actuators;
+        for (const SetSolver& solver : sets) actuators.push_back(solver.rows.size());
+        shape = StepRecord::Shape(m.motion().drivers.size(), rateBuffer.bodies.size(), m.joints().size(),
+                                  forces ? std::move(actuators) : std::vector<std::size_t>{});
+        if (recording)
+            a.steps = StepRecord(shape, steps, forces && keep);  // the force pass's own record: kept steps only
         solved.assign(steps, 0);
         if (!forces) return;
         traces.resize(steps * sets.size());
-        if (ratesWithForces) driverValues.assign(steps * drivers.size(), 0.0);
-        if (keepSteps) return;
-        bodies.resize(steps * links);
-        if (ratesWithForces) return;
-        recordedRates.assign(steps * rateWidth, 0.0);
+        if (ratesWithForces) {
+            driverValues.assign(steps * drivers.size(), 0.0);
+            return;
+        }
+        recordedRates.assign(steps * shape.rateWidth, 0.0);
         ratesSolved.assign(steps * sets.size(), 0);
-        recordScratch.resize(sets.size());
-    }
-
-    [[nodiscard]] std::span<const BodyState> bodiesAt(std::size_t k) const
-    {
-        if (keepSteps) return analysis.steps[k].bodies;
-        return std::span<const BodyState>(bodies).subspan(k * links, links);
     }
 };
 
@@ -393,17 +383,17 @@ struct ForceWorkspace {
     Data rateBuffer;            ///< the unit-rate solves' buffers (Sweep::ratesWithForces)
     std::vector<double> unit;
     Eigen::MatrixXd unitRates;
-    std::vector<ForceStep> forces;  ///< by set, without the steps kept
+    StepRecord::ForceBlock scratch;  ///< one step's forces, without the steps kept
 
     explicit ForceWorkspace(const Sweep& sweep)
         : rates(sweep.sets.size()),
           motionEfforts(sweep.motionScales.size(), 0.0),
           rateBuffer(sweep.mechanism, sweep.analysis.motionPlan),
-          unit(sweep.motionScales.size(), 0.0),
-          forces(sweep.keepSteps ? 0 : sweep.sets.size())
+          unit(sweep.motionScales.size(), 0.0)
     {
         states.reserve(sweep.sets.size());
         for (const SetSolver& solver : sweep.sets) states.emplace_back(solver.program);
+        if (!sweep.keepSteps) scratch.resize(sweep.shape, 1);
     }
 };
 
@@ -415,7 +405,7 @@ struct BlockSummary {
     double largestReaction = 0.0;
     std::span<std::size_t> compared;   ///< by pair
     std::span<double> maxDifference;   ///< by pair, then JointId
-    std::span<Extremes> efforts;       ///< by set, then set actuator (Sweep::effortAt)
+    std::span<Extremes> efforts;       ///< by set, then set actuator (StepRecord::Shape::effortAt)
     std::span<Extremes> residuals;     ///< by set: the virtual-power residual
     std::span<std::size_t> solved;     ///< by set: steps whose forces solved
     std::span<std::size_t> deadSteps;  ///< by set: steps at a dead point
@@ -431,7 +421,8 @@ struct BlockStorage {
     {
         const std::size_t pairs = sweep.pairs.size(), joints = sweep.mechanism.joints().size();
         const std::size_t sets = sweep.sets.size();
-        const std::size_t countsPerBlock = pairs + 2 * sets, extremesPerBlock = sweep.effortCount + sets;
+        const std::size_t effortCount = sweep.shape.effortWidth;
+        const std::size_t countsPerBlock = pairs + 2 * sets, extremesPerBlock = effortCount + sets;
         counts.assign(blocks.size() * countsPerBlock, 0);
         differences.assign(blocks.size() * pairs * joints, 0.0);
         extremes.assign(blocks.size() * extremesPerBlock, Extremes{});
@@ -443,8 +434,8 @@ struct BlockStorage {
             blocks[b].solved = blockCounts.subspan(pairs, sets);
             blocks[b].deadSteps = blockCounts.subspan(pairs + sets, sets);
             blocks[b].maxDifference = std::span(differences).subspan(b * pairs * joints, pairs * joints);
-            blocks[b].efforts = blockExtremes.subspan(0, sweep.effortCount);
-            blocks[b].residuals = blockExtremes.subspan(sweep.effortCount, sets);
+            blocks[b].efforts = blockExtremes.subspan(0, effortCount);
+            blocks[b].residuals = blockExtremes.subspan(effortCount, sets);
         }
     }
 };
@@ -516,89 +507,99 @@ double virtualPowerResidual(const Sweep& sweep, const ForceWorkspace& workspace,
 
 /// ∂x_set/∂x_motion of every set at this step, from velocity solves at unit rate of each
 /// motion driver — the distribution of virtual displacements (paper §2.1); the motion
-/// set's is I. Recorded in ForceStep::rates of `forces` (by set; left empty where the
-/// velocity solve failed). In the positions `bodies` and driver coordinates `x` of the
-/// step (`factorized`: as rateMatrix), with the buffers given.
+/// set's is I. Written to `rates` (a step's rates of every set, StepRecord::Shape::rateAt)
+/// and `solved` (by set: 0 where the velocity solve failed). In the positions `bodies` and
+/// driver coordinates `x` of the step (`factorized`: as rateMatrix), with the buffers given.
 void recordRates(const Sweep& sweep, std::span<const BodyState> bodies, std::span<const double> x,
                  const Data* factorized, Data& buffer, std::vector<double>& unit, Eigen::MatrixXd& unitRates,
-                 std::span<ForceStep> forces)
+                 std::span<double> rates, std::span<unsigned char> solved)
 {
     const std::size_t dof = sweep.motionScales.size();
     for (std::size_t s = 0; s < sweep.sets.size(); ++s) {
         const SetSolver& solver = sweep.sets[s];
         const std::size_t n = solver.rows.size();
-        std::vector<double>& rates = forces[s].rates;
+        const std::span<double> setRates = rates.subspan(sweep.shape.rateAt[s], n * dof);
+        solved[s] = 1;
         if (solver.isMotion) {
-            rates.assign(n * dof, 0.0);
-            for (std::size_t k = 0; k < std::min(n, dof); ++k) rates[k * dof + k] = 1.0;
+            std::fill(setRates.begin(), setRates.end(), 0.0);
+            for (std::size_t k = 0; k < std::min(n, dof); ++k) setRates[k * dof + k] = 1.0;
             continue;
         }
         if (!rateMatrix(sweep.mechanism, sweep.analysis.motionPlan, bodies, x, factorized, solver.rows, buffer, unit,
                         unitRates)
                  .ok()) {
-            rates.clear();
+            solved[s] = 0;
             continue;
         }
-        rates.resize(n * dof);
         for (std::size_t k = 0; k < n; ++k)
             for (std::size_t i = 0; i < dof; ++i)
-                rates[k * dof + i] = unitRates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
+                setRates[k * dof + i] = unitRates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i));
     }
 }
 
-/// The forces under set s at this step (ForceStep), in the motion's state `bodies`, with
-/// the rates recordRates left in `force`.
+/// The forces under set s at local step i of `block`, in the motion's state `bodies`, with
+/// the rates recordRates left there.
 void solveSet(const Sweep& sweep, ForceWorkspace& workspace, std::size_t s, std::span<const BodyState> bodies,
-              ForceStep& force)
+              StepRecord::ForceBlock& block, std::size_t i)
 {
+    const StepRecord::Shape& shape = sweep.shape;
     const ActuatorSet& set = sweep.analysis.sets[s];
     const SetSolver& solver = sweep.sets[s];
     ProgramState& state = workspace.states[s];
     const std::size_t n = set.actuators.size();
     const std::size_t dof = sweep.motionScales.size();
-    force.outcome = solveForces(solver.program, state, bodies);
+    const std::size_t at = i * shape.sets() + s;
+    Outcome outcome = solveForces(solver.program, state, bodies);
     const std::span<const double> efforts = state.efforts();
-    force.reactions.assign(state.reactions().begin(), state.reactions().end());
-    const bool ratesSolved = !force.rates.empty();
+    const std::span<const JointReaction> reactions = state.reactions();
+    std::copy_n(reactions.begin(), std::min(reactions.size(), shape.joints),
+                block.reactions.begin() + static_cast<std::ptrdiff_t>(at * shape.joints));
+    const bool ratesSolved = block.ratesSolved[at] != 0;
+    const std::span<const double> rates =
+        std::span<const double>(block.rates).subspan(i * shape.rateWidth + shape.rateAt[s], n * dof);
     const bool square = n == dof;
-    force.rateRatios.clear();
-    force.rateConditioning = 1.0;
-    force.virtualPowerResidual.reset();
+    double& rateConditioning = block.rateConditioning[at];
+    std::optional<double>& residual = block.virtualPowerResidual[at];
+    rateConditioning = 1.0;
+    residual.reset();
     Conversion conversion;
     if (ratesSolved) {
-        Eigen::MatrixXd& rates = workspace.rates[s];
-        rates.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(dof));
+        Eigen::MatrixXd& matrix = workspace.rates[s];
+        matrix.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(dof));
         for (std::size_t k = 0; k < n; ++k)
-            for (std::size_t i = 0; i < dof; ++i)
-                rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) = force.rates[k * dof + i];
-        if (dof == 1) force.rateRatios = force.rates;
+            for (std::size_t d = 0; d < dof; ++d)
+                matrix(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(d)) = rates[k * dof + d];
         if (square) {
             conversion = convertToSet(sweep, workspace, s);
-            force.rateConditioning = conversion.rateConditioning;
+            rateConditioning = conversion.rateConditioning;
         }
     }
-    const bool dead = force.outcome.status == StepStatus::deadPoint || (ratesSolved && square && !conversion.ok);
-    if (dead && force.outcome.ok())
-        force.outcome =
-            dof == 1 ? Outcome{StepStatus::deadPoint, set.name, "rates", "rate ratio",
-                               force.rateRatios.empty() ? 0.0 : force.rateRatios[0]}
-                     : Outcome{StepStatus::deadPoint, set.name, "rates", "rate conditioning", force.rateConditioning};
-    const bool solved = force.outcome.ok();
-    force.efforts.resize(n);
-    for (std::size_t k = 0; k < n; ++k) force.efforts[k] = solved ? std::optional<double>(efforts[k]) : std::nullopt;
+    const bool dead = outcome.status == StepStatus::deadPoint || (ratesSolved && square && !conversion.ok);
+    if (dead && outcome.ok())
+        outcome = dof == 1
+                      ? Outcome{StepStatus::deadPoint, set.name, "rates", "rate ratio", ratesSolved ? rates[0] : 0.0}
+                      : Outcome{StepStatus::deadPoint, set.name, "rates", "rate conditioning", rateConditioning};
+    block.setOutcome(shape, i, s, outcome);
+    const bool solved = outcome.ok();
+    const std::size_t effortAt = i * shape.effortWidth + shape.effortAt[s];
+    for (std::size_t k = 0; k < n; ++k)
+        block.efforts[effortAt + k] = solved ? std::optional<double>(efforts[k]) : std::nullopt;
     if (s == 0 && solved && solver.isMotion) {
         std::copy(efforts.begin(), efforts.end(), workspace.motionEfforts.begin());
         workspace.motionSolved = true;
     }
     const bool compared = workspace.motionSolved && solved && ratesSolved && square;
-    if (compared && conversion.ok && conversion.isScalar)
-        force.convertedEfforts.assign(1, conversion.scalar);
-    else if (compared && conversion.ok)
-        force.convertedEfforts = std::move(conversion.efforts);
-    else
-        force.convertedEfforts.assign(n, std::nullopt);
+    for (std::size_t k = 0; k < n; ++k) {
+        std::optional<double>& converted = block.convertedEfforts[effortAt + k];
+        if (compared && conversion.ok && conversion.isScalar)
+            converted = conversion.scalar;
+        else if (compared && conversion.ok)
+            converted = conversion.efforts[k];
+        else
+            converted.reset();
+    }
     // The cross-check of another set against the motion's (the motion set itself has none).
-    if (compared && !solver.isMotion) force.virtualPowerResidual = virtualPowerResidual(sweep, workspace, s, efforts);
+    if (compared && !solver.isMotion) residual = virtualPowerResidual(sweep, workspace, s, efforts);
 }
 
 /// One step of the sweep, on the sweep's thread: the prescribed coordinates (also at a
@@ -609,60 +610,42 @@ void recordStep(Sweep& sweep, int k, const Data& data, const Outcome& outcome, b
     const auto index = static_cast<std::size_t>(k);
     sweep.solved[index] = outcome.ok() ? 1 : 0;
     if (!outcome.ok()) sweep.analysis.failures.emplace_back(index, outcome);
-    AnalysisStep* step = sweep.keepSteps ? &sweep.analysis.steps[index] : nullptr;
-    if (step) {
-        step->coordinates.resize(mechanism.motion().drivers.size());
-        for (std::size_t d = 0; d < step->coordinates.size(); ++d)
-            step->coordinates[d] = mechanism.motion().coordinate(d, k);
-        step->kinematics = outcome;
-        step->bodies = data.bodies;
+    if (sweep.recording) {
+        for (std::size_t d = 0; d < sweep.coordinates.size(); ++d)
+            sweep.coordinates[d] = mechanism.motion().coordinate(d, k);
+        sweep.analysis.steps.append(sweep.coordinates, outcome, data.bodies);
     }
     if (!forces || !outcome.ok()) return;
-    if (!step)
-        std::copy(data.bodies.begin(), data.bodies.end(),
-                  sweep.bodies.begin() + static_cast<std::ptrdiff_t>(index * sweep.links));
     const std::size_t dof = sweep.motionScales.size();
     if (sweep.ratesWithForces) {
         std::copy(data.x.begin(), data.x.end(), sweep.driverValues.begin() + static_cast<std::ptrdiff_t>(index * dof));
         return;
     }
     // The numeric groups' factorizations at this step are in the sweep's Data.
-    if (step) {
-        step->forces.resize(sweep.sets.size());
-        recordRates(sweep, data.bodies, data.x, &data, sweep.rateBuffer, sweep.unit, sweep.rates, step->forces);
-        return;
-    }
-    recordRates(sweep, data.bodies, data.x, &data, sweep.rateBuffer, sweep.unit, sweep.rates, sweep.recordScratch);
-    for (std::size_t s = 0; s < sweep.sets.size(); ++s) {
-        const std::vector<double>& rates = sweep.recordScratch[s].rates;
-        sweep.ratesSolved[index * sweep.sets.size() + s] = rates.empty() ? 0 : 1;
-        std::copy(rates.begin(), rates.end(),
-                  sweep.recordedRates.begin() + static_cast<std::ptrdiff_t>(index * sweep.rateWidth + sweep.rateAt[s]));
-    }
+    const std::size_t sets = sweep.sets.size();
+    recordRates(sweep, data.bodies, data.x, &data, sweep.rateBuffer, sweep.unit, sweep.rates,
+                std::span(sweep.recordedRates).subspan(index * sweep.shape.rateWidth, sweep.shape.rateWidth),
+                std::span(sweep.ratesSolved).subspan(index * sets, sets));
 }
 
 /// The forces of step k under every set (the step's rates first, where they were not
-/// recorded with the step), in `forces` (by set).
+/// recorded with the step), at local step i of `block`.
 void solveStep(const Sweep& sweep, ForceWorkspace& workspace, std::size_t k, std::span<const BodyState> bodies,
-               std::span<ForceStep> forces)
+               StepRecord::ForceBlock& block, std::size_t i)
 {
     const std::size_t dof = sweep.motionScales.size();
+    const std::size_t sets = sweep.sets.size(), width = sweep.shape.rateWidth;
+    const std::span<double> rates = std::span(block.rates).subspan(i * width, width);
+    const std::span<unsigned char> solved = std::span(block.ratesSolved).subspan(i * sets, sets);
     if (sweep.ratesWithForces)
         recordRates(sweep, bodies, std::span<const double>(sweep.driverValues).subspan(k * dof, dof), nullptr,
-                    workspace.rateBuffer, workspace.unit, workspace.unitRates, forces);
-    else if (!sweep.keepSteps)
-        for (std::size_t s = 0; s < sweep.sets.size(); ++s) {
-            std::vector<double>& rates = forces[s].rates;
-            if (sweep.ratesSolved[k * sweep.sets.size() + s] == 0) {
-                rates.clear();
-                continue;
-            }
-            const auto from =
-                sweep.recordedRates.begin() + static_cast<std::ptrdiff_t>(k * sweep.rateWidth + sweep.rateAt[s]);
-            rates.assign(from, from + static_cast<std::ptrdiff_t>(sweep.sets[s].rows.size() * dof));
-        }
+                    workspace.rateBuffer, workspace.unit, workspace.unitRates, rates, solved);
+    else {
+        std::copy_n(sweep.recordedRates.begin() + static_cast<std::ptrdiff_t>(k * width), width, rates.begin());
+        std::copy_n(sweep.ratesSolved.begin() + static_cast<std::ptrdiff_t>(k * sets), sets, solved.begin());
+    }
     workspace.motionSolved = false;
-    for (std::size_t s = 0; s < forces.size(); ++s) solveSet(sweep, workspace, s, bodies, forces[s]);
+    for (std::size_t s = 0; s < sets; ++s) solveSet(sweep, workspace, s, bodies, block, i);
 }
 
 /// The forces of steps [begin, end) under every set (the steps recorded with their rates),
@@ -675,14 +658,17 @@ void solveBlock(Sweep& sweep, ForceWorkspace& workspace, std::size_t begin, std:
     const double length = mechanism.lengthScale();
     const std::size_t joints = mechanism.joints().size();
     const std::size_t setCount = sweep.sets.size();
+    const StepRecord::Shape& shape = sweep.shape;
+    StepRecord::ForceBlock* kept = sweep.keepSteps ? &sweep.analysis.steps.forces(begin / kForceBlock) : nullptr;
+    if (kept) kept->resize(shape, end - begin);
     for (std::size_t k = begin; k < end; ++k) {
         if (sweep.solved[k] == 0) continue;
-        if (sweep.keepSteps && sweep.ratesWithForces) sweep.analysis.steps[k].forces.resize(setCount);
-        const std::span<ForceStep> forces = sweep.keepSteps ? std::span<ForceStep>(sweep.analysis.steps[k].forces)
-                                                            : std::span<ForceStep>(workspace.forces);
-        solveStep(sweep, workspace, k, sweep.bodiesAt(k), forces);
+        StepRecord::ForceBlock& block = kept ? *kept : workspace.scratch;
+        const std::size_t i = kept ? k - begin : 0;
+        if (!kept) block.failures.clear();
+        solveStep(sweep, workspace, k, sweep.analysis.steps.bodiesOf(k), block, i);
         for (std::size_t s = 0; s < setCount; ++s) {
-            const ForceStep& f = forces[s];
+            const ForceStep f = block.view<false>(shape, i, s);
             const std::size_t n = sweep.sets[s].rows.size();
             RateTrace& trace = sweep.traces[k * setCount + s];
             trace.solved = true;
@@ -694,13 +680,13 @@ void solveBlock(Sweep& sweep, ForceWorkspace& workspace, std::size_t begin, std:
             if (!f.outcome.ok()) continue;
             ++summary.solved[s];
             for (std::size_t a = 0; a < n; ++a)
-                if (f.efforts[a]) summary.efforts[sweep.effortAt[s] + a].add(*f.efforts[a]);
+                if (f.efforts[a]) summary.efforts[shape.effortAt[s] + a].add(*f.efforts[a]);
             for (const JointReaction& r : f.reactions)
                 summary.largestReaction = std::max(summary.largestReaction, reactionMagnitude(r, length));
         }
         for (std::size_t p = 0; p < sweep.pairs.size(); ++p) {
-            const ForceStep& fa = forces[sweep.pairs[p].first];
-            const ForceStep& fb = forces[sweep.pairs[p].second];
+            const ForceStep fa = block.view<false>(shape, i, sweep.pairs[p].first);
+            const ForceStep fb = block.view<false>(shape, i, sweep.pairs[p].second);
             if (!fa.outcome.ok() || !fb.outcome.ok()) continue;
             ++summary.compared[p];
             const std::span<double> maxDifference = summary.maxDifference.subspan(p * joints, joints);
@@ -761,7 +747,7 @@ void summarizeSets(const Sweep& sweep, std::span<const BlockSummary> blocks)
             summary.solvedSteps += block.solved[s];
             summary.deadPointSteps += block.deadSteps[s];
             residual.merge(block.residuals[s]);
-            for (std::size_t a = 0; a < n; ++a) efforts[a].merge(block.efforts[sweep.effortAt[s] + a]);
+            for (std::size_t a = 0; a < n; ++a) efforts[a].merge(block.efforts[sweep.shape.effortAt[s] + a]);
         }
         for (const Extremes& e : efforts) {
             summary.minEffort.push_back(e.any ? std::optional<double>(e.min) : std::nullopt);
@@ -965,7 +951,6 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
 
     const auto steps = static_cast<std::size_t>(std::max(mechanism.motion().steps, 0));
     analysis.stepCount = steps;
-    if (options.keepSteps) analysis.steps.resize(steps);
     Sweep sweep(mechanism, analysis, options.keepSteps, steps, forces);
     // The motion and the rates step after step on this thread; the forces of each block of
     // steps (solveBlock) on this thread right after it, or on the others while the motion
@@ -1001,6 +986,7 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
         };
         (void)dyad::sweep(mechanism, analysis.motionPlan, sweepOptions);
     }
+    if (!options.keepSteps) analysis.steps = StepRecord();
     if (!forces) return analysis;
 
     // Pairwise comparison of reactions against the prediction, then the dead points: by set

@@ -321,7 +321,7 @@ void runAnalysis(benchmark::State& state)
     for (auto _ : state) {
         const Analysis analysis = analyze(mechanism, options);
         deadPoints = analysis.deadPoints.size();
-        benchmark::DoNotOptimize(analysis.steps.data());
+        benchmark::DoNotOptimize(analysis.steps.size());
     }
     perStep(state, kThreadSteps);
     state.counters["threads"] = threads;

@@ -128,7 +128,7 @@ void analyzeSweep(benchmark::State& state)
     const Mechanism& m = fixture(steps).mechanism;
     for (auto _ : state) {
         Analysis analysis = analyze(m);
-        benchmark::DoNotOptimize(analysis.steps.data());
+        benchmark::DoNotOptimize(analysis.steps.size());
     }
     perStep(state, static_cast<std::size_t>(steps));
 }

@@ -87,7 +87,7 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
     for (std::size_t d = 0; d < m.motion().drivers.size(); ++d) {
         const Actuator& a = m.actuator(m.motion().drivers[d].actuator);
         cols.push_back({fmt::format("{} [{}]", a.name, coordinateUnit(a)),
-                        [d](const AnalysisStep& s) -> double { return s.coordinates.at(d); }});
+                        [d](const AnalysisStep& s) -> double { return s.coordinates[d]; }});
     }
     const auto kinematic = [](auto get) {
         return [get](const AnalysisStep& s) -> double {
@@ -144,7 +144,7 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
             cols.push_back(
                 {fmt::format("{}.effort [{}]", prefix, effortUnit(a)), [set, k](const AnalysisStep& s) -> double {
                      if (s.forces.size() <= set) return kEmpty;
-                     return s.forces[set].efforts.at(k).value_or(kEmpty);
+                     return s.forces[set].efforts[k].value_or(kEmpty);
                  }});
             if (analysis.sets[set].actuators.size() == 1) {
                 cols.push_back({fmt::format("{}.rate_ratio", prefix), [set, k](const AnalysisStep& s) -> double {
@@ -160,7 +160,7 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
                 cols.push_back(
                     {fmt::format("{}.rate[{}]", prefix, driver), [set, k, i, dof](const AnalysisStep& s) -> double {
                          if (s.forces.size() <= set) return kEmpty;
-                         const std::vector<double>& rates = s.forces[set].rates;
+                         const std::span<const double> rates = s.forces[set].rates;
                          if (rates.size() <= k * dof + i) return kEmpty;
                          return rates[k * dof + i];
                      }});
@@ -177,7 +177,7 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
         const std::vector<const DeadPoint*>& after = deadPoints.afterStep[set];
         cols.push_back({setName + ".dead_point", [set, &at, &analysis](const AnalysisStep& s) -> double {
                             if (s.forces.size() <= set) return kEmpty;
-                            const auto k = static_cast<std::size_t>(&s - analysis.steps.data());
+                            const auto k = s.index;
                             return at[k] ? 1.0 : 0.0;
                         }});
         const std::size_t drivers = m.motion().drivers.size();
@@ -188,7 +188,7 @@ std::vector<Column> columns(const Mechanism& m, const Analysis& analysis, const 
                     ? fmt::format("{}.dead_point_before_next [{}]", setName, coordinateUnit(driver))
                     : fmt::format("{}.dead_point_before_next[{}] [{}]", setName, driver.name, coordinateUnit(driver));
             cols.push_back({header, [d, &after, &analysis](const AnalysisStep& s) -> double {
-                                const auto k = static_cast<std::size_t>(&s - analysis.steps.data());
+                                const auto k = s.index;
                                 if (!after[k] || after[k]->coordinates.size() <= d) return kEmpty;
                                 return after[k]->coordinates[d];
                             }});
@@ -375,7 +375,7 @@ private:
 };
 
 /// `values` as one number when there is one, else as an array (`[]` when empty).
-void oneOrArray(PrettyWriter& json, const std::vector<std::optional<double>>& values)
+void oneOrArray(PrettyWriter& json, std::span<const std::optional<double>> values)
 {
     if (values.size() == 1) {
         json.number(values[0]);

@@ -392,7 +392,7 @@ public:
 
     /// Groups of points drawn at the same place throughout (e.g. an alias over its
     /// original): they get one label "Q, Qa".
-    [[nodiscard]] std::vector<std::vector<PointId>> pointLabels(const std::vector<const AnalysisStep*>& steps,
+    [[nodiscard]] std::vector<std::vector<PointId>> pointLabels(const std::vector<AnalysisStep>& steps,
                                                                 const View& v) const
     {
         std::vector<std::vector<PointId>> groups;
@@ -400,8 +400,8 @@ public:
             bool merged = false;
             for (auto& g : groups) {
                 bool same = true;
-                for (const AnalysisStep* s : steps) {
-                    const Px a = v.px(where(*s, g[0])), b = v.px(where(*s, PointId{p}));
+                for (const AnalysisStep& s : steps) {
+                    const Px a = v.px(where(s, g[0])), b = v.px(where(s, PointId{p}));
                     if (std::hypot(a.x - b.x, a.y - b.y) > 1.5) same = false;
                 }
                 if (same) {
@@ -468,14 +468,14 @@ public:
     }
 
     /// Label requests (point names, actuator names, group kinds); `frames` are the layout frames.
-    [[nodiscard]] std::vector<LabelRequest> labelRequests(const std::vector<const AnalysisStep*>& steps, const View& v,
+    [[nodiscard]] std::vector<LabelRequest> labelRequests(const std::vector<AnalysisStep>& steps, const View& v,
                                                           const std::vector<std::vector<PointId>>& points) const
     {
         std::vector<LabelRequest> requests;
         const auto offsetAll = [&](const std::function<Px(const AnalysisStep&)>& anchor, const std::vector<Px>& offsets,
                                    LabelRequest& r) {
             std::vector<Px> anchors;
-            for (const AnalysisStep* s : steps) anchors.push_back(anchor(*s));
+            for (const AnalysisStep& s : steps) anchors.push_back(anchor(s));
             for (const Px& d : offsets) {
                 std::vector<Px> c;
                 for (const Px& a : anchors) c.push_back({a.x + d.x, a.y + d.y});
@@ -494,7 +494,7 @@ public:
         for (std::size_t a = 0; a < m_.actuators().size(); ++a) {
             const Actuator& act = m_.actuators()[a];
             LabelRequest r;
-            r.text = actuatorText(*steps[0], a);
+            r.text = actuatorText(steps[0], a);
             r.fontSize = 14;
             const double radius = act.type == ActuatorType::distance ? 0.8 * kUnit
                                   : act.type == ActuatorType::force  ? 0.5 * kUnit
@@ -510,7 +510,7 @@ public:
             r.fontSize = 16;
             // Candidates: beside the middle of each of the group's bars, or the middle of a plate.
             for (LinkId l : plan.groups[g].links) {
-                const std::vector<Vec2> c0 = corners(*steps[0], l.index());
+                const std::vector<Vec2> c0 = corners(steps[0], l.index());
                 if (c0.empty()) continue;
                 if (c0.size() == 1 || isPlate(c0)) {
                     offsetAll([&](const AnalysisStep& s) { return v.px(centroid(s, l)); },
@@ -522,8 +522,8 @@ public:
                         for (double at : {0.5, 0.3, 0.7}) {
                             LabelRequest& req = r;
                             std::vector<Px> c;
-                            for (const AnalysisStep* s : steps) {
-                                const std::vector<Vec2> cs = corners(*s, l.index());
+                            for (const AnalysisStep& s : steps) {
+                                const std::vector<Vec2> cs = corners(s, l.index());
                                 const Px a = v.px(cs[k]), b = v.px(cs[k + 1]);
                                 const double dx = b.x - a.x, dy = b.y - a.y,
                                              length = std::max(std::hypot(dx, dy), 1e-9);
@@ -564,7 +564,7 @@ public:
     }
 
     /// Ground symbols (triangle and hatching) under every ground pivot, hatching along fixed guides.
-    [[nodiscard]] std::string ground(const View& v, const std::vector<const AnalysisStep*>& sweep) const
+    [[nodiscard]] std::string ground(const View& v, const std::vector<AnalysisStep>& sweep) const
     {
         std::string out;
         const double u = kUnit;
@@ -592,8 +592,8 @@ public:
             const Vec2 n = perp(joint.axis);
             // The guide covers the pin's whole travel over the sweep.
             double lo = 0.0, hi = 0.0;
-            for (const AnalysisStep* s : sweep) {
-                const double t = (on(*s, joint.links[1], joint.at) - c).dot(joint.axis);
+            for (const AnalysisStep& s : sweep) {
+                const double t = (on(s, joint.links[1], joint.at) - c).dot(joint.axis);
                 lo = std::min(lo, t);
                 hi = std::max(hi, t);
             }
@@ -923,7 +923,7 @@ public:
     /// The slots' extents over the sweep (the pin's whole travel along each slot, in the
     /// slotted link's frame) and, where the slotted link's points do not reach its slot, the
     /// bar that joins them: the link is drawn through its slot.
-    void prepareSlots(const std::vector<const AnalysisStep*>& sweep, double margin)
+    void prepareSlots(const std::vector<AnalysisStep>& sweep, double margin)
     {
         slots_.assign(m_.joints().size(), std::nullopt);
         for (std::uint32_t j = 0; j < m_.joints().size(); ++j) {
@@ -931,8 +931,8 @@ public:
             if (joint.type != JointType::slot) continue;
             const LinkId slotted = joint.links[0];
             double lo = 0.0, hi = 0.0;
-            for (const AnalysisStep* s : sweep) {
-                const double t = (on(*s, joint.links[1], joint.at) - on(*s, slotted, joint.at)).dot(axisOf(*s, joint));
+            for (const AnalysisStep& s : sweep) {
+                const double t = (on(s, joint.links[1], joint.at) - on(s, slotted, joint.at)).dot(axisOf(s, joint));
                 lo = std::min(lo, t);
                 hi = std::max(hi, t);
             }
@@ -1105,8 +1105,8 @@ int runDraw(const Options& options)
     const double drawingHeight = view.top + (maxY - minY + 0.2 * span) * view.scale + view.pad;
     {
         // Each slot spans the pin's travel over the sweep and runs on by a little more than the pin.
-        std::vector<const AnalysisStep*> solved;
-        for (std::size_t k : frames) solved.push_back(&analysis.steps[k]);
+        std::vector<AnalysisStep> solved;
+        for (std::size_t k : frames) solved.push_back(analysis.steps[k]);
         painter.prepareSlots(solved, 1.2 * kUnit / view.scale);
     }
 
@@ -1121,16 +1121,16 @@ int runDraw(const Options& options)
         if (gap > 1e-6 * span)
             for (std::size_t k = frames.size() - 1; k-- > 1;) played.push_back(frames[k]);
     }
-    std::vector<const AnalysisStep*> steps;
+    std::vector<AnalysisStep> steps;
     if (options.animate)
-        for (std::size_t k : played) steps.push_back(&analysis.steps[k]);
+        for (std::size_t k : played) steps.push_back(analysis.steps[k]);
     else
-        steps.push_back(&analysis.steps[shown]);
+        steps.push_back(analysis.steps[shown]);
 
     // Lay out the labels over every frame drawn.
     const Box area{4, kTop - 12, kWidth - kLegendWidth - 4, drawingHeight + 60};
     std::vector<Obstacles> obstacles;
-    for (const AnalysisStep* s : steps) obstacles.push_back(painter.obstacles(*s, view));
+    for (const AnalysisStep& s : steps) obstacles.push_back(painter.obstacles(s, view));
     const auto pointGroups = painter.pointLabels(steps, view);
     const auto requests = painter.labelRequests(steps, view, pointGroups);
     // With --forces the reaction arrows are obstacles for every label.
@@ -1147,7 +1147,7 @@ int runDraw(const Options& options)
     for (std::size_t f = 0; f < steps.size(); ++f) {
         std::vector<Px> labels;
         for (const auto& p : placed) labels.push_back(p[f]);
-        scenes.push_back(painter.scene(*steps[f], view, labels, pointGroups));
+        scenes.push_back(painter.scene(steps[f], view, labels, pointGroups));
     }
     double largestReaction = 0.0;
     const AnalysisStep& step = analysis.steps[shown];
@@ -1272,7 +1272,7 @@ int runDraw(const Options& options)
     std::string where;
     for (std::size_t d = 0; d < m.motion().drivers.size(); ++d) {
         const Actuator& a = m.actuator(m.motion().drivers[d].actuator);
-        where += fmt::format("{}{} = {}", d ? ", " : "", a.name, formatCoordinate(a, step.coordinates.at(d)));
+        where += fmt::format("{}{} = {}", d ? ", " : "", a.name, formatCoordinate(a, step.coordinates[d]));
     }
     std::string range;
     for (std::size_t d = 0; d < m.motion().drivers.size(); ++d) {
@@ -1297,8 +1297,8 @@ int runDraw(const Options& options)
                            escape(actuatorSet.name), escape(other))
              : fmt::format("Assur groups and joint classes for actuator {}", escape(actuatorSet.name)),
         drawForces ? "; forces at this step" : "");
-    std::vector<const AnalysisStep*> sweep;
-    for (std::size_t k : frames) sweep.push_back(&analysis.steps[k]);
+    std::vector<AnalysisStep> sweep;
+    for (std::size_t k : frames) sweep.push_back(analysis.steps[k]);
     svg << painter.ground(view, sweep);
 
     const double duration = 0.12 * static_cast<double>(scenes.size());

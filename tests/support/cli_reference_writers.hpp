@@ -50,7 +50,7 @@ inline std::vector<Column> columns(const Mechanism& m, const Analysis& analysis,
     for (std::size_t d = 0; d < m.motion().drivers.size(); ++d) {
         const Actuator& a = m.actuator(m.motion().drivers[d].actuator);
         cols.push_back({fmt::format("{} [{}]", a.name, coordinateUnit(a)),
-                        [d](const AnalysisStep& s) -> std::optional<double> { return s.coordinates.at(d); }});
+                        [d](const AnalysisStep& s) -> std::optional<double> { return s.coordinates[d]; }});
     }
     const auto kinematic = [](auto get) {
         return [get](const AnalysisStep& s) -> std::optional<double> {
@@ -107,7 +107,7 @@ inline std::vector<Column> columns(const Mechanism& m, const Analysis& analysis,
             cols.push_back({fmt::format("{}.effort [{}]", prefix, effortUnit(a)),
                             [set, k](const AnalysisStep& s) -> std::optional<double> {
                                 if (s.forces.size() <= set) return std::nullopt;
-                                return s.forces[set].efforts.at(k);
+                                return s.forces[set].efforts[k];
                             }});
             if (analysis.sets[set].actuators.size() == 1) {
                 cols.push_back(
@@ -124,7 +124,7 @@ inline std::vector<Column> columns(const Mechanism& m, const Analysis& analysis,
                 cols.push_back({fmt::format("{}.rate[{}]", prefix, driver),
                                 [set, k, i, dof](const AnalysisStep& s) -> std::optional<double> {
                                     if (s.forces.size() <= set) return std::nullopt;
-                                    const std::vector<double>& rates = s.forces[set].rates;
+                                    const std::span<const double> rates = s.forces[set].rates;
                                     if (rates.size() <= k * dof + i) return std::nullopt;
                                     return rates[k * dof + i];
                                 }});
@@ -141,7 +141,7 @@ inline std::vector<Column> columns(const Mechanism& m, const Analysis& analysis,
         const std::vector<const DeadPoint*>& after = deadPoints.afterStep[set];
         cols.push_back({setName + ".dead_point", [set, &at, &analysis](const AnalysisStep& s) -> std::optional<double> {
                             if (s.forces.size() <= set) return std::nullopt;
-                            const auto k = static_cast<std::size_t>(&s - analysis.steps.data());
+                            const auto k = s.index;
                             return at[k] ? 1.0 : 0.0;
                         }});
         const std::size_t drivers = m.motion().drivers.size();
@@ -152,7 +152,7 @@ inline std::vector<Column> columns(const Mechanism& m, const Analysis& analysis,
                     ? fmt::format("{}.dead_point_before_next [{}]", setName, coordinateUnit(driver))
                     : fmt::format("{}.dead_point_before_next[{}] [{}]", setName, driver.name, coordinateUnit(driver));
             cols.push_back({header, [d, &after, &analysis](const AnalysisStep& s) -> std::optional<double> {
-                                const auto k = static_cast<std::size_t>(&s - analysis.steps.data());
+                                const auto k = s.index;
                                 if (!after[k] || after[k]->coordinates.size() <= d) return std::nullopt;
                                 return after[k]->coordinates[d];
                             }});

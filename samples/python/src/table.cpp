@@ -267,7 +267,7 @@ Table analysisTable(const Mechanism& m, const Analysis& analysis)
         if (first) builder.texts(problem)[k] = describe(*first);
         for (std::size_t d = 0; d < dof && d < a.coordinates.size(); ++d)
             builder.numbers(coordinates[d])[k] = cell(a.coordinates[d]);
-        kinematics.write(k, a.kinematics.ok() ? &a.bodies : nullptr);
+        if (a.kinematics.ok()) kinematics.write(k, a.bodies);
         for (std::size_t s = 0; s < sets.size() && s < a.forces.size(); ++s) {
             const ForceStep& f = a.forces[s];
             const SetColumns& c = sets[s];

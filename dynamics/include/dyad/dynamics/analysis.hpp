@@ -6,10 +6,14 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <functional>
+#include <iterator>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -45,34 +49,209 @@ struct AnalysisOptions {
     bool keepSteps = true;
 };
 
-/// The forces under one actuator set at one step.
-struct ForceStep {
-    Outcome outcome;                             ///< ok, singular, dead-point...
-    std::vector<std::optional<double>> efforts;  ///< per set actuator; nullopt at a dead point
-    std::vector<double> rateRatios;  ///< 1-DOF: ∂x_actuator/∂x_motion per set actuator; n-DOF: empty (see rates)
+/// The forces under one actuator set at one step: a view into the Analysis' record
+/// (StepRecord), valid while the Analysis lives. `Mutable`: the values may be rewritten
+/// (StepRecord::edit), not the shape.
+template <bool Mutable>
+struct BasicForceStep {
+    template <class T>
+    using Value = std::conditional_t<Mutable, T, const T>;
+
+    const Outcome& outcome;                           ///< ok, singular, dead-point...
+    std::span<Value<std::optional<double>>> efforts;  ///< per set actuator; nullopt at a dead point
+    std::span<Value<double>> rateRatios;  ///< 1-DOF: ∂x_actuator/∂x_motion per set actuator; n-DOF: empty (see rates)
     /// ∂x_set/∂x_motion, row-major: row k = set actuator k, column i = motion driver i (in
     /// the motion plan's order). Empty when the unit-rate velocity solve failed.
-    std::vector<double> rates;
+    std::span<Value<double>> rates;
     /// σ_min/max(1, σ_max) of the dimensionless rate matrix (EffortConversion); below 1e-6
     /// the set is at a dead point. 1-DOF: min(1, |ẋ/ẋ_motion|) in coordinate units.
-    double rateConditioning = 1.0;
+    Value<double>& rateConditioning;
     /// The motion set's efforts converted to this set by virtual power (convertEfforts),
     /// per set actuator; nullopt when either is not available (dead point, failed solve).
-    std::vector<std::optional<double>> convertedEfforts;
-    std::vector<JointReaction> reactions;  ///< by JointId (valid when outcome is ok)
+    std::span<Value<std::optional<double>>> convertedEfforts;
+    std::span<Value<JointReaction>> reactions;  ///< by JointId (valid when outcome is ok)
     /// Virtual power: max over unit rates of each motion driver i of
     /// |Σ_k τ_k·∂x_k/∂x_i − τ_motion,i|·s_i / scale (s_i the coordinate unit, scale the
     /// largest such power term); 1-DOF: |τ·ẋ − τ_motion·ẋ_motion| / scale. nullopt where it
     /// is not computed: the motion's own set, a failed solve, a dead point.
-    std::optional<double> virtualPowerResidual;
+    Value<std::optional<double>>& virtualPowerResidual;
+};
+using ForceStep = BasicForceStep<false>;
+
+class StepRecord;
+
+/// An input iterator over views made on access: `owner->at(i)` for i in [begin, end).
+template <class Owner, class View>
+class ViewIterator {
+public:
+    using iterator_category = std::input_iterator_tag;
+    using value_type = View;
+    using difference_type = std::ptrdiff_t;
+    using reference = View;
+    using pointer = void;
+
+    ViewIterator() = default;
+    ViewIterator(const Owner* owner, std::size_t index) : owner_(owner), index_(index) {}
+    View operator*() const { return owner_->at(index_); }
+    ViewIterator& operator++()
+    {
+        ++index_;
+        return *this;
+    }
+    ViewIterator operator++(int)
+    {
+        ViewIterator before = *this;
+        ++index_;
+        return before;
+    }
+    bool operator==(const ViewIterator& other) const { return index_ == other.index_; }
+
+private:
+    const Owner* owner_ = nullptr;
+    std::size_t index_ = 0;
 };
 
-struct AnalysisStep {
-    std::vector<double> coordinates;  ///< the motion drivers' prescribed values (also at a failed step)
-    Outcome kinematics;
-    std::vector<BodyState> bodies;  ///< by LinkId (valid when kinematics is ok)
-    std::vector<ForceStep> forces;  ///< by actuator set (empty in kinematic mode)
+/// The forces of one step under every actuator set (empty in kinematic mode and where the
+/// step's kinematics did not solve). operator[] throws std::out_of_range past the end.
+template <bool Mutable>
+class BasicStepForces {
+public:
+    using iterator = ViewIterator<BasicStepForces, BasicForceStep<Mutable>>;
+
+    BasicStepForces(const StepRecord* record, std::size_t step, std::size_t sets)
+        : record_(record), step_(step), sets_(sets)
+    {
+    }
+    [[nodiscard]] std::size_t size() const { return sets_; }
+    [[nodiscard]] bool empty() const { return sets_ == 0; }
+    BasicForceStep<Mutable> operator[](std::size_t set) const { return at(set); }
+    BasicForceStep<Mutable> at(std::size_t set) const;
+    [[nodiscard]] iterator begin() const { return iterator(this, 0); }
+    [[nodiscard]] iterator end() const { return iterator(this, sets_); }
+
+private:
+    const StepRecord* record_;
+    std::size_t step_, sets_;
 };
+
+/// One step of the sweep: a view into the Analysis' record (StepRecord).
+template <bool Mutable>
+struct BasicAnalysisStep {
+    template <class T>
+    using Value = std::conditional_t<Mutable, T, const T>;
+
+    std::size_t index;                     ///< the step's index in the sweep
+    std::span<Value<double>> coordinates;  ///< the motion drivers' prescribed values (also at a failed step)
+    const Outcome& kinematics;
+    std::span<Value<BodyState>> bodies;  ///< by LinkId (valid when kinematics is ok)
+    BasicStepForces<Mutable> forces;     ///< by actuator set (empty in kinematic mode)
+};
+using AnalysisStep = BasicAnalysisStep<false>;
+
+/// Every step of the sweep in flat arrays, in blocks of kBlockSteps steps (steps ×
+/// quantities, per actuator set): the motion of a block filled by the sweep's thread, its
+/// forces by the thread that solves them. Nothing is allocated per step, except the text
+/// of a failed step's outcome. Read through views made on access:
+/// `steps[k].forces[s].efforts[a]`; operator[] throws std::out_of_range past the end.
+class StepRecord {
+public:
+    using iterator = ViewIterator<StepRecord, AnalysisStep>;
+    static constexpr std::size_t kBlockSteps = 256;
+
+    [[nodiscard]] std::size_t size() const { return appended_; }
+    [[nodiscard]] bool empty() const { return appended_ == 0; }
+    AnalysisStep operator[](std::size_t step) const { return at(step); }
+    [[nodiscard]] AnalysisStep at(std::size_t step) const;
+    [[nodiscard]] iterator begin() const { return iterator(this, 0); }
+    [[nodiscard]] iterator end() const { return iterator(this, appended_); }
+    /// Step k with its values writable (the outcomes and the shape stay as solved): for
+    /// tools and tests that rewrite recorded values.
+    BasicAnalysisStep<true> edit(std::size_t step);
+
+    /// What is stored per step and per set.
+    struct Shape {
+        std::size_t dof = 0, links = 0, joints = 0;
+        std::vector<std::size_t> actuators;  ///< by set: its actuators
+        std::vector<std::size_t> effortAt;   ///< by set: its offset in a step's efforts
+        std::vector<std::size_t> rateAt;     ///< by set: its offset in a step's rates (actuators × dof)
+        std::size_t effortWidth = 0, rateWidth = 0;
+
+        Shape() = default;
+        Shape(std::size_t dof, std::size_t links, std::size_t joints, std::vector<std::size_t> actuators);
+        [[nodiscard]] std::size_t sets() const { return actuators.size(); }
+    };
+
+    /// The forces of a run of steps under every set (local step i of the run, set s).
+    struct ForceBlock {
+        static constexpr std::uint32_t kSolved = 0xffffffffu;
+        std::vector<std::uint32_t> outcome;  ///< by step, then set: kSolved or an index into `failures`
+        std::vector<Outcome> failures;
+        std::vector<std::optional<double>> efforts, convertedEfforts;  ///< by step, then Shape::effortAt
+        std::vector<double> rates;                                     ///< by step, then Shape::rateAt
+        std::vector<unsigned char> ratesSolved;                        ///< by step, then set
+        std::vector<double> rateConditioning;                          ///< by step, then set
+        std::vector<std::optional<double>> virtualPowerResidual;       ///< by step, then set
+        std::vector<JointReaction> reactions;                          ///< by step, then set, then JointId
+
+        /// Room for `steps` steps of `shape` (allocated, not filled).
+        void reserve(const Shape& shape, std::size_t steps);
+        /// Sized for `steps` steps of `shape`, the failures cleared.
+        void resize(const Shape& shape, std::size_t steps);
+        [[nodiscard]] const Outcome& outcomeOf(const Shape& shape, std::size_t step, std::size_t set) const;
+        void setOutcome(const Shape& shape, std::size_t step, std::size_t set, const Outcome& outcome);
+        /// The view of local step `step`, set `set` (Mutable: of a block that is not const).
+        template <bool Mutable>
+        [[nodiscard]] BasicForceStep<Mutable> view(const Shape& shape, std::size_t step, std::size_t set) const;
+    };
+
+    StepRecord() = default;
+    /// An empty record for `steps` steps of `shape`, with the forces (`forces`) or without.
+    StepRecord(Shape shape, std::size_t steps, bool forces);
+    [[nodiscard]] const Shape& shape() const { return shape_; }
+
+    // The recorder's side (analyze()): the sweep's thread appends the steps in order; once
+    // a block's steps are appended, another thread may read their bodies and fill the
+    // block's forces (no other member is touched by two threads).
+    /// Appends the next step: its coordinates, kinematic outcome and bodies.
+    void append(std::span<const double> coordinates, const Outcome& kinematics, std::span<const BodyState> bodies);
+    /// The bodies of an appended step (of a block whose steps are all appended).
+    [[nodiscard]] std::span<const BodyState> bodiesOf(std::size_t step) const;
+    /// The forces of block b: steps [b·kBlockSteps, min((b + 1)·kBlockSteps, steps)).
+    [[nodiscard]] ForceBlock& forces(std::size_t block);
+
+private:
+    template <bool Mutable>
+    friend class BasicStepForces;
+    template <bool Mutable>
+    BasicAnalysisStep<Mutable> view(std::size_t step) const;
+
+    struct Block {
+        std::vector<double> coordinates;        ///< by step, dof each
+        std::vector<std::uint32_t> kinematics;  ///< by step: ForceBlock::kSolved or an index into kinematicFailures_
+        std::vector<BodyState> bodies;          ///< by step, links each
+        ForceBlock forces;                      ///< with the forces
+    };
+
+    Shape shape_;
+    std::size_t steps_ = 0;     ///< the motion's steps (size() once every step is appended)
+    std::size_t appended_ = 0;  ///< the steps appended
+    bool forces_ = false;
+    std::vector<Outcome> kinematicFailures_;
+    std::vector<Block> blocks_;
+};
+
+/// The outcome of every step that solved (what a view of a solved step refers to).
+const Outcome& solvedOutcome();
+
+template <bool Mutable>
+BasicForceStep<Mutable> BasicStepForces<Mutable>::at(std::size_t set) const
+{
+    if (set >= sets_)
+        throw std::out_of_range("StepRecord: set " + std::to_string(set) + " of a step with " + std::to_string(sets_) +
+                                " sets");
+    const std::size_t b = step_ / StepRecord::kBlockSteps;
+    return record_->blocks_[b].forces.template view<Mutable>(record_->shape_, step_ - b * StepRecord::kBlockSteps, set);
+}
 
 /// Per joint and pair of actuator sets: predicted class and measured difference.
 struct PairComparison {
@@ -124,7 +303,7 @@ struct Analysis {
     std::vector<ActuatorSet> sets;
     std::vector<Plan> forcePlans;               ///< by set
     std::vector<ConditioningSet> conditioning;  ///< by set
-    std::vector<AnalysisStep> steps;            ///< by step (empty with AnalysisOptions::keepSteps false)
+    StepRecord steps;                           ///< by step (empty with AnalysisOptions::keepSteps false)
     std::size_t stepCount = 0;                  ///< the motion's steps (also when `steps` is not kept)
     /// The steps whose kinematics did not solve, with their outcomes, in step order.
     std::vector<std::pair<std::size_t, Outcome>> failures;
