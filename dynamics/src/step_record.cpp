@@ -26,18 +26,35 @@ StepRecord::Shape::Shape(std::size_t dofCount, std::size_t linkCount, std::size_
     }
 }
 
-void StepRecord::ForceBlock::resize(const Shape& shape, std::size_t steps)
+namespace {
+
+/// `apply(array, length)` for every array of a force block of `steps` steps of `shape`.
+template <class Apply>
+void forEachArray(StepRecord::ForceBlock& block, const StepRecord::Shape& shape, std::size_t steps, const Apply& apply)
 {
     const std::size_t sets = shape.sets();
-    outcome.assign(steps * sets, kSolved);
+    apply(block.outcome, steps * sets);
+    apply(block.efforts, steps * shape.effortWidth);
+    apply(block.convertedEfforts, steps * shape.effortWidth);
+    apply(block.rates, steps * shape.rateWidth);
+    apply(block.ratesSolved, steps * sets);
+    apply(block.rateConditioning, steps * sets);
+    apply(block.virtualPowerResidual, steps * sets);
+    apply(block.reactions, steps * sets * shape.joints);
+}
+
+}  // namespace
+
+void StepRecord::ForceBlock::reserve(const Shape& shape, std::size_t steps)
+{
+    forEachArray(*this, shape, steps, [](auto& array, std::size_t length) { array.reserve(length); });
+}
+
+void StepRecord::ForceBlock::resize(const Shape& shape, std::size_t steps)
+{
+    forEachArray(*this, shape, steps, [](auto& array, std::size_t length) { array.resize(length); });
+    std::fill(outcome.begin(), outcome.end(), kSolved);
     failures.clear();
-    efforts.resize(steps * shape.effortWidth);
-    convertedEfforts.resize(steps * shape.effortWidth);
-    rates.resize(steps * shape.rateWidth);
-    ratesSolved.resize(steps * sets);
-    rateConditioning.resize(steps * sets);
-    virtualPowerResidual.resize(steps * sets);
-    reactions.resize(steps * sets * shape.joints);
 }
 
 const Outcome& StepRecord::ForceBlock::outcomeOf(const Shape& shape, std::size_t step, std::size_t set) const
@@ -83,19 +100,6 @@ BasicForceStep<Mutable> StepRecord::ForceBlock::view(const Shape& shape, std::si
 
 template BasicForceStep<false> StepRecord::ForceBlock::view<false>(const Shape&, std::size_t, std::size_t) const;
 template BasicForceStep<true> StepRecord::ForceBlock::view<true>(const Shape&, std::size_t, std::size_t) const;
-
-void StepRecord::ForceBlock::reserve(const Shape& shape, std::size_t steps)
-{
-    const std::size_t sets = shape.sets();
-    outcome.reserve(steps * sets);
-    efforts.reserve(steps * shape.effortWidth);
-    convertedEfforts.reserve(steps * shape.effortWidth);
-    rates.reserve(steps * shape.rateWidth);
-    ratesSolved.reserve(steps * sets);
-    rateConditioning.reserve(steps * sets);
-    virtualPowerResidual.reserve(steps * sets);
-    reactions.reserve(steps * sets * shape.joints);
-}
 
 StepRecord::StepRecord(Shape shape, std::size_t steps, bool forces)
     : shape_(std::move(shape)), steps_(steps), forces_(forces), blocks_((steps + kBlockSteps - 1) / kBlockSteps)
