@@ -920,7 +920,7 @@ void sweepInParallel(const Mechanism& mechanism, Sweep& sweep, SweepOptions& swe
         // thread waiting for them takes force blocks meanwhile.
         sweepOptions.parallelFor = [](std::size_t count, const std::function<void(std::size_t)>& task) {
             IndexTask::Context context{&task};
-            tbb::parallel_for(std::size_t{0}, count, IndexTask(&context));
+            tbb::this_task_arena::isolate([&] { tbb::parallel_for(std::size_t{0}, count, IndexTask(&context)); });
             (void)context.done.load(std::memory_order_acquire);
         };
         try {
@@ -989,8 +989,9 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
     if (!options.keepSteps) analysis.steps = StepRecord();
     if (!forces) return analysis;
 
-    // Pairwise comparison of reactions against the prediction, then the dead points: by set
-    // and block of steps (on every thread), joined in that order, the order of one search.
+    // The blocks' measurements joined in block order: the pairwise comparison of reactions
+    // against the prediction and the sets' summaries; then the dead points, set by set, from
+    // the recorded rate measures in step order.
     comparePairs(sweep, predicted, blocks);
     summarizeSets(sweep, blocks);
     for (std::size_t s = 0; s < analysis.sets.size(); ++s) findDeadPoints(sweep, s);

@@ -36,9 +36,10 @@ struct AnalysisOptions {
     /// Threads (0: every hardware thread; 1: the calling thread only). The sweep's
     /// continuation runs on the calling thread; the force solves under every set and the pair
     /// measurements, in blocks of steps, on the others while it goes on, as do the steps'
-    /// kinematics of a motion plan whose every group is closed-form (SweepOptions::parallelFor)
-    /// and the dead-point search (docs/program.md, "Batches"). Every result is bitwise the
-    /// same for any count; without oneTBB everything runs on the calling thread.
+    /// kinematics of a motion plan whose every group is closed-form (SweepOptions::parallelFor;
+    /// docs/program.md, "Batches"); the dead-point search runs on the calling thread at the
+    /// end. Every result is bitwise the same for any count; without oneTBB everything runs on
+    /// the calling thread.
     unsigned threads = 0;
     /// Called after each step of the sweep (on the calling thread) with the steps done and
     /// the motion's step count.
