@@ -226,7 +226,7 @@ bool evaluateStep(const Program& program, ProgramState& state, const BatchDriver
     BatchAccess::recordMotion(result, k, state.bodies());
     if (program.computesForces()) BatchAccess::recordForces(result, k, state);  // zero after a failure
     BatchAccess::status(result)[k] = outcome.status;
-    const bool solved = outcome.ok() || outcome.stage == std::string_view("reactions");  // the motion solved
+    const bool solved = motionSolved(outcome);
     if (!outcome.ok()) failures.emplace_back(k, std::move(outcome));
     return solved;
 }
@@ -485,7 +485,7 @@ void evaluateInChunks(const Program& program, ProgramState& state, const BatchDr
         BatchAccess::recordMotion(result, k, s.bodies());
         if (forces) BatchAccess::recordForces(result, k, s);
         BatchAccess::status(result)[k] = outcome.status;
-        const bool solved = outcome.ok() || outcome.stage == std::string_view("reactions");  // the motion solved
+        const bool solved = motionSolved(outcome);
         if (!outcome.ok()) into.emplace_back(k, std::move(outcome));
         return solved;
     };
@@ -496,7 +496,7 @@ void evaluateInChunks(const Program& program, ProgramState& state, const BatchDr
         firstSolved[c] = begin[c + 1];
         std::size_t k = begin[c];
         for (const auto& [failed, outcome] : failures[c]) {
-            if (failed > k || outcome.stage == std::string_view("reactions")) break;
+            if (failed > k || outcome.stage == kReactionsStage) break;
             k = failed + 1;
         }
         firstSolved[c] = std::min(k, begin[c + 1]);
@@ -561,7 +561,7 @@ void evaluateInParallel(const Program& program, ProgramState& state, const Batch
             // The last step through evaluate(), which leaves the state as a serial run does.
             Outcome outcome =
                 k + 1 == steps ? evaluate(program, state, x, xd, xdd) : solveMotion(program, state, x, xd, xdd);
-            const bool ok = outcome.ok() || outcome.stage == std::string_view("reactions");  // the motion solved
+            const bool ok = motionSolved(outcome);
             const std::span<const BodyState> now = state.bodies();
             std::copy(now.begin(), now.end(), bodies.begin() + static_cast<long>((k - first) * links));
             solved[k - first] = ok ? 1 : 0;

@@ -510,8 +510,8 @@ void rowReactions(const detail::ProgramData& p, const Group& group, std::span<co
         w.lu.compute(w.jacobian);
         const double rcond = reciprocalCondition(w.lu, w.jacobian, w.scratch);
         const auto singular = [&] {
-            return Outcome{classifySingularGroup(mechanism, p.plan, group, bodies), p.labels[g], "reactions", "rcond",
-                           rcond};
+            return Outcome{classifySingularGroup(mechanism, p.plan, group, bodies), p.labels[g], kReactionsStage,
+                           "rcond", rcond};
         };
         if (!(rcond >= kSingularRcond)) return singular();
         for (std::size_t k = 0; k < group.links.size(); ++k) {
@@ -526,7 +526,7 @@ void rowReactions(const detail::ProgramData& p, const Group& group, std::span<co
     }
     for (std::uint32_t r : group.rows)
         if (!std::isfinite(lambda[r]))
-            return Outcome{StepStatus::singular, p.labels[g], "reactions", "multiplier", 0.0};
+            return Outcome{StepStatus::singular, p.labels[g], kReactionsStage, "multiplier", 0.0};
     // The rows' forces on the earlier bodies they touch: −J_{r,b}ᵀλ_r.
     for (std::uint32_t r : group.rows) {
         const Row& row = p.plan.rows[r];

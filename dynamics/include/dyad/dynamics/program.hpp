@@ -165,6 +165,15 @@ private:
 Outcome solveMotion(const Program& program, ProgramState& state, std::span<const double> x, std::span<const double> xd,
                     std::span<const double> xdd);
 
+/// The stage a failure of the backward pass names (solveForces, evaluate): the motion solved.
+inline constexpr std::string_view kReactionsStage = "reactions";
+
+/// Whether the motion of an evaluate() outcome solved: it is ok, or only its forces failed.
+[[nodiscard]] inline bool motionSolved(const Outcome& outcome)
+{
+    return outcome.ok() || outcome.stage == kReactionsStage;
+}
+
 /// The backward pass in the state's own bodies: reactions and efforts (zero on failure).
 Outcome solveForces(const Program& program, ProgramState& state);
 
