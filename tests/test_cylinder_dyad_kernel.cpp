@@ -97,15 +97,8 @@ TEST_CASE("ping-pong by the strut, out to where the wing cannot follow: the plan
     for (const double direction : {1.0, -1.0}) {
         CAPTURE(direction);
         Paths paths(m, plan);
-        // Near the singularity the plan's values are ill-conditioned: only the statuses.
-        paths.compareValues = false;
         const int before = log.fallbacks();
-        bool failed = false;
-        for (int k = 1; k <= 800 && !failed; ++k) {
-            CAPTURE(k);
-            failed = paths.step(drawn * (1.0 + direction * 0.002 * k), 0.2, -0.1) != "ok";
-        }
-        CHECK(failed);
+        CHECK(paths.outToFailure(drawn, direction, 0.2, -0.1));
         CHECK(paths.solved > 20);
         CHECK(log.fallbacks() > before);
     }

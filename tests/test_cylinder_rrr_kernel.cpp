@@ -173,15 +173,8 @@ TEST_CASE("four-bar cylinders out to where they cannot push: the plan's statuses
         for (const double direction : {1.0, -1.0}) {
             CAPTURE(direction);
             Paths paths(m, plan);
-            // Near the singularity the plan's values are ill-conditioned: only the statuses.
-            paths.compareValues = false;
             const int before = log.fallbacks();
-            bool failed = false;
-            for (int k = 1; k <= 800 && !failed; ++k) {
-                CAPTURE(k);
-                failed = paths.step(drawn * (1.0 + direction * 0.002 * k), 0.3, -0.2) != "ok";
-            }
-            CHECK(failed);
+            CHECK(paths.outToFailure(drawn, direction, 0.3, -0.2));
             CHECK(paths.solved > 20);
             CHECK(log.fallbacks() > before);
         }

@@ -94,6 +94,19 @@ struct Paths {
     {
     }
 
+    /// The driver from `drawn` outwards, at x = drawn·(1 + direction·0.002·k) for k = 1 … 800,
+    /// until a step fails (only the statuses compared: near the singularity the values are
+    /// ill-conditioned). Returns whether one failed.
+    bool outToFailure(double drawn, double direction, double xd, double xdd)
+    {
+        compareValues = false;
+        for (int k = 1; k <= 800; ++k) {
+            CAPTURE(k);
+            if (step(drawn * (1.0 + direction * 0.002 * k), xd, xdd) != "ok") return true;
+        }
+        return false;
+    }
+
     /// One configuration through both; the statuses (and where they fail) must agree, the
     /// values to ~1e-10 of their scale. Returns the status's name.
     std::string step(double x, double xd, double xdd) { return std::string(toString(solve(x, xd, xdd))); }
