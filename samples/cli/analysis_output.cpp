@@ -637,6 +637,28 @@ void writeStep(PrettyWriter& json, const Mechanism& m, const Analysis& analysis,
 constexpr std::array<double, 16> kExactPowersOfTen = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                                       1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
 
+/// The `significant` digits of `text` in fixed notation with the leading digit's decimal
+/// `exponent` in −4…11, as {:.12g} lays them out: 0.000ddd, ddd.ddd or dddd (the digits
+/// beyond `significant` up to the decimal point are `text`'s zeros).
+char* writeFixed(char* out, const std::array<char, 12>& text, int significant, int exponent)
+{
+    if (exponent < 0) {
+        std::memcpy(out, "0.0000", static_cast<std::size_t>(1 - exponent));
+        out += 1 - exponent;
+        std::memcpy(out, text.data(), static_cast<std::size_t>(significant));
+        return out + significant;
+    }
+    const int integer = exponent + 1;
+    std::memcpy(out, text.data(), static_cast<std::size_t>(integer));
+    out += integer;
+    if (significant > integer) {
+        *out++ = '.';
+        std::memcpy(out, text.data() + integer, static_cast<std::size_t>(significant - integer));
+        out += significant - integer;
+    }
+    return out;
+}
+
 /// The text of a value rounded to `count` ≤ 12 significant `digits` with the leading
 /// digit's decimal `exponent`, as {:.12g} lays it out (sign already written).
 char* writeDigitsOf12(char* out, std::uint64_t digits, int count, int exponent)
@@ -650,25 +672,7 @@ char* writeDigitsOf12(char* out, std::uint64_t digits, int count, int exponent)
     text.fill('0');  // the zeros up to the decimal point of a whole number (1200)
     writeDigits(text.data(), digits, count);
     const int significant = count;
-    if (exponent >= -4 && exponent < kPrecision) {
-        // Fixed: the digits around the decimal point.
-        if (exponent < 0) {
-            *out++ = '0';
-            *out++ = '.';
-            for (int k = 0; k < -exponent - 1; ++k) *out++ = '0';
-            std::memcpy(out, text.data(), static_cast<std::size_t>(significant));
-            return out + significant;
-        }
-        const int integer = exponent + 1;
-        std::memcpy(out, text.data(), static_cast<std::size_t>(integer));
-        out += integer;
-        if (significant > integer) {
-            *out++ = '.';
-            std::memcpy(out, text.data() + integer, static_cast<std::size_t>(significant - integer));
-            out += significant - integer;
-        }
-        return out;
-    }
+    if (exponent >= -4 && exponent < kPrecision) return writeFixed(out, text, significant, exponent);
     // Exponential: d.ddde±XX (at least two exponent digits).
     *out++ = text[0];
     if (significant > 1) {
@@ -690,21 +694,7 @@ char* writeRounded12(char* out, std::uint64_t digits, int exponent)
     writeDigits(text.data(), digits, 12);
     int significant = 12;
     while (significant > 1 && text[static_cast<std::size_t>(significant - 1)] == '0') --significant;
-    if (exponent < 0) {
-        std::memcpy(out, "0.0000", static_cast<std::size_t>(1 - exponent));
-        out += 1 - exponent;
-        std::memcpy(out, text.data(), static_cast<std::size_t>(significant));
-        return out + significant;
-    }
-    const int integer = exponent + 1;
-    std::memcpy(out, text.data(), static_cast<std::size_t>(integer));
-    out += integer;
-    if (significant > integer) {
-        *out++ = '.';
-        std::memcpy(out, text.data() + integer, static_cast<std::size_t>(significant - integer));
-        out += significant - integer;
-    }
-    return out;
+    return writeFixed(out, text, significant, exponent);
 }
 
 }  // namespace
