@@ -100,6 +100,24 @@ double stateDistance(std::span<const BodyState> a, std::span<const BodyState> b,
     return std::sqrt(sum);
 }
 
+/// The predictor's velocities dq = (dq/dx)·Δx from the velocities of `rates`, solved for
+/// the driver rates `xd` in the same positions: velocities are linear in the driver rates,
+/// so with one driver they are the solved ones times Δx/ẋ. Writes v and ω of every moving
+/// body of `out`; false (nothing written) with several drivers, without solved rates
+/// (`xd` empty) or where Δx/ẋ is not finite.
+bool scaleRates(std::span<const BodyState> rates, std::span<const double> xd, std::span<const double> delta,
+                std::span<BodyState> out)
+{
+    if (delta.size() != 1 || xd.size() != 1) return false;
+    const double factor = delta[0] / xd[0];
+    if (!std::isfinite(factor)) return false;
+    for (std::size_t l = 1; l < out.size(); ++l) {
+        out[l].v = factor * rates[l].v;
+        out[l].omega = factor * rates[l].omega;
+    }
+    return true;
+}
+
 }  // namespace
 
 DeterminantSigns::DeterminantSigns(const Mechanism& mechanism, const Plan& plan, std::span<const BodyState> drawn,
@@ -237,14 +255,20 @@ public:
     [[nodiscard]] const DeterminantSigns& determinants() const { return determinants_; }
     [[nodiscard]] double maxStep(std::size_t d) const { return maxStep_[d]; }
     [[nodiscard]] const SweepOptions& options() const { return options_; }
+    /// The outcome of the rates solved with the positions of the last advance() (its final
+    /// sub-step solved positions and rates in one pass), or nullptr where it was not plain.
+    [[nodiscard]] const Outcome* solvedRates() const { return plain_ && ratesSolved_ ? &rates_ : nullptr; }
 
     /// Takes over a step reached as the continuation would have reached it (ParallelSteps):
-    /// the coordinates `x`, the solved state `good`, the known signs; data().bodies already
-    /// holds the step's state with its rates.
-    void resume(const std::vector<double>& x, std::span<const BodyState> good, const std::vector<int>& signs)
+    /// the coordinates `x`, the solved state `good`, the known signs, the driver rates
+    /// `ratesFor` that good's velocities were solved for (empty: it holds none); data().bodies
+    /// already holds the step's state with its rates.
+    void resume(const std::vector<double>& x, std::span<const BodyState> good, const std::vector<int>& signs,
+                std::span<const double> ratesFor)
     {
         x_ = x;
         good_.assign(good.begin(), good.end());
+        ratesFor_.assign(ratesFor.begin(), ratesFor.end());
         detSigns_ = signs;
         gap_ = false;
         blocked_ = false;
@@ -252,7 +276,8 @@ public:
     }
 
     /// Moves from the last good state to `target`; returns the outcome and the number of
-    /// sub-steps tried. On failure the state is the last good one (at coordinates()).
+    /// sub-steps tried. On failure the state is the last good one (at coordinates()). The
+    /// sub-step reaching `target` solves the rates `xd`, `xdd` with its positions (solvedRates()).
     ///
     /// A path that fails at a region without assemblies (some sub-step from the last good
     /// state cannot assemble: a gap, or a toggle at its edge) is followed by a restart
@@ -263,10 +288,14 @@ public:
     /// cannot be continued past it, the step is flagged. The first step (the continuation
     /// from the drawing to the motion's start) also tries the other way round after any
     /// failure.
-    Outcome advance(const std::vector<double>& target, int& substeps)
+    Outcome advance(const std::vector<double>& target, std::span<const double> xd, std::span<const double> xdd,
+                    int& substeps)
     {
         const bool first = !started_;
         started_ = true;
+        xd_ = xd;
+        xdd_ = xdd;
+        ratesSolved_ = false;
         // Right after a step that stopped at a region without assemblies the path from the
         // last good state crosses it again: do not retry it.
         const bool skipPath = gap_ && blocked_;
@@ -361,7 +390,7 @@ private:
                 trial[d] = next >= 1.0 ? target[d] : start[d] + next * (target[d] - start[d]);
             ++substeps;
             const bool finest = dt <= smallest * 1.000001;
-            last = attempt(trial, finest);
+            last = attempt(trial, finest, next >= 1.0);
             if (last.ok()) {
                 t = next;
                 dt = std::min(full, 2.0 * dt);
@@ -395,9 +424,11 @@ private:
         const std::vector<double> savedX = x_;
         const std::vector<BodyState> savedGood = good_;
         const std::vector<int> savedSigns = detSigns_;
+        ratesFor_.clear();  // good_ is replaced below; the saved one is taken back without its rates
         const auto backToSaved = [&] {
             x_ = savedX;
             good_ = savedGood;
+            ratesFor_.clear();
             detSigns_ = savedSigns;
             restore();
         };
@@ -465,6 +496,7 @@ private:
                                "determinant sign", static_cast<double>(signs_[g])};
         x_ = x;
         good_ = data_.bodies;
+        ratesFor_.clear();
         for (std::size_t g = 0; g < signs_.size(); ++g)
             if (signs_[g] != 0) detSigns_[g] = signs_[g];
         return Outcome::success();
@@ -486,14 +518,17 @@ private:
         return stateDistance(a, b, mechanism_.lengthScale());
     }
 
-    /// One sub-step from the good state to coordinates `x`.
-    Outcome attempt(const std::vector<double>& x, bool finest)
+    /// One sub-step from the good state to coordinates `x`; the `final` one (x is the
+    /// target) solves the rates xd_, xdd_ with the positions.
+    Outcome attempt(const std::vector<double>& x, bool finest, bool final)
     {
-        // Predictor: the velocity solve at unit time for the rates Δx gives dq = (dq/dx)Δx.
+        // Predictor: dq = (dq/dx)Δx, the good state's velocities scaled where they were
+        // solved (scaleRates), else the velocity solve at unit time for the rates Δx.
         std::vector<double>& delta = delta_;
         delta.resize(x.size());
         for (std::size_t d = 0; d < x.size(); ++d) delta[d] = x[d] - x_[d];
-        if (solveVelocities(mechanism_, plan_, data_, delta).ok()) {
+        if (scaleRates(good_, ratesFor_, delta, data_.bodies) ||
+            solveVelocities(mechanism_, plan_, data_, delta).ok()) {
             // Every body's predicted turn must stay small: the solved angles are unwrapped
             // against the predictor, so a prediction that turns a body by several radians
             // (near a dead centre dφ/dx is unbounded) would land on a whole-turn
@@ -519,7 +554,12 @@ private:
         predicted_ = data_.bodies;
         determinantSigns(predicted_, x, predictedSigns_, false);
 
-        Outcome outcome = solvePositions(mechanism_, plan_, data_, x);
+        // The rates need the positions only (each group's its own and the earlier groups'
+        // states): solved in the same pass, they are what solveRates gives after the checks.
+        Outcome outcome = final ? solveKinematics(mechanism_, plan_, data_, x, xd_, xdd_)
+                                : solvePositions(mechanism_, plan_, data_, x);
+        Outcome rates;
+        if (final && !outcome.ok() && outcome.stage != "position") std::swap(rates, outcome);
         if (!outcome.ok()) return outcome;
 
         // A group's det(J_kk) changing sign, in the solved state or in the prediction (the
@@ -567,6 +607,14 @@ private:
         }
         x_ = x;
         good_ = data_.bodies;
+        if (final && rates.ok())
+            ratesFor_.assign(xd_.begin(), xd_.end());
+        else
+            ratesFor_.clear();
+        if (final) {
+            rates_ = std::move(rates);
+            ratesSolved_ = true;
+        }
         // A sign that is not known here (rcond below the threshold) keeps the last known one.
         for (std::size_t g = 0; g < signs_.size(); ++g)
             if (signs_[g] != 0) detSigns_[g] = signs_[g];
@@ -599,6 +647,11 @@ private:
     std::vector<double> pathStart_, trial_, delta_;  ///< buffers of continueTo and attempt
     std::vector<double> maxStep_;
     std::vector<BodyState> good_, predicted_, drawn_;
+    /// The driver rates that good_'s velocities were solved for (empty: good_ holds none).
+    std::vector<double> ratesFor_;
+    std::span<const double> xd_, xdd_;  ///< the rates of advance()'s step
+    Outcome rates_;                     ///< the rates' outcome of the last final sub-step ...
+    bool ratesSolved_ = false;          ///< ... of the current advance()
     std::vector<double> drawnX_;
     std::vector<int> drawnSigns_;
     bool gap_ = false;      ///< the previous step failed
@@ -651,6 +704,7 @@ public:
           links_(mechanism.links().size()),
           groups_(plan.groups.size()),
           drivers_(plan.actuators.size()),
+          xd_(drivers_),
           determinants_(continuation.determinants()),
           states_(kMaxChunk * links_),
           predictions_(kMaxChunk * links_),
@@ -665,6 +719,7 @@ public:
           predictedSigns_(groups_),
           smallest_(1.0 / std::ldexp(1.0, options_.maxHalvings))
     {
+        for (std::size_t d = 0; d < drivers_; ++d) xd_[d] = mechanism.motion().drivers[d].speed;
     }
 
     /// Whether step k may be solved here: the continuation reached step k − 1 plainly and
@@ -693,7 +748,9 @@ public:
         }
         if (taken > 0) {
             targetAt(first + taken - 1, target_);
-            continuation_.resume(target_, good_, known_);
+            const bool ratesSolved = rates_[static_cast<std::size_t>(taken - 1)].ok();
+            continuation_.resume(target_, good_, known_,
+                                 ratesSolved ? std::span<const double>(xd_) : std::span<const double>{});
         }
         if (taken == count) {
             chunk_ = std::min(2 * chunk_, kMaxChunk);
@@ -720,23 +777,22 @@ private:
         for (std::size_t d = 0; d < drivers_; ++d) x[d] = motion.coordinate(d, k) + turns_[d];
     }
 
-    /// Steps [begin, end) of the chunk starting at `first`, from the positions at step
+    /// Steps [begin, end) of the chunk starting at `first`, from the state at step
     /// begin − 1 (solved here again, from its target: a closed form's r, c, s depend on the
-    /// driver values only). Writes only the entries of these steps (and start_ for the
-    /// chunk's first task).
+    /// driver values only, its rates on these and the driver rates). Writes only the
+    /// entries of these steps (and start_ for the chunk's first task).
     void solveRange(int first, int begin, int end) const
     {
         const Motion& motion = mechanism_.motion();
         Data work(mechanism_, plan_);
         DeterminantSigns determinants = determinants_;
-        std::vector<double> x(drivers_), previous(drivers_), delta(drivers_), xd(drivers_), xdd(drivers_);
+        std::vector<double> x(drivers_), previous(drivers_), delta(drivers_), xdd(drivers_);
         std::vector<int> signs(groups_);
-        for (std::size_t d = 0; d < drivers_; ++d) {
-            xd[d] = motion.drivers[d].speed;
-            xdd[d] = motion.drivers[d].acceleration;
-        }
+        for (std::size_t d = 0; d < drivers_; ++d) xdd[d] = motion.drivers[d].acceleration;
         targetAt(begin - 1, previous);
-        bool previousSolved = solvePositions(mechanism_, plan_, work, previous).ok();
+        const Outcome before = solveKinematics(mechanism_, plan_, work, previous, xd_, xdd);
+        bool previousSolved = before.ok() || before.stage != "position";
+        bool previousRates = before.ok();  // work holds the velocities for xd_ at these positions
         if (begin == first) {
             std::copy(work.bodies.begin(), work.bodies.end(), start_.begin());
             startSolved_ = previousSolved;
@@ -744,16 +800,22 @@ private:
         for (int k = begin; k < end; ++k) {
             const auto i = static_cast<std::size_t>(k - first);
             targetAt(k, x);
-            // The predictor of the continuation's single sub-step: the velocity solve for the
-            // rates Δx in the state of the step before.
+            // The predictor of the continuation's single sub-step (Continuation::attempt): the
+            // velocities of the step before scaled, else the velocity solve for the rates Δx in
+            // the state of the step before.
             for (std::size_t d = 0; d < drivers_; ++d) delta[d] = x[d] - previous[d];
-            predictorSolved_[i] = solveVelocities(mechanism_, plan_, work, delta).ok() ? 1 : 0;
-            std::copy(work.bodies.begin(), work.bodies.end(),
-                      predictions_.begin() + static_cast<std::ptrdiff_t>(i * links_));
+            const std::span<BodyState> prediction(&predictions_[i * links_], links_);
+            if (previousRates && scaleRates(work.bodies, xd_, delta, prediction)) {
+                predictorSolved_[i] = 1;
+            }
+            else {
+                predictorSolved_[i] = solveVelocities(mechanism_, plan_, work, delta).ok() ? 1 : 0;
+                std::copy(work.bodies.begin(), work.bodies.end(), prediction.begin());
+            }
             // The positions and the rates in one pass (the same values as solvePositions, then
             // solveRates: each group's stages need its own positions and the earlier groups'
             // states only); a failure of the positions is reported before any of the rates.
-            const Outcome kinematics = solveKinematics(mechanism_, plan_, work, x, xd, xdd);
+            const Outcome kinematics = solveKinematics(mechanism_, plan_, work, x, xd_, xdd);
             const bool solved = kinematics.ok() || kinematics.stage != "position";
             positioned_[i] = solved && previousSolved ? 1 : 0;
             if (solved) {
@@ -766,6 +828,7 @@ private:
             if (!kinematics.ok()) zeroRates(std::span<BodyState>(&*state, links_));
             std::swap(previous, x);
             previousSolved = solved;
+            previousRates = kinematics.ok();
         }
     }
 
@@ -854,6 +917,7 @@ private:
     std::span<const double> turns_;
     std::vector<std::vector<ClosedFormAngle>> rules_;
     std::size_t links_, groups_, drivers_;
+    std::vector<double> xd_;         ///< the drivers' rates (the motion's speeds)
     DeterminantSigns determinants_;  ///< the calling thread's (each task copies it)
     // Written by the tasks, by step of the chunk: the state with its rates (phi unwrapped by
     // check()), the predictor's velocities in the state before, the solved signs, whether
@@ -931,12 +995,13 @@ SweepResult sweep(const Mechanism& mechanism, const Plan& plan, const SweepOptio
     };
     const auto continued = [&](int k) {
         begin(k);
-        step.outcome = continuation.advance(target, step.substeps);
+        step.outcome = continuation.advance(target, step.xd, step.xdd, step.substeps);
         if (k == 0) step.outcome = continuation.startOnDrawnAssembly(step.outcome);
         const bool positioned = step.outcome.ok();
         step.reached = continuation.coordinates();
         for (std::size_t d = 0; d < drivers; ++d) step.reached[d] -= turns[d];
-        Outcome rates = solveRates(mechanism, plan, data, step.xd, step.xdd);
+        const Outcome* solved = continuation.solvedRates();
+        Outcome rates = solved ? *solved : solveRates(mechanism, plan, data, step.xd, step.xdd);
         if (!rates.ok()) zeroRates(data.bodies);
         if (positioned && !rates.ok()) step.outcome = rates;
         finish(k);

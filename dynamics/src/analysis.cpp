@@ -196,13 +196,22 @@ double rowRate(const Mechanism& mechanism, const Row& row, std::span<const BodyS
 /// actuatorRateMatrix with the `to` actuators' rows and the unit-rate vector given (sized
 /// once for a sweep: nothing is allocated here), in the state of positions `bodies` and
 /// driver coordinates `x`; `factorized` holds the factorizations of the plan's numeric
-/// groups at these positions (nullptr: the plan has none).
+/// groups at these positions (nullptr: the plan has none). `solvedFor`: the driver rates
+/// that the velocities in `bodies` were solved for (empty: they were not); with one driver
+/// and a finite non-zero rate ẋ the rows' rates are those of `bodies` divided by ẋ
+/// (velocities are linear in ẋ), without a velocity solve.
 Outcome rateMatrix(const Mechanism& mechanism, const Plan& motionPlan, std::span<const BodyState> bodies,
                    std::span<const double> x, const Data* factorized, std::span<const Row> to, Data& buffer,
-                   std::vector<double>& unit, Eigen::MatrixXd& rates)
+                   std::vector<double>& unit, Eigen::MatrixXd& rates, std::span<const double> solvedFor = {})
 {
     const std::size_t dof = motionPlan.actuators.size();
     rates.resize(static_cast<Eigen::Index>(to.size()), static_cast<Eigen::Index>(dof));
+    if (dof == 1 && solvedFor.size() == 1 && std::isfinite(solvedFor[0]) && std::isfinite(1.0 / solvedFor[0])) {
+        for (std::size_t k = 0; k < to.size(); ++k)
+            rates(static_cast<Eigen::Index>(k), 0) = rowRate(mechanism, to[k], bodies) / solvedFor[0];
+        return Outcome::success();
+    }
+    unit.resize(dof);
     // Only what a velocity solve reads: the positions, the driver coordinates and the
     // factorizations of the numeric groups at these positions (same sizes: no allocation).
     std::copy(bodies.begin(), bodies.end(), buffer.bodies.begin());
@@ -210,11 +219,30 @@ Outcome rateMatrix(const Mechanism& mechanism, const Plan& motionPlan, std::span
     if (factorized)
         for (std::size_t g = 0; g < motionPlan.groups.size(); ++g)
             if (motionPlan.groups[g].solver == SolverKind::numeric) buffer.groups[g].lu = factorized->groups[g].lu;
+    const std::array<std::span<const double>, 3> values{std::span<const double>{}, unit, std::span<const double>{}};
+    const bool cached = motionPlan.closedForms.size() == motionPlan.groups.size();
+    constexpr KinematicStage velocity = KinematicStage::velocity;
     for (std::size_t i = 0; i < dof; ++i) {
         std::fill(unit.begin(), unit.end(), 0.0);
         unit[i] = 1.0;
-        const Outcome outcome = solveVelocities(mechanism, motionPlan, buffer, unit);
-        if (!outcome.ok()) return outcome;
+        // solveVelocities group by group, without its checks of the Data and the rates
+        // (the buffer is the plan's, the unit rates are finite): a cached closed form
+        // directly, any other group (or a closed form that declines) as solveVelocities
+        // solves it, through solveGroupKinematics.
+        double scale = -1.0;
+        for (std::size_t g = 0; g < motionPlan.groups.size(); ++g) {
+            const Group& group = motionPlan.groups[g];
+            KinematicStage failed = velocity;
+            if (cached && group.solver == SolverKind::closedForm && motionPlan.closedForms[g] &&
+                solveClosedFormStages(mechanism, motionPlan, group, *motionPlan.closedForms[g], buffer.bodies, values,
+                                      velocity, velocity, failed)
+                    .ok())
+                continue;
+            Outcome outcome = solveGroupKinematics(mechanism, motionPlan, g, buffer.bodies, buffer.groups[g], values,
+                                                   velocity, velocity, buffer.x, scale, SolveOptions{}, failed);
+            if (!outcome.ok()) return outcome;
+        }
+        std::copy(unit.begin(), unit.end(), buffer.xd.begin());
         for (std::size_t k = 0; k < to.size(); ++k)
             rates(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) =
                 rowRate(mechanism, to[k], buffer.bodies);
