@@ -234,6 +234,10 @@ public:
         determinantSigns(data_.bodies, x_, detSigns_, true);
         for (const Group& group : plan_.groups)
             if (!hasClosedForm(mechanism_, plan_, group)) signIdentified_ = false;
+        for (std::size_t g = 0; g < plan_.groups.size(); ++g)
+            if (plan_.groups[g].solver != SolverKind::closedForm || plan_.closedForms.size() != plan_.groups.size() ||
+                !plan_.closedForms[g])
+                scaledPredictor_ = false;
         good_ = data_.bodies;
         drawn_ = data_.bodies;
         drawnX_ = x_;
@@ -523,11 +527,12 @@ private:
     Outcome attempt(const std::vector<double>& x, bool finest, bool final)
     {
         // Predictor: dq = (dq/dx)Δx, the good state's velocities scaled where they were
-        // solved (scaleRates), else the velocity solve at unit time for the rates Δx.
+        // solved (scaleRates, closed forms only), else the velocity solve at unit time for
+        // the rates Δx.
         std::vector<double>& delta = delta_;
         delta.resize(x.size());
         for (std::size_t d = 0; d < x.size(); ++d) delta[d] = x[d] - x_[d];
-        if (scaleRates(good_, ratesFor_, delta, data_.bodies) ||
+        if ((scaledPredictor_ && scaleRates(good_, ratesFor_, delta, data_.bodies)) ||
             solveVelocities(mechanism_, plan_, data_, delta).ok()) {
             // Every body's predicted turn must stay small: the solved angles are unwrapped
             // against the predictor, so a prediction that turns a body by several radians
@@ -643,6 +648,11 @@ private:
     /// (the units and dyads that have a closed form, whichever method solves them): a sign
     /// identifies the assembly. Not so for triads (up to six) and other numeric groups.
     bool signIdentified_ = true;
+    /// Every group has a cached closed form: its r, c, s follow from the driver values
+    /// alone, the predictor sets only where the angles are unwrapped (and the checks), so
+    /// it may come from scaled velocities (scaleRates) whose last bits differ from a
+    /// velocity solve's. A Newton solve would start from it: its result would move with them.
+    bool scaledPredictor_ = true;
     std::vector<double> x_;
     std::vector<double> pathStart_, trial_, delta_;  ///< buffers of continueTo and attempt
     std::vector<double> maxStep_;
@@ -800,9 +810,9 @@ private:
         for (int k = begin; k < end; ++k) {
             const auto i = static_cast<std::size_t>(k - first);
             targetAt(k, x);
-            // The predictor of the continuation's single sub-step (Continuation::attempt): the
-            // velocities of the step before scaled, else the velocity solve for the rates Δx in
-            // the state of the step before.
+            // The predictor of the continuation's single sub-step (Continuation::attempt, whose
+            // scaledPredictor_ holds for these plans): the velocities of the step before
+            // scaled, else the velocity solve for the rates Δx in the state of the step before.
             for (std::size_t d = 0; d < drivers_; ++d) delta[d] = x[d] - previous[d];
             const std::span<BodyState> prediction(&predictions_[i * links_], links_);
             if (previousRates && scaleRates(work.bodies, xd_, delta, prediction)) {
