@@ -220,6 +220,7 @@ public:
         : mechanism_(mechanism),
           plan_(plan),
           options_(options),
+          halvings_(std::ldexp(1.0, options.maxHalvings)),
           data_(mechanism, plan),
           elbows_(findElbows(mechanism, plan)),
           probes_(data_.groups),
@@ -379,7 +380,7 @@ private:
         for (std::size_t d = 0; d < target.size(); ++d)
             largest = std::max(largest, std::abs(target[d] - start[d]) / maxStep_[d]);
         const double full = 1.0 / std::max(1.0, std::ceil(largest));
-        const double smallest = full / std::ldexp(1.0, options_.maxHalvings);
+        const double smallest = full / halvings_;
         double t = 0.0;
         double dt = full;
         std::vector<double>& trial = trial_;
@@ -638,6 +639,7 @@ private:
     const Mechanism& mechanism_;
     const Plan& plan_;
     const SweepOptions& options_;
+    double halvings_;  ///< 2^maxHalvings: a step's smallest sub-step is its first one over this
     Data data_;
     std::vector<std::vector<Elbow>> elbows_;
     std::vector<GroupWorkspace> probes_;  ///< workspaces of a rejection's rcond (the solves keep data_'s)
