@@ -219,6 +219,16 @@ Outcome rateMatrix(const Mechanism& mechanism, const Plan& motionPlan, std::span
     if (factorized)
         for (std::size_t g = 0; g < motionPlan.groups.size(); ++g)
             if (motionPlan.groups[g].solver == SolverKind::numeric) buffer.groups[g].lu = factorized->groups[g].lu;
+    // A row reads the states of its own two links only, and a group's velocities need the
+    // earlier groups' only (plan order): the groups up to the last one holding a link of
+    // the rows are solved.
+    std::size_t solved = 0;
+    for (const Row& row : to)
+        for (const LinkId link : row.links)
+            for (std::size_t g = solved; link != kGround && g < motionPlan.groups.size(); ++g) {
+                const std::vector<LinkId>& links = motionPlan.groups[g].links;
+                if (std::find(links.begin(), links.end(), link) != links.end()) solved = g + 1;
+            }
     const std::array<std::span<const double>, 3> values{std::span<const double>{}, unit, std::span<const double>{}};
     const bool cached = motionPlan.closedForms.size() == motionPlan.groups.size();
     constexpr KinematicStage velocity = KinematicStage::velocity;
@@ -228,9 +238,9 @@ Outcome rateMatrix(const Mechanism& mechanism, const Plan& motionPlan, std::span
         // solveVelocities group by group, without its checks of the Data and the rates
         // (the buffer is the plan's, the unit rates are finite): a cached closed form
         // directly, any other group (or a closed form that declines) as solveVelocities
-        // solves it, through solveGroupKinematics.
+        // solves it, through solveGroupKinematics; the same velocities of these groups.
         double scale = -1.0;
-        for (std::size_t g = 0; g < motionPlan.groups.size(); ++g) {
+        for (std::size_t g = 0; g < solved; ++g) {
             const Group& group = motionPlan.groups[g];
             KinematicStage failed = velocity;
             if (cached && group.solver == SolverKind::closedForm && motionPlan.closedForms[g] &&

@@ -164,11 +164,12 @@ EffortConversion convertEfforts(std::span<const double> efforts, const Eigen::Ma
                                 double tolerance = 1e-9);
 
 /// ∂x_to/∂x_motion in the state `state` (positions solved for `motionPlan`): column i holds
-/// the rates of the `to` actuators' coordinates (actuatorRate) after a velocity solve of
-/// `motionPlan` at unit rate of its driver i (the others zero). `buffer` is a Data built for
-/// `motionPlan`; only what a velocity solve reads is copied from `state` (bodies, x and the
-/// factorizations of the numeric groups), not the whole Data. Returns the velocity solve's
-/// outcome (the matrix is valid when ok).
+/// the rates of the `to` actuators' coordinates (actuatorRate) after a velocity solve at unit
+/// rate of the driver i of `motionPlan` (the others zero) of its groups up to the last one
+/// holding a body of a `to` actuator's row (a later group does not move them). `buffer` is a
+/// Data built for `motionPlan`; only what a velocity solve reads is copied from `state`
+/// (bodies, x and the factorizations of the numeric groups), not the whole Data. Returns the
+/// velocity solve's outcome (the matrix is valid when ok).
 Outcome actuatorRateMatrix(const Mechanism& mechanism, const Plan& motionPlan, const Data& state,
                            std::span<const ActuatorId> to, Data& buffer, Eigen::MatrixXd& rates);
 
