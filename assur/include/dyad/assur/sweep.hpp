@@ -140,18 +140,23 @@ struct SweepResult {
 /// of at most maxAngleStep / maxLengthStep, then through every step. Angles stay unwrapped.
 ///
 /// The branch rule: a step is `ok` only as the drawn assembly continued along a path.
-/// Each sub-step: predictor q + (dq/dx)Δx (with one driver, from a last good state whose
-/// velocities were solved for the driver's rate ẋ: those velocities times Δx/ẋ, as they are
-/// linear in ẋ; else the velocity solve at unit time), corrector: the group solves (the
-/// sub-step reaching the step's coordinates solves its rates in the same pass); rejected (and halved) when the solve
-/// fails, when the sign of a group's det(J_kk) (the scaled block, every group; for a closed-form dyad the sign of its
-/// transmission: the RRR's h, the 2×2 determinant of the others) differs from the last known one in the solved state or
-/// in the prediction (a singularity or change point crossed: `singular`), when an elbow of a numeric group flips
-/// against the predictor (`branchJump`) or when the correction exceeds half the predicted step. A closed form keeps its
-/// σ, so past a change point it would give the other assembly with its own sign unchanged: the predictor, which follows
-/// the continuation, shows the crossing to first order wherever the sub-steps land. A step that still fails records its
-/// outcome and the sweep goes on from the last good state; at a change point both branches continue the drawn assembly,
-/// so no branch is taken: the steps beyond it are flagged `singular` for as long as their path crosses it.
+/// Each sub-step: predictor q + (dq/dx)Δx (the velocity solve at unit time; with one
+/// driver and a cached closed form for every group, from a last good state whose
+/// velocities were solved for the driver's rate ẋ, those velocities times Δx/ẋ: they are
+/// linear in ẋ), corrector: the group solves (the sub-step that reaches the step's
+/// coordinates solves its rates in the same pass); rejected (and halved) when the solve
+/// fails, when the sign of a
+/// group's det(J_kk) (the scaled block, every group; for a closed-form dyad the sign of
+/// its transmission: the RRR's h, the 2×2 determinant of the others) differs from the
+/// last known one in the solved state or in the prediction (a singularity or change
+/// point crossed: `singular`), when an elbow of a numeric group flips against the
+/// predictor (`branchJump`) or when the correction exceeds half the predicted step. A
+/// closed form keeps its σ, so past a change point it would give the other assembly with
+/// its own sign unchanged: the predictor, which follows the continuation, shows the
+/// crossing to first order wherever the sub-steps land. A step that still fails records
+/// its outcome and the sweep goes on from the last good state; at a change point both
+/// branches continue the drawn assembly, so no branch is taken: the steps beyond it are
+/// flagged `singular` for as long as their path crosses it.
 ///
 /// Gaps: when a sub-step of a failed path could not be assembled (a region without
 /// assemblies, or a toggle at its edge on which a sub-step landed) and none was rejected
