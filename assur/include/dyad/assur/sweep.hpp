@@ -140,8 +140,12 @@ struct SweepResult {
 /// of at most maxAngleStep / maxLengthStep, then through every step. Angles stay unwrapped.
 ///
 /// The branch rule: a step is `ok` only as the drawn assembly continued along a path.
-/// Each sub-step: predictor q + (dq/dx)Δx (the velocity solve at unit time), corrector:
-/// the group solves; rejected (and halved) when the solve fails, when the sign of a
+/// Each sub-step: predictor q + (dq/dx)Δx (the velocity solve at unit time; with one
+/// driver and a cached closed form for every group, from a last good state whose
+/// velocities were solved for the driver's rate ẋ, those velocities times Δx/ẋ: they are
+/// linear in ẋ), corrector: the group solves (the sub-step that reaches the step's
+/// coordinates solves its rates in the same pass); rejected (and halved) when the solve
+/// fails, when the sign of a
 /// group's det(J_kk) (the scaled block, every group; for a closed-form dyad the sign of
 /// its transmission: the RRR's h, the 2×2 determinant of the others) differs from the
 /// last known one in the solved state or in the prediction (a singularity or change
