@@ -356,6 +356,35 @@ TEST_CASE("n DOF virtual power: the converted efforts equal each set's own force
     }
 }
 
+TEST_CASE("1 DOF: the rate ratios analyze records (the sweep's velocities over the speed) are the unit-rate solve's")
+{
+    const Mechanism m = loadMechanism(std::string(DYAD_SAMPLES_DIR) + "/fourbar.yaml");
+    const ActuatorId cylinder = m.actuatorId("cylinder");
+    for (Method method : {Method::plan, Method::numeric, Method::global}) {
+        const std::string methodName(toString(method));
+        CAPTURE(methodName);
+        AnalysisOptions options;
+        options.method = method;
+        const Analysis a = analyze(m, options);
+        REQUIRE(a.sets.size() == 2);
+        REQUIRE(a.sets[1].actuators == std::vector<ActuatorId>{cylinder});
+        Data state(m, a.motionPlan), buffer(m, a.motionPlan);
+        Eigen::MatrixXd rates;
+        std::size_t compared = 0;
+        for (const AnalysisStep& step : a.steps) {
+            CAPTURE(step.index);
+            const std::vector<double> x(step.coordinates.begin(), step.coordinates.end());
+            if (!step.kinematics.ok() || !solvePositions(m, a.motionPlan, state, x).ok()) continue;
+            REQUIRE(actuatorRateMatrix(m, a.motionPlan, state, std::span(&cylinder, 1), buffer, rates).ok());
+            const ForceStep f = step.forces[1];
+            REQUIRE(f.rateRatios.size() == 1);
+            CHECK(f.rateRatios[0] == doctest::Approx(rates(0, 0)).epsilon(1e-9));
+            ++compared;
+        }
+        CHECK(compared == a.steps.size());
+    }
+}
+
 TEST_CASE("n DOF: the rate matrix equals finite differences of the coordinates")
 {
     const Mechanism m = fiveBarVariant(false);

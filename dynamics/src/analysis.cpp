@@ -548,11 +548,15 @@ double virtualPowerResidual(const Sweep& sweep, const ForceWorkspace& workspace,
 /// set's is I. Written to `rates` (a step's rates of every set, StepRecord::Shape::rateAt)
 /// and `solved` (by set: 0 where the velocity solve failed). In the positions `bodies` and
 /// driver coordinates `x` of the step (`factorized`: as rateMatrix), with the buffers given.
+/// The velocities in `bodies` are the sweep's, solved for the motion's speed: with one
+/// driver the rates are theirs divided by that speed (rateMatrix's `solvedFor`).
 void recordRates(const Sweep& sweep, std::span<const BodyState> bodies, std::span<const double> x,
                  const Data* factorized, Data& buffer, std::vector<double>& unit, Eigen::MatrixXd& unitRates,
                  std::span<double> rates, std::span<unsigned char> solved)
 {
     const std::size_t dof = sweep.motionScales.size();
+    const double speed = sweep.mechanism.motion().drivers[0].speed;
+    const std::span<const double> solvedFor = dof == 1 ? std::span<const double>(&speed, 1) : std::span<const double>{};
     for (std::size_t s = 0; s < sweep.sets.size(); ++s) {
         const SetSolver& solver = sweep.sets[s];
         const std::size_t n = solver.rows.size();
@@ -564,7 +568,7 @@ void recordRates(const Sweep& sweep, std::span<const BodyState> bodies, std::spa
             continue;
         }
         if (!rateMatrix(sweep.mechanism, sweep.analysis.motionPlan, bodies, x, factorized, solver.rows, buffer, unit,
-                        unitRates)
+                        unitRates, solvedFor)
                  .ok()) {
             solved[s] = 0;
             continue;
