@@ -962,7 +962,7 @@ void sweepInParallel(const Mechanism& mechanism, Sweep& sweep, SweepOptions& swe
         // thread waiting for them takes force blocks meanwhile.
         sweepOptions.parallelFor = [](std::size_t count, const std::function<void(std::size_t)>& task) {
             IndexTask::Context context{&task};
-            tbb::this_task_arena::isolate([&] { tbb::parallel_for(std::size_t{0}, count, IndexTask(&context)); });
+            tbb::parallel_for(std::size_t{0}, count, IndexTask(&context));
             (void)context.done.load(std::memory_order_acquire);
         };
         try {
