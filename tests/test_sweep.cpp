@@ -738,11 +738,14 @@ TEST_CASE("analyze: no allocation per step, with the steps kept or not (a few pe
             const long atLonger = allocationsIn([&] { analysis = analyze(longer, options); });
             CHECK(analysis.summaries[1].solvedSteps == 4000);
             CHECK(atShorter > 0);
-            // 2 000 steps more: the record's blocks of steps (3 arrays of the motion, 8 of
-            // the forces kept), nothing per step.
+            // 2 000 steps more: with the steps kept, the record's arrays of the blocks of
+            // steps (3 of the motion and 8 of the forces each); without, the same number
+            // (the blocks' bodies in buffers reused from block to block). Nothing per step.
             const long more = atLonger - atShorter;
-            CHECK(more >= 0);
-            CHECK(more <= (keepSteps ? 11 : 3) * moreBlocks);
+            if (keepSteps)
+                CHECK(more == 11 * moreBlocks);
+            else
+                CHECK(more == 0);
         }
 }
 

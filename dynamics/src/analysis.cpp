@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <deque>
+#include <mutex>
 #include <stdexcept>
 
 #include "dyad/assur/constraints.hpp"
@@ -342,10 +344,45 @@ struct RateTrace {
     std::optional<double> sign;  ///< rateSignMeasure
 };
 
+/// Without the steps kept, the bodies of the blocks of steps whose forces are not solved
+/// yet: a buffer per block in flight, taken by the sweep's thread when the block begins and
+/// given back by the task that solved it, for the next block (no memory per step kept).
+class BodyBuffers {
+public:
+    /// A buffer for the next block (on the sweep's thread), empty with room for `size` bodies.
+    std::vector<BodyState>* take(std::size_t size)
+    {
+        std::vector<BodyState>* buffer = nullptr;
+        {
+            const std::lock_guard<std::mutex> lock(mutex_);
+            if (!free_.empty()) {
+                buffer = free_.back();
+                free_.pop_back();
+            }
+        }
+        if (buffer == nullptr) buffer = &buffers_.emplace_back();  // only the sweep's thread adds buffers
+        buffer->clear();
+        buffer->reserve(size);
+        return buffer;
+    }
+    /// A block's buffer given back once its forces are solved (on any thread).
+    void giveBack(std::vector<BodyState>* buffer)
+    {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        free_.push_back(buffer);
+    }
+
+private:
+    std::deque<std::vector<BodyState>> buffers_;  ///< stable addresses as it grows
+    std::mutex mutex_;
+    std::vector<std::vector<BodyState>*> free_;
+};
+
 /// The sweep's shared part: the sets' solvers, the motion drivers' units, and the buffers
 /// of the unit-rate velocity solves, which read the sweep's Data and so run on the
-/// sweep's thread. The motion of every step is appended to the record (Analysis::steps),
-/// the force pass reads it there; without the steps kept the record is dropped at the end.
+/// sweep's thread. With the steps kept the motion of every step is appended to the record
+/// (Analysis::steps) and the force pass reads it there; without, the force pass reads a
+/// block's bodies from its buffer (BodyBuffers), reused once the block is solved.
 struct Sweep {
     const Mechanism& mechanism;
     Analysis& analysis;
@@ -364,9 +401,10 @@ struct Sweep {
     bool ratesWithForces = false;
     std::vector<double> driverValues;
     bool keepSteps = true;
-    bool recording = false;  ///< the steps are appended to the record (kept, or read by the force pass)
     std::size_t steps = 0;
-    std::vector<char> solved;  ///< by step: the kinematics solved
+    BodyBuffers bodyBuffers;                           ///< without the steps kept
+    std::vector<std::vector<BodyState>*> blockBodies;  ///< without the steps kept: by block, its buffer
+    std::vector<char> solved;                          ///< by step: the kinematics solved
     /// With the rates solved on the sweep's thread: by step, the rates of every set
     /// (Shape::rateAt) and whether each set's were solved (by step, then set).
     std::vector<double> recordedRates;
@@ -381,7 +419,6 @@ struct Sweep {
           zeros(a.motionPlan.actuators.size(), 0.0),
           coordinates(m.motion().drivers.size(), 0.0),
           keepSteps(keep),
-          recording(keep || forces),
           steps(stepCount)
     {
         const std::vector<ActuatorId>& drivers = a.motionPlan.actuators;
@@ -396,10 +433,10 @@ struct Sweep {
         for (const SetSolver& solver : sets) actuators.push_back(solver.rows.size());
         shape = StepRecord::Shape(m.motion().drivers.size(), rateBuffer.bodies.size(), m.joints().size(),
                                   forces ? std::move(actuators) : std::vector<std::size_t>{});
-        if (recording)
-            a.steps = StepRecord(shape, steps, forces && keep);  // the force pass's own record: kept steps only
+        if (keep) a.steps = StepRecord(shape, steps, forces);
         solved.assign(steps, 0);
         if (!forces) return;
+        if (!keep) blockBodies.assign((steps + StepRecord::kBlockSteps - 1) / StepRecord::kBlockSteps, nullptr);
         traces.resize(steps * sets.size());
         if (ratesWithForces) {
             driverValues.assign(steps * drivers.size(), 0.0);
@@ -652,10 +689,18 @@ void recordStep(Sweep& sweep, int k, const Data& data, const Outcome& outcome, b
     const auto index = static_cast<std::size_t>(k);
     sweep.solved[index] = outcome.ok() ? 1 : 0;
     if (!outcome.ok()) sweep.analysis.failures.emplace_back(index, outcome);
-    if (sweep.recording) {
+    if (sweep.keepSteps) {
         for (std::size_t d = 0; d < sweep.coordinates.size(); ++d)
             sweep.coordinates[d] = mechanism.motion().coordinate(d, k);
         sweep.analysis.steps.append(sweep.coordinates, outcome, data.bodies);
+    }
+    else if (forces) {
+        // Every step's bodies (a failed step's too: a block's steps are at their offsets).
+        const std::size_t block = index / StepRecord::kBlockSteps;
+        if (index % StepRecord::kBlockSteps == 0)
+            sweep.blockBodies[block] = sweep.bodyBuffers.take(StepRecord::kBlockSteps * data.bodies.size());
+        std::vector<BodyState>& bodies = *sweep.blockBodies[block];
+        bodies.insert(bodies.end(), data.bodies.begin(), data.bodies.end());
     }
     if (!forces || !outcome.ok()) return;
     const std::size_t dof = sweep.motionScales.size();
@@ -702,13 +747,17 @@ void solveBlock(Sweep& sweep, ForceWorkspace& workspace, std::size_t begin, std:
     const std::size_t setCount = sweep.sets.size();
     const StepRecord::Shape& shape = sweep.shape;
     StepRecord::ForceBlock* kept = sweep.keepSteps ? &sweep.analysis.steps.forces(begin / kForceBlock) : nullptr;
+    std::vector<BodyState>* buffer = kept ? nullptr : sweep.blockBodies[begin / kForceBlock];
     if (kept) kept->resize(shape, end - begin);
     for (std::size_t k = begin; k < end; ++k) {
         if (sweep.solved[k] == 0) continue;
         StepRecord::ForceBlock& block = kept ? *kept : workspace.scratch;
         const std::size_t i = kept ? k - begin : 0;
         if (!kept) block.failures.clear();
-        solveStep(sweep, workspace, k, sweep.analysis.steps.bodiesOf(k), block, i);
+        const std::span<const BodyState> bodies =
+            kept ? sweep.analysis.steps.bodiesOf(k)
+                 : std::span<const BodyState>(*buffer).subspan((k - begin) * shape.links, shape.links);
+        solveStep(sweep, workspace, k, bodies, block, i);
         for (std::size_t s = 0; s < setCount; ++s) {
             const ForceStep f = block.view<false>(shape, i, s);
             const std::size_t n = sweep.sets[s].rows.size();
@@ -740,6 +789,7 @@ void solveBlock(Sweep& sweep, ForceWorkspace& workspace, std::size_t begin, std:
             }
         }
     }
+    if (buffer) sweep.bodyBuffers.giveBack(buffer);
 }
 
 /// The dead points of set `s` over the sweep (DeadPoint): at the steps whose status says so,
@@ -1028,7 +1078,6 @@ Analysis analyze(const Mechanism& mechanism, const AnalysisOptions& options)
         };
         (void)dyad::sweep(mechanism, analysis.motionPlan, sweepOptions);
     }
-    if (!options.keepSteps) analysis.steps = StepRecord();
     if (!forces) return analysis;
 
     // The blocks' measurements joined in block order: the pairwise comparison of reactions
