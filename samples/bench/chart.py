@@ -141,7 +141,7 @@ def scaling():
 
 def batch():
     runs = load("batch.json")
-    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 5))
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 6.2))
     labels = {"hand": "hand-written batched four-bar (SoA)", "program-hand": "program batch, the hand form's outputs",
               "program-all": "program batch, everything analyze writes", "steps": "evaluate() step by step"}
     for variant, style in [("hand", "P-"), ("program-hand", "*-"), ("program-all", "o-"), ("steps", "s--")]:
@@ -159,7 +159,7 @@ def batch():
     left.set_ylabel("time per step [ns] (CPU)")
     left.set_title("Four-bar, kinematics + kinetostatics over N steps")
     left.grid(True, which="both", alpha=0.3)
-    left.legend(fontsize=8)
+    left.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13))
     for variant, style in [("batch", "*-"), ("forces", "o-"), ("batch-forces", "^-"), ("analysis", "s-")]:
         points = sorted((b["threads"], b["real_time"]) for b in runs if b["name"].startswith(f"threads/{variant}/"))
         if len(points) < 2:
