@@ -88,6 +88,15 @@ int sign(double v) { return v > 0.0 ? 1 : (v < 0.0 ? -1 : 0); }
 /// a and b have the same bits (std::memcmp: the WebAssembly toolchain's library has no std::bit_cast).
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
 
+/// Every group of `plan` is solved by its cached closed form (its r, c, s follow from the
+/// driver values alone).
+bool everyGroupCachedClosedForm(const Plan& plan)
+{
+    for (const Group& group : plan.groups)
+        if (group.solver != SolverKind::closedForm || !cachedClosedFormLayout(plan, group)) return false;
+    return true;
+}
+
 /// Scaled distance between two states of the moving bodies (phi × L).
 double stateDistance(std::span<const BodyState> a, std::span<const BodyState> b, double length)
 {
@@ -235,10 +244,7 @@ public:
         determinantSigns(data_.bodies, x_, detSigns_, true);
         for (const Group& group : plan_.groups)
             if (!hasClosedForm(mechanism_, plan_, group)) signIdentified_ = false;
-        for (std::size_t g = 0; g < plan_.groups.size(); ++g)
-            if (plan_.groups[g].solver != SolverKind::closedForm || plan_.closedForms.size() != plan_.groups.size() ||
-                !plan_.closedForms[g])
-                scaledPredictor_ = false;
+        scaledPredictor_ = everyGroupCachedClosedForm(plan_);
         good_ = data_.bodies;
         drawn_ = data_.bodies;
         drawnX_ = x_;
@@ -654,7 +660,7 @@ private:
     /// alone, the predictor sets only where the angles are unwrapped (and the checks), so
     /// it may come from scaled velocities (scaleRates) whose last bits differ from a
     /// velocity solve's. A Newton solve would start from it: its result would move with them.
-    bool scaledPredictor_ = true;
+    bool scaledPredictor_ = false;
     std::vector<double> x_;
     std::vector<double> pathStart_, trial_, delta_;  ///< buffers of continueTo and attempt
     std::vector<double> maxStep_;
@@ -692,11 +698,9 @@ public:
     /// (its c, s would follow the unwrapped angle of that link).
     static std::optional<std::vector<std::vector<ClosedFormAngle>>> angleRules(const Plan& plan)
     {
+        if (!everyGroupCachedClosedForm(plan)) return std::nullopt;
         std::vector<std::vector<ClosedFormAngle>> rules;
         for (std::size_t g = 0; g < plan.groups.size(); ++g) {
-            if (plan.groups[g].solver != SolverKind::closedForm || plan.closedForms.size() != plan.groups.size() ||
-                !plan.closedForms[g])
-                return std::nullopt;
             rules.push_back(closedFormAngles(plan, *plan.closedForms[g]));
             if (rules.back().empty()) return std::nullopt;
             for (const ClosedFormAngle& angle : rules.back())
