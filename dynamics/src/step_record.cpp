@@ -8,25 +8,14 @@
 
 namespace dyad {
 
+namespace {
+
+/// The outcome of every step that solved (what a view of a solved step refers to).
 const Outcome& solvedOutcome()
 {
     static const Outcome solved = Outcome::success();
     return solved;
 }
-
-StepRecord::Shape::Shape(std::size_t dofCount, std::size_t linkCount, std::size_t jointCount,
-                         std::vector<std::size_t> setActuators)
-    : dof(dofCount), links(linkCount), joints(jointCount), actuators(std::move(setActuators))
-{
-    for (std::size_t n : actuators) {
-        effortAt.push_back(effortWidth);
-        effortWidth += n;
-        rateAt.push_back(rateWidth);
-        rateWidth += n * dof;
-    }
-}
-
-namespace {
 
 /// `apply(array, length)` for every array of a force block of `steps` steps of `shape`.
 template <class Apply>
@@ -44,6 +33,18 @@ void forEachArray(StepRecord::ForceBlock& block, const StepRecord::Shape& shape,
 }
 
 }  // namespace
+
+StepRecord::Shape::Shape(std::size_t dofCount, std::size_t linkCount, std::size_t jointCount,
+                         std::vector<std::size_t> setActuators)
+    : dof(dofCount), links(linkCount), joints(jointCount), actuators(std::move(setActuators))
+{
+    for (std::size_t n : actuators) {
+        effortAt.push_back(effortWidth);
+        effortWidth += n;
+        rateAt.push_back(rateWidth);
+        rateWidth += n * dof;
+    }
+}
 
 void StepRecord::ForceBlock::reserve(const Shape& shape, std::size_t steps)
 {

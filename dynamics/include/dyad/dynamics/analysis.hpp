@@ -208,7 +208,6 @@ public:
     StepRecord() = default;
     /// An empty record for `steps` steps of `shape`, with the forces (`forces`) or without.
     StepRecord(Shape shape, std::size_t steps, bool forces);
-    [[nodiscard]] const Shape& shape() const { return shape_; }
 
     // The recorder's side (analyze()): the sweep's thread appends the steps in order; once
     // a block's steps are appended, another thread may read their bodies and fill the
@@ -241,8 +240,6 @@ private:
     std::vector<Block> blocks_;
 };
 
-/// The outcome of every step that solved (what a view of a solved step refers to).
-const Outcome& solvedOutcome();
 
 template <bool Mutable>
 BasicForceStep<Mutable> BasicStepForces<Mutable>::at(std::size_t set) const
