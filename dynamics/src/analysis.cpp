@@ -232,24 +232,15 @@ Outcome rateMatrix(const Mechanism& mechanism, const Plan& motionPlan, std::span
                 if (std::find(links.begin(), links.end(), link) != links.end()) solved = g + 1;
             }
     const std::array<std::span<const double>, 3> values{std::span<const double>{}, unit, std::span<const double>{}};
-    const bool cached = motionPlan.closedForms.size() == motionPlan.groups.size();
     constexpr KinematicStage velocity = KinematicStage::velocity;
     for (std::size_t i = 0; i < dof; ++i) {
         std::fill(unit.begin(), unit.end(), 0.0);
         unit[i] = 1.0;
-        // solveVelocities group by group, without its checks of the Data and the rates
-        // (the buffer is the plan's, the unit rates are finite): a cached closed form
-        // directly, any other group (or a closed form that declines) as solveVelocities
-        // solves it, through solveGroupKinematics; the same velocities of these groups.
+        // solveVelocities group by group (the groups up to `solved`), without its checks of
+        // the Data and the rates: the buffer is the plan's, the unit rates are finite.
         double scale = -1.0;
         for (std::size_t g = 0; g < solved; ++g) {
-            const Group& group = motionPlan.groups[g];
             KinematicStage failed = velocity;
-            if (cached && group.solver == SolverKind::closedForm && motionPlan.closedForms[g] &&
-                solveClosedFormStages(mechanism, motionPlan, group, *motionPlan.closedForms[g], buffer.bodies, values,
-                                      velocity, velocity, failed)
-                    .ok())
-                continue;
             Outcome outcome = solveGroupKinematics(mechanism, motionPlan, g, buffer.bodies, buffer.groups[g], values,
                                                    velocity, velocity, buffer.x, scale, SolveOptions{}, failed);
             if (!outcome.ok()) return outcome;
