@@ -375,7 +375,8 @@ private:
 };
 
 /// `values` as one number when there is one, else as an array (`[]` when empty).
-void oneOrArray(PrettyWriter& json, std::span<const std::optional<double>> values)
+template <class Value>
+void oneOrArray(PrettyWriter& json, std::span<const Value> values)
 {
     if (values.size() == 1) {
         json.number(values[0]);
@@ -561,8 +562,7 @@ void writeStep(PrettyWriter& json, const Mechanism& m, const Analysis& analysis,
             const std::size_t n = analysis.sets[set].actuators.size();
             if (n == 1) {
                 json.key("\"rate_ratio\"");
-                const std::vector<std::optional<double>> ratios(f.rateRatios.begin(), f.rateRatios.end());
-                oneOrArray(json, ratios);
+                oneOrArray(json, f.rateRatios);
             }
             else {
                 // ∂x_set/∂x_motion by rows (set actuators) and columns (motion drivers).
